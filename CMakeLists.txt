@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.25)
+project(waggle VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: the simulator is only useful fast.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(WAGGLE_WERROR "Treat compiler warnings as errors" OFF)
+option(WAGGLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(WAGGLE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(WAGGLE_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+
+add_library(waggle_options INTERFACE)
+target_compile_options(waggle_options INTERFACE -Wall -Wextra -Wpedantic
+  # Results must be bit-identical across builds: no fused multiply-add contraction.
+  -ffp-contract=off)
+if(WAGGLE_WERROR)
+  target_compile_options(waggle_options INTERFACE -Werror)
+endif()
+if(WAGGLE_SANITIZE)
+  target_compile_options(waggle_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(waggle_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(spdlog REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
+find_path(PCG_INCLUDE_DIR pcg_random.hpp REQUIRED)
+
+# Version and git commit, baked into the binary for `waggle --version` and run summaries.
+execute_process(COMMAND git rev-parse --short=12 HEAD
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE WAGGLE_GIT_COMMIT
+  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT WAGGLE_GIT_COMMIT)
+  set(WAGGLE_GIT_COMMIT "unknown")
+endif()
+configure_file(src/core/version.h.in ${CMAKE_BINARY_DIR}/generated/waggle/version.h @ONLY)
+
+add_subdirectory(src/core)
+add_subdirectory(net)
+add_subdirectory(src/world)
+add_subdirectory(robots)
+add_subdirectory(src/experiment)
+add_subdirectory(src/cli)
+
+if(WAGGLE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(WAGGLE_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(tests/bench)
+endif()

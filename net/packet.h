@@ -1,0 +1,96 @@
+#pragma once
+// The 6-byte belief packet of White, Harwell & Gini, byte-exact on the wire.
+//
+//   byte | field     | encoding
+//   -----+-----------+----------------------------------------------------
+//     0  | X         | cell column, 0..W-1
+//     1  | Y         | cell row, 0..H-1
+//     2  | state     | 1 Unknown, 2 Empty, 3 HasBlock (0 and >3 are invalid)
+//     3  | reserved  | 0 when sent; non-zero is malformed
+//     4  | entity    | block id 1..255, 0 = none
+//     5  | pheromone | round(tau * 255); decoded as byte / 255
+//
+// No padding, no checksum, no length field: a frame is exactly kPacketSize
+// bytes. Example: cell (17, 42), HasBlock, block 7, tau 0.5 -> 11 2a 03 00 07 80.
+//
+// Encoding is explicit, byte by byte (never a struct memcpy). Decoding a bad
+// buffer returns an error value naming the fault; it never throws. Whether the
+// cell lies inside a receiver's grid is the receiver's check (the codec does
+// not know the grid).
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <variant>
+
+namespace waggle::net {
+
+inline constexpr std::size_t kPacketSize = 6;
+inline constexpr std::size_t kOffsetX = 0;
+inline constexpr std::size_t kOffsetY = 1;
+inline constexpr std::size_t kOffsetState = 2;
+inline constexpr std::size_t kOffsetReserved = 3;
+inline constexpr std::size_t kOffsetEntity = 4;
+inline constexpr std::size_t kOffsetPheromone = 5;
+static_assert(kOffsetPheromone + 1 == kPacketSize, "the packet is exactly 6 bytes");
+
+using Frame = std::array<std::uint8_t, kPacketSize>;
+static_assert(sizeof(Frame) == kPacketSize);
+
+enum class CellState : std::uint8_t { kUnknown = 1, kEmpty = 2, kHasBlock = 3 };
+
+// "unknown", "empty", "has_block".
+std::string_view to_string(CellState s);
+// Parses "unknown" / "empty" / "has_block" (also "1".."3"); false if not one of them.
+bool parse_cell_state(std::string_view text, CellState& out);
+
+struct Packet {
+  std::uint8_t x = 0;
+  std::uint8_t y = 0;
+  CellState state = CellState::kUnknown;
+  std::uint8_t entity = 0;     // block id, 0 = none
+  std::uint8_t pheromone = 0;  // quantised tau: tau = pheromone / 255
+
+  double tau() const { return pheromone / 255.0; }
+  // round(tau * 255) with tau clamped to [0, 1].
+  static std::uint8_t quantize_tau(double tau);
+
+  friend bool operator==(const Packet&, const Packet&) = default;
+};
+
+Frame encode(const Packet& p);
+
+enum class DecodeError : std::uint8_t {
+  kWrongSize,        // buffer is not exactly 6 bytes
+  kInvalidState,     // byte 2 is not 1, 2 or 3
+  kReservedNonZero,  // byte 3 is not 0
+};
+std::string_view to_string(DecodeError e);
+
+// Either a packet or the first fault found (size, then state, then reserved).
+class DecodeResult {
+ public:
+  DecodeResult(Packet p) : v_(p) {}          // NOLINT(google-explicit-constructor)
+  DecodeResult(DecodeError e) : v_(e) {}     // NOLINT(google-explicit-constructor)
+  bool ok() const { return std::holds_alternative<Packet>(v_); }
+  explicit operator bool() const { return ok(); }
+  // REQUIRES: ok().
+  const Packet& packet() const { return std::get<Packet>(v_); }
+  // REQUIRES: !ok().
+  DecodeError error() const { return std::get<DecodeError>(v_); }
+
+ private:
+  std::variant<Packet, DecodeError> v_;
+};
+
+DecodeResult decode(std::span<const std::uint8_t> bytes);
+
+// "112a03000780" (lower-case hex, no separators).
+std::string to_hex(std::span<const std::uint8_t> bytes);
+// Parses hex (separators ' ', ':' and '-' allowed); false on a bad digit or odd count.
+bool from_hex(std::string_view text, std::string& bytes_out);
+
+}  // namespace waggle::net

@@ -1,0 +1,51 @@
+#pragma once
+// RadioPort: what a robot holds of the radio. It sends at most one frame per
+// tick slot and drains an inbox of frames the medium delivered. It knows
+// nothing of the channel; the medium decides who hears what, when, and how.
+
+#include <cstdint>
+#include <vector>
+
+#include "core/time.h"
+#include "net/packet.h"
+
+namespace waggle::net {
+
+using NodeId = std::uint32_t;
+
+class Medium;
+
+// A frame as it arrived: the bytes may have been corrupted by the channel, so
+// receivers must decode and validate them.
+struct Received {
+  Frame bytes{};
+  core::Time arrived;
+};
+
+enum class SendStatus : std::uint8_t {
+  kSent,              // handed to the medium (which may still lose it)
+  kRefusedSameSlot,   // a second send within one tick slot; counted, not sent
+};
+
+class RadioPort {
+ public:
+  RadioPort(Medium& medium, NodeId id) : medium_(&medium), id_(id) {}
+
+  NodeId id() const { return id_; }
+
+  // Broadcasts `frame` to every node the channel lets hear it.
+  SendStatus send(const Frame& frame);
+
+  // Frames delivered since the last clear_inbox(), in order of arrival.
+  const std::vector<Received>& inbox() const { return inbox_; }
+  void clear_inbox() { inbox_.clear(); }
+
+ private:
+  friend class Medium;
+  Medium* medium_;
+  NodeId id_;
+  std::int64_t last_send_slot_ = INT64_MIN;
+  std::vector<Received> inbox_;
+};
+
+}  // namespace waggle::net

@@ -1,0 +1,8 @@
+add_library(waggle_core
+  time.cc
+  simulator.cc
+  rng.cc
+  stats.cc
+)
+target_include_directories(waggle_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated ${PCG_INCLUDE_DIR})
+target_link_libraries(waggle_core PUBLIC waggle_options)

@@ -1,0 +1,70 @@
+#include "core/simulator.h"
+
+namespace waggle::core {
+
+std::uint32_t Simulator::alloc_slot() {
+  if (free_head_ != UINT32_MAX) {
+    const std::uint32_t slot = free_head_;
+    free_head_ = records_[slot].next_free;
+    return slot;
+  }
+  if (records_.size() > kSlotMask) throw_capacity("pending events (16M)");
+  records_.emplace_back();
+  return static_cast<std::uint32_t>(records_.size() - 1);
+}
+
+void Simulator::free_slot(std::uint32_t slot) {
+  Record& r = records_[slot];
+  r.invoke = nullptr;
+  ++r.generation;  // stale handles no longer match
+  r.next_free = free_head_;
+  free_head_ = slot;
+}
+
+bool Simulator::cancel(EventHandle h) {
+  if (h.slot >= records_.size()) return false;
+  Record& r = records_[h.slot];
+  if (r.generation != h.generation || r.invoke == nullptr) return false;
+  r.invoke = nullptr;  // the queue entry stays; it is skipped and freed when popped
+  ++cancelled_total_;
+  ++cancelled_in_queue_;
+  return true;
+}
+
+void Simulator::run_until(Time until) {
+  stopped_ = false;
+  alignas(16) unsigned char local[kInlineBytes];
+  while (!queue_.empty() && !stopped_) {
+    const QueueEntry e = queue_.top();
+    if (e.time_ns > until.count_ns()) break;
+    queue_.pop();
+    const auto slot = static_cast<std::uint32_t>(e.key & kSlotMask);
+    Record& r = records_[slot];
+    void (*invoke)(void*) = r.invoke;
+    if (invoke == nullptr) {  // cancelled
+      --cancelled_in_queue_;
+      free_slot(slot);
+      continue;
+    }
+    // Copy the callable out and free its slot before running it: the handler
+    // may schedule (reusing this slot, or growing the table).
+    std::memcpy(local, r.storage, kInlineBytes);
+    free_slot(slot);
+    now_ = Time::ns(e.time_ns);
+    ++executed_;
+    ++executed_by_class_[e.key >> (kSeqBits + kSlotBits)];
+    invoke(local);
+  }
+  if (!stopped_ && until != Time::max() && now_ < until) now_ = until;
+}
+
+void Simulator::throw_past(Time at) const {
+  throw std::invalid_argument("cannot schedule an event in the past: at " + at.to_string() +
+                              " but now is " + now_.to_string());
+}
+
+void Simulator::throw_capacity(const char* what) {
+  throw std::length_error(std::string("event kernel capacity exceeded: ") + what);
+}
+
+}  // namespace waggle::core

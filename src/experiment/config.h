@@ -1,0 +1,98 @@
+#pragma once
+// ModelConfig: every parameter of one simulated run, with the defaults of the
+// model reference (the paper, and FORDYCA/ARGoS where the paper is silent).
+// A settings struct in the Box2D manner: callers change only what they mean to.
+// Scenario files and --set overrides fill it; validate() refuses values out of
+// range with a message naming the field.
+
+#include <cstdint>
+#include <string>
+
+namespace waggle::experiment {
+
+enum class BlockDistribution { kSingleSource, kUniform, kTwoSources, kPowerLaw };
+enum class Controller { kCrw, kUtility, kRcs, kSilent, kFordyca };
+enum class EmptyTau { kZero, kObserved };
+enum class AcceptTau { kReceived, kReset };
+enum class PenaltyKind { kSine, kConstant, kNone };
+enum class TickMode { kSync, kAsync };
+
+struct ArenaConfig {
+  double width_m = 24.0;
+  double height_m = 12.0;
+  double cell_m = 0.2;
+  double nest_center_x_m = 2.4;
+  double nest_center_y_m = 6.0;
+  double nest_width_m = 2.4;
+  double nest_height_m = 9.6;
+  BlockDistribution distribution = BlockDistribution::kSingleSource;
+  // Single source: cells whose centres lie in [x0, x1) x [y0, y1).
+  double source_x0_m = 20.0;
+  double source_x1_m = 22.4;
+  double source_y0_m = 0.4;
+  double source_y1_m = 11.6;
+  int blocks = 75;  // 1..255 (block ids are one byte)
+  // Power-law clusters: number of clusters and exponent of their size law.
+  int powerlaw_clusters = 8;
+  double powerlaw_exponent = 2.0;
+};
+
+struct RobotConfig {
+  int count = 128;
+  double radius_m = 0.085;
+  double max_speed_mps = 0.1;
+  double explore_speed_mps = 0.063;
+  double heading_noise_deg = 5.0;  // bound of the per-tick heading change while exploring
+  double sense_m = 0.1;            // obstacle sensing beyond the body
+  int los_cells = 5;               // line of sight: los_cells x los_cells centred on the robot's cell
+  double start_x0_m = 2.0;
+  double start_x1_m = 22.0;
+  double start_y0_m = 2.0;
+  double start_y1_m = 10.0;
+  PenaltyKind penalty = PenaltyKind::kSine;
+  int penalty_constant_ticks = 50;  // used when penalty == kConstant
+  int nest_drop_ticks = 25;          // ticks moved inside the nest before the drop
+};
+
+struct MemoryConfig {
+  double rho = 0.001;          // tau <- (1 - rho) tau per tick
+  double forget_below = 1e-4;  // 0 < tau < forget_below reverts to Unknown
+  EmptyTau empty_tau = EmptyTau::kZero;
+};
+
+struct CommConfig {
+  Controller controller = Controller::kUtility;
+  double beta_send = 0.9;
+  double beta_receive = 0.9;
+  AcceptTau accept_tau = AcceptTau::kReceived;
+  double min_tau = 0.0;  // packets with tau below this are rejected (FORDYCA used 0.1)
+};
+
+struct ChannelConfig {
+  // A channel spec (see net/channel.h), e.g. "ideal" or
+  // "range(2) | bernoulli(0.1) | delay(const, 200ms)".
+  std::string spec = "ideal";
+  double range_m = 2.0;  // the range `ideal` uses
+};
+
+struct RunConfig {
+  std::int64_t ticks = 50'000;
+  std::int64_t tick_ms = 200;
+  std::int64_t sample_every_ticks = 1'000;
+  TickMode mode = TickMode::kSync;
+  std::uint64_t seed = 1;
+};
+
+struct ModelConfig {
+  ArenaConfig arena;
+  RobotConfig robots;
+  MemoryConfig memory;
+  CommConfig comm;
+  ChannelConfig channel;
+  RunConfig run;
+
+  // Throws std::invalid_argument naming the first field out of range.
+  void validate() const;
+};
+
+}  // namespace waggle::experiment
