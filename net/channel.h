@@ -1,0 +1,225 @@
+#pragma once
+// Channel: the per-link verdict of the emulated radio. An ordered pipeline of
+// stages, built from a spec string, decides for one (sender, receiver, frame,
+// time) link whether the frame arrives, when, and what it looks like.
+//
+// Spec grammar (whitespace is ignored; '|' joins stages, applied in order):
+//   spec  := "ideal" | stage ( "|" stage )*
+//   stage := name [ "(" arg ( "," arg )* ")" ]
+//   arg   := [ key "=" ] value            (positional args come first)
+// Example: "range(2) | bernoulli(0.1) | delay(const, 200ms)".
+//
+// Units: lengths in metres ("2" or "2m"); times need a unit, one of ns, us,
+// ms, s ("200ms", "1.5s"; a bare "0" is allowed); probabilities are plain
+// numbers in [0, 1]; decibels are plain numbers or end in "dB".
+//
+//   stage                     | parameters (units)                    | effect
+//   --------------------------+---------------------------------------+------------------------------
+//   ideal                     | none                                  | range(default_range_m)
+//   range(r)                  | r > 0 (m)                             | lost unless distance < r
+//   bernoulli(p)              | p in [0,1]                            | lost with probability p
+//   logdistance(d50, n, sigma,| d50 > 0 (m): median range;            | log-distance path loss with
+//               max)          | n > 0: path-loss exponent (3);        | log-normal shadowing and a
+//                             | sigma >= 0 (dB): shadowing (4);       | reception threshold (below)
+//                             | max > 0 (m): hard cut-off (default:   |
+//                             |   where P(receive) falls to 1e-6)     |
+//   gilbert(p, r, h, k)       | p: P(good->bad), r: P(bad->good),     | Gilbert-Elliott burst loss,
+//                             |   both in (0,1]; h: P(receive | bad)  | one chain per directed link
+//                             |   (0); k: P(receive | good) (1)       |
+//   gilbert(loss=L, burst=B)  | L in (0,1): mean loss; B >= 1: mean   | same with h=0, k=1,
+//                             |   burst length in packets             | r = 1/B, p = L r / (1 - L)
+//   corrupt(p, bits)          | p in [0,1]; bits in 1..48 (1)         | with probability p flips exactly
+//                             |                                       | `bits` distinct bits of 6 bytes
+//   duplicate(p, extra)       | p in [0,1]; extra >= 0 (time, 1ms)    | with probability p a second
+//                             |                                       | copy arrives `extra` later
+//   delay(const, d)           | d >= 0 (time)                         | latency += d
+//   delay(uniform, lo, hi)    | 0 <= lo <= hi (time)                  | latency += U[lo, hi)
+//   delay(normal, mean, sd)   | mean >= 0, sd >= 0 (time)             | latency += N(mean, sd) | >= 0
+//   delay(exp, mean)          | mean > 0 (time)                       | latency += Exp(mean)
+//   collide(airtime)          | airtime > 0 (time); last stage only   | ALOHA collisions (below)
+//
+// Defaults (ChannelDefaults): a spec without range or logdistance stage gets
+// range(default_range_m) in front; a spec without a delay stage gets
+// delay(const, default_latency) at the end. So "ideal" is the radio of MODEL.md:
+// unit disk 2 m, no loss, latency one tick; and "bernoulli(0.1)" is ideal plus
+// 10 % independent loss.
+//
+// logdistance: received power is Pt - PL(d0) - 10 n log10(d / d0) + X with
+// X ~ N(0, sigma^2) dB drawn per packet, and a frame is received iff that is at
+// least the threshold. Every (Pt, PL(d0), d0, threshold) collapses into the
+// median range d50 = d0 10^((Pt - PL(d0) - threshold) / (10 n)), where the
+// mean received power equals the threshold, so
+//   P(receive | d) = Phi(10 n log10(d50 / d) / sigma)   (a step at d50 if sigma = 0).
+// Shadowing is drawn afresh for every packet (no spatial correlation).
+//
+// gilbert: at each packet the link's chain first steps (good->bad with p,
+// bad->good with r; the first packet's state is drawn from the stationary law),
+// then the packet is received with k (good) or h (bad). Mean loss is
+// (1 - k) r / (p + r) + (1 - h) p / (p + r); with h = 0, k = 1 the mean burst
+// of consecutive losses is 1 / r packets.
+//
+// collide: a frame occupies its receiver during the `airtime` that ends at its
+// arrival (starting no earlier than its send time). Frames whose intervals
+// overlap at one receiver are all lost (ALOHA), including frames that are
+// themselves collided and duplicate copies; frames lost by earlier stages do not
+// occupy the receiver. The medium carries this out (see medium.h).
+//
+// Random streams: each stochastic stage draws from its own core::Rng stream per
+// directed link, keyed by (run seed, "net.channel.<stage>.<k>", sender,
+// receiver), where k counts earlier stages of the same name (0 for the first).
+// Every stage sees every link the medium offers, even one an earlier stage has
+// dropped (it still draws, and cannot revive it), so adding, removing or
+// re-parameterising a stage never shifts another stage's draws, and two
+// parameter points of one seed share common random numbers. Per-link state is
+// created on first use.
+//
+// A Channel belongs to one medium (one run); it is not thread-safe.
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/rng.h"
+#include "core/time.h"
+#include "net/packet.h"
+#include "net/radio_port.h"
+
+namespace waggle::net {
+
+// A spec that cannot be parsed. what() quotes the spec, says what is wrong and
+// points at it with a caret line:
+//   bad channel spec: unknown stage "bernuolli" at column 12
+//     range(2) | bernuolli(0.1)
+//                ^^^^^^^^^
+class ChannelSpecError : public std::invalid_argument {
+ public:
+  ChannelSpecError(std::string_view spec, std::size_t column, std::size_t length,
+                   const std::string& message);
+  const std::string& spec() const { return spec_; }
+  // 1-based column of the offending part, and its length (>= 1).
+  std::size_t column() const { return column_; }
+  std::size_t length() const { return length_; }
+  // The message alone, without the quoted spec.
+  const std::string& message() const { return message_; }
+
+ private:
+  std::string spec_;
+  std::size_t column_;
+  std::size_t length_;
+  std::string message_;
+};
+
+// What the medium knows of one link when it asks for a verdict.
+struct LinkInput {
+  NodeId sender = 0;
+  NodeId receiver = 0;
+  double distance_sq_m2 = 0.0;  // squared distance between the two, m^2
+  core::Time now;               // send time
+};
+
+// The verdict for one link. The medium presets bytes (the frame sent) and the
+// rest to their defaults; stages edit it in order.
+struct Verdict {
+  bool delivered = true;
+  std::uint8_t cause = 0;       // when !delivered: index of the stage that dropped it
+  bool corrupted = false;       // bytes differ from the frame sent
+  bool duplicated = false;      // a second copy arrives duplicate_extra after the first
+  core::Time latency;           // send to arrival (of the first copy)
+  core::Time duplicate_extra;
+  core::Time airtime;           // > 0: subject to collisions (collide stage)
+  Frame bytes{};
+};
+
+struct ChannelDefaults {
+  double range_m = 2.0;                    // MODEL.md: r_k = 2 m
+  core::Time latency = core::Time::ms(200);  // one tick
+};
+
+// One step of the pipeline. New stages derive from this and are added to the
+// factory table in channel.cc under their spec name.
+class Stage {
+ public:
+  virtual ~Stage() = default;
+  // The stage's spec name ("bernoulli"), and a canonical spec of it with
+  // every parameter ("bernoulli(0.1)"), which parses back to the same stage.
+  virtual std::string_view name() const = 0;
+  virtual std::string describe() const = 0;
+  // Largest distance (m) at which this stage can let a frame through; +inf if
+  // it does not depend on distance.
+  virtual double reach_m() const;
+  // True if the stage draws random numbers or keeps per-link state.
+  virtual bool stateful() const { return false; }
+  // Called once per new directed link (link = dense index 0, 1, ...) before
+  // its first apply(); `rng` is this stage's stream for the link.
+  virtual void add_link(std::size_t link, core::Rng rng);
+  // Edits `v` for one link. `link` is the dense link index when stateful(),
+  // else unspecified. `self` is this stage's position in the pipeline.
+  // Must draw the same way whether or not v.delivered is already false.
+  virtual void apply(const LinkInput& in, std::size_t link, std::uint8_t self, Verdict& v) = 0;
+};
+
+class Channel {
+ public:
+  // REQUIRES: at least one stage; at most 255.
+  explicit Channel(std::vector<std::unique_ptr<Stage>> stages);
+  ~Channel();
+  Channel(const Channel&) = delete;
+  Channel& operator=(const Channel&) = delete;
+
+  // Keys the random streams by `run_seed` and forgets all per-link state.
+  void reset(std::uint64_t run_seed);
+
+  // The verdict for one link. `v` must come preset (bytes = frame sent, other
+  // fields default). O(stages), no allocation except on a link's first use.
+  void evaluate(const LinkInput& in, Verdict& v);
+
+  // Smallest reach over the stages: the medium offers only links shorter than this.
+  double reach_m() const { return reach_m_; }
+  // True when every verdict is "delivered, unchanged, after latency()" for
+  // links shorter than reach_m() (range and constant delay only): the medium
+  // may skip evaluate().
+  bool deterministic() const { return deterministic_; }
+  core::Time constant_latency() const { return constant_latency_; }
+  // > 0 when the last stage is collide(airtime).
+  core::Time collide_airtime() const { return airtime_; }
+
+  std::size_t stage_count() const { return stages_.size(); }
+  const Stage& stage(std::size_t i) const { return *stages_[i]; }
+  // Canonical spec with every stage and parameter, e.g.
+  // "range(2) | bernoulli(0.1) | delay(const, 200ms)"; parse_channel of it
+  // gives the same channel.
+  std::string describe() const;
+  // Directed links that have per-link state so far.
+  std::size_t link_count() const;
+
+ private:
+  struct LinkTable;
+  std::vector<std::unique_ptr<Stage>> stages_;
+  std::vector<Stage*> stateful_stages_;
+  std::vector<std::uint8_t> stateful_index_;
+  std::vector<std::string> stream_names_;
+  std::unique_ptr<LinkTable> links_;
+  std::uint64_t run_seed_ = 0;
+  double reach_m_;
+  bool deterministic_ = false;
+  core::Time constant_latency_;
+  core::Time airtime_;
+};
+
+// Builds a channel from a spec (grammar and stages above). Throws
+// ChannelSpecError for an unknown stage, a missing, extra, malformed or
+// out-of-range parameter, a bad unit, or a misplaced collide.
+std::unique_ptr<Channel> parse_channel(std::string_view spec, const ChannelDefaults& defaults = {});
+
+// Names of the stages parse_channel knows, with a one-line synopsis each.
+struct StageInfo {
+  std::string_view name;
+  std::string_view synopsis;
+};
+const std::vector<StageInfo>& known_stages();
+
+}  // namespace waggle::net

@@ -1,0 +1,175 @@
+#pragma once
+// Medium: the broadcast radio shared by all nodes of one run. It holds the
+// nodes' positions (set by whoever moves them, like a mobility model), finds
+// the receivers of a broadcast through a spatial hash (cells of size >= the
+// channel's reach, so a send costs O(neighbours), not O(N)), asks the channel
+// for a verdict per link and schedules the deliveries on the kernel as
+// EventClass::kDelivery events. A delivery appends the bytes to the
+// receiver's inbox.
+//
+// Semantics:
+// - A sender never receives its own frame.
+// - One send per port per slot: a send at time t is in slot floor(t / slot);
+//   a second send in the same slot is refused (SendStatus::kRefusedSameSlot)
+//   and counted, and nothing is transmitted.
+// - Links of length >= channel.reach_m() are out of range; every other link
+//   is offered to the channel, in a deterministic order.
+// - With the default "ideal" channel a frame sent at t arrives at t + slot for
+//   every node at distance < 2 m, so it is read at the next tick (deliveries
+//   run before ticks at equal times).
+// - Per receiver, frames arrive in order of arrival time, ties in order of
+//   send (the kernel is FIFO within a class); jitter may reorder them.
+// - Deliveries that share an arrival time and come from one broadcast travel
+//   in one kernel event (a batch), which keeps the order above.
+//
+// Positions are read at the time of the send. Never-placed nodes sit at the
+// origin. Not thread-safe; one medium per run and simulator.
+
+#include <cstdint>
+#include <cstdio>
+#include <deque>
+#include <memory>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "core/simulator.h"
+#include "core/time.h"
+#include "net/channel.h"
+#include "net/packet.h"
+#include "net/radio_port.h"
+
+namespace waggle::net {
+
+class TraceWriter;
+class PcapWriter;
+
+// Counts since the medium was made. Every offered link ends as exactly one of
+// delivered, lost (by a stage) or collided, once all deliveries have run;
+// duplicates add one delivered (or collided) copy each:
+//   offered + duplicated == delivered + lost + collided.
+struct MediumCounters {
+  std::uint64_t sent = 0;               // broadcasts transmitted
+  std::uint64_t refused_same_slot = 0;  // second sends in one slot (not transmitted)
+  std::uint64_t offered = 0;            // links shorter than the reach, given to the channel
+  std::uint64_t out_of_range = 0;       // per broadcast, the other nodes beyond the reach
+  std::uint64_t delivered = 0;          // frames appended to an inbox
+  std::uint64_t lost = 0;               // dropped by a stage (sum of lost_by_stage)
+  std::uint64_t corrupted = 0;          // delivered-or-collided frames whose bytes changed
+  std::uint64_t duplicated = 0;         // extra copies made by duplicate stages
+  std::uint64_t collided = 0;           // frames lost to collisions (collide stage)
+  // One entry per stage in pipeline order: (stage name, frames it dropped).
+  std::vector<std::pair<std::string, std::uint64_t>> lost_by_stage;
+
+  // Frames dropped by every stage called `stage_name` (e.g. "bernoulli").
+  std::uint64_t lost_by(std::string_view stage_name) const;
+};
+
+class Medium {
+ public:
+  // `slot` is the tick length (> 0): one send per port per slot. The channel's
+  // random streams are keyed by run_seed. Throws std::invalid_argument for a
+  // null channel or a non-positive slot.
+  Medium(core::Simulator& sim, std::unique_ptr<Channel> channel, std::uint64_t run_seed,
+         core::Time slot);
+  // Discards (deletes) trace files not committed by close_traces().
+  ~Medium();
+  Medium(const Medium&) = delete;
+  Medium& operator=(const Medium&) = delete;
+
+  // A new node with the next id (0, 1, 2, ...) at the origin. The reference
+  // stays valid for the medium's lifetime.
+  RadioPort& add_node();
+  std::size_t node_count() const { return ports_.size(); }
+  // REQUIRES: id < node_count().
+  RadioPort& port(NodeId id) { return *ports_[id]; }
+
+  // Moves a node. O(1). Throws std::invalid_argument for an unknown id or a
+  // non-finite coordinate.
+  void set_position(NodeId id, double x_m, double y_m);
+  double x_m(NodeId id) const { return pos_[id].x; }
+  double y_m(NodeId id) const { return pos_[id].y; }
+
+  const MediumCounters& counters() const;
+  const Channel& channel() const { return *channel_; }
+  core::Time slot() const { return slot_; }
+
+  // Traces. Each writes to "<path>.partial" and renames it to `path` in
+  // close_traces(); a medium destroyed without close_traces() (a failed run)
+  // deletes the partial file, so no half-written file is left that looks whole.
+  // Throw std::runtime_error naming the path if it cannot be opened; opening a
+  // second time replaces the first (discarding it).
+  //
+  // pcap: one record per transmission (the 6 bytes, link type DLT_USER0),
+  // time-stamped with simulated time, readable by tshark and Wireshark.
+  void open_pcap(const std::string& path);
+  // CSV with header "time_ns,sender,receiver,verdict,cause,latency_ns": one
+  // row per link verdict, written when final (drops at the send, deliveries
+  // at arrival, collisions when detected). verdict is delivered, lost or
+  // collided; cause is the stage name for lost, "collide" for collided, and
+  // "corrupt" / "duplicate" / "" for delivered; time_ns is the send time.
+  void open_trace(const std::string& path);
+  // Flushes and renames the trace files into place. Throws std::runtime_error
+  // naming the path on an I/O failure. Idempotent.
+  void close_traces();
+
+  // Called by RadioPort::send. Public for the port only.
+  SendStatus transmit(RadioPort& port, const Frame& frame);
+
+ private:
+  struct Pos {
+    double x = 0.0;
+    double y = 0.0;
+  };
+  struct Item {  // one frame travelling to one receiver
+    Frame bytes{};
+    bool alive = true;
+    std::uint8_t flags = 0;  // kItemCorrupted, kItemDuplicate
+    NodeId receiver = 0;
+    NodeId sender = 0;
+    std::int64_t sent_ns = 0;
+  };
+  struct Batch {  // items sharing one arrival time
+    std::int64_t arrival_ns = 0;
+    std::uint32_t next_free = UINT32_MAX;
+    std::vector<Item> items;
+  };
+  struct Airborne {  // a frame occupying a receiver (collide)
+    std::int64_t start_ns;
+    std::int64_t end_ns;
+    std::uint32_t batch;  // UINT32_MAX: already collided (still interferes)
+    std::uint32_t item;
+  };
+  class Grid;
+
+  std::uint32_t batch_for(std::int64_t arrival_ns);
+  void add_item(std::int64_t arrival_ns, const Item& item, core::Time airtime);
+  void deliver(std::uint32_t batch);
+  void collide_at(NodeId receiver, std::int64_t start_ns, std::int64_t end_ns,
+                  std::uint32_t batch, std::uint32_t item);
+  void trace_row(std::int64_t sent_ns, NodeId sender, NodeId receiver, std::string_view verdict,
+                 std::string_view cause, std::int64_t latency_ns);
+
+  core::Simulator& sim_;
+  std::unique_ptr<Channel> channel_;
+  core::Time slot_;
+  double reach_m_;
+  double reach_sq_m2_;
+  std::deque<RadioPort> port_store_;
+  std::vector<RadioPort*> ports_;
+  std::vector<Pos> pos_;
+  std::unique_ptr<Grid> grid_;
+  std::vector<Batch> batches_;
+  std::uint32_t free_batch_ = UINT32_MAX;
+  // Batches of the broadcast being fanned out: (arrival, batch).
+  std::vector<std::pair<std::int64_t, std::uint32_t>> open_batches_;
+  std::vector<NodeId> candidates_;
+  std::vector<std::vector<Airborne>> airborne_;  // per receiver, when colliding
+  mutable MediumCounters counters_;
+  std::vector<std::uint64_t> lost_by_stage_;
+  std::unique_ptr<PcapWriter> pcap_;
+  std::unique_ptr<TraceWriter> trace_;
+};
+
+}  // namespace waggle::net

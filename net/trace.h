@@ -1,0 +1,73 @@
+#pragma once
+// Trace files of the medium: a pcap of transmissions and a CSV of link
+// verdicts. Both write to "<path>.partial" and only commit() renames it to
+// `path`; destroying an uncommitted writer deletes the partial file, so a run
+// that fails never leaves a half-written file that looks whole.
+//
+// Errors are exceptions (this is an I/O boundary): std::runtime_error naming
+// the path.
+
+#include <cstdint>
+#include <cstdio>
+#include <string>
+#include <string_view>
+
+#include "net/packet.h"
+
+namespace waggle::net {
+
+// pcap link type of the frames: DLT_USER0 (147), "user-defined", so
+// Wireshark/tshark show the 6 bytes as data.
+inline constexpr int kPcapLinkType = 147;
+
+class PcapWriter {
+ public:
+  // Opens "<path>.partial" through libpcap (pcap_open_dead + pcap_dump_open,
+  // DLT_USER0, snaplen 65535, microsecond timestamps).
+  explicit PcapWriter(const std::string& path);
+  ~PcapWriter();
+  PcapWriter(const PcapWriter&) = delete;
+  PcapWriter& operator=(const PcapWriter&) = delete;
+
+  // One record: the frame at simulated time `time_ns` (>= 0), truncated to
+  // whole microseconds (the pcap format's resolution).
+  void write(std::int64_t time_ns, const Frame& frame);
+  // Flushes, closes and renames into place. Idempotent.
+  void commit();
+  const std::string& path() const { return path_; }
+  std::uint64_t records() const { return records_; }
+
+ private:
+  void close_handles();
+  std::string path_;
+  std::string partial_;
+  void* pcap_ = nullptr;    // pcap_t*
+  void* dumper_ = nullptr;  // pcap_dumper_t*
+  std::uint64_t records_ = 0;
+  bool committed_ = false;
+};
+
+class TraceWriter {
+ public:
+  // Opens "<path>.partial" and writes the header line.
+  explicit TraceWriter(const std::string& path);
+  ~TraceWriter();
+  TraceWriter(const TraceWriter&) = delete;
+  TraceWriter& operator=(const TraceWriter&) = delete;
+
+  // time_ns,sender,receiver,verdict,cause,latency_ns
+  void row(std::int64_t time_ns, std::uint32_t sender, std::uint32_t receiver,
+           std::string_view verdict, std::string_view cause, std::int64_t latency_ns);
+  void commit();
+  const std::string& path() const { return path_; }
+  std::uint64_t rows() const { return rows_; }
+
+ private:
+  std::string path_;
+  std::string partial_;
+  std::FILE* file_ = nullptr;
+  std::uint64_t rows_ = 0;
+  bool committed_ = false;
+};
+
+}  // namespace waggle::net
