@@ -30,6 +30,13 @@ struct QueueEntry {
 static_assert(sizeof(QueueEntry) == 16);
 
 class EventQueue {
+  __extension__ using U128 = unsigned __int128;
+  // Times are never negative (the simulator refuses the past and starts at 0),
+  // so the signed time orders the same as its unsigned bits.
+  static U128 key_of(const QueueEntry& e) {
+    return (static_cast<U128>(static_cast<std::uint64_t>(e.time_ns)) << 64) | e.key;
+  }
+
  public:
   EventQueue() = default;
   EventQueue(const EventQueue&) = delete;
@@ -57,18 +64,40 @@ class EventQueue {
   // Removes the smallest entry. REQUIRES: !empty().
   void pop() {
     const QueueEntry last = data_[--size_];
-    if (size_ == 0) return;
+    const std::size_t n = size_;
+    if (n == 0) return;
     // Bottom-up: walk the hole down to a leaf along the smallest children,
     // then sift the former last entry up from there. The last entry usually
-    // belongs near the bottom, so this saves a comparison per level.
+    // belongs near the bottom, so this saves a comparison per level. The
+    // minimum of four children is found with selects, not branches: with
+    // random keys a branch there mispredicts half the time.
     std::size_t hole = 0;
     for (;;) {
       const std::size_t first = 4 * hole + 1;
-      if (first >= size_) break;
-      std::size_t best = first;
-      const std::size_t end = first + 4 < size_ ? first + 4 : size_;
-      for (std::size_t c = first + 1; c < end; ++c) {
-        if (less(data_[c], data_[best])) best = c;
+      std::size_t best;
+      if (first + 3 < n) {
+        // While the four children are compared, fetch their children's lines
+        // (one per child): past the caches this hides most of the next level's miss.
+        const std::size_t grand = 4 * first + 1;
+        if (grand + 15 < n) {
+          __builtin_prefetch(&data_[grand]);
+          __builtin_prefetch(&data_[grand + 4]);
+          __builtin_prefetch(&data_[grand + 8]);
+          __builtin_prefetch(&data_[grand + 12]);
+        }
+        const U128 k0 = key_of(data_[first]), k1 = key_of(data_[first + 1]);
+        const U128 k2 = key_of(data_[first + 2]), k3 = key_of(data_[first + 3]);
+        const bool c01 = k1 < k0, c23 = k3 < k2;
+        const std::size_t b01 = first + c01, b23 = first + 2 + c23;
+        const U128 m01 = c01 ? k1 : k0, m23 = c23 ? k3 : k2;
+        best = m23 < m01 ? b23 : b01;
+      } else if (first < n) {
+        best = first;
+        for (std::size_t c = first + 1; c < n; ++c) {
+          if (less(data_[c], data_[best])) best = c;
+        }
+      } else {
+        break;
       }
       data_[hole] = data_[best];
       hole = best;
@@ -87,14 +116,7 @@ class EventQueue {
     while (capacity_ < n) grow();
   }
 
-  static bool less(const QueueEntry& a, const QueueEntry& b) {
-    __extension__ using U128 = unsigned __int128;
-    // Times are never negative (the simulator refuses the past and starts at 0),
-    // so the signed time orders the same as its unsigned bits.
-    const U128 ka = (static_cast<U128>(static_cast<std::uint64_t>(a.time_ns)) << 64) | a.key;
-    const U128 kb = (static_cast<U128>(static_cast<std::uint64_t>(b.time_ns)) << 64) | b.key;
-    return ka < kb;
-  }
+  static bool less(const QueueEntry& a, const QueueEntry& b) { return key_of(a) < key_of(b); }
 
  private:
   static constexpr std::size_t kOffset = 3;  // entries before index 0 in the line

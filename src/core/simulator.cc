@@ -31,29 +31,42 @@ bool Simulator::cancel(EventHandle h) {
   return true;
 }
 
+void Simulator::execute_top(QueueEntry e) {
+  queue_.pop();
+  const auto slot = static_cast<std::uint32_t>(e.key & kSlotMask);
+  Record& r = records_[slot];
+  void (*invoke)(void*) = r.invoke;
+  if (invoke == nullptr) {  // cancelled
+    --cancelled_in_queue_;
+    free_slot(slot);
+    return;
+  }
+  // Copy the callable out and free its slot before running it: the handler
+  // may schedule (reusing this slot, or growing the table).
+  alignas(16) unsigned char local[kInlineBytes];
+  std::memcpy(local, r.storage, kInlineBytes);
+  free_slot(slot);
+  now_ = Time::ns(e.time_ns);
+  ++executed_;
+  ++executed_by_class_[e.key >> (kSeqBits + kSlotBits)];
+  invoke(local);
+}
+
+bool Simulator::step() {
+  while (!queue_.empty()) {
+    const std::uint64_t before = executed_;
+    execute_top(queue_.top());
+    if (executed_ != before) return true;
+  }
+  return false;
+}
+
 void Simulator::run_until(Time until) {
   stopped_ = false;
-  alignas(16) unsigned char local[kInlineBytes];
   while (!queue_.empty() && !stopped_) {
     const QueueEntry e = queue_.top();
     if (e.time_ns > until.count_ns()) break;
-    queue_.pop();
-    const auto slot = static_cast<std::uint32_t>(e.key & kSlotMask);
-    Record& r = records_[slot];
-    void (*invoke)(void*) = r.invoke;
-    if (invoke == nullptr) {  // cancelled
-      --cancelled_in_queue_;
-      free_slot(slot);
-      continue;
-    }
-    // Copy the callable out and free its slot before running it: the handler
-    // may schedule (reusing this slot, or growing the table).
-    std::memcpy(local, r.storage, kInlineBytes);
-    free_slot(slot);
-    now_ = Time::ns(e.time_ns);
-    ++executed_;
-    ++executed_by_class_[e.key >> (kSeqBits + kSlotBits)];
-    invoke(local);
+    execute_top(e);
   }
   if (!stopped_ && until != Time::max() && now_ < until) now_ = until;
 }

@@ -73,6 +73,9 @@ class Simulator {
   // Runs every event with time <= until (an event exactly at `until` runs),
   // then sets now() to `until` if it was not stopped and until is finite.
   void run_until(Time until);
+  // Runs the next event (skipping cancelled ones), if any. Returns false when
+  // nothing was left to run.
+  bool step();
   // Makes run()/run_until() return after the current event.
   void stop() { stopped_ = true; }
 
@@ -101,6 +104,8 @@ class Simulator {
   static constexpr std::uint64_t kSlotMask = (std::uint64_t{1} << kSlotBits) - 1;
   static constexpr std::uint64_t kMaxSeq = (std::uint64_t{1} << kSeqBits) - 1;
 
+  // Pops `e` (the queue top) and runs it unless cancelled.
+  void execute_top(QueueEntry e);
   std::uint32_t alloc_slot();
   void free_slot(std::uint32_t slot);
   [[noreturn]] void throw_past(Time at) const;

@@ -1,0 +1,100 @@
+#include "experiment/config.h"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace waggle::experiment {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& field, const std::string& why) {
+  throw std::invalid_argument(field + ": " + why);
+}
+
+template <class T>
+std::string str(T v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+void positive(const char* field, double v) {
+  if (!(v > 0.0) || !std::isfinite(v)) fail(field, "must be a positive number, got " + str(v));
+}
+void non_negative(const char* field, double v) {
+  if (!(v >= 0.0) || !std::isfinite(v)) fail(field, "must be >= 0, got " + str(v));
+}
+void probability(const char* field, double v) {
+  if (!(v >= 0.0 && v <= 1.0)) fail(field, "must be a probability in [0, 1], got " + str(v));
+}
+
+}  // namespace
+
+void ModelConfig::validate() const {
+  const ArenaConfig& a = arena;
+  positive("arena.width", a.width_m);
+  positive("arena.height", a.height_m);
+  positive("arena.cell", a.cell_m);
+  const double cols = std::ceil(a.width_m / a.cell_m - 1e-9);
+  const double rows = std::ceil(a.height_m / a.cell_m - 1e-9);
+  if (cols > 256 || rows > 256) {
+    fail("arena", "grid of " + str(cols) + " x " + str(rows) +
+                      " cells exceeds 256 cells a side (packet coordinates are one byte each)");
+  }
+  positive("arena.nest_width", a.nest_width_m);
+  positive("arena.nest_height", a.nest_height_m);
+  if (a.nest_center_x_m - a.nest_width_m / 2 < 0 || a.nest_center_x_m + a.nest_width_m / 2 > a.width_m ||
+      a.nest_center_y_m - a.nest_height_m / 2 < 0 || a.nest_center_y_m + a.nest_height_m / 2 > a.height_m) {
+    fail("arena.nest", "the nest rectangle must lie inside the arena");
+  }
+  if (a.distribution == BlockDistribution::kSingleSource) {
+    if (!(a.source_x0_m < a.source_x1_m) || !(a.source_y0_m < a.source_y1_m)) {
+      fail("arena.source", "source rectangle is empty (need x0 < x1 and y0 < y1)");
+    }
+    if (a.source_x0_m < 0 || a.source_x1_m > a.width_m || a.source_y0_m < 0 || a.source_y1_m > a.height_m) {
+      fail("arena.source", "source rectangle must lie inside the arena");
+    }
+  }
+  if (a.blocks < 1 || a.blocks > 255) fail("arena.blocks", "must be in 1..255 (block ids are one byte), got " + str(a.blocks));
+  if (a.powerlaw_clusters < 1) fail("arena.powerlaw_clusters", "must be >= 1");
+  positive("arena.powerlaw_exponent", a.powerlaw_exponent);
+
+  const RobotConfig& r = robots;
+  if (r.count < 1 || r.count > 100'000) fail("robots.count", "must be in 1..100000, got " + str(r.count));
+  positive("robots.radius", r.radius_m);
+  positive("robots.max_speed", r.max_speed_mps);
+  positive("robots.explore_speed", r.explore_speed_mps);
+  if (r.explore_speed_mps > r.max_speed_mps) fail("robots.explore_speed", "must not exceed robots.max_speed");
+  non_negative("robots.heading_noise", r.heading_noise_deg);
+  if (r.heading_noise_deg > 180) fail("robots.heading_noise", "must be at most 180 degrees");
+  non_negative("robots.sense", r.sense_m);
+  if (r.los_cells < 1 || r.los_cells % 2 == 0 || r.los_cells > 51) {
+    fail("robots.los_cells", "must be an odd number in 1..51, got " + str(r.los_cells));
+  }
+  if (!(r.start_x0_m < r.start_x1_m) || !(r.start_y0_m < r.start_y1_m)) {
+    fail("robots.start", "start region is empty (need x0 < x1 and y0 < y1)");
+  }
+  if (r.start_x0_m < 0 || r.start_x1_m > a.width_m || r.start_y0_m < 0 || r.start_y1_m > a.height_m) {
+    fail("robots.start", "start region must lie inside the arena");
+  }
+  if (r.penalty_constant_ticks < 0) fail("robots.penalty", "constant penalty must be >= 0 ticks");
+  if (r.nest_drop_ticks < 0) fail("robots.nest_drop_ticks", "must be >= 0");
+
+  probability("memory.rho", memory.rho);
+  if (!(memory.forget_below >= 0.0 && memory.forget_below < 1.0)) fail("memory.forget_below", "must be in [0, 1)");
+
+  probability("comm.beta_send", comm.beta_send);
+  probability("comm.beta_receive", comm.beta_receive);
+  probability("comm.min_tau", comm.min_tau);
+
+  if (channel.spec.empty()) fail("channel.spec", "must not be empty (use \"ideal\")");
+  positive("channel.range", channel.range_m);
+
+  if (run.ticks < 1) fail("run.ticks", "must be >= 1");
+  if (run.tick_ms < 1) fail("run.tick_ms", "must be >= 1 ms");
+  if (run.sample_every_ticks < 1) fail("run.sample_every", "must be >= 1");
+}
+
+}  // namespace waggle::experiment
