@@ -1,0 +1,127 @@
+#include "robots/belief_grid.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace waggle::robots {
+
+DecayTable::DecayTable(double rho, double forget_below) : rho_(rho), forget_below_(forget_below) {
+  const double f = 1.0 - rho;
+  // Enough entries to cover the forgetting horizon of tau = 1 (9,206 steps at
+  // rho = 0.001), capped so a tiny rho does not build a huge table.
+  constexpr std::size_t kCap = std::size_t{1} << 20;
+  table_.reserve(1024);
+  double v = 1.0;
+  table_.push_back(v);
+  if (f < 1.0) {
+    while (table_.size() < kCap) {
+      v *= f;
+      table_.push_back(v);
+      if (v < forget_below_) break;
+    }
+  }
+  forget_age_one_ = -1;
+  forget_age_one_ = forget_age(1.0);
+}
+
+double DecayTable::slow_factor(std::int64_t age) const {
+  if (rho_ == 0.0) return 1.0;
+  // Continue from the last table entry by powers; only reached past the table.
+  const auto last = static_cast<std::int64_t>(table_.size()) - 1;
+  return table_.back() * std::pow(1.0 - rho_, static_cast<double>(age - last));
+}
+
+std::int64_t DecayTable::forget_age(double tau0) const {
+  if (!(tau0 > 0.0) || rho_ == 0.0) return tau0 > 0.0 && tau0 < forget_below_ ? 0 : kNever;
+  if (tau0 == 1.0 && forget_age_one_ >= 0) return forget_age_one_;
+  if (tau0 < forget_below_) return 0;
+  // Binary search for the first k with tau0 * table[k] < forget_below.
+  std::int64_t lo = 0, hi = static_cast<std::int64_t>(table_.size()) - 1;
+  if (tau0 * table_[static_cast<std::size_t>(hi)] >= forget_below_) {
+    // Beyond the table: step on with factor() (rare; only for tiny rho).
+    std::int64_t k = static_cast<std::int64_t>(std::ceil(std::log(forget_below_ / tau0) / std::log(1.0 - rho_)));
+    if (k < hi) k = hi;
+    while (tau0 * factor(k) >= forget_below_) ++k;
+    while (k > 0 && tau0 * factor(k - 1) < forget_below_) --k;
+    return k;
+  }
+  while (lo < hi) {
+    const std::int64_t mid = lo + (hi - lo) / 2;
+    if (tau0 * table_[static_cast<std::size_t>(mid)] < forget_below_) hi = mid;
+    else lo = mid + 1;
+  }
+  return lo;
+}
+
+BeliefGrid::BeliefGrid(const world::GridGeometry& grid, const DecayTable& decay, bool empty_tau_observed)
+    : grid_(grid), decay_(&decay), empty_tau_observed_(empty_tau_observed) {
+  const auto n = static_cast<std::size_t>(grid.cells());
+  cells_.assign(n, Cell{});
+  state_.assign(n, static_cast<std::uint8_t>(CellState::kUnknown));
+  id_.assign(n, 0);
+  index_pos_.assign(n, -1);
+  block_cell_.assign(256, -1);
+  has_block_.reserve(64);
+}
+
+void BeliefGrid::index_add(int i) {
+  auto& pos = index_pos_[static_cast<std::size_t>(i)];
+  if (pos >= 0) return;
+  pos = static_cast<int>(has_block_.size());
+  has_block_.push_back(i);
+}
+
+void BeliefGrid::index_remove(int i) {
+  auto& pos = index_pos_[static_cast<std::size_t>(i)];
+  if (pos < 0) return;
+  const int last = has_block_.back();
+  has_block_[static_cast<std::size_t>(pos)] = last;
+  index_pos_[static_cast<std::size_t>(last)] = pos;
+  has_block_.pop_back();
+  pos = -1;
+}
+
+void BeliefGrid::prune() {
+  for (std::size_t k = 0; k < has_block_.size();) {
+    const int i = has_block_[k];
+    if (cells_[static_cast<std::size_t>(i)].forget_at <= now_) {
+      write(i, CellState::kUnknown, 0, 0.0);
+    } else {
+      ++k;
+    }
+  }
+}
+
+void BeliefGrid::write(int i, CellState s, std::uint8_t id, double tau) {
+  const auto u = static_cast<std::size_t>(i);
+  if (state_[u] == static_cast<std::uint8_t>(CellState::kHasBlock)) {
+    const std::uint8_t old = id_[u];
+    if (block_cell_[old] == i) block_cell_[old] = -1;
+    index_remove(i);
+  }
+  state_[u] = static_cast<std::uint8_t>(s);
+  id_[u] = s == CellState::kHasBlock ? id : 0;
+  Cell& c = cells_[u];
+  if (s == CellState::kUnknown) {
+    c = Cell{};
+    return;
+  }
+  c.tau0 = tau;
+  c.t0 = now_;
+  const std::int64_t age = decay_->forget_age(tau);
+  c.forget_at = age == DecayTable::kNever ? DecayTable::kNever : now_ + age;
+  if (s == CellState::kHasBlock) {
+    block_cell_[id] = i;
+    index_add(i);
+  }
+}
+
+void BeliefGrid::set(int i, CellState s, std::uint8_t id, double tau) {
+  if (s == CellState::kHasBlock && id != 0) {
+    const int other = block_cell_[id];
+    if (other >= 0 && other != i) write(other, CellState::kEmpty, 0, empty_tau_observed_ ? tau : 0.0);
+  }
+  write(i, s, id, tau);
+}
+
+}  // namespace waggle::robots

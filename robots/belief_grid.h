@@ -1,0 +1,129 @@
+#pragma once
+// BeliefGrid: one robot's belief about every cell of the arena: a state
+// (Unknown, Empty, HasBlock), a pheromone tau in [0, 1] and the block id it
+// believes is there.
+//
+// Decay is lazy. The grid keeps its own clock (decay steps so far); decay()
+// advances it by one step, which is tau <- (1 - rho) tau for every cell at
+// once. A cell stores the tau it was given (tau0) and the step it was given at
+// (t0); its tau now is tau0 * (1 - rho)^(now - t0), with (1 - rho)^k read from a
+// DecayTable built by repeated multiplication, so for tau0 = 1 it is bit-equal
+// to per-tick decay and otherwise within a few ulps of it.
+//
+// Forgetting: a cell whose tau is above 0 but below `forget_below` reads as
+// Unknown (tau 0, no block). The step at which that happens is computed when
+// the cell is written, so reads are O(1).
+//
+// A small index holds the cells believed HasBlock (at most one cell per block
+// id: believing block k at a cell moves it from any other cell, which then
+// reads Empty), so selection and target choice never scan the whole grid.
+//
+// Not thread-safe; one per robot. The DecayTable is shared and must outlive it.
+
+#include <cstdint>
+#include <limits>
+#include <vector>
+
+#include "net/packet.h"
+#include "world/grid.h"
+
+namespace waggle::robots {
+
+using net::CellState;
+
+// (1 - rho)^k for k = 0, 1, ... built by repeated multiplication, shared by the
+// robots of one run. Immutable after construction, so safe to share read-only.
+class DecayTable {
+ public:
+  // REQUIRES: 0 <= rho < 1, forget_below >= 0.
+  DecayTable(double rho, double forget_below);
+
+  double factor(std::int64_t age) const {
+    if (age < static_cast<std::int64_t>(table_.size())) return table_[static_cast<std::size_t>(age)];
+    return slow_factor(age);
+  }
+  // Smallest k >= 0 with tau0 * factor(k) < forget_below, or kNever if tau0 <= 0
+  // or tau never falls below it.
+  std::int64_t forget_age(double tau0) const;
+  double rho() const { return rho_; }
+  double forget_below() const { return forget_below_; }
+
+  static constexpr std::int64_t kNever = std::numeric_limits<std::int64_t>::max();
+
+ private:
+  double slow_factor(std::int64_t age) const;
+  double rho_, forget_below_;
+  std::vector<double> table_;
+  std::int64_t forget_age_one_ = kNever;
+};
+
+class BeliefGrid {
+ public:
+  // `empty_tau_observed`: an observed Empty cell gets tau 1 (and decays and is
+  // forgotten like a block) instead of tau 0 (FORDYCA).
+  BeliefGrid(const world::GridGeometry& grid, const DecayTable& decay, bool empty_tau_observed);
+
+  const world::GridGeometry& grid() const { return grid_; }
+  std::int64_t now() const { return now_; }
+
+  // One decay step for every cell (O(1)).
+  void decay() { ++now_; }
+
+  CellState state(int i) const {
+    const auto u = static_cast<std::size_t>(i);
+    const auto s = static_cast<CellState>(state_[u]);
+    if (s != CellState::kUnknown && cells_[u].forget_at <= now_) return CellState::kUnknown;
+    return s;
+  }
+  double tau(int i) const {
+    const auto u = static_cast<std::size_t>(i);
+    const Cell& c = cells_[u];
+    if (state_[u] == static_cast<std::uint8_t>(CellState::kUnknown) || c.forget_at <= now_) return 0.0;
+    return c.tau0 * decay_->factor(now_ - c.t0);
+  }
+  // The believed block id (0 unless the cell reads HasBlock).
+  std::uint8_t block(int i) const { return state(i) == CellState::kHasBlock ? id_[static_cast<std::size_t>(i)] : 0; }
+
+  // Line-of-sight observations: a block with id `id` (tau 1), or an empty cell.
+  void observe_block(int i, std::uint8_t id) { set(i, CellState::kHasBlock, id, 1.0); }
+  void observe_empty(int i) {
+    const auto u = static_cast<std::size_t>(i);
+    if (!empty_tau_observed_ && state_[u] == static_cast<std::uint8_t>(CellState::kEmpty) && cells_[u].tau0 == 0.0) return;
+    set(i, CellState::kEmpty, 0, empty_tau_observed_ ? 1.0 : 0.0);
+  }
+  // Sets a cell's belief (an observation or an accepted packet). HasBlock with
+  // id k removes k from any other cell it was believed on (that cell becomes
+  // Empty, with the Empty tau rule). Unknown clears the cell.
+  void set(int i, CellState s, std::uint8_t id, double tau);
+
+  // Cells believed HasBlock now (forgotten ones are dropped first). The order is
+  // deterministic but unspecified; callers break ties by cell index.
+  const std::vector<int>& has_block_cells() {
+    prune();
+    return has_block_;
+  }
+
+ private:
+  struct Cell {
+    double tau0 = 0.0;
+    std::int64_t t0 = 0;
+    std::int64_t forget_at = DecayTable::kNever;
+  };
+  void index_add(int i);
+  void index_remove(int i);
+  void prune();
+  void write(int i, CellState s, std::uint8_t id, double tau);
+
+  world::GridGeometry grid_;
+  const DecayTable* decay_;
+  bool empty_tau_observed_;
+  std::int64_t now_ = 0;
+  std::vector<Cell> cells_;
+  std::vector<std::uint8_t> state_;
+  std::vector<std::uint8_t> id_;
+  std::vector<int> has_block_;      // cells believed HasBlock (may hold forgotten ones until prune)
+  std::vector<int> index_pos_;      // position in has_block_, -1 if absent
+  std::vector<int> block_cell_;     // by block id: the cell believed to hold it, -1 if none
+};
+
+}  // namespace waggle::robots

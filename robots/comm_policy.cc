@@ -1,0 +1,138 @@
+#include "robots/comm_policy.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace waggle::robots {
+
+CommCounters& CommCounters::operator+=(const CommCounters& o) {
+  sent += o.sent;
+  refused_same_slot += o.refused_same_slot;
+  nothing_to_send += o.nothing_to_send;
+  received += o.received;
+  discarded_receive += o.discarded_receive;
+  integrated += o.integrated;
+  rejected_stale += o.rejected_stale;
+  rejected_malformed += o.rejected_malformed;
+  rejected_min_tau += o.rejected_min_tau;
+  return *this;
+}
+
+CommPolicy::CommPolicy(const CommParams& params, const world::GridGeometry& grid) : params_(params), grid_(grid) {
+  inv_dist_.resize(static_cast<std::size_t>(grid.cells()));
+  for (int i = 0; i < grid.cells(); ++i) {
+    const world::CellXY c = grid.cell_of_index(i);
+    const double d = std::hypot(grid.center_x_m(c.x) - params.nest_x_m, grid.center_y_m(c.y) - params.nest_y_m);
+    inv_dist_[static_cast<std::size_t>(i)] = 1.0 / std::max(d, 1e-9);
+  }
+}
+
+std::optional<int> CommPolicy::select(BeliefGrid& belief, core::Rng& rng) const {
+  switch (params_.selection) {
+    case Selection::kRandom:
+      return static_cast<int>(rng.below(static_cast<std::uint64_t>(grid_.cells())));
+    case Selection::kFordyca:
+      return select_fordyca(belief);
+    case Selection::kUtility:
+      break;
+  }
+  int best = -1;
+  double best_value = -1.0;
+  for (int i : belief.has_block_cells()) {
+    const double v = inv_dist_[static_cast<std::size_t>(i)] * belief.tau(i);  // num = 1
+    if (v > best_value || (v == best_value && i < best)) {
+      best_value = v;
+      best = i;
+    }
+  }
+  if (best < 0) return std::nullopt;
+  return best;
+}
+
+std::optional<int> CommPolicy::select_fordyca(BeliefGrid& belief) const {
+  const int nx = static_cast<int>(params_.nest_x_m);
+  const int ny = static_cast<int>(params_.nest_y_m);
+  int best_value = 0, best_x = 0, best_y = 0;
+  // FORDYCA scans i (column) outer, j (row) inner, keeping the first strict
+  // maximum; only HasBlock cells are valued, so the believed blocks suffice,
+  // visited in that same order.
+  const std::vector<int>& cells = belief.has_block_cells();
+  std::vector<int> order;  // small: the believed blocks
+  order.reserve(cells.size());
+  for (int i : cells) order.push_back(i);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    const world::CellXY ca = grid_.cell_of_index(a), cb = grid_.cell_of_index(b);
+    return ca.x != cb.x ? ca.x < cb.x : ca.y < cb.y;
+  });
+  for (int idx : order) {
+    const world::CellXY c = grid_.cell_of_index(idx);
+    const int i = c.x, j = c.y;
+    const int d = (((i - nx) ^ 2) + ((j - ny) ^ 2)) ^ (1 / 2);
+    const int inv = d == 0 ? 0 : 1 / d;
+    const int block_count = 1;
+    const int value = static_cast<int>(inv * block_count * belief.tau(idx));
+    if (value > best_value) {
+      best_value = value;
+      best_x = i;
+      best_y = j;
+    }
+  }
+  return grid_.index(best_x, best_y);
+}
+
+net::Packet CommPolicy::describe(const BeliefGrid& belief, int i) const {
+  const world::CellXY c = grid_.cell_of_index(i);
+  net::Packet p;
+  p.x = static_cast<std::uint8_t>(c.x);
+  p.y = static_cast<std::uint8_t>(c.y);
+  p.state = belief.state(i);
+  p.entity = belief.block(i);
+  p.pheromone = net::Packet::quantize_tau(belief.tau(i));
+  return p;
+}
+
+Verdict CommPolicy::accept(BeliefGrid& belief, const net::Packet& p) const {
+  if (!grid_.contains(p.x, p.y)) return Verdict::kMalformed;
+  if (p.state == CellState::kHasBlock && p.entity == 0) return Verdict::kMalformed;
+  if (params_.selection == Selection::kFordyca && (p.x == 0 || p.y == 0)) return Verdict::kMalformed;
+  const double tau_s = p.tau();
+  if (tau_s < params_.min_tau) return Verdict::kMinTau;
+  const int i = grid_.index(p.x, p.y);
+  if (tau_s <= belief.tau(i)) return Verdict::kStale;
+  belief.set(i, p.state, p.state == CellState::kHasBlock ? p.entity : 0, params_.accept_tau_reset ? 1.0 : tau_s);
+  return Verdict::kIntegrated;
+}
+
+Verdict CommPolicy::receive(BeliefGrid& belief, std::span<const std::uint8_t> bytes) const {
+  const net::DecodeResult r = net::decode(bytes);
+  if (!r.ok()) return Verdict::kMalformed;
+  return accept(belief, r.packet());
+}
+
+std::optional<net::Frame> CommPolicy::step(BeliefGrid& belief, std::span<const net::Received> inbox, core::Rng& rng,
+                                           CommCounters& counters) const {
+  const double p_receive = rng.uniform01();
+  counters.received += inbox.size();
+  if (p_receive < params_.beta_receive) {
+    for (const net::Received& r : inbox) {
+      switch (receive(belief, r.bytes)) {
+        case Verdict::kIntegrated: ++counters.integrated; break;
+        case Verdict::kStale: ++counters.rejected_stale; break;
+        case Verdict::kMalformed: ++counters.rejected_malformed; break;
+        case Verdict::kMinTau: ++counters.rejected_min_tau; break;
+      }
+    }
+  } else {
+    counters.discarded_receive += inbox.size();
+  }
+  const double p_send = rng.uniform01();
+  if (!(p_send < params_.beta_send)) return std::nullopt;
+  const std::optional<int> cell = select(belief, rng);
+  if (!cell) {
+    ++counters.nothing_to_send;
+    return std::nullopt;
+  }
+  return net::encode(describe(belief, *cell));
+}
+
+}  // namespace waggle::robots

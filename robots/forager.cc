@@ -1,0 +1,254 @@
+#include "robots/forager.h"
+
+#include <cmath>
+#include <numbers>
+
+namespace waggle::robots {
+
+int manipulation_penalty(PenaltyKind kind, int constant_ticks, std::int64_t tick) {
+  switch (kind) {
+    case PenaltyKind::kNone: return 0;
+    case PenaltyKind::kConstant: return constant_ticks < 1 ? 1 : constant_ticks;
+    case PenaltyKind::kSine: {
+      const double v = std::floor(50.0 * std::sin(2.0 * std::numbers::pi * 0.01 * static_cast<double>(tick)) + 50.0);
+      return v < 1.0 ? 1 : static_cast<int>(v);
+    }
+  }
+  return 0;
+}
+
+bool uses_memory(ControllerKind k) { return k != ControllerKind::kCrw; }
+bool communicates(ControllerKind k) {
+  return k == ControllerKind::kUtility || k == ControllerKind::kRcs || k == ControllerKind::kFordyca;
+}
+
+Forager::Forager(int id, const ForagerParams& params, const ForagerContext& ctx, std::uint64_t run_seed,
+                 net::RadioPort* port)
+    : id_(id),
+      params_(params),
+      ctx_(ctx),
+      port_(communicates(params.controller) ? port : nullptr),
+      motion_rng_(run_seed, "robot.motion", static_cast<std::uint64_t>(id)),
+      comm_rng_(run_seed, "robot.comm", static_cast<std::uint64_t>(id)) {
+  if (uses_memory(params.controller)) {
+    belief_ = std::make_unique<BeliefGrid>(ctx.arena->grid(), *ctx.decay, ctx.empty_tau_observed);
+  }
+}
+
+void Forager::tick(std::int64_t tick) {
+  perceive();
+  communicate();
+  act(tick);
+}
+
+void Forager::perceive() {
+  const world::Arena& arena = *ctx_.arena;
+  const world::GridGeometry& g = arena.grid();
+  const double x = ctx_.swarm->x(id_), y = ctx_.swarm->y(id_);
+  const world::CellXY me = g.cell_of(x, y);
+  const int half = params_.los_cells / 2;
+  const int x0 = std::max(0, me.x - half), x1 = std::min(g.width() - 1, me.x + half);
+  const int y0 = std::max(0, me.y - half), y1 = std::min(g.height() - 1, me.y + half);
+  if (belief_) {
+    BeliefGrid& b = *belief_;
+    for (int cy = y0; cy <= y1; ++cy) {
+      for (int cx = x0; cx <= x1; ++cx) {
+        const int i = g.index(cx, cy);
+        const world::BlockId truth = arena.block_at_index(i);
+        const CellState s = b.state(i);
+        if (s != CellState::kUnknown && (s == CellState::kHasBlock) != (truth != 0)) ++inaccuracies_;
+        if (truth != 0) b.observe_block(i, truth);
+        else b.observe_empty(i);
+      }
+    }
+    b.decay();
+  } else {
+    crw_seen_ = -1;
+    double best = 1e300;
+    for (int cy = y0; cy <= y1; ++cy) {
+      for (int cx = x0; cx <= x1; ++cx) {
+        const int i = g.index(cx, cy);
+        if (arena.block_at_index(i) == 0) continue;
+        const double dx = g.center_x_m(cx) - x, dy = g.center_y_m(cy) - y;
+        const double d2 = dx * dx + dy * dy;
+        if (d2 < best) {
+          best = d2;
+          crw_seen_ = i;
+        }
+      }
+    }
+  }
+}
+
+void Forager::communicate() {
+  if (port_ == nullptr || ctx_.policy == nullptr || !belief_) return;
+  const std::optional<net::Frame> frame = ctx_.policy->step(*belief_, port_->inbox(), comm_rng_, comm_);
+  port_->clear_inbox();
+  if (frame) {
+    if (port_->send(*frame) == net::SendStatus::kSent) ++comm_.sent;
+    else ++comm_.refused_same_slot;
+  }
+}
+
+void Forager::choose_target() {
+  target_ = -1;
+  if (belief_) {
+    const world::GridGeometry& g = ctx_.arena->grid();
+    const double x = ctx_.swarm->x(id_), y = ctx_.swarm->y(id_);
+    const double nx = ctx_.arena->nest_x_m(), ny = ctx_.arena->nest_y_m();
+    double best = -1.0;
+    for (int i : belief_->has_block_cells()) {
+      const world::CellXY c = g.cell_of_index(i);
+      const double bx = g.center_x_m(c.x), by = g.center_y_m(c.y);
+      const double to_robot = std::max(std::hypot(bx - x, by - y), 1e-9);
+      const double u = std::hypot(bx - nx, by - ny) / to_robot * std::exp(belief_->tau(i));
+      if (u > best || (u == best && i < target_)) {
+        best = u;
+        target_ = i;
+      }
+    }
+  } else {
+    target_ = crw_seen_;
+  }
+  state_ = target_ >= 0 ? ForagerState::kToBlock : ForagerState::kExplore;
+}
+
+bool Forager::target_valid() const {
+  if (target_ < 0) return false;
+  if (belief_) return belief_->state(target_) == CellState::kHasBlock;
+  return ctx_.arena->block_at_index(target_) != 0;
+}
+
+void Forager::move_along_heading(double speed_mps) {
+  world::Swarm& sw = *ctx_.swarm;
+  const double x = sw.x(id_), y = sw.y(id_), r = sw.radius_m();
+  const double sense = params_.sense_m;
+  double h = sw.heading(id_);
+  const double hx = std::cos(h), hy = std::sin(h);
+  double ax = 0.0, ay = 0.0;
+  bool obstacle = false;
+  if (x - r < sense && hx < 0) { ax += 1.0; obstacle = true; }
+  if (sw.width_m() - x - r < sense && hx > 0) { ax -= 1.0; obstacle = true; }
+  if (y - r < sense && hy < 0) { ay += 1.0; obstacle = true; }
+  if (sw.height_m() - y - r < sense && hy > 0) { ay -= 1.0; obstacle = true; }
+  const double reach = 2.0 * r + sense;
+  sw.for_each_near(x, y, reach, id_, [&](int j) {
+    const double dx = sw.x(j) - x, dy = sw.y(j) - y;
+    const double d2 = dx * dx + dy * dy;
+    if (d2 >= reach * reach || d2 <= 0.0) return;
+    if (dx * hx + dy * hy <= 0.0) return;  // behind: no threat
+    const double d = std::sqrt(d2);
+    ax -= dx / d;
+    ay -= dy / d;
+    obstacle = true;
+  });
+  if (obstacle) {
+    // Turn away: blend the heading with twice the unit escape direction, and
+    // jitter so that two robots facing each other do not mirror forever.
+    const double an = std::hypot(ax, ay);
+    double vx = hx, vy = hy;
+    if (an > 0) {
+      vx += 2.0 * ax / an;
+      vy += 2.0 * ay / an;
+    }
+    h = std::atan2(vy, vx) + motion_rng_.uniform(-params_.heading_noise_rad, params_.heading_noise_rad);
+    if (speed_mps > params_.explore_speed_mps) speed_mps = params_.explore_speed_mps;
+  }
+  const double step = speed_mps * params_.tick_s;
+  const double moved = sw.move(id_, step * std::cos(h), step * std::sin(h));
+  if (moved == 0.0) h += motion_rng_.uniform(-0.5 * std::numbers::pi, 0.5 * std::numbers::pi);
+  if (h > std::numbers::pi) h -= 2.0 * std::numbers::pi;
+  if (h < -std::numbers::pi) h += 2.0 * std::numbers::pi;
+  sw.set_heading(id_, h);
+}
+
+void Forager::wander(double speed_mps) {
+  world::Swarm& sw = *ctx_.swarm;
+  sw.set_heading(id_, sw.heading(id_) + motion_rng_.uniform(-params_.heading_noise_rad, params_.heading_noise_rad));
+  move_along_heading(speed_mps);
+}
+
+void Forager::steer_and_move(double goal_x, double goal_y, double speed_mps) {
+  world::Swarm& sw = *ctx_.swarm;
+  const double dx = goal_x - sw.x(id_), dy = goal_y - sw.y(id_);
+  const double d = std::hypot(dx, dy);
+  if (d > 1e-12) sw.set_heading(id_, std::atan2(dy, dx));
+  // Do not overshoot the goal.
+  const double max_speed = d / params_.tick_s;
+  move_along_heading(speed_mps < max_speed ? speed_mps : max_speed);
+}
+
+void Forager::act(std::int64_t tick) {
+  world::Arena& arena = *ctx_.arena;
+  world::Swarm& sw = *ctx_.swarm;
+  const world::GridGeometry& g = arena.grid();
+  switch (state_) {
+    case ForagerState::kExplore:
+      choose_target();
+      if (state_ == ForagerState::kExplore) {
+        wander(params_.explore_speed_mps);
+        return;
+      }
+      [[fallthrough]];
+    case ForagerState::kToBlock: {
+      if (!target_valid()) {
+        choose_target();
+        if (state_ == ForagerState::kExplore) {
+          wander(params_.explore_speed_mps);
+          return;
+        }
+      }
+      const world::CellXY me = g.cell_of(sw.x(id_), sw.y(id_));
+      if (g.index(me.x, me.y) == target_) {
+        const world::BlockId id = arena.take(target_);
+        if (belief_) belief_->observe_empty(target_);
+        target_ = -1;
+        if (id == 0) {  // the belief was wrong after all: pick the next target
+          state_ = ForagerState::kExplore;
+          return;
+        }
+        carrying_ = id;
+        wait_left_ = manipulation_penalty(params_.penalty, params_.penalty_constant_ticks, tick);
+        state_ = wait_left_ > 0 ? ForagerState::kPickupWait : ForagerState::kToNest;
+        return;
+      }
+      const world::CellXY t = g.cell_of_index(target_);
+      steer_and_move(g.center_x_m(t.x), g.center_y_m(t.y), params_.max_speed_mps);
+      return;
+    }
+    case ForagerState::kPickupWait:
+      if (--wait_left_ > 0) return;
+      state_ = ForagerState::kToNest;
+      return;
+    case ForagerState::kToNest:
+      if (!arena.in_nest(sw.x(id_), sw.y(id_))) {
+        steer_and_move(arena.nest_x_m(), arena.nest_y_m(), params_.max_speed_mps);
+        return;
+      }
+      state_ = ForagerState::kInNest;
+      nest_ticks_ = 0;
+      [[fallthrough]];
+    case ForagerState::kInNest:
+      if (nest_ticks_ < params_.nest_drop_ticks) {
+        ++nest_ticks_;
+        steer_and_move(arena.nest_x_m(), arena.nest_y_m(), params_.explore_speed_mps);
+        return;
+      }
+      wait_left_ = manipulation_penalty(params_.penalty, params_.penalty_constant_ticks, tick);
+      state_ = ForagerState::kDropWait;
+      if (wait_left_ > 0) return;
+      [[fallthrough]];
+    case ForagerState::kDropWait:
+      if (--wait_left_ > 0) return;
+      arena.deliver(carrying_);
+      carrying_ = 0;
+      ++delivered_;
+      // Leave the nest: face away from its centre.
+      sw.set_heading(id_, std::atan2(sw.y(id_) - arena.nest_y_m(), sw.x(id_) - arena.nest_x_m()) +
+                              motion_rng_.uniform(-0.25 * std::numbers::pi, 0.25 * std::numbers::pi));
+      state_ = ForagerState::kExplore;
+      return;
+  }
+}
+
+}  // namespace waggle::robots
