@@ -153,6 +153,10 @@ class Stage {
   virtual double reach_m() const;
   // True if the stage draws random numbers or keeps per-link state.
   virtual bool stateful() const { return false; }
+  // True if the stage only drops links of length >= reach_m() and adds
+  // fixed_latency() (range, delay(const, d)): such channels skip evaluate().
+  virtual bool fixed() const { return false; }
+  virtual core::Time fixed_latency() const { return {}; }
   // Called once per new directed link (link = dense index 0, 1, ...) before
   // its first apply(); `rng` is this stage's stream for the link.
   virtual void add_link(std::size_t link, core::Rng rng);

@@ -56,7 +56,7 @@ struct MediumCounters {
   std::uint64_t out_of_range = 0;       // per broadcast, the other nodes beyond the reach
   std::uint64_t delivered = 0;          // frames appended to an inbox
   std::uint64_t lost = 0;               // dropped by a stage (sum of lost_by_stage)
-  std::uint64_t corrupted = 0;          // delivered-or-collided frames whose bytes changed
+  std::uint64_t corrupted = 0;          // delivered frames (copies too) whose bytes changed
   std::uint64_t duplicated = 0;         // extra copies made by duplicate stages
   std::uint64_t collided = 0;           // frames lost to collisions (collide stage)
   // One entry per stage in pipeline order: (stage name, frames it dropped).
@@ -108,7 +108,8 @@ class Medium {
   // row per link verdict, written when final (drops at the send, deliveries
   // at arrival, collisions when detected). verdict is delivered, lost or
   // collided; cause is the stage name for lost, "collide" for collided, and
-  // "corrupt" / "duplicate" / "" for delivered; time_ns is the send time.
+  // for delivered "", "corrupt", "duplicate" (the extra copy) or
+  // "corrupt+duplicate"; time_ns is the send time; latency_ns is empty for lost.
   void open_trace(const std::string& path);
   // Flushes and renames the trace files into place. Throws std::runtime_error
   // naming the path on an I/O failure. Idempotent.

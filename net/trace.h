@@ -23,14 +23,14 @@ inline constexpr int kPcapLinkType = 147;
 class PcapWriter {
  public:
   // Opens "<path>.partial" through libpcap (pcap_open_dead + pcap_dump_open,
-  // DLT_USER0, snaplen 65535, microsecond timestamps).
+  // DLT_USER0, snaplen 65535, nanosecond timestamps: pcap magic 0xa1b23c4d).
   explicit PcapWriter(const std::string& path);
   ~PcapWriter();
   PcapWriter(const PcapWriter&) = delete;
   PcapWriter& operator=(const PcapWriter&) = delete;
 
-  // One record: the frame at simulated time `time_ns` (>= 0), truncated to
-  // whole microseconds (the pcap format's resolution).
+  // One record: the frame at simulated time `time_ns` (>= 0), exact to the
+  // nanosecond.
   void write(std::int64_t time_ns, const Frame& frame);
   // Flushes, closes and renames into place. Idempotent.
   void commit();
@@ -55,7 +55,8 @@ class TraceWriter {
   TraceWriter(const TraceWriter&) = delete;
   TraceWriter& operator=(const TraceWriter&) = delete;
 
-  // time_ns,sender,receiver,verdict,cause,latency_ns
+  // time_ns,sender,receiver,verdict,cause,latency_ns; a negative latency
+  // leaves that field empty (a lost frame has none).
   void row(std::int64_t time_ns, std::uint32_t sender, std::uint32_t receiver,
            std::string_view verdict, std::string_view cause, std::int64_t latency_ns);
   void commit();

@@ -1,0 +1,356 @@
+#include "net/medium.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "net/trace.h"
+
+namespace waggle::net {
+
+SendStatus RadioPort::send(const Frame& frame) { return medium_->transmit(*this, frame); }
+
+std::uint64_t MediumCounters::lost_by(std::string_view stage_name) const {
+  std::uint64_t n = 0;
+  for (const auto& [name, count] : lost_by_stage) {
+    if (name == stage_name) n += count;
+  }
+  return n;
+}
+
+namespace {
+constexpr std::uint8_t kItemCorrupted = 1;
+constexpr std::uint8_t kItemDuplicate = 2;
+constexpr std::uint32_t kNone = UINT32_MAX;
+// Positions beyond this (m) are refused: they would overflow cell coordinates.
+constexpr double kMaxCoordinate_m = 1e9;
+// The dense grid never grows beyond this many cells.
+constexpr std::int64_t kMaxCells = std::int64_t{1} << 24;
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// Spatial hash: a dense grid of square cells of side >= the reach, each cell an
+// intrusive doubly linked list of nodes, so a move is O(1) and never allocates.
+// The grid grows (rebuilt in O(N + cells)) when a node leaves its bounds. A
+// broadcast scans the 3 x 3 cells around the sender.
+
+class Medium::Grid {
+ public:
+  explicit Grid(double cell_m) : inv_cell_(std::isfinite(cell_m) && cell_m > 0.0 ? 1.0 / cell_m : 0.0) {}
+
+  void add(NodeId id, double x, double y) {
+    next_.push_back(kNone);
+    prev_.push_back(kNone);
+    cell_.push_back(kNone);
+    cx_.push_back(0);
+    cy_.push_back(0);
+    place(id, x, y);
+  }
+
+  void move(NodeId id, double x, double y) {
+    const std::int64_t cx = coord(x);
+    const std::int64_t cy = coord(y);
+    if (cx == cx_[id] && cy == cy_[id] && cell_[id] != kNone) return;
+    unlink(id);
+    place(id, x, y);
+  }
+
+  // Calls f(id) for every node in the 3 x 3 cells around (x, y).
+  template <class F>
+  void for_near(double x, double y, F&& f) const {
+    const std::int64_t cx = coord(x) - ox_;
+    const std::int64_t cy = coord(y) - oy_;
+    const std::int64_t x0 = std::max<std::int64_t>(cx - 1, 0);
+    const std::int64_t x1 = std::min<std::int64_t>(cx + 1, w_ - 1);
+    const std::int64_t y0 = std::max<std::int64_t>(cy - 1, 0);
+    const std::int64_t y1 = std::min<std::int64_t>(cy + 1, h_ - 1);
+    for (std::int64_t gy = y0; gy <= y1; ++gy) {
+      for (std::int64_t gx = x0; gx <= x1; ++gx) {
+        for (std::uint32_t n = head_[static_cast<std::size_t>(gy * w_ + gx)]; n != kNone; n = next_[n]) f(n);
+      }
+    }
+  }
+
+ private:
+  std::int64_t coord(double v) const { return static_cast<std::int64_t>(std::floor(v * inv_cell_)); }
+
+  void unlink(NodeId id) {
+    const std::uint32_t c = cell_[id];
+    if (prev_[id] != kNone) {
+      next_[prev_[id]] = next_[id];
+    } else {
+      head_[c] = next_[id];
+    }
+    if (next_[id] != kNone) prev_[next_[id]] = prev_[id];
+    next_[id] = prev_[id] = cell_[id] = kNone;
+  }
+
+  void link(NodeId id) {
+    const auto c = static_cast<std::uint32_t>((cy_[id] - oy_) * w_ + (cx_[id] - ox_));
+    cell_[id] = c;
+    prev_[id] = kNone;
+    next_[id] = head_[c];
+    if (head_[c] != kNone) prev_[head_[c]] = id;
+    head_[c] = id;
+  }
+
+  void place(NodeId id, double x, double y) {
+    cx_[id] = coord(x);
+    cy_[id] = coord(y);
+    if (w_ == 0 || cx_[id] < ox_ || cx_[id] >= ox_ + w_ || cy_[id] < oy_ || cy_[id] >= oy_ + h_) {
+      regrow(cx_[id], cy_[id]);
+    }
+    link(id);
+  }
+
+  // Grows the bounds to include cell (cx, cy) with a margin, and relinks
+  // every placed node (in id order, so the result does not depend on history).
+  void regrow(std::int64_t cx, std::int64_t cy) {
+    std::int64_t x0 = cx, x1 = cx, y0 = cy, y1 = cy;
+    if (w_ > 0) {
+      x0 = std::min(x0, ox_);
+      x1 = std::max(x1, ox_ + w_ - 1);
+      y0 = std::min(y0, oy_);
+      y1 = std::max(y1, oy_ + h_ - 1);
+    }
+    const std::int64_t mx = std::max<std::int64_t>(4, (x1 - x0 + 1) / 2);
+    const std::int64_t my = std::max<std::int64_t>(4, (y1 - y0 + 1) / 2);
+    x0 -= mx;
+    x1 += mx;
+    y0 -= my;
+    y1 += my;
+    const std::int64_t w = x1 - x0 + 1;
+    const std::int64_t h = y1 - y0 + 1;
+    if (w > kMaxCells / h) {
+      throw std::invalid_argument("node positions span too large an area for the medium's spatial hash (" +
+                                  std::to_string(w) + " x " + std::to_string(h) + " cells)");
+    }
+    ox_ = x0;
+    oy_ = y0;
+    w_ = w;
+    h_ = h;
+    head_.assign(static_cast<std::size_t>(w * h), kNone);
+    // The node being placed is unlinked (cell kNone); place() links it.
+    for (std::uint32_t id = 0; id < next_.size(); ++id) {
+      if (cell_[id] != kNone) link(id);
+    }
+  }
+
+  double inv_cell_;
+  std::int64_t ox_ = 0, oy_ = 0, w_ = 0, h_ = 0;
+  std::vector<std::uint32_t> head_;
+  std::vector<std::uint32_t> next_, prev_, cell_;
+  std::vector<std::int64_t> cx_, cy_;
+};
+
+// ---------------------------------------------------------------------------
+
+Medium::Medium(core::Simulator& sim, std::unique_ptr<Channel> channel, std::uint64_t run_seed,
+               core::Time slot)
+    : sim_(sim), channel_(std::move(channel)), slot_(slot) {
+  if (channel_ == nullptr) throw std::invalid_argument("Medium: null channel");
+  if (slot_ <= core::Time{}) throw std::invalid_argument("Medium: slot must be > 0, got " + slot_.to_string());
+  channel_->reset(run_seed);
+  reach_m_ = channel_->reach_m();
+  reach_sq_m2_ = reach_m_ * reach_m_;
+  grid_ = std::make_unique<Grid>(reach_m_);
+  lost_by_stage_.assign(channel_->stage_count(), 0);
+  for (std::size_t i = 0; i < channel_->stage_count(); ++i) {
+    counters_.lost_by_stage.emplace_back(std::string(channel_->stage(i).name()), 0);
+  }
+}
+
+Medium::~Medium() = default;
+
+RadioPort& Medium::add_node() {
+  const auto id = static_cast<NodeId>(ports_.size());
+  RadioPort& p = port_store_.emplace_back(*this, id);
+  ports_.push_back(&p);
+  pos_.push_back(Pos{});
+  airborne_.emplace_back();
+  grid_->add(id, 0.0, 0.0);
+  return p;
+}
+
+void Medium::set_position(NodeId id, double x_m, double y_m) {
+  if (id >= ports_.size()) {
+    throw std::invalid_argument("Medium::set_position: unknown node " + std::to_string(id));
+  }
+  if (!std::isfinite(x_m) || !std::isfinite(y_m) || std::fabs(x_m) > kMaxCoordinate_m ||
+      std::fabs(y_m) > kMaxCoordinate_m) {
+    throw std::invalid_argument("Medium::set_position: node " + std::to_string(id) +
+                                " has a non-finite or absurd position");
+  }
+  pos_[id] = Pos{x_m, y_m};
+  grid_->move(id, x_m, y_m);
+}
+
+const MediumCounters& Medium::counters() const {
+  for (std::size_t i = 0; i < lost_by_stage_.size(); ++i) counters_.lost_by_stage[i].second = lost_by_stage_[i];
+  return counters_;
+}
+
+std::uint32_t Medium::batch_for(std::int64_t arrival_ns) {
+  for (const auto& [t, b] : open_batches_) {
+    if (t == arrival_ns) return b;
+  }
+  std::uint32_t b = free_batch_;
+  if (b != kNone) {
+    free_batch_ = batches_[b].next_free;
+  } else {
+    b = static_cast<std::uint32_t>(batches_.size());
+    batches_.emplace_back();
+  }
+  batches_[b].arrival_ns = arrival_ns;
+  batches_[b].next_free = kNone;
+  open_batches_.emplace_back(arrival_ns, b);
+  sim_.schedule_at(core::Time::ns(arrival_ns), core::EventClass::kDelivery, [this, b] { deliver(b); });
+  return b;
+}
+
+void Medium::add_item(std::int64_t arrival_ns, const Item& item, core::Time airtime) {
+  const std::uint32_t b = batch_for(arrival_ns);
+  std::vector<Item>& items = batches_[b].items;
+  const auto index = static_cast<std::uint32_t>(items.size());
+  items.push_back(item);
+  if (airtime > core::Time{}) {
+    const std::int64_t start = std::max(item.sent_ns, arrival_ns - airtime.count_ns());
+    collide_at(item.receiver, start, arrival_ns, b, index);
+  }
+}
+
+void Medium::collide_at(NodeId receiver, std::int64_t start_ns, std::int64_t end_ns, std::uint32_t batch,
+                        std::uint32_t item) {
+  std::vector<Airborne>& air = airborne_[receiver];
+  const std::int64_t now = sim_.now().count_ns();
+  // Frames that ended by now cannot overlap a frame starting at or after now.
+  std::erase_if(air, [now](const Airborne& a) { return a.end_ns <= now; });
+  bool hit = false;
+  auto kill = [this](std::uint32_t b, std::uint32_t i) {
+    Item& it = batches_[b].items[i];
+    it.alive = false;
+    ++counters_.collided;
+    if (trace_) trace_row(it.sent_ns, it.sender, it.receiver, "collided", "collide",
+                          batches_[b].arrival_ns - it.sent_ns);
+  };
+  for (Airborne& a : air) {
+    if (a.start_ns < end_ns && start_ns < a.end_ns) {
+      hit = true;
+      if (a.batch != kNone) {
+        kill(a.batch, a.item);
+        a.batch = kNone;
+      }
+    }
+  }
+  if (hit) {
+    kill(batch, item);
+    air.push_back(Airborne{start_ns, end_ns, kNone, 0});
+  } else {
+    air.push_back(Airborne{start_ns, end_ns, batch, item});
+  }
+}
+
+SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
+  const core::Time now = sim_.now();
+  const std::int64_t slot_index = now.whole_ticks(slot_);
+  if (port.last_send_slot_ == slot_index) {
+    ++counters_.refused_same_slot;
+    return SendStatus::kRefusedSameSlot;
+  }
+  port.last_send_slot_ = slot_index;
+  ++counters_.sent;
+  const std::int64_t now_ns = now.count_ns();
+  if (pcap_) pcap_->write(now_ns, frame);
+
+  const NodeId s = port.id();
+  const Pos p = pos_[s];
+  std::uint64_t offered = 0;
+  open_batches_.clear();
+  if (channel_->deterministic()) {
+    // Every link shorter than the reach delivers the frame unchanged after a
+    // fixed latency: one batch, no channel calls.
+    const std::int64_t arrival = now_ns + channel_->constant_latency().count_ns();
+    std::vector<Item>* items = nullptr;
+    grid_->for_near(p.x, p.y, [&](NodeId r) {
+      if (r == s) return;
+      const double dx = pos_[r].x - p.x;
+      const double dy = pos_[r].y - p.y;
+      if (!(dx * dx + dy * dy < reach_sq_m2_)) return;
+      ++offered;
+      if (items == nullptr) items = &batches_[batch_for(arrival)].items;
+      items->push_back(Item{frame, true, 0, r, s, now_ns});
+    });
+  } else {
+    const core::Time airtime = channel_->collide_airtime();
+    grid_->for_near(p.x, p.y, [&](NodeId r) {
+      if (r == s) return;
+      const double dx = pos_[r].x - p.x;
+      const double dy = pos_[r].y - p.y;
+      const double d2 = dx * dx + dy * dy;
+      if (!(d2 < reach_sq_m2_)) return;
+      ++offered;
+      Verdict v;
+      v.bytes = frame;
+      channel_->evaluate(LinkInput{s, r, d2, now}, v);
+      if (!v.delivered) {
+        ++lost_by_stage_[v.cause];
+        ++counters_.lost;
+        if (trace_) trace_row(now_ns, s, r, "lost", channel_->stage(v.cause).name(), -1);
+        return;
+      }
+      Item it{v.bytes, true, static_cast<std::uint8_t>(v.corrupted ? kItemCorrupted : 0), r, s, now_ns};
+      const std::int64_t arrival = now_ns + v.latency.count_ns();
+      add_item(arrival, it, v.airtime > core::Time{} ? v.airtime : airtime);
+      if (v.duplicated) {
+        ++counters_.duplicated;
+        it.flags |= kItemDuplicate;
+        add_item(arrival + v.duplicate_extra.count_ns(), it, v.airtime > core::Time{} ? v.airtime : airtime);
+      }
+    });
+  }
+  counters_.offered += offered;
+  counters_.out_of_range += (ports_.size() - 1) - offered;
+  return SendStatus::kSent;
+}
+
+void Medium::deliver(std::uint32_t b) {
+  Batch& batch = batches_[b];
+  const core::Time arrived = core::Time::ns(batch.arrival_ns);
+  for (const Item& it : batch.items) {
+    if (!it.alive) continue;
+    ports_[it.receiver]->inbox_.push_back(Received{it.bytes, arrived});
+    ++counters_.delivered;
+    if ((it.flags & kItemCorrupted) != 0) ++counters_.corrupted;
+    if (trace_) {
+      static constexpr std::string_view kCause[] = {"", "corrupt", "duplicate", "corrupt+duplicate"};
+      trace_row(it.sent_ns, it.sender, it.receiver, "delivered", kCause[it.flags & 3],
+                batch.arrival_ns - it.sent_ns);
+    }
+  }
+  batch.items.clear();
+  batch.next_free = free_batch_;
+  free_batch_ = b;
+}
+
+void Medium::trace_row(std::int64_t sent_ns, NodeId sender, NodeId receiver, std::string_view verdict,
+                       std::string_view cause, std::int64_t latency_ns) {
+  trace_->row(sent_ns, sender, receiver, verdict, cause, latency_ns);
+}
+
+void Medium::open_pcap(const std::string& path) {
+  pcap_.reset();
+  pcap_ = std::make_unique<PcapWriter>(path);
+}
+
+void Medium::open_trace(const std::string& path) {
+  trace_.reset();
+  trace_ = std::make_unique<TraceWriter>(path);
+}
+
+void Medium::close_traces() {
+  if (pcap_) pcap_->commit();
+  if (trace_) trace_->commit();
+}
+
+}  // namespace waggle::net
