@@ -123,6 +123,15 @@ BlockId Arena::take(int i) {
   return id;
 }
 
+bool Arena::relocate(BlockId id, int i) {
+  if (i < 0 || i >= grid_.cells() || cells_[static_cast<std::size_t>(i)] != 0) return false;
+  if (id < 1 || id > params_.blocks || block_cell_[id] < 0) return false;
+  cells_[static_cast<std::size_t>(block_cell_[id])] = 0;
+  cells_[static_cast<std::size_t>(i)] = id;
+  block_cell_[id] = i;
+  return true;
+}
+
 void Arena::deliver(BlockId id) {
   ++delivered_;
   place(id, respawn_rng_);

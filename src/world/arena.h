@@ -84,6 +84,10 @@ class Arena {
   // a random free candidate cell. REQUIRES: `id` is carried.
   void deliver(BlockId id);
 
+  // Moves block `id` (on a cell) to the free cell index `i`, for hand-built
+  // scenes. Returns false, changing nothing, if `i` is taken or outside the grid.
+  bool relocate(BlockId id, int i);
+
   // The candidate cells of the distribution (indices), for tests and outputs.
   const std::vector<int>& candidates() const { return candidates_; }
 

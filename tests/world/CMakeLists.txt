@@ -1,0 +1,1 @@
+waggle_add_test(world_test grid_test.cc arena_test.cc swarm_test.cc LIBS waggle_world)
