@@ -1,0 +1,510 @@
+#include "net/channel.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <numbers>
+#include <vector>
+
+namespace waggle::net {
+namespace {
+
+using ::testing::HasSubstr;
+
+constexpr std::uint64_t kSeed = 20240611;
+const Frame kFrame = {0x11, 0x2a, 0x03, 0x00, 0x07, 0x80};
+
+std::unique_ptr<Channel> make(std::string_view spec, std::uint64_t seed = kSeed) {
+  auto c = parse_channel(spec);
+  c->reset(seed);
+  return c;
+}
+
+Verdict eval(Channel& c, NodeId s, NodeId r, double d_m = 1.0, core::Time now = {}) {
+  Verdict v;
+  v.bytes = kFrame;
+  c.evaluate(LinkInput{s, r, d_m * d_m, now}, v);
+  return v;
+}
+
+// Binomial tolerance: `sigmas` standard deviations of a count of n trials at p.
+double binomial_tol(double n, double p, double sigmas = 5.0) { return sigmas * std::sqrt(n * p * (1 - p)); }
+
+double phi(double z) { return 0.5 * std::erfc(-z / std::numbers::sqrt2); }
+
+// ---------------------------------------------------------------------------
+// Parsing
+
+TEST(ChannelParse, IdealIsUnitDiskTwoMetresOneTick) {
+  auto c = parse_channel("ideal");
+  EXPECT_EQ(c->describe(), "range(2) | delay(const, 200ms)");
+  EXPECT_DOUBLE_EQ(c->reach_m(), 2.0);
+  EXPECT_TRUE(c->deterministic());
+  EXPECT_EQ(c->constant_latency(), core::Time::ms(200));
+  EXPECT_EQ(c->collide_airtime(), core::Time{});
+}
+
+TEST(ChannelParse, DefaultsFollowTheCaller) {
+  auto c = parse_channel("ideal", ChannelDefaults{3.5, core::Time::ms(100)});
+  EXPECT_EQ(c->describe(), "range(3.5) | delay(const, 100ms)");
+}
+
+TEST(ChannelParse, MissingRangeAndDelayAreFilledIn) {
+  EXPECT_EQ(parse_channel("bernoulli(0.1)")->describe(), "range(2) | bernoulli(0.1) | delay(const, 200ms)");
+  EXPECT_EQ(parse_channel("collide(1ms)")->describe(), "range(2) | delay(const, 200ms) | collide(1ms)");
+  EXPECT_EQ(parse_channel("ideal | delay(exp, 5ms)")->describe(), "range(2) | delay(exp, 5ms)");
+  EXPECT_EQ(parse_channel("logdistance(2, 3, 0)")->describe(),
+            "logdistance(2, 3, 0, 2) | delay(const, 200ms)");
+}
+
+TEST(ChannelParse, CanonicalFormParsesBackToItself) {
+  const char* specs[] = {
+      "range(2) | bernoulli(0.1) | delay(const, 200ms)",
+      "  range( 2.5m ) |bernoulli(p=0.25)|gilbert(0.01,0.3)| corrupt(0.1, 3) | duplicate(0.2, extra=3ms) "
+      "| delay(uniform, 0, 10ms) | delay(normal, mean=1ms, sd=200us) | delay(exp, 1.5s) | collide(500us)",
+      "logdistance(d50=2, n=2.5, sigma=3dB) | gilbert(loss=0.3, burst=5)",
+  };
+  for (const char* s : specs) {
+    const std::string canon = parse_channel(s)->describe();
+    EXPECT_EQ(parse_channel(canon)->describe(), canon) << s;
+  }
+  EXPECT_EQ(parse_channel(specs[1])->describe(),
+            "range(2.5) | bernoulli(0.25) | gilbert(0.01, 0.3, 0, 1) | corrupt(0.1, 3) | "
+            "duplicate(0.2, 3ms) | delay(uniform, 0s, 10ms) | delay(normal, 1ms, 200us) | delay(exp, 1.5s) | "
+            "collide(500us)");
+}
+
+TEST(ChannelParse, GilbertMeanLossBurstForm) {
+  // loss 0.3, burst 5: r = 1/5, p = 0.3 * 0.2 / 0.7 = 0.0857..., h = 0, k = 1.
+  const std::string d = parse_channel("gilbert(loss=0.3, burst=5)")->stage(1).describe();
+  EXPECT_THAT(d, ::testing::StartsWith("gilbert(0.085714285714285"));
+  EXPECT_THAT(d, ::testing::EndsWith(", 0.2, 0, 1)"));
+}
+
+TEST(ChannelParse, TimeUnits) {
+  EXPECT_EQ(parse_channel("delay(const, 7ns)")->constant_latency(), core::Time::ns(7));
+  EXPECT_EQ(parse_channel("delay(const, 7us)")->constant_latency(), core::Time::us(7));
+  EXPECT_EQ(parse_channel("delay(const, 7ms)")->constant_latency(), core::Time::ms(7));
+  EXPECT_EQ(parse_channel("delay(const, 1.5s)")->constant_latency(), core::Time::ms(1500));
+  EXPECT_EQ(parse_channel("delay(const, 0)")->constant_latency(), core::Time{});
+}
+
+struct BadSpec {
+  const char* spec;
+  std::size_t column;
+  const char* says;
+};
+
+class ChannelParseError : public ::testing::TestWithParam<BadSpec> {};
+
+TEST_P(ChannelParseError, PointsAtTheOffendingPart) {
+  const BadSpec& b = GetParam();
+  try {
+    parse_channel(b.spec);
+    FAIL() << "accepted: " << b.spec;
+  } catch (const ChannelSpecError& e) {
+    EXPECT_EQ(e.column(), b.column) << e.what();
+    EXPECT_THAT(e.message(), HasSubstr(b.says)) << e.what();
+    EXPECT_EQ(e.spec(), b.spec);
+    // what() quotes the spec and puts a caret under the column.
+    const std::string w = e.what();
+    EXPECT_THAT(w, HasSubstr(std::string("\n  ") + b.spec + "\n"));
+    const std::string caret_line = w.substr(w.rfind('\n') + 1);
+    EXPECT_EQ(caret_line.find('^'), 2 + b.column - 1) << w;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Specs, ChannelParseError,
+    ::testing::Values(BadSpec{"", 1, "empty spec"}, BadSpec{"   ", 1, "empty spec"},
+                      BadSpec{"range(2) | bernuolli(0.1)", 12, "unknown stage \"bernuolli\""},
+                      BadSpec{"range(2) | | bernoulli(0.1)", 12, "empty stage"},
+                      BadSpec{"range(2) |", 11, "empty stage"},
+                      BadSpec{"range()", 7, "missing parameter \"r\""},
+                      BadSpec{"range", 6, "missing parameter \"r\""},
+                      BadSpec{"range(-1)", 7, "out of range"},
+                      BadSpec{"range(0)", 7, "out of range"},
+                      BadSpec{"range(2km)", 7, "bad unit \"km\""},
+                      BadSpec{"range(two)", 7, "expects a number"},
+                      BadSpec{"range(2, 3)", 10, "too many parameters"},
+                      BadSpec{"range(2", 8, "missing ')'"},
+                      BadSpec{"range(2))", 9, "unmatched ')'"},
+                      BadSpec{"range 2", 7, "expected '('"},
+                      BadSpec{"bernoulli(1.5)", 11, "out of range [0, 1]"},
+                      BadSpec{"bernoulli(nan)", 11, "finite"},
+                      BadSpec{"bernoulli(p=0.1, q=2)", 18, "unknown parameter \"q\""},
+                      BadSpec{"bernoulli(0.1, p=0.2)", 16, "given twice"},
+                      BadSpec{"bernoulli(p=0.1, 0.2)", 18, "positional parameter after a named one"},
+                      BadSpec{"delay(const, 200)", 14, "needs a time unit"},
+                      BadSpec{"delay(const, 200xs)", 14, "bad unit \"xs\""},
+                      BadSpec{"delay(const, -1ms)", 14, ">= 0"},
+                      BadSpec{"delay(warp, 1ms)", 7, "unknown kind \"warp\""},
+                      BadSpec{"delay(uniform, 5ms, 1ms)", 21, "must be >= lo"},
+                      BadSpec{"delay(exp, 0)", 12, "> 0"},
+                      BadSpec{"delay(normal, 1ms)", 18, "missing parameter \"sd\""},
+                      BadSpec{"gilbert(0, 0.5)", 9, "out of range (0, 1]"},
+                      BadSpec{"gilbert(loss=0.3, burst=5, p=0.1)", 1, "not both"},
+                      BadSpec{"gilbert(loss=0.9, burst=1)", 1, "raise the burst length"},
+                      BadSpec{"gilbert(loss=1, burst=3)", 14, "out of range (0, 1)"},
+                      BadSpec{"gilbert(loss=0.2, burst=0.5)", 25, "out of range [1, inf)"},
+                      BadSpec{"corrupt(0.1, 49)", 14, "out of range [1, 48]"},
+                      BadSpec{"corrupt(0.1, 1.5)", 14, "expects an integer"},
+                      BadSpec{"collide(1ms) | bernoulli(0.1)", 1, "collide must be the last stage"},
+                      BadSpec{"collide(0)", 9, "> 0"},
+                      BadSpec{"ideal(3)", 7, "takes no parameters"},
+                      BadSpec{"logdistance(2, 0)", 16, "out of range"},
+                      BadSpec{"range(2) | bernoulli(0.1) delay(const, 1ms)", 26, "unexpected text after ')'"}));
+
+TEST(ChannelParse, KnownStagesListEveryFactory) {
+  for (const StageInfo& s : known_stages()) {
+    if (s.name == "ideal") continue;
+    // Each known name is accepted by the parser (its error, if any, is about parameters).
+    try {
+      parse_channel(std::string(s.name) + "()");
+    } catch (const ChannelSpecError& e) {
+      EXPECT_THAT(e.message(), ::testing::Not(HasSubstr("unknown stage"))) << s.name;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Range
+
+TEST(ChannelRange, ExactlyAtJustBelowJustAbove) {
+  auto c = make("range(2) | delay(const, 0)");
+  EXPECT_FALSE(eval(*c, 0, 1, 2.0).delivered);                          // exactly r: out (ARGoS: d < r)
+  EXPECT_TRUE(eval(*c, 0, 1, std::nextafter(2.0, 0.0)).delivered);      // just below
+  EXPECT_FALSE(eval(*c, 0, 1, std::nextafter(2.0, 3.0)).delivered);     // just above
+  EXPECT_TRUE(eval(*c, 0, 1, 0.0).delivered);
+  const Verdict v = eval(*c, 0, 1, 2.0);
+  EXPECT_EQ(v.cause, 0);
+}
+
+// ---------------------------------------------------------------------------
+// Bernoulli
+
+TEST(ChannelBernoulli, LossRateMatchesP) {
+  auto c = make("bernoulli(0.1)");
+  const int n = 200'000;
+  int lost = 0;
+  for (int i = 0; i < n; ++i) {
+    const Verdict v = eval(*c, 3, 4);
+    if (!v.delivered) {
+      ++lost;
+      ASSERT_EQ(v.cause, 1);  // range is stage 0
+    }
+  }
+  EXPECT_NEAR(lost, 0.1 * n, binomial_tol(n, 0.1));
+}
+
+TEST(ChannelBernoulli, ZeroAndOneAreExact) {
+  auto never = make("bernoulli(0)");
+  auto always = make("bernoulli(1)");
+  for (int i = 0; i < 10'000; ++i) {
+    ASSERT_TRUE(eval(*never, 0, 1).delivered);
+    ASSERT_FALSE(eval(*always, 0, 1).delivered);
+  }
+}
+
+std::vector<bool> losses(Channel& c, NodeId s, NodeId r, int n) {
+  std::vector<bool> out;
+  for (int i = 0; i < n; ++i) out.push_back(!eval(c, s, r).delivered);
+  return out;
+}
+
+TEST(ChannelStreams, LinksAreIndependent) {
+  // At p = 0.5, two independent links agree on about half the packets.
+  auto c = make("bernoulli(0.5)");
+  const int n = 100'000;
+  // Interleave the links, so shared state would show.
+  std::vector<bool> a, b, back;
+  for (int i = 0; i < n; ++i) {
+    a.push_back(!eval(*c, 0, 1).delivered);
+    b.push_back(!eval(*c, 0, 2).delivered);
+    back.push_back(!eval(*c, 1, 0).delivered);
+  }
+  int ab = 0, aback = 0;
+  for (int i = 0; i < n; ++i) {
+    ab += a[i] == b[i];
+    aback += a[i] == back[i];
+  }
+  EXPECT_NEAR(ab, n / 2.0, binomial_tol(n, 0.5));
+  EXPECT_NEAR(aback, n / 2.0, binomial_tol(n, 0.5));
+  EXPECT_EQ(c->link_count(), 3u);
+}
+
+TEST(ChannelStreams, SameSeedSameDrawsOtherSeedOthers) {
+  auto c1 = make("bernoulli(0.5)", 1);
+  auto c2 = make("bernoulli(0.5)", 1);
+  auto c3 = make("bernoulli(0.5)", 2);
+  const auto l1 = losses(*c1, 5, 6, 2000);
+  EXPECT_EQ(l1, losses(*c2, 5, 6, 2000));
+  EXPECT_NE(l1, losses(*c3, 5, 6, 2000));
+  // reset() forgets link state: the streams start over.
+  c1->reset(1);
+  EXPECT_EQ(l1, losses(*c1, 5, 6, 2000));
+}
+
+TEST(ChannelStreams, LinkStreamDoesNotDependOnOtherLinksFirstUse) {
+  auto c1 = make("bernoulli(0.5)");
+  auto c2 = make("bernoulli(0.5)");
+  for (int i = 0; i < 100; ++i) eval(*c2, 9, 8);  // another link first
+  EXPECT_EQ(losses(*c1, 1, 2, 1000), losses(*c2, 1, 2, 1000));
+}
+
+TEST(ChannelStreams, AddingAStageLeavesOtherStagesDrawsUnchanged) {
+  auto plain = make("range(2) | bernoulli(0.3)");
+  auto more = make("range(2) | delay(uniform, 0, 10ms) | corrupt(0.5, 2) | bernoulli(0.3) | duplicate(0.5)");
+  auto lossy_first = make("range(2) | bernoulli(0.9) | bernoulli(0.3)");
+  const int n = 5000;
+  int second_lost = 0;
+  for (int i = 0; i < n; ++i) {
+    const Verdict a = eval(*plain, 2, 7);
+    const Verdict b = eval(*more, 2, 7);
+    ASSERT_EQ(a.delivered, b.delivered) << "packet " << i;
+    // A second bernoulli has its own stream ("bernoulli.1"), the first keeps "bernoulli.0".
+    const Verdict c = eval(*lossy_first, 2, 7);
+    if (a.delivered) {
+      second_lost += !c.delivered;
+    } else {
+      ASSERT_FALSE(c.delivered);
+    }
+  }
+  EXPECT_GT(second_lost, 0);
+}
+
+TEST(ChannelStreams, DroppedPacketsStillConsumeLaterStagesDraws) {
+  // The delay of packet i is the same whether or not an earlier stage lost it.
+  auto lossy = make("bernoulli(0.5) | delay(uniform, 0, 10ms)");
+  auto clean = make("delay(uniform, 0, 10ms)");
+  int compared = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const Verdict a = eval(*lossy, 0, 1);
+    const Verdict b = eval(*clean, 0, 1);
+    if (a.delivered) {
+      ASSERT_EQ(a.latency, b.latency) << i;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 800);
+}
+
+TEST(ChannelStreams, CommonRandomNumbersNestLosses) {
+  // One seed, two parameter points: every loss at p = 0.1 is also a loss at p = 0.3.
+  auto lo = make("bernoulli(0.1)");
+  auto hi = make("bernoulli(0.3)");
+  int lo_lost = 0;
+  for (int i = 0; i < 20'000; ++i) {
+    const bool a = !eval(*lo, 0, 1).delivered;
+    const bool b = !eval(*hi, 0, 1).delivered;
+    if (a) {
+      ASSERT_TRUE(b) << i;
+      ++lo_lost;
+    }
+  }
+  EXPECT_GT(lo_lost, 1000);
+}
+
+// ---------------------------------------------------------------------------
+// Gilbert-Elliott
+
+// Asymptotic variance per packet of the loss indicator of a Gilbert-Elliott
+// chain: Var(L) + 2 (g_B - g_G)^2 pi_G pi_B lambda / (1 - lambda), lambda = 1 - p - r.
+double gilbert_sd_of_mean(double p, double r, double h, double k, double n) {
+  const double pi_b = p / (p + r);
+  const double pi_g = r / (p + r);
+  const double gg = 1 - k, gb = 1 - h;
+  const double mean = pi_g * gg + pi_b * gb;
+  const double lambda = 1 - p - r;
+  const double var = mean * (1 - mean) + 2 * (gb - gg) * (gb - gg) * pi_g * pi_b * lambda / (1 - lambda);
+  return std::sqrt(var / n);
+}
+
+TEST(ChannelGilbert, MeanLossMatchesTheory) {
+  const double p = 0.05, r = 0.25, h = 0.1, k = 0.95;
+  auto c = make("gilbert(0.05, 0.25, 0.1, 0.95)");
+  const double theory = (1 - k) * r / (p + r) + (1 - h) * p / (p + r);
+  const int n = 400'000;
+  int lost = 0;
+  for (int i = 0; i < n; ++i) lost += !eval(*c, 1, 2).delivered;
+  EXPECT_NEAR(static_cast<double>(lost) / n, theory, 5 * gilbert_sd_of_mean(p, r, h, k, n)) << theory;
+}
+
+TEST(ChannelGilbert, LossAndBurstFormGivesMeanLossAndBurstLength) {
+  auto c = make("gilbert(loss=0.3, burst=5)");
+  const double r = 0.2, p = 0.3 * r / 0.7;
+  const int n = 400'000;
+  int lost = 0, bursts = 0;
+  bool prev = false;
+  for (int i = 0; i < n; ++i) {
+    const bool l = !eval(*c, 1, 2).delivered;
+    lost += l;
+    if (l && !prev) ++bursts;
+    prev = l;
+  }
+  EXPECT_NEAR(static_cast<double>(lost) / n, 0.3, 5 * gilbert_sd_of_mean(p, r, 0, 1, n));
+  // Bursts are geometric with mean 1/r = 5 and sd sqrt(1 - r) / r.
+  const double mean_burst = static_cast<double>(lost) / bursts;
+  EXPECT_NEAR(mean_burst, 5.0, 5 * std::sqrt(1 - r) / r / std::sqrt(bursts));
+}
+
+TEST(ChannelGilbert, StatePerDirectedLink) {
+  // Long bursts: if two links shared a chain their losses would coincide far
+  // more often than independent chains at 30 % loss each (0.09 + 0.49 = 0.58).
+  auto c = make("gilbert(loss=0.3, burst=50)");
+  const int n = 200'000;
+  int agree = 0;
+  for (int i = 0; i < n; ++i) agree += (!eval(*c, 1, 2).delivered) == (!eval(*c, 2, 1).delivered);
+  const double rate = static_cast<double>(agree) / n;
+  // Per link the chains are strongly correlated in time; n_eff ~ n / 100 at burst 50.
+  EXPECT_NEAR(rate, 0.58, 5 * std::sqrt(0.58 * 0.42 / (n / 100.0)));
+  EXPECT_LT(rate, 0.9);
+}
+
+// ---------------------------------------------------------------------------
+// Log-distance
+
+TEST(ChannelLogDistance, ReceptionProbabilityFollowsShadowing) {
+  const double n_exp = 3, sigma = 4, d50 = 2;
+  auto c = make("logdistance(2, 3, 4)");
+  const int n = 100'000;
+  for (double d : {1.0, 2.0, 3.0}) {
+    int got = 0;
+    for (int i = 0; i < n; ++i) got += eval(*c, 0, 1, d).delivered;
+    const double p = phi(10 * n_exp * std::log10(d50 / d) / sigma);
+    EXPECT_NEAR(got, p * n, binomial_tol(n, p)) << "d = " << d << " P = " << p;
+  }
+}
+
+TEST(ChannelLogDistance, CutOffAndStepWithoutShadowing) {
+  auto c = make("logdistance(2, 3, 4)");
+  const double max = c->reach_m();
+  EXPECT_NEAR(max, 2 * std::pow(10.0, 4.753424308822899 * 4 / 30.0), 1e-9);
+  for (int i = 0; i < 1000; ++i) ASSERT_FALSE(eval(*c, 0, 1, max).delivered);
+  auto step = make("logdistance(2, 3, 0)");
+  EXPECT_DOUBLE_EQ(step->reach_m(), 2.0);
+  EXPECT_TRUE(eval(*step, 0, 1, 1.999).delivered);
+  EXPECT_FALSE(eval(*step, 0, 1, 2.0).delivered);
+}
+
+// ---------------------------------------------------------------------------
+// Corrupt, duplicate
+
+int flipped_bits(const Frame& a, const Frame& b) {
+  int n = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) n += std::popcount(static_cast<unsigned>(a[i] ^ b[i]));
+  return n;
+}
+
+TEST(ChannelCorrupt, FlipsExactlyBitsBits) {
+  for (int bits : {1, 2, 7, 48}) {
+    auto c = make("corrupt(1, " + std::to_string(bits) + ")");
+    std::array<int, 48> hits{};
+    for (int i = 0; i < 5000; ++i) {
+      const Verdict v = eval(*c, 0, 1);
+      ASSERT_TRUE(v.delivered);
+      ASSERT_TRUE(v.corrupted);
+      ASSERT_EQ(flipped_bits(v.bytes, kFrame), bits);
+      for (int b = 0; b < 48; ++b) hits[b] += ((v.bytes[b / 8] ^ kFrame[b / 8]) >> (b % 8)) & 1;
+    }
+    // Every bit position gets flipped (5000 * bits / 48 expected each).
+    for (int b = 0; b < 48; ++b) EXPECT_GT(hits[b], 0) << "bit " << b << " never flipped, bits=" << bits;
+  }
+}
+
+TEST(ChannelCorrupt, RateMatchesP) {
+  auto c = make("corrupt(0.2, 3)");
+  const int n = 100'000;
+  int bad = 0;
+  for (int i = 0; i < n; ++i) {
+    const Verdict v = eval(*c, 0, 1);
+    bad += v.corrupted;
+    ASSERT_EQ(flipped_bits(v.bytes, kFrame), v.corrupted ? 3 : 0);
+  }
+  EXPECT_NEAR(bad, 0.2 * n, binomial_tol(n, 0.2));
+}
+
+TEST(ChannelDuplicate, RateAndExtraDelay) {
+  auto c = make("duplicate(0.25, 3ms)");
+  const int n = 100'000;
+  int dup = 0;
+  for (int i = 0; i < n; ++i) {
+    const Verdict v = eval(*c, 0, 1);
+    if (v.duplicated) {
+      ++dup;
+      ASSERT_EQ(v.duplicate_extra, core::Time::ms(3));
+    }
+  }
+  EXPECT_NEAR(dup, 0.25 * n, binomial_tol(n, 0.25));
+}
+
+// ---------------------------------------------------------------------------
+// Delay
+
+struct Moments {
+  double mean = 0, sd = 0;
+  std::int64_t min = INT64_MAX;
+};
+
+Moments latency_moments(std::string_view spec, int n) {
+  auto c = make(spec);
+  double sum = 0, sum2 = 0;
+  Moments m;
+  for (int i = 0; i < n; ++i) {
+    const std::int64_t l = eval(*c, 0, 1).latency.count_ns();
+    sum += static_cast<double>(l);
+    sum2 += static_cast<double>(l) * static_cast<double>(l);
+    m.min = std::min(m.min, l);
+  }
+  m.mean = sum / n;
+  m.sd = std::sqrt(sum2 / n - m.mean * m.mean);
+  return m;
+}
+
+TEST(ChannelDelay, ConstantIsExact) {
+  auto c = make("delay(const, 37ms)");
+  for (int i = 0; i < 100; ++i) ASSERT_EQ(eval(*c, 0, 1).latency, core::Time::ms(37));
+  auto two = make("delay(const, 1ms) | delay(const, 2us)");
+  EXPECT_EQ(eval(*two, 0, 1).latency, core::Time::us(1002));
+  EXPECT_TRUE(two->deterministic());
+}
+
+TEST(ChannelDelay, UniformMeanAndBounds) {
+  const int n = 100'000;
+  const Moments m = latency_moments("delay(uniform, 2ms, 12ms)", n);
+  const double sd = 10e6 / std::sqrt(12.0);
+  EXPECT_NEAR(m.mean, 7e6, 5 * sd / std::sqrt(n));
+  EXPECT_NEAR(m.sd, sd, 0.02 * sd);
+  EXPECT_GE(m.min, 2'000'000);
+}
+
+TEST(ChannelDelay, NormalTruncatedAtZeroMean) {
+  // N(1ms, 0.5ms) conditioned on >= 0: mean mu + sigma phi(a) / (1 - Phi(a)), a = -mu/sigma = -2.
+  const int n = 100'000;
+  const Moments m = latency_moments("delay(normal, 1ms, 500us)", n);
+  const double a = -2.0;
+  const double pdf = std::exp(-a * a / 2) / std::sqrt(2 * std::numbers::pi);
+  const double mean = 1e6 + 0.5e6 * pdf / (1 - phi(a));
+  EXPECT_NEAR(m.mean, mean, 5 * 0.5e6 / std::sqrt(n));
+  EXPECT_GE(m.min, 0);
+}
+
+TEST(ChannelDelay, ExponentialMean) {
+  const int n = 100'000;
+  const Moments m = latency_moments("delay(exp, 2ms)", n);
+  EXPECT_NEAR(m.mean, 2e6, 5 * 2e6 / std::sqrt(n));
+  EXPECT_NEAR(m.sd, 2e6, 0.03 * 2e6);
+  EXPECT_GE(m.min, 0);
+}
+
+TEST(ChannelDelay, StagesAdd) {
+  const int n = 50'000;
+  const Moments m = latency_moments("delay(const, 200ms) | delay(exp, 2ms)", n);
+  EXPECT_NEAR(m.mean, 202e6, 5 * 2e6 / std::sqrt(n));
+  EXPECT_GE(m.min, 200'000'000);
+}
+
+}  // namespace
+}  // namespace waggle::net

@@ -1,0 +1,329 @@
+#include "net/medium.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "core/rng.h"
+
+namespace waggle::net {
+namespace {
+
+const core::Time kTick = core::Time::ms(200);
+
+Frame frame_with(std::uint8_t x, std::uint8_t y = 0) { return Frame{x, y, 3, 0, 1, 0x80}; }
+
+struct World {
+  explicit World(std::string_view spec, std::uint64_t seed = 7, core::Time slot = kTick)
+      : medium(sim, parse_channel(spec), seed, slot) {}
+  RadioPort& node(double x, double y) {
+    RadioPort& p = medium.add_node();
+    medium.set_position(p.id(), x, y);
+    return p;
+  }
+  // Runs `fn` at time t (as a tick event).
+  template <class F>
+  void at(core::Time t, F fn) {
+    static_assert(sizeof(F) <= core::Simulator::kInlineBytes);
+    sim.schedule_at(t, core::EventClass::kTick, fn);
+  }
+  core::Simulator sim;
+  Medium medium;
+};
+
+TEST(Medium, IdealDeliversOneTickLaterToNeighboursOnly) {
+  World w("ideal");
+  RadioPort& a = w.node(0, 0);
+  RadioPort& b = w.node(1.5, 0);
+  RadioPort& far = w.node(10, 10);
+  EXPECT_EQ(a.id(), 0u);
+  EXPECT_EQ(b.id(), 1u);
+  EXPECT_EQ(far.id(), 2u);
+  ASSERT_EQ(a.send(frame_with(9)), SendStatus::kSent);
+  w.sim.run_until(kTick - core::Time::ns(1));
+  EXPECT_TRUE(b.inbox().empty());  // not before one tick
+  w.sim.run();
+  ASSERT_EQ(b.inbox().size(), 1u);
+  EXPECT_EQ(b.inbox()[0].bytes, frame_with(9));
+  EXPECT_EQ(b.inbox()[0].arrived, kTick);
+  EXPECT_TRUE(a.inbox().empty());  // never hears itself
+  EXPECT_TRUE(far.inbox().empty());
+  const MediumCounters& c = w.medium.counters();
+  EXPECT_EQ(c.sent, 1u);
+  EXPECT_EQ(c.offered, 1u);
+  EXPECT_EQ(c.delivered, 1u);
+  EXPECT_EQ(c.out_of_range, 1u);
+  EXPECT_EQ(c.lost, 0u);
+}
+
+TEST(Medium, SentAtTickReadAtNextTick) {
+  // Sync-mode ticks every 200 ms: a frame sent during tick t is in the inbox
+  // when tick t+1 runs, because deliveries run before ticks at equal times.
+  struct Log {
+    RadioPort* a;
+    RadioPort* b;
+    std::vector<std::size_t> seen;
+  } log;
+  World w("ideal");
+  log.a = &w.node(0, 0);
+  log.b = &w.node(1, 0);
+  Log* lp = &log;
+  for (int t = 0; t < 3; ++t) {
+    w.at(kTick * t, [lp] {
+      lp->seen.push_back(lp->b->inbox().size());
+      lp->b->clear_inbox();
+      lp->a->send(frame_with(1));
+    });
+  }
+  w.sim.run();
+  EXPECT_EQ(log.seen, (std::vector<std::size_t>{0, 1, 1}));
+}
+
+TEST(Medium, RangeExactlyAtJustBelowJustAbove) {
+  World w("ideal");
+  RadioPort& s = w.node(0, 0);
+  RadioPort& at = w.node(2.0, 0);
+  RadioPort& below = w.node(0, std::nextafter(2.0, 0.0));
+  RadioPort& above = w.node(-std::nextafter(2.0, 3.0), 0);
+  s.send(frame_with(1));
+  w.sim.run();
+  EXPECT_TRUE(at.inbox().empty());
+  EXPECT_EQ(below.inbox().size(), 1u);
+  EXPECT_TRUE(above.inbox().empty());
+  EXPECT_EQ(w.medium.counters().out_of_range, 2u);
+}
+
+TEST(Medium, OneSendPerSlot) {
+  World w("ideal");
+  RadioPort& a = w.node(0, 0);
+  RadioPort& b = w.node(1, 0);
+  EXPECT_EQ(a.send(frame_with(1)), SendStatus::kSent);
+  EXPECT_EQ(a.send(frame_with(2)), SendStatus::kRefusedSameSlot);
+  EXPECT_EQ(b.send(frame_with(3)), SendStatus::kSent);  // per port
+  RadioPort* ap = &a;
+  std::vector<SendStatus> st;
+  auto* stp = &st;
+  w.at(kTick - core::Time::ns(1), [ap, stp] { stp->push_back(ap->send(frame_with(4))); });
+  w.at(kTick, [ap, stp] { stp->push_back(ap->send(frame_with(5))); });
+  w.at(kTick + core::Time::ms(100), [ap, stp] { stp->push_back(ap->send(frame_with(6))); });
+  w.sim.run();
+  EXPECT_EQ(st, (std::vector<SendStatus>{SendStatus::kRefusedSameSlot, SendStatus::kSent,
+                                          SendStatus::kRefusedSameSlot}));
+  EXPECT_EQ(w.medium.counters().sent, 3u);
+  EXPECT_EQ(w.medium.counters().refused_same_slot, 3u);
+  ASSERT_EQ(b.inbox().size(), 2u);  // frames 1 and 5 only
+  EXPECT_EQ(b.inbox()[0].bytes[0], 1);
+  EXPECT_EQ(b.inbox()[1].bytes[0], 5);
+}
+
+TEST(Medium, SenderNeverHearsItselfEvenStacked) {
+  World w("ideal");
+  std::vector<RadioPort*> ports;
+  for (int i = 0; i < 5; ++i) ports.push_back(&w.node(1, 1));  // all at one point
+  for (RadioPort* p : ports) p->send(frame_with(static_cast<std::uint8_t>(p->id())));
+  w.sim.run();
+  for (RadioPort* p : ports) {
+    ASSERT_EQ(p->inbox().size(), 4u);
+    for (const Received& r : p->inbox()) EXPECT_NE(r.bytes[0], p->id());
+  }
+}
+
+TEST(Medium, EqualArrivalsKeepSendOrderAndShareOneEventPerBroadcast) {
+  World w("ideal");
+  RadioPort& r = w.node(0, 0);
+  std::vector<RadioPort*> senders;
+  for (int i = 0; i < 6; ++i) senders.push_back(&w.node(0.1 * (i + 1), 0));
+  // Send in a shuffled id order: arrival order must be that send order.
+  const int order[] = {3, 0, 5, 1, 4, 2};
+  for (int i : order) senders[static_cast<std::size_t>(i)]->send(frame_with(static_cast<std::uint8_t>(i)));
+  w.sim.run();
+  ASSERT_EQ(r.inbox().size(), 6u);
+  for (std::size_t k = 0; k < 6; ++k) EXPECT_EQ(r.inbox()[k].bytes[0], order[k]);
+  // Every broadcast reaches 6 nodes in one kernel event.
+  EXPECT_EQ(w.sim.executed(core::EventClass::kDelivery), 6u);
+  EXPECT_EQ(w.medium.counters().delivered, 36u);
+}
+
+TEST(Medium, SpatialHashMatchesBruteForce) {
+  // Random walkers in a 40 m square (negative coordinates too, and excursions
+  // that force the grid to grow); each round every node sends once; the set of
+  // (sender, receiver) pairs delivered equals all pairs at distance < 2 m.
+  World w("ideal", 1, core::Time::ms(10));
+  const int n = 400;
+  core::Rng rng(99, "test.positions");
+  std::vector<std::pair<double, double>> pos;
+  for (int i = 0; i < n; ++i) {
+    pos.emplace_back(rng.uniform(-20, 20), rng.uniform(-20, 20));
+    w.node(pos.back().first, pos.back().second);
+  }
+  for (int round = 0; round < 5; ++round) {
+    if (round == 3) pos[7] = {500.0, -300.0};  // far excursion: the grid grows
+    for (int i = 0; i < n; ++i) {
+      auto& [x, y] = pos[static_cast<std::size_t>(i)];
+      if (!(round == 3 && i == 7)) {
+        x += rng.uniform(-1, 1);
+        y += rng.uniform(-1, 1);
+      }
+      w.medium.set_position(static_cast<NodeId>(i), x, y);
+    }
+    std::set<std::pair<int, int>> expect;
+    for (int s = 0; s < n; ++s) {
+      w.medium.port(static_cast<NodeId>(s)).send(frame_with(static_cast<std::uint8_t>(s & 0xff),
+                                                            static_cast<std::uint8_t>(s >> 8)));
+      for (int r = 0; r < n; ++r) {
+        const double dx = pos[static_cast<std::size_t>(s)].first - pos[static_cast<std::size_t>(r)].first;
+        const double dy = pos[static_cast<std::size_t>(s)].second - pos[static_cast<std::size_t>(r)].second;
+        if (r != s && dx * dx + dy * dy < 4.0) expect.emplace(s, r);
+      }
+    }
+    w.sim.run_until(w.sim.now() + core::Time::ms(200));
+    std::set<std::pair<int, int>> got;
+    for (int r = 0; r < n; ++r) {
+      RadioPort& p = w.medium.port(static_cast<NodeId>(r));
+      for (const Received& m : p.inbox()) got.emplace(m.bytes[0] | (m.bytes[1] << 8), r);
+      p.clear_inbox();
+    }
+    ASSERT_EQ(got, expect) << "round " << round;
+    ASSERT_GT(expect.size(), 100u);
+    w.sim.run_until(w.sim.now() + core::Time::ms(10));  // next slot
+  }
+}
+
+TEST(Medium, JitterReordersAndTheInboxShowsIt) {
+  World w("delay(uniform, 0, 100ms)", 3, core::Time::ms(10));
+  RadioPort& a = w.node(0, 0);
+  RadioPort& b = w.node(1, 0);
+  RadioPort* ap = &a;
+  for (int i = 0; i < 100; ++i) {
+    w.at(core::Time::ms(10) * i, [ap, i] { ap->send(frame_with(static_cast<std::uint8_t>(i))); });
+  }
+  w.sim.run();
+  ASSERT_EQ(b.inbox().size(), 100u);
+  int inversions = 0;
+  for (std::size_t k = 1; k < b.inbox().size(); ++k) {
+    EXPECT_LE(b.inbox()[k - 1].arrived, b.inbox()[k].arrived);  // in order of arrival
+    inversions += b.inbox()[k].bytes[0] < b.inbox()[k - 1].bytes[0];
+  }
+  // Latencies spread over 10 slots: reordering is near certain (and seeded).
+  EXPECT_GT(inversions, 10);
+  std::set<int> xs;
+  for (const Received& r : b.inbox()) xs.insert(r.bytes[0]);
+  EXPECT_EQ(xs.size(), 100u);
+}
+
+TEST(Medium, CountersBalanceAndPerStageLosses) {
+  World w("bernoulli(0.2) | gilbert(loss=0.1, burst=3) | corrupt(0.1) | duplicate(0.1) | "
+          "delay(exp, 50ms) | collide(2ms)",
+          11, core::Time::ms(100));
+  const int n = 30;
+  core::Rng rng(5, "test.place");
+  for (int i = 0; i < n; ++i) w.node(rng.uniform(0, 4), rng.uniform(0, 4));
+  Medium* m = &w.medium;
+  for (int t = 0; t < 200; ++t) {
+    w.at(core::Time::ms(100) * t, [m, t] {
+      for (NodeId i = 0; i < 30; ++i) {
+        if ((i + static_cast<NodeId>(t)) % 4 == 0) m->port(i).send(frame_with(static_cast<std::uint8_t>(i)));
+      }
+    });
+  }
+  w.sim.run();
+  const MediumCounters& c = w.medium.counters();
+  EXPECT_EQ(c.offered + c.duplicated, c.delivered + c.lost + c.collided);
+  std::uint64_t sum = 0;
+  for (const auto& [name, count] : c.lost_by_stage) sum += count;
+  EXPECT_EQ(sum, c.lost);
+  EXPECT_EQ(c.lost_by_stage.size(), 7u);
+  EXPECT_EQ(c.lost_by_stage[0].first, "range");
+  EXPECT_EQ(c.lost_by("range"), 0u);  // the medium offers only links in range
+  EXPECT_GT(c.lost_by("bernoulli"), 0u);
+  EXPECT_GT(c.lost_by("gilbert"), 0u);
+  EXPECT_GT(c.corrupted, 0u);
+  EXPECT_GT(c.duplicated, 0u);
+  EXPECT_GT(c.collided, 0u);
+  EXPECT_EQ(c.sent, 200u * 30 / 4);
+  EXPECT_EQ(c.offered + c.out_of_range, c.sent * (n - 1));
+  // Bernoulli sees every offered link: its loss rate is p.
+  EXPECT_NEAR(static_cast<double>(c.lost_by("bernoulli")), 0.2 * c.offered,
+              5 * std::sqrt(c.offered * 0.2 * 0.8));
+}
+
+TEST(Medium, CollisionsAtOneReceiver) {
+  // a and b are 1 m apart; c hears both. airtime 1 ms, latency one tick.
+  World w("collide(1ms)");
+  RadioPort& a = w.node(0, 0);
+  RadioPort& b = w.node(1, 0);
+  RadioPort& c = w.node(0.5, 0.5);
+  RadioPort* ap = &a;
+  RadioPort* bp = &b;
+  // t = 0: a and b at once -> both lost at c; a and b each hear the other alone.
+  a.send(frame_with(1));
+  b.send(frame_with(2));
+  // t = 1 s: b 0.5 ms after a -> overlap -> both lost at c.
+  w.at(core::Time::s(1), [ap] { ap->send(frame_with(3)); });
+  w.at(core::Time::s(1) + core::Time::us(500), [bp] { bp->send(frame_with(4)); });
+  // t = 2 s: b 1 ms after a -> intervals touch, no overlap.
+  w.at(core::Time::s(2), [ap] { ap->send(frame_with(5)); });
+  w.at(core::Time::s(2) + core::Time::ms(1), [bp] { bp->send(frame_with(6)); });
+  w.sim.run();
+  ASSERT_EQ(c.inbox().size(), 2u);
+  EXPECT_EQ(c.inbox()[0].bytes[0], 5);
+  EXPECT_EQ(c.inbox()[1].bytes[0], 6);
+  EXPECT_EQ(a.inbox().size(), 3u);
+  EXPECT_EQ(b.inbox().size(), 3u);
+  EXPECT_EQ(w.medium.counters().collided, 4u);
+  EXPECT_EQ(w.medium.counters().delivered, 8u);
+}
+
+TEST(Medium, CollidedFramesStillInterfere) {
+  // Three frames in a chain: 1 overlaps 2, 2 overlaps 3, 1 and 3 do not: all lost.
+  World w("collide(1ms)", 1, core::Time::us(100));
+  RadioPort& r = w.node(0, 0);
+  std::vector<RadioPort*> s;
+  for (int i = 0; i < 3; ++i) s.push_back(&w.node(0.5, 0.1 * i));
+  for (int i = 0; i < 3; ++i) {
+    RadioPort* p = s[static_cast<std::size_t>(i)];
+    w.at(core::Time::us(700) * i, [p, i] { p->send(frame_with(static_cast<std::uint8_t>(i))); });
+  }
+  w.sim.run();
+  EXPECT_TRUE(r.inbox().empty());
+}
+
+TEST(Medium, PositionErrors) {
+  World w("ideal");
+  w.node(0, 0);
+  EXPECT_THROW(w.medium.set_position(1, 0, 0), std::invalid_argument);
+  EXPECT_THROW(w.medium.set_position(0, std::nan(""), 0), std::invalid_argument);
+  EXPECT_THROW(w.medium.set_position(0, 0, INFINITY), std::invalid_argument);
+  core::Simulator sim;
+  EXPECT_THROW(Medium(sim, nullptr, 1, kTick), std::invalid_argument);
+  EXPECT_THROW(Medium(sim, parse_channel("ideal"), 1, core::Time{}), std::invalid_argument);
+}
+
+TEST(Medium, PortAddressesStayStable) {
+  World w("ideal");
+  RadioPort* first = &w.medium.add_node();
+  for (int i = 0; i < 1000; ++i) w.medium.add_node();
+  EXPECT_EQ(first, &w.medium.port(0));
+  EXPECT_EQ(w.medium.node_count(), 1001u);
+}
+
+TEST(Medium, SameSeedSameRunOtherSeedOther) {
+  auto run = [](std::uint64_t seed) {
+    World w("bernoulli(0.5) | delay(uniform, 0, 50ms)", seed);
+    for (int i = 0; i < 10; ++i) w.node(0.1 * i, 0);
+    for (NodeId i = 0; i < 10; ++i) w.medium.port(i).send(frame_with(static_cast<std::uint8_t>(i)));
+    w.sim.run();
+    std::vector<std::pair<int, std::int64_t>> out;
+    for (NodeId i = 0; i < 10; ++i) {
+      for (const Received& r : w.medium.port(i).inbox()) out.emplace_back(r.bytes[0], r.arrived.count_ns());
+    }
+    return out;
+  };
+  EXPECT_EQ(run(1), run(1));
+  EXPECT_NE(run(1), run(2));
+}
+
+}  // namespace
+}  // namespace waggle::net
