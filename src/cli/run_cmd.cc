@@ -1,0 +1,110 @@
+// waggle run SCENARIO... : replications of one or more scenarios, with
+// per-run outputs and per-condition statistics.
+
+#include <iostream>
+
+#include <boost/program_options.hpp>
+#include <spdlog/spdlog.h>
+
+#include "cli/command.h"
+#include "cli/run_support.h"
+#include "experiment/output.h"
+#include "experiment/replicate.h"
+
+namespace waggle::cli {
+namespace {
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+using namespace experiment;
+
+int run_command(const std::vector<std::string>& args) {
+  po::options_description opts("waggle run SCENARIO... [options]");
+  std::vector<std::string> sets;
+  opts.add_options()
+      ("help,h", "show this help")
+      ("help-config", "list every scenario key (same as `waggle keys`)")
+      ("set", po::value<std::vector<std::string>>(&sets)->composing()->value_name("KEY=VALUE"),
+       "override a scenario key (repeatable), e.g. --set comm.beta_send=0.3")
+      ("channel", po::value<std::string>()->value_name("SPEC"), "shorthand for --set channel.spec=SPEC")
+      ("seed", po::value<std::uint64_t>()->value_name("N"), "base seed (run.seed)")
+      ("runs", po::value<int>()->value_name("N"), "replications per scenario (run.runs)")
+      ("ticks", po::value<std::int64_t>()->value_name("N"), "ticks per run (run.ticks)")
+      ("jobs,j", po::value<int>()->default_value(1)->value_name("N"), "runs in parallel")
+      ("out,o", po::value<std::string>()->default_value("out")->value_name("DIR"), "output folder")
+      ("force", "replace an existing output folder")
+      ("pcap", po::value<std::string>()->value_name("FILE"), "write each run's transmissions to FILE in its run folder")
+      ("trace", po::value<std::string>()->value_name("FILE"), "write each run's link verdicts to FILE in its run folder")
+      ("quiet,q", "no progress output");
+  po::options_description hidden;
+  hidden.add_options()("scenario", po::value<std::vector<std::string>>());
+  po::options_description all;
+  all.add(opts).add(hidden);
+  po::positional_options_description pos;
+  pos.add("scenario", -1);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+  po::notify(vm);
+  if (vm.count("help")) {
+    std::cout << "Runs replications of scenario files (or suites) and writes, under --out:\n"
+                 "  <scenario>/run_NNN/series.csv, summary.json   per run\n"
+                 "  conditions.csv, table.md, runs.csv, blocks_over_time.csv\n\n"
+              << opts << "\n";
+    return 0;
+  }
+  if (vm.count("help-config")) {
+    const Scenario defaults;
+    for (const auto& k : key_table()) std::cout << k.name << " = " << k.get(defaults) << "    # " << k.help << "\n";
+    return 0;
+  }
+  if (!vm.count("scenario")) throw UsageError("no scenario file given (e.g. waggle run scenarios/set9.ini)");
+  const int jobs = vm["jobs"].as<int>();
+  if (jobs < 1 || jobs > 1024) throw UsageError("--jobs must be in 1..1024");
+
+  std::vector<std::string> overrides;
+  if (vm.count("channel")) overrides.push_back("channel.spec=" + vm["channel"].as<std::string>());
+  if (vm.count("seed")) overrides.push_back("run.seed=" + std::to_string(vm["seed"].as<std::uint64_t>()));
+  if (vm.count("runs")) overrides.push_back("run.runs=" + std::to_string(vm["runs"].as<int>()));
+  if (vm.count("ticks")) overrides.push_back("run.ticks=" + std::to_string(vm["ticks"].as<std::int64_t>()));
+  if (vm.count("pcap")) overrides.push_back("output.pcap=" + vm["pcap"].as<std::string>());
+  if (vm.count("trace")) overrides.push_back("output.trace=" + vm["trace"].as<std::string>());
+  overrides.insert(overrides.end(), sets.begin(), sets.end());
+  const std::vector<Scenario> scenarios = load_scenarios(vm["scenario"].as<std::vector<std::string>>(), overrides);
+
+  const fs::path out = vm["out"].as<std::string>();
+  try {
+    prepare_output_dir(out, vm.count("force") > 0);
+  } catch (const OutputError& e) {
+    throw UsageError(e.what());
+  }
+  const std::vector<RunSpec> specs = plan_runs(scenarios, out);
+  spdlog::info("{} scenario(s), {} run(s), {} job(s), output in {}", scenarios.size(), specs.size(), jobs,
+               out.string());
+  Progress progress("run", vm.count("quiet") > 0);
+  ExecuteOptions eo;
+  eo.jobs = jobs;
+  eo.on_run_done = [&](std::size_t done, std::size_t total) { progress.update(done, total); };
+  const std::vector<RunRecord> records = execute(scenarios, specs, eo);
+
+  std::vector<ConditionStats> stats;
+  for (std::size_t s = 0; s < scenarios.size(); ++s) {
+    std::vector<const RunResult*> runs;
+    for (const RunRecord& r : records) {
+      if (r.spec.scenario == s) runs.push_back(&r.result);
+    }
+    stats.push_back(condition_stats(scenarios[s], runs));
+  }
+  write_file_atomic(out / "runs.csv", runs_csv(scenarios, records));
+  write_file_atomic(out / "blocks_over_time.csv", blocks_over_time_csv(stats));
+  write_file_atomic(out / "conditions.csv", conditions_csv(stats));
+  const std::string table = conditions_markdown(stats);
+  write_file_atomic(out / "table.md", table);
+  std::cout << table;
+  return 0;
+}
+
+}  // namespace
+
+WAGGLE_COMMAND("run", "run replications of scenario files and summarise them", run_command);
+
+}  // namespace waggle::cli

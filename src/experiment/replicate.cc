@@ -1,0 +1,299 @@
+#include "experiment/replicate.h"
+
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <mutex>
+#include <sstream>
+
+#include <boost/asio/post.hpp>
+#include <boost/asio/thread_pool.hpp>
+
+#include "core/rng.h"
+#include "experiment/output.h"
+#include "waggle/version.h"
+
+namespace waggle::experiment {
+
+namespace fs = std::filesystem;
+
+std::uint64_t replication_seed(std::uint64_t base_seed, const std::string& name, int index) {
+  return core::stream_key(base_seed, "replication:" + name, static_cast<std::uint64_t>(index));
+}
+
+std::vector<RunSpec> plan_runs(const std::vector<Scenario>& scenarios, const fs::path& out_dir) {
+  std::vector<RunSpec> specs;
+  for (std::size_t s = 0; s < scenarios.size(); ++s) {
+    for (int i = 0; i < scenarios[s].runs; ++i) {
+      RunSpec spec;
+      spec.scenario = s;
+      spec.index = i;
+      spec.seed = replication_seed(scenarios[s].model.run.seed, scenarios[s].name, i);
+      if (!out_dir.empty()) {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "run_%03d", i);
+        spec.dir = (out_dir / scenarios[s].name / buf).string();
+      }
+      specs.push_back(spec);
+    }
+  }
+  return specs;
+}
+
+namespace {
+
+RunResult run_spec(const Scenario& s, const RunSpec& spec, bool write_files) {
+  ModelConfig cfg = s.model;
+  cfg.run.seed = spec.seed;
+  RunOptions opts;
+  if (!spec.dir.empty() && write_files) {
+    if (!s.pcap_path.empty()) opts.pcap_path = (fs::path(spec.dir) / s.pcap_path).string();
+    if (!s.trace_path.empty()) opts.trace_path = (fs::path(spec.dir) / s.trace_path).string();
+    if (!opts.pcap_path.empty() || !opts.trace_path.empty()) {
+      std::error_code ec;
+      fs::create_directories(spec.dir, ec);
+      if (ec) throw OutputError("cannot create run folder '" + spec.dir + "': " + ec.message());
+    }
+  }
+  RunResult r = run_once(cfg, opts);
+  if (!spec.dir.empty() && write_files) {
+    write_file_atomic(fs::path(spec.dir) / "series.csv", series_csv(r));
+    // The summary is written last: its presence marks the run complete.
+    write_file_atomic(fs::path(spec.dir) / "summary.json", run_summary_json(s, spec, r));
+  }
+  return r;
+}
+
+}  // namespace
+
+std::vector<RunRecord> execute(const std::vector<Scenario>& scenarios, const std::vector<RunSpec>& specs,
+                               const ExecuteOptions& options) {
+  std::vector<RunRecord> records(specs.size());
+  std::mutex mu;
+  std::exception_ptr first_error;
+  std::size_t done = 0;
+  std::atomic<bool> failed{false};
+  {
+    boost::asio::thread_pool pool(static_cast<std::size_t>(std::max(1, options.jobs)));
+    for (std::size_t k = 0; k < specs.size(); ++k) {
+      boost::asio::post(pool, [&, k] {
+        if (failed.load()) return;
+        try {
+          RunResult r = run_spec(scenarios[specs[k].scenario], specs[k], options.write_run_files);
+          std::lock_guard<std::mutex> lock(mu);
+          records[k] = RunRecord{specs[k], std::move(r)};
+          ++done;
+          if (options.on_run_done) options.on_run_done(done, specs.size());
+        } catch (...) {
+          std::lock_guard<std::mutex> lock(mu);
+          if (!first_error) first_error = std::current_exception();
+          failed.store(true);
+        }
+      });
+    }
+    pool.join();
+  }
+  if (first_error) std::rethrow_exception(first_error);
+  return records;
+}
+
+ConditionStats condition_stats(const Scenario& s, const std::vector<const RunResult*>& runs) {
+  ConditionStats c;
+  c.name = s.name;
+  c.description = s.description;
+  c.runs = runs.size();
+  std::vector<double> b, i, p;
+  robots::CommCounters sum;
+  for (const RunResult* r : runs) {
+    b.push_back(static_cast<double>(r->blocks));
+    i.push_back(static_cast<double>(r->inaccuracies));
+    p.push_back(r->performance);
+    sum += r->comm;
+  }
+  c.blocks = core::summarize(b);
+  c.inaccuracies = core::summarize(i);
+  c.performance = core::summarize(p);
+  c.ratio_of_means = c.inaccuracies.mean > 0 ? c.blocks.mean / c.inaccuracies.mean
+                                             : std::numeric_limits<double>::quiet_NaN();
+  if (!runs.empty()) {
+    const std::size_t rows = runs.front()->series.size();
+    for (std::size_t k = 0; k < rows; ++k) {
+      std::vector<double> v;
+      for (const RunResult* r : runs) {
+        if (k < r->series.size()) v.push_back(static_cast<double>(r->series[k].cum_blocks));
+      }
+      c.ticks.push_back(runs.front()->series[k].tick);
+      c.cum_blocks.push_back(core::summarize(v));
+    }
+    const auto n = static_cast<std::uint64_t>(runs.size());
+    robots::CommCounters& m = c.comm_mean;
+    m.sent = sum.sent / n;
+    m.refused_same_slot = sum.refused_same_slot / n;
+    m.nothing_to_send = sum.nothing_to_send / n;
+    m.received = sum.received / n;
+    m.discarded_receive = sum.discarded_receive / n;
+    m.integrated = sum.integrated / n;
+    m.rejected_stale = sum.rejected_stale / n;
+    m.rejected_malformed = sum.rejected_malformed / n;
+    m.rejected_min_tau = sum.rejected_min_tau / n;
+  }
+  return c;
+}
+
+std::string series_csv(const RunResult& r) {
+  std::ostringstream os;
+  os << "tick,cum_blocks,int_blocks,cum_inaccuracies,int_inaccuracies,int_sent,int_nothing_to_send,"
+        "int_delivered,int_lost,int_discarded_receive,int_integrated,int_rejected_stale,"
+        "int_rejected_malformed,int_rejected_min_tau\n";
+  for (const IntervalRow& row : r.series) {
+    os << row.tick << ',' << row.cum_blocks << ',' << row.int_blocks << ',' << row.cum_inaccuracies << ','
+       << row.int_inaccuracies << ',' << row.sent << ',' << row.nothing_to_send << ',' << row.delivered << ','
+       << row.lost << ',' << row.discarded_receive << ',' << row.integrated << ',' << row.rejected_stale << ','
+       << row.rejected_malformed << ',' << row.rejected_min_tau << '\n';
+  }
+  return os.str();
+}
+
+namespace {
+
+std::string comm_json(const robots::CommCounters& c, int indent) {
+  JsonObject o;
+  o.add_int("sent", static_cast<long long>(c.sent))
+      .add_int("refused_same_slot", static_cast<long long>(c.refused_same_slot))
+      .add_int("nothing_to_send", static_cast<long long>(c.nothing_to_send))
+      .add_int("received", static_cast<long long>(c.received))
+      .add_int("discarded_receive", static_cast<long long>(c.discarded_receive))
+      .add_int("integrated", static_cast<long long>(c.integrated))
+      .add_int("rejected_stale", static_cast<long long>(c.rejected_stale))
+      .add_int("rejected_malformed", static_cast<long long>(c.rejected_malformed))
+      .add_int("rejected_min_tau", static_cast<long long>(c.rejected_min_tau));
+  return o.str(indent);
+}
+
+std::string medium_json(const net::MediumCounters& c, int indent) {
+  JsonObject by_stage;
+  for (const auto& [name, n] : c.lost_by_stage) by_stage.add_int(name, static_cast<long long>(n));
+  JsonObject o;
+  o.add_int("sent", static_cast<long long>(c.sent))
+      .add_int("refused_same_slot", static_cast<long long>(c.refused_same_slot))
+      .add_int("offered", static_cast<long long>(c.offered))
+      .add_int("out_of_range", static_cast<long long>(c.out_of_range))
+      .add_int("delivered", static_cast<long long>(c.delivered))
+      .add_int("lost", static_cast<long long>(c.lost))
+      .add_int("corrupted", static_cast<long long>(c.corrupted))
+      .add_int("duplicated", static_cast<long long>(c.duplicated))
+      .add_int("collided", static_cast<long long>(c.collided))
+      .add_raw("lost_by_stage", by_stage.str(indent + 2));
+  return o.str(indent);
+}
+
+std::string hex64(std::uint64_t v) {
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+}  // namespace
+
+std::string run_summary_json(const Scenario& s, const RunSpec& spec, const RunResult& r) {
+  ModelConfig cfg = s.model;
+  cfg.run.seed = spec.seed;
+  Scenario resolved = s;
+  resolved.model = cfg;
+  JsonObject config;
+  for (const KeySpec& k : key_table()) {
+    if (k.name == "scenario.base") continue;
+    config.add(k.name, k.get(resolved));
+  }
+  JsonObject o;
+  o.add("scenario", s.name)
+      .add("source", s.source)
+      .add_int("run_index", spec.index)
+      .add("seed", std::to_string(spec.seed))
+      .add("waggle_version", kVersion)
+      .add("waggle_commit", kGitCommit)
+      .add_int("blocks", static_cast<long long>(r.blocks))
+      .add_int("inaccuracies", static_cast<long long>(r.inaccuracies))
+      .add("performance", r.performance)
+      .add_raw("comm", comm_json(r.comm, 2))
+      .add_raw("medium", medium_json(r.medium, 2))
+      .add_int("events_executed", static_cast<long long>(r.events_executed))
+      .add_int("robot_ticks", static_cast<long long>(r.robot_ticks))
+      .add("wall_seconds", r.wall_seconds)
+      .add("events_per_second", r.wall_seconds > 0 ? static_cast<double>(r.events_executed) / r.wall_seconds : 0.0)
+      .add("outcome_hash", hex64(r.hash))
+      .add_raw("config", config.str(2));
+  return o.str() + "\n";
+}
+
+std::string conditions_csv(const std::vector<ConditionStats>& stats) {
+  std::ostringstream os;
+  os << "condition,runs,B_mean,B_sd,B_ci_low,B_ci_high,I_mean,I_sd,I_ci_low,I_ci_high,"
+        "P_mean,P_sd,P_ci_low,P_ci_high,P_runs_with_I0,B_mean_over_I_mean\n";
+  for (const ConditionStats& c : stats) {
+    os << c.name << ',' << c.runs;
+    for (const core::Summary* s : {&c.blocks, &c.inaccuracies, &c.performance}) {
+      os << ',' << csv_number(s->mean) << ',' << csv_number(s->sd) << ',' << csv_number(s->ci_low) << ','
+         << csv_number(s->ci_high);
+    }
+    os << ',' << c.performance.n_nan << ',' << csv_number(c.ratio_of_means) << '\n';
+  }
+  return os.str();
+}
+
+namespace {
+std::string fixed(double v, int digits) {
+  if (std::isnan(v)) return "NaN";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+std::string with_ci(const core::Summary& s, int digits) {
+  if (s.n == 0) return "NaN";
+  if (s.n < 2) return fixed(s.mean, digits);
+  return fixed(s.mean, digits) + " ± " + fixed(s.half_width, digits);
+}
+}  // namespace
+
+std::string conditions_markdown(const std::vector<ConditionStats>& stats) {
+  std::ostringstream os;
+  os << "| condition | runs | blocks B | inaccuracies I | P = B / I (mean of runs) | mean B / mean I |\n"
+        "|---|---|---|---|---|---|\n";
+  for (const ConditionStats& c : stats) {
+    os << "| " << c.name << " | " << c.runs << " | " << with_ci(c.blocks, 1) << " | " << with_ci(c.inaccuracies, 1)
+       << " | " << with_ci(c.performance, 4) << " | " << fixed(c.ratio_of_means, 4) << " |\n";
+  }
+  os << "\nValues are mean ± half-width of the 95% Student-t confidence interval over runs.\n";
+  return os.str();
+}
+
+std::string runs_csv(const std::vector<Scenario>& scenarios, const std::vector<RunRecord>& records) {
+  std::ostringstream os;
+  os << "condition,run,seed,B,I,P,sent,nothing_to_send,received,discarded_receive,integrated,rejected_stale,"
+        "rejected_malformed,rejected_min_tau,medium_delivered,medium_lost,events,outcome_hash\n";
+  for (const RunRecord& rec : records) {
+    const RunResult& r = rec.result;
+    os << scenarios[rec.spec.scenario].name << ',' << rec.spec.index << ',' << rec.spec.seed << ',' << r.blocks
+       << ',' << r.inaccuracies << ',' << csv_number(r.performance) << ',' << r.comm.sent << ','
+       << r.comm.nothing_to_send << ',' << r.comm.received << ',' << r.comm.discarded_receive << ','
+       << r.comm.integrated << ',' << r.comm.rejected_stale << ',' << r.comm.rejected_malformed << ','
+       << r.comm.rejected_min_tau << ',' << r.medium.delivered << ',' << r.medium.lost << ','
+       << r.events_executed << ',' << hex64(r.hash) << '\n';
+  }
+  return os.str();
+}
+
+std::string blocks_over_time_csv(const std::vector<ConditionStats>& stats) {
+  std::ostringstream os;
+  os << "condition,tick,cum_blocks_mean,cum_blocks_ci_low,cum_blocks_ci_high\n";
+  for (const ConditionStats& c : stats) {
+    for (std::size_t k = 0; k < c.ticks.size(); ++k) {
+      os << c.name << ',' << c.ticks[k] << ',' << csv_number(c.cum_blocks[k].mean) << ','
+         << csv_number(c.cum_blocks[k].ci_low) << ',' << csv_number(c.cum_blocks[k].ci_high) << '\n';
+    }
+  }
+  return os.str();
+}
+
+}  // namespace waggle::experiment

@@ -1,0 +1,475 @@
+#include "experiment/scenario.h"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <boost/program_options.hpp>
+
+#include "core/time.h"
+#include "net/channel.h"
+
+namespace waggle::experiment {
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+// Shortest text that reads back as the same double.
+std::string fmt_double(double v) {
+  for (int prec = 6; prec <= 17; ++prec) {
+    std::ostringstream os;
+    os.precision(prec);
+    os << v;
+    if (std::strtod(os.str().c_str(), nullptr) == v) return os.str();
+  }
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+double parse_double(const std::string& text) {
+  const std::string t = trim(text);
+  if (t.empty()) throw std::invalid_argument("expected a number, got an empty value");
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(t.c_str(), &end);
+  if (end != t.c_str() + t.size() || errno == ERANGE || !std::isfinite(v)) {
+    throw std::invalid_argument("expected a number, got '" + t + "'");
+  }
+  return v;
+}
+
+std::int64_t parse_int(const std::string& text) {
+  const std::string t = trim(text);
+  if (t.empty()) throw std::invalid_argument("expected an integer, got an empty value");
+  errno = 0;
+  char* end = nullptr;
+  const long long v = std::strtoll(t.c_str(), &end, 10);
+  if (end != t.c_str() + t.size() || errno == ERANGE) {
+    throw std::invalid_argument("expected an integer, got '" + t + "'");
+  }
+  return v;
+}
+
+std::uint64_t parse_uint(const std::string& text) {
+  const std::string t = trim(text);
+  if (t.empty() || t[0] == '-') throw std::invalid_argument("expected a non-negative integer, got '" + t + "'");
+  errno = 0;
+  char* end = nullptr;
+  const unsigned long long v = std::strtoull(t.c_str(), &end, 10);
+  if (end != t.c_str() + t.size() || errno == ERANGE) {
+    throw std::invalid_argument("expected a non-negative integer, got '" + t + "'");
+  }
+  return v;
+}
+
+void check_range(double v, double lo, double hi, bool lo_open = false) {
+  if (v < lo || v > hi || (lo_open && v == lo)) {
+    std::ostringstream os;
+    os << "value " << fmt_double(v) << " is out of range " << (lo_open ? "(" : "[") << fmt_double(lo) << ", "
+       << fmt_double(hi) << "]";
+    throw std::invalid_argument(os.str());
+  }
+}
+
+template <class E>
+struct EnumName {
+  E value;
+  const char* name;
+};
+
+template <class E>
+E parse_enum(const std::string& text, const std::vector<EnumName<E>>& names) {
+  const std::string t = trim(text);
+  std::string choices;
+  for (const auto& n : names) {
+    if (t == n.name) return n.value;
+    choices += (choices.empty() ? "" : ", ") + std::string(n.name);
+  }
+  throw std::invalid_argument("'" + t + "' is not one of: " + choices);
+}
+
+template <class E>
+std::string enum_name(E v, const std::vector<EnumName<E>>& names) {
+  for (const auto& n : names) {
+    if (n.value == v) return n.name;
+  }
+  return "?";
+}
+
+constexpr EnumName<BlockDistribution> kDistributions[] = {{BlockDistribution::kSingleSource, "single_source"},
+                                                          {BlockDistribution::kUniform, "uniform"},
+                                                          {BlockDistribution::kTwoSources, "two_sources"},
+                                                          {BlockDistribution::kPowerLaw, "powerlaw"}};
+constexpr EnumName<Controller> kControllers[] = {{Controller::kCrw, "crw"},
+                                                 {Controller::kUtility, "utility"},
+                                                 {Controller::kRcs, "rcs"},
+                                                 {Controller::kSilent, "silent"},
+                                                 {Controller::kFordyca, "fordyca"}};
+constexpr EnumName<EmptyTau> kEmptyTau[] = {{EmptyTau::kZero, "zero"}, {EmptyTau::kObserved, "observed"}};
+constexpr EnumName<AcceptTau> kAcceptTau[] = {{AcceptTau::kReceived, "received"}, {AcceptTau::kReset, "reset"}};
+constexpr EnumName<TickMode> kTickModes[] = {{TickMode::kSync, "sync"}, {TickMode::kAsync, "async"}};
+
+using Setter = std::function<void(Scenario&, const std::string&)>;
+using Getter = std::function<std::string(const Scenario&)>;
+
+template <class F>
+KeySpec real_key(std::string name, std::string unit, std::string help, F field, double lo, double hi,
+                 bool lo_open = false) {
+  return KeySpec{std::move(name), std::move(unit), std::move(help),
+                 [=](Scenario& s, const std::string& v) {
+                   const double x = parse_double(v);
+                   check_range(x, lo, hi, lo_open);
+                   field(s) = x;
+                 },
+                 [=](const Scenario& s) { return fmt_double(field(const_cast<Scenario&>(s))); }};
+}
+
+template <class T, class F>
+KeySpec int_key(std::string name, std::string unit, std::string help, F field, std::int64_t lo, std::int64_t hi) {
+  return KeySpec{std::move(name), std::move(unit), std::move(help),
+                 [=](Scenario& s, const std::string& v) {
+                   const std::int64_t x = parse_int(v);
+                   if (x < lo || x > hi) {
+                     throw std::invalid_argument("value " + std::to_string(x) + " is out of range [" +
+                                                 std::to_string(lo) + ", " + std::to_string(hi) + "]");
+                   }
+                   field(s) = static_cast<T>(x);
+                 },
+                 [=](const Scenario& s) { return std::to_string(field(const_cast<Scenario&>(s))); }};
+}
+
+template <class E, std::size_t N, class F>
+KeySpec enum_key(std::string name, std::string help, F field, const EnumName<E> (&names)[N]) {
+  const std::vector<EnumName<E>> table(std::begin(names), std::end(names));
+  return KeySpec{std::move(name), "", std::move(help),
+                 [=](Scenario& s, const std::string& v) { field(s) = parse_enum(v, table); },
+                 [=](const Scenario& s) { return enum_name(field(const_cast<Scenario&>(s)), table); }};
+}
+
+template <class F>
+KeySpec text_key(std::string name, std::string help, F field) {
+  return KeySpec{std::move(name), "", std::move(help),
+                 [=](Scenario& s, const std::string& v) { field(s) = trim(v); },
+                 [=](const Scenario& s) { return field(const_cast<Scenario&>(s)); }};
+}
+
+#define FIELD(expr) [](Scenario & s) -> auto& { return s.expr; }
+
+std::vector<KeySpec> build_table() {
+  constexpr double kBig = 1e9;
+  std::vector<KeySpec> t;
+  t.push_back(text_key("scenario.name", "name of the condition, used in tables and output folders", FIELD(name)));
+  t.push_back(text_key("scenario.description", "one line describing the condition", FIELD(description)));
+  // scenario.base is handled by the loader (it names a file, not a value).
+  t.push_back(KeySpec{"scenario.base", "", "scenario file this one extends (relative to it)",
+                      [](Scenario&, const std::string&) {}, [](const Scenario&) { return std::string(); }});
+
+  t.push_back(real_key("arena.width", "m", "arena width (x)", FIELD(model.arena.width_m), 0, kBig, true));
+  t.push_back(real_key("arena.height", "m", "arena height (y)", FIELD(model.arena.height_m), 0, kBig, true));
+  t.push_back(real_key("arena.cell", "m", "grid cell side; at most 256 cells a side", FIELD(model.arena.cell_m), 0, kBig, true));
+  t.push_back(real_key("arena.nest_center_x", "m", "nest centre x (robots know it: the light)", FIELD(model.arena.nest_center_x_m), 0, kBig));
+  t.push_back(real_key("arena.nest_center_y", "m", "nest centre y", FIELD(model.arena.nest_center_y_m), 0, kBig));
+  t.push_back(real_key("arena.nest_width", "m", "nest rectangle width", FIELD(model.arena.nest_width_m), 0, kBig, true));
+  t.push_back(real_key("arena.nest_height", "m", "nest rectangle height", FIELD(model.arena.nest_height_m), 0, kBig, true));
+  t.push_back(enum_key("arena.distribution", "block distribution: single_source, uniform (outside the nest), two_sources, powerlaw",
+                       FIELD(model.arena.distribution), kDistributions));
+  t.push_back(real_key("arena.source_x0", "m", "single source: cells with centre x in [x0, x1)", FIELD(model.arena.source_x0_m), 0, kBig));
+  t.push_back(real_key("arena.source_x1", "m", "single source: upper x bound (exclusive)", FIELD(model.arena.source_x1_m), 0, kBig));
+  t.push_back(real_key("arena.source_y0", "m", "single source: cells with centre y in [y0, y1)", FIELD(model.arena.source_y0_m), 0, kBig));
+  t.push_back(real_key("arena.source_y1", "m", "single source: upper y bound (exclusive)", FIELD(model.arena.source_y1_m), 0, kBig));
+  t.push_back(int_key<int>("arena.blocks", "blocks", "number of blocks (ids 1..N, N <= 255); constant over a run", FIELD(model.arena.blocks), 1, 255));
+  t.push_back(int_key<int>("arena.powerlaw_clusters", "clusters", "powerlaw: number of clusters", FIELD(model.arena.powerlaw_clusters), 1, 255));
+  t.push_back(real_key("arena.powerlaw_exponent", "", "powerlaw: exponent of the cluster size law", FIELD(model.arena.powerlaw_exponent), 0, 100, true));
+
+  t.push_back(int_key<int>("robots.count", "robots", "number of robots", FIELD(model.robots.count), 1, 100'000));
+  t.push_back(real_key("robots.radius", "m", "body radius (discs)", FIELD(model.robots.radius_m), 0, 10, true));
+  t.push_back(real_key("robots.max_speed", "m/s", "top speed (carrying to the nest)", FIELD(model.robots.max_speed_mps), 0, 100, true));
+  t.push_back(real_key("robots.explore_speed", "m/s", "speed of the exploring random walk", FIELD(model.robots.explore_speed_mps), 0, 100, true));
+  t.push_back(real_key("robots.heading_noise", "deg", "bound of the per-tick heading change while exploring", FIELD(model.robots.heading_noise_deg), 0, 180));
+  t.push_back(real_key("robots.sense", "m", "obstacle sensing distance beyond the body", FIELD(model.robots.sense_m), 0, 10));
+  t.push_back(int_key<int>("robots.los_cells", "cells", "line of sight: N x N cells centred on the robot (odd)", FIELD(model.robots.los_cells), 1, 51));
+  t.push_back(real_key("robots.start_x0", "m", "start region x lower bound", FIELD(model.robots.start_x0_m), 0, kBig));
+  t.push_back(real_key("robots.start_x1", "m", "start region x upper bound", FIELD(model.robots.start_x1_m), 0, kBig));
+  t.push_back(real_key("robots.start_y0", "m", "start region y lower bound", FIELD(model.robots.start_y0_m), 0, kBig));
+  t.push_back(real_key("robots.start_y1", "m", "start region y upper bound", FIELD(model.robots.start_y1_m), 0, kBig));
+  t.push_back(KeySpec{
+      "robots.penalty", "ticks",
+      "manipulation penalty on pickup and drop: sine (floor(50 sin(2 pi 0.01 t) + 50), >= 1), constant N, none",
+      [](Scenario& s, const std::string& v) {
+        const std::string x = trim(v);
+        if (x == "sine") {
+          s.model.robots.penalty = PenaltyKind::kSine;
+        } else if (x == "none") {
+          s.model.robots.penalty = PenaltyKind::kNone;
+        } else if (x.rfind("constant", 0) == 0) {
+          const std::int64_t n = parse_int(x.substr(8));
+          if (n < 0 || n > 1'000'000) throw std::invalid_argument("constant penalty must be in [0, 1000000] ticks");
+          s.model.robots.penalty = PenaltyKind::kConstant;
+          s.model.robots.penalty_constant_ticks = static_cast<int>(n);
+        } else {
+          throw std::invalid_argument("'" + x + "' is not one of: sine, none, constant N");
+        }
+      },
+      [](const Scenario& s) -> std::string {
+        switch (s.model.robots.penalty) {
+          case PenaltyKind::kSine: return "sine";
+          case PenaltyKind::kNone: return "none";
+          case PenaltyKind::kConstant: return "constant " + std::to_string(s.model.robots.penalty_constant_ticks);
+        }
+        return "?";
+      }});
+  t.push_back(int_key<int>("robots.nest_drop_ticks", "ticks", "ticks moved inside the nest before dropping", FIELD(model.robots.nest_drop_ticks), 0, 1'000'000));
+
+  t.push_back(real_key("memory.rho", "1/tick", "pheromone decay: tau <- (1 - rho) tau per tick", FIELD(model.memory.rho), 0, 1));
+  t.push_back(real_key("memory.forget_below", "", "a belief with 0 < tau below this reverts to Unknown", FIELD(model.memory.forget_below), 0, 1));
+  t.push_back(enum_key("memory.empty_tau", "tau of an observed empty cell: zero (FORDYCA) or observed (1, decays)", FIELD(model.memory.empty_tau), kEmptyTau));
+
+  t.push_back(enum_key("comm.controller", "crw, utility (the paper), rcs, silent (memory, no radio), fordyca (its code's selection)",
+                       FIELD(model.comm.controller), kControllers));
+  t.push_back(real_key("comm.beta_send", "", "probability of sending a packet in a tick", FIELD(model.comm.beta_send), 0, 1));
+  t.push_back(real_key("comm.beta_receive", "", "probability of integrating the tick's received batch", FIELD(model.comm.beta_receive), 0, 1));
+  t.push_back(enum_key("comm.accept_tau", "tau given to an accepted cell: received (tau_s) or reset (1.0, FORDYCA)", FIELD(model.comm.accept_tau), kAcceptTau));
+  t.push_back(real_key("comm.min_tau", "", "reject packets whose tau is below this (FORDYCA used 0.1)", FIELD(model.comm.min_tau), 0, 1));
+
+  t.push_back(text_key("channel.spec", "channel model: ideal, or stages like 'range(2) | bernoulli(0.1) | delay(const, 200ms)'", FIELD(model.channel.spec)));
+  t.push_back(real_key("channel.range", "m", "radio range used by 'ideal'", FIELD(model.channel.range_m), 0, kBig, true));
+
+  t.push_back(int_key<std::int64_t>("run.ticks", "ticks", "length of a run", FIELD(model.run.ticks), 1, 100'000'000));
+  t.push_back(int_key<std::int64_t>("run.tick_ms", "ms", "tick length", FIELD(model.run.tick_ms), 1, 3'600'000));
+  t.push_back(int_key<std::int64_t>("run.sample_every", "ticks", "metrics sampling interval", FIELD(model.run.sample_every_ticks), 1, 100'000'000));
+  t.push_back(enum_key("run.mode", "sync (one tick event for all robots) or async (each robot its own phase)", FIELD(model.run.mode), kTickModes));
+  t.push_back(KeySpec{"run.seed", "", "base seed; run i uses a seed derived from (seed, scenario name, i)",
+                      [](Scenario& s, const std::string& v) { s.model.run.seed = parse_uint(v); },
+                      [](const Scenario& s) { return std::to_string(s.model.run.seed); }});
+  t.push_back(int_key<int>("run.runs", "runs", "number of replications", FIELD(runs), 1, 100'000));
+
+  t.push_back(text_key("output.pcap", "write each run's transmissions to this pcap file in its run folder ('' = off)", FIELD(pcap_path)));
+  t.push_back(text_key("output.trace", "write each run's link verdicts to this CSV in its run folder ('' = off)", FIELD(trace_path)));
+  return t;
+}
+
+#undef FIELD
+
+const KeySpec* find_key(const std::string& name) {
+  for (const KeySpec& k : key_table()) {
+    if (k.name == name) return &k;
+  }
+  return nullptr;
+}
+
+// "key = value" lines of an INI file with their line numbers, section-qualified.
+struct IniLine {
+  std::string key;
+  std::string value;
+  int line;
+};
+
+// Reads the file through Boost.Program_Options (so the syntax is exactly its
+// INI dialect), and maps each key to the line it came from for messages.
+std::vector<IniLine> read_ini(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ScenarioError(path + ": cannot open scenario file");
+  std::stringstream text;
+  text << in.rdbuf();
+
+  // Line numbers: po does not report them, so scan the same text.
+  std::multimap<std::string, int> lines;
+  {
+    std::istringstream scan(text.str());
+    std::string line, section;
+    for (int n = 1; std::getline(scan, line); ++n) {
+      std::string s = trim(line);
+      if (s.empty() || s[0] == '#' || s[0] == ';') continue;
+      if (s.front() == '[' && s.back() == ']') {
+        section = trim(s.substr(1, s.size() - 2));
+        continue;
+      }
+      const auto eq = s.find('=');
+      if (eq == std::string::npos) {
+        throw ScenarioError(path + ":" + std::to_string(n) + ": expected 'key = value' or '[section]', got '" + s + "'");
+      }
+      const std::string key = trim(s.substr(0, eq));
+      lines.emplace(section.empty() ? key : section + "." + key, n);
+    }
+  }
+
+  po::options_description none;
+  po::parsed_options parsed(&none);
+  try {
+    std::istringstream po_in(text.str());
+    parsed = po::parse_config_file(po_in, none, /*allow_unregistered=*/true);
+  } catch (const po::error& e) {
+    throw ScenarioError(path + ": " + e.what());
+  }
+  std::vector<IniLine> out;
+  std::map<std::string, int> seen;
+  for (const po::option& o : parsed.options) {
+    const std::string value = o.value.empty() ? "" : o.value.front();
+    auto range = lines.equal_range(o.string_key);
+    int line = 0;
+    int index = seen[o.string_key]++;
+    for (auto it = range.first; it != range.second; ++it, --index) {
+      if (index == 0) {
+        line = it->second;
+        break;
+      }
+    }
+    out.push_back({o.string_key, value, line});
+  }
+  return out;
+}
+
+void load_into(Scenario& s, const std::string& path, std::set<std::string>& chain) {
+  std::error_code ec;
+  const fs::path canon = fs::weakly_canonical(path, ec);
+  const std::string id = ec ? path : canon.string();
+  if (!chain.insert(id).second) throw ScenarioError(path + ": scenario base files form a cycle");
+  const std::vector<IniLine> entries = read_ini(path);
+  // The base first, so this file's values override it.
+  for (const IniLine& e : entries) {
+    if (e.key == "scenario.base") {
+      const fs::path base = fs::path(path).parent_path() / trim(e.value);
+      if (trim(e.value).empty()) throw ScenarioError(path + ":" + std::to_string(e.line) + ": scenario.base is empty");
+      if (!fs::exists(base)) {
+        throw ScenarioError(path + ":" + std::to_string(e.line) + ": scenario.base: no such file '" + base.string() + "'");
+      }
+      load_into(s, base.string(), chain);
+    }
+  }
+  for (const IniLine& e : entries) {
+    if (e.key == "scenario.base") continue;
+    if (e.key.rfind("suite.", 0) == 0) {
+      throw ScenarioError(path + ":" + std::to_string(e.line) + ": '" + e.key +
+                          "' belongs in a suite file; a suite cannot be used as a scenario");
+    }
+    apply_key(s, e.key, e.value, path + ":" + std::to_string(e.line));
+  }
+}
+
+}  // namespace
+
+const std::vector<KeySpec>& key_table() {
+  static const std::vector<KeySpec> table = build_table();
+  return table;
+}
+
+void apply_key(Scenario& s, const std::string& key, const std::string& value, const std::string& where) {
+  const KeySpec* k = find_key(key);
+  if (k == nullptr) {
+    std::string hint;
+    const auto dot = key.find('.');
+    if (dot == std::string::npos) hint = " (keys are section.key, e.g. comm.beta_send)";
+    throw ScenarioError(where + ": unknown key '" + key + "'" + hint + "; `waggle keys` lists every key");
+  }
+  try {
+    k->set(s, value);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(where + ": " + key + ": " + e.what());
+  }
+}
+
+void apply_overrides(Scenario& s, const std::vector<std::string>& assignments) {
+  for (const std::string& a : assignments) {
+    const auto eq = a.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      throw ScenarioError("--set '" + a + "': expected key=value (e.g. --set comm.beta_send=0.3)");
+    }
+    apply_key(s, trim(a.substr(0, eq)), a.substr(eq + 1), "--set " + trim(a.substr(0, eq)));
+  }
+}
+
+Scenario load_scenario(const std::string& path) {
+  Scenario s;
+  s.source = path;
+  std::set<std::string> chain;
+  load_into(s, path, chain);
+  if (s.name.empty()) s.name = fs::path(path).stem().string();
+  return s;
+}
+
+void finalize(Scenario& s) {
+  try {
+    s.model.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError((s.source.empty() ? s.name : s.source) + ": " + e.what());
+  }
+  for (char c : s.name) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) {
+      throw ScenarioError((s.source.empty() ? s.name : s.source) + ": scenario.name '" + s.name +
+                          "' may hold only letters, digits, '_', '-' and '.' (it names output folders)");
+    }
+  }
+  if (s.name.empty()) throw ScenarioError("scenario.name must not be empty");
+  // The channel spec is parsed now, so a typo is reported before any run starts.
+  try {
+    net::ChannelDefaults defaults;
+    defaults.range_m = s.model.channel.range_m;
+    defaults.latency = core::Time::ms(s.model.run.tick_ms);
+    (void)net::parse_channel(s.model.channel.spec, defaults);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError((s.source.empty() ? s.name : s.source) + ": channel.spec: " + e.what());
+  }
+}
+
+std::vector<std::string> suite_members(const std::string& path) {
+  const std::vector<IniLine> entries = read_ini(path);
+  std::vector<std::string> out;
+  bool is_suite = false;
+  for (const IniLine& e : entries) {
+    if (e.key != "suite.scenarios") continue;
+    is_suite = true;
+    std::istringstream words(e.value);
+    std::string w;
+    while (words >> w) {
+      const fs::path member = fs::path(path).parent_path() / w;
+      if (!fs::exists(member)) {
+        throw ScenarioError(path + ":" + std::to_string(e.line) + ": suite.scenarios: no such file '" + member.string() + "'");
+      }
+      out.push_back(member.string());
+    }
+  }
+  if (is_suite && out.empty()) throw ScenarioError(path + ": suite.scenarios lists no scenario");
+  for (const IniLine& e : entries) {
+    if (is_suite && e.key.rfind("suite.", 0) != 0) {
+      throw ScenarioError(path + ":" + std::to_string(e.line) + ": a suite file holds only [suite] keys, got '" + e.key + "'");
+    }
+    if (e.key.rfind("suite.", 0) == 0 && e.key != "suite.scenarios") {
+      throw ScenarioError(path + ":" + std::to_string(e.line) + ": unknown key '" + e.key + "' (a suite has only suite.scenarios)");
+    }
+  }
+  return out;
+}
+
+std::string to_ini(const Scenario& s) {
+  std::ostringstream os;
+  std::string section;
+  for (const KeySpec& k : key_table()) {
+    if (k.name == "scenario.base") continue;
+    const auto dot = k.name.find('.');
+    const std::string sec = k.name.substr(0, dot);
+    if (sec != section) {
+      os << (section.empty() ? "" : "\n") << "[" << sec << "]\n";
+      section = sec;
+    }
+    os << k.name.substr(dot + 1) << " = " << k.get(s) << "\n";
+  }
+  return os.str();
+}
+
+}  // namespace waggle::experiment
