@@ -98,7 +98,8 @@ Verdict CommPolicy::accept(BeliefGrid& belief, const net::Packet& p) const {
   const double tau_s = p.tau();
   if (tau_s < params_.min_tau) return Verdict::kMinTau;
   const int i = grid_.index(p.x, p.y);
-  if (tau_s <= belief.tau(i)) return Verdict::kStale;
+  const double own = belief.tau(i);
+  if (params_.stale_quantized ? p.pheromone <= net::Packet::quantize_tau(own) : tau_s <= own) return Verdict::kStale;
   belief.set(i, p.state, p.state == CellState::kHasBlock ? p.entity : 0, params_.accept_tau_reset ? 1.0 : tau_s);
   return Verdict::kIntegrated;
 }

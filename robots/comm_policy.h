@@ -33,7 +33,13 @@
 //   malformed: fails decode (state, reserved byte), cell outside the grid, or
 //              HasBlock with entity 0;
 //   min_tau:   tau_s < min_tau;
-//   stale:     tau_s <= tau_own(c) (ties reject; Unknown has tau 0);
+//   stale:     tau_s <= tau_own(c) (ties reject; Unknown has tau 0). Note the
+//              rounding: a sender's tau within two ticks of an observation
+//              (>= 254.5 / 255) goes out as 1.0 and beats any receiver's own
+//              decayed tau, so two robots in range can refresh a belief to 1.0
+//              back and forth. Option stale_quantized compares in bytes
+//              (byte_s <= round(255 tau_own)), which removes that refresh;
+//
 //   else accepted as the robot's own observation: state, block id, and
 //   tau = tau_s (accept_tau = received) or 1 (reset).
 
@@ -57,6 +63,9 @@ struct CommParams {
   double beta_receive = 0.9;
   bool accept_tau_reset = false;
   double min_tau = 0.0;
+  // Compare tau_s with the receiver's tau at the packet's resolution
+  // (byte_s <= round(tau_own * 255)) instead of exactly (see the accept rule).
+  bool stale_quantized = false;
   double nest_x_m = 2.4;
   double nest_y_m = 6.0;
 };

@@ -66,6 +66,9 @@ struct CommConfig {
   double beta_receive = 0.9;
   AcceptTau accept_tau = AcceptTau::kReceived;
   double min_tau = 0.0;  // packets with tau below this are rejected (FORDYCA used 0.1)
+  // Stale test at the packet's resolution: reject when round(255 tau_sent) <=
+  // round(255 tau_own), instead of tau_sent <= tau_own exactly (MODEL.md).
+  bool stale_quantized = false;
 };
 
 struct ChannelConfig {

@@ -1,0 +1,301 @@
+#include "experiment/runner.h"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <numbers>
+#include <optional>
+
+#include "core/rng.h"
+#include "core/simulator.h"
+#include "net/channel.h"
+#include "robots/belief_grid.h"
+#include "robots/forager.h"
+#include "world/arena.h"
+#include "world/swarm.h"
+
+namespace waggle::experiment {
+namespace {
+
+world::ArenaParams arena_params(const ArenaConfig& a) {
+  world::ArenaParams p;
+  p.width_m = a.width_m;
+  p.height_m = a.height_m;
+  p.cell_m = a.cell_m;
+  p.nest_center_x_m = a.nest_center_x_m;
+  p.nest_center_y_m = a.nest_center_y_m;
+  p.nest_width_m = a.nest_width_m;
+  p.nest_height_m = a.nest_height_m;
+  switch (a.distribution) {
+    case BlockDistribution::kSingleSource: p.distribution = world::Distribution::kSingleSource; break;
+    case BlockDistribution::kUniform: p.distribution = world::Distribution::kUniform; break;
+    case BlockDistribution::kTwoSources: p.distribution = world::Distribution::kTwoSources; break;
+    case BlockDistribution::kPowerLaw: p.distribution = world::Distribution::kPowerLaw; break;
+  }
+  p.source_x0_m = a.source_x0_m;
+  p.source_x1_m = a.source_x1_m;
+  p.source_y0_m = a.source_y0_m;
+  p.source_y1_m = a.source_y1_m;
+  p.blocks = a.blocks;
+  p.powerlaw_clusters = a.powerlaw_clusters;
+  p.powerlaw_exponent = a.powerlaw_exponent;
+  return p;
+}
+
+robots::ControllerKind controller_kind(Controller c) {
+  switch (c) {
+    case Controller::kCrw: return robots::ControllerKind::kCrw;
+    case Controller::kUtility: return robots::ControllerKind::kUtility;
+    case Controller::kRcs: return robots::ControllerKind::kRcs;
+    case Controller::kSilent: return robots::ControllerKind::kSilent;
+    case Controller::kFordyca: return robots::ControllerKind::kFordyca;
+  }
+  return robots::ControllerKind::kCrw;
+}
+
+robots::ForagerParams forager_params(const ModelConfig& c) {
+  robots::ForagerParams p;
+  p.controller = controller_kind(c.comm.controller);
+  p.tick_s = static_cast<double>(c.run.tick_ms) / 1000.0;
+  p.max_speed_mps = c.robots.max_speed_mps;
+  p.explore_speed_mps = c.robots.explore_speed_mps;
+  p.heading_noise_rad = c.robots.heading_noise_deg * std::numbers::pi / 180.0;
+  p.sense_m = c.robots.sense_m;
+  p.los_cells = c.robots.los_cells;
+  switch (c.robots.penalty) {
+    case PenaltyKind::kSine: p.penalty = robots::PenaltyKind::kSine; break;
+    case PenaltyKind::kConstant: p.penalty = robots::PenaltyKind::kConstant; break;
+    case PenaltyKind::kNone: p.penalty = robots::PenaltyKind::kNone; break;
+  }
+  p.penalty_constant_ticks = c.robots.penalty_constant_ticks;
+  p.nest_drop_ticks = c.robots.nest_drop_ticks;
+  return p;
+}
+
+robots::CommParams comm_params(const ModelConfig& c) {
+  robots::CommParams p;
+  switch (c.comm.controller) {
+    case Controller::kRcs: p.selection = robots::Selection::kRandom; break;
+    case Controller::kFordyca: p.selection = robots::Selection::kFordyca; break;
+    default: p.selection = robots::Selection::kUtility; break;
+  }
+  p.beta_send = c.comm.beta_send;
+  p.beta_receive = c.comm.beta_receive;
+  p.accept_tau_reset = c.comm.accept_tau == AcceptTau::kReset;
+  p.min_tau = c.comm.min_tau;
+  p.stale_quantized = c.comm.stale_quantized;
+  p.nest_x_m = c.arena.nest_center_x_m;
+  p.nest_y_m = c.arena.nest_center_y_m;
+  return p;
+}
+
+struct Hasher {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  void add(std::uint64_t v) {
+    for (int k = 0; k < 8; ++k) {
+      h ^= (v >> (8 * k)) & 0xff;
+      h *= 0x100000001b3ULL;
+    }
+  }
+};
+
+// Everything one run owns. Events capture a pointer to it.
+class Run {
+ public:
+  Run(const ModelConfig& c, const RunOptions& o)
+      : config_(c),
+        options_(o),
+        tick_(core::Time::ms(c.run.tick_ms)),
+        arena_(arena_params(c.arena), c.run.seed),
+        swarm_(c.robots.count, c.robots.radius_m, arena_.grid().width_m(), arena_.grid().height_m(),
+               std::max(0.5, 2.0 * c.robots.radius_m + c.robots.sense_m)) {
+    const robots::ForagerParams fp = forager_params(c);
+    if (robots::uses_memory(fp.controller)) decay_.emplace(c.memory.rho, c.memory.forget_below);
+    if (robots::communicates(fp.controller)) {
+      policy_.emplace(comm_params(c), arena_.grid());
+      net::ChannelDefaults defaults;
+      defaults.range_m = c.channel.range_m;
+      defaults.latency = tick_;
+      medium_ = std::make_unique<net::Medium>(sim_, net::parse_channel(c.channel.spec, defaults), c.run.seed, tick_);
+      if (!o.pcap_path.empty()) medium_->open_pcap(o.pcap_path);
+      if (!o.trace_path.empty()) medium_->open_trace(o.trace_path);
+    }
+    core::Rng start(c.run.seed, "world.robots");
+    swarm_.place_random(start, c.robots.start_x0_m, c.robots.start_x1_m, c.robots.start_y0_m, c.robots.start_y1_m);
+    robots::ForagerContext ctx;
+    ctx.arena = &arena_;
+    ctx.swarm = &swarm_;
+    ctx.decay = decay_ ? &*decay_ : nullptr;
+    ctx.policy = policy_ ? &*policy_ : nullptr;
+    ctx.empty_tau_observed = c.memory.empty_tau == EmptyTau::kObserved;
+    foragers_.reserve(static_cast<std::size_t>(c.robots.count));
+    for (int i = 0; i < c.robots.count; ++i) {
+      net::RadioPort* port = nullptr;
+      if (medium_) {
+        port = &medium_->add_node();
+        medium_->set_position(port->id(), swarm_.x(i), swarm_.y(i));
+      }
+      foragers_.emplace_back(i, fp, ctx, c.run.seed, port);
+    }
+  }
+
+  RunResult execute() {
+    const auto wall0 = std::chrono::steady_clock::now();
+    const std::int64_t ticks = config_.run.ticks;
+    const std::int64_t every = config_.run.sample_every_ticks > 0 ? config_.run.sample_every_ticks : ticks;
+    sim_.reserve(static_cast<std::size_t>(config_.robots.count) * 4 + 64);
+    if (ticks > 0) {
+      if (config_.run.mode == TickMode::kSync) {
+        Run* self = this;
+        sim_.schedule_at(core::Time{}, core::EventClass::kTick, [self] { self->sync_tick(); });
+      } else {
+        for (int i = 0; i < config_.robots.count; ++i) {
+          core::Rng phase_rng(config_.run.seed, "run.phase", static_cast<std::uint64_t>(i));
+          const auto phase = static_cast<std::int64_t>(phase_rng.below(static_cast<std::uint64_t>(tick_.count_ns())));
+          schedule_robot(i, 0, core::Time::ns(phase));
+        }
+      }
+      for (std::int64_t end = every; end <= ticks; end += every) schedule_sample(end);
+    }
+    const core::Time stop = core::Time::ticks(ticks, tick_) - core::Time::ns(1);
+    if (ticks > 0) sim_.run_until(stop);
+    if (result_.series.empty() || result_.series.back().tick != ticks) sample(ticks);
+    if (medium_) medium_->close_traces();
+
+    result_.blocks = arena_.delivered();
+    result_.inaccuracies = result_.series.empty() ? 0 : result_.series.back().cum_inaccuracies;
+    result_.performance = result_.inaccuracies == 0 ? std::numeric_limits<double>::quiet_NaN()
+                                                     : static_cast<double>(result_.blocks) /
+                                                           static_cast<double>(result_.inaccuracies);
+    result_.comm = comm_total();
+    if (medium_) result_.medium = medium_->counters();
+    result_.events_executed = sim_.executed();
+    result_.robot_ticks = robot_ticks_;
+    result_.hash = hash();
+    result_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    return result_;
+  }
+
+ private:
+  void sync_tick() {
+    const std::int64_t k = tick_index_++;
+    if (medium_) {
+      for (int i = 0; i < swarm_.size(); ++i) medium_->set_position(static_cast<net::NodeId>(i), swarm_.x(i), swarm_.y(i));
+    }
+    for (robots::Forager& f : foragers_) f.tick(k);
+    robot_ticks_ += foragers_.size();
+    if (tick_index_ < config_.run.ticks) {
+      Run* self = this;
+      sim_.schedule_at(core::Time::ticks(tick_index_, tick_), core::EventClass::kTick, [self] { self->sync_tick(); });
+    }
+  }
+
+  void schedule_robot(int id, std::int64_t k, core::Time phase) {
+    Run* self = this;
+    const std::int64_t phase_ns = phase.count_ns();
+    sim_.schedule_at(core::Time::ticks(k, tick_) + phase, core::EventClass::kTick,
+                     [self, id, k, phase_ns] { self->async_tick(id, k, phase_ns); });
+  }
+
+  void async_tick(int id, std::int64_t k, std::int64_t phase_ns) {
+    robots::Forager& f = foragers_[static_cast<std::size_t>(id)];
+    f.tick(k);
+    ++robot_ticks_;
+    if (medium_) medium_->set_position(static_cast<net::NodeId>(id), swarm_.x(id), swarm_.y(id));
+    if (k + 1 < config_.run.ticks) schedule_robot(id, k + 1, core::Time::ns(phase_ns));
+  }
+
+  void schedule_sample(std::int64_t end_tick) {
+    Run* self = this;
+    sim_.schedule_at(core::Time::ticks(end_tick, tick_) - core::Time::ns(1), core::EventClass::kSample,
+                     [self, end_tick] { self->sample(end_tick); });
+  }
+
+  robots::CommCounters comm_total() const {
+    robots::CommCounters c;
+    for (const robots::Forager& f : foragers_) c += f.comm();
+    return c;
+  }
+
+  void sample(std::int64_t end_tick) {
+    IntervalRow row;
+    row.tick = end_tick;
+    std::uint64_t inacc = 0;
+    for (const robots::Forager& f : foragers_) inacc += f.inaccuracies();
+    const robots::CommCounters c = comm_total();
+    std::uint64_t delivered = 0, lost = 0;
+    if (medium_) {
+      const net::MediumCounters& m = medium_->counters();
+      delivered = m.delivered;
+      lost = m.lost + m.collided;
+    }
+    row.cum_blocks = arena_.delivered();
+    row.int_blocks = row.cum_blocks - prev_blocks_;
+    row.cum_inaccuracies = inacc;
+    row.int_inaccuracies = inacc - prev_inacc_;
+    row.sent = c.sent - prev_comm_.sent;
+    row.nothing_to_send = c.nothing_to_send - prev_comm_.nothing_to_send;
+    row.delivered = delivered - prev_delivered_;
+    row.lost = lost - prev_lost_;
+    row.discarded_receive = c.discarded_receive - prev_comm_.discarded_receive;
+    row.integrated = c.integrated - prev_comm_.integrated;
+    row.rejected_stale = c.rejected_stale - prev_comm_.rejected_stale;
+    row.rejected_malformed = c.rejected_malformed - prev_comm_.rejected_malformed;
+    row.rejected_min_tau = c.rejected_min_tau - prev_comm_.rejected_min_tau;
+    prev_blocks_ = row.cum_blocks;
+    prev_inacc_ = inacc;
+    prev_comm_ = c;
+    prev_delivered_ = delivered;
+    prev_lost_ = lost;
+    result_.series.push_back(row);
+    if (options_.progress) options_.progress(end_tick, config_.run.ticks);
+  }
+
+  std::uint64_t hash() const {
+    Hasher h;
+    h.add(result_.blocks);
+    h.add(result_.inaccuracies);
+    for (const IntervalRow& r : result_.series) {
+      for (std::uint64_t v : {static_cast<std::uint64_t>(r.tick), r.cum_blocks, r.int_blocks, r.cum_inaccuracies,
+                              r.int_inaccuracies, r.sent, r.nothing_to_send, r.delivered, r.lost, r.discarded_receive,
+                              r.integrated, r.rejected_stale, r.rejected_malformed, r.rejected_min_tau})
+        h.add(v);
+    }
+    const robots::CommCounters& c = result_.comm;
+    for (std::uint64_t v : {c.sent, c.refused_same_slot, c.nothing_to_send, c.received, c.discarded_receive,
+                            c.integrated, c.rejected_stale, c.rejected_malformed, c.rejected_min_tau})
+      h.add(v);
+    const net::MediumCounters& m = result_.medium;
+    for (std::uint64_t v : {m.sent, m.refused_same_slot, m.offered, m.out_of_range, m.delivered, m.lost, m.corrupted,
+                            m.duplicated, m.collided})
+      h.add(v);
+    h.add(result_.robot_ticks);
+    return h.h;
+  }
+
+  const ModelConfig& config_;
+  const RunOptions& options_;
+  core::Time tick_;
+  core::Simulator sim_;
+  world::Arena arena_;
+  world::Swarm swarm_;
+  std::optional<robots::DecayTable> decay_;
+  std::optional<robots::CommPolicy> policy_;
+  std::unique_ptr<net::Medium> medium_;
+  std::vector<robots::Forager> foragers_;
+  std::int64_t tick_index_ = 0;
+  std::uint64_t robot_ticks_ = 0;
+  RunResult result_;
+  std::uint64_t prev_blocks_ = 0, prev_inacc_ = 0, prev_delivered_ = 0, prev_lost_ = 0;
+  robots::CommCounters prev_comm_;
+};
+
+}  // namespace
+
+RunResult run_once(const ModelConfig& config, const RunOptions& options) {
+  Run run(config, options);
+  return run.execute();
+}
+
+}  // namespace waggle::experiment

@@ -1,0 +1,75 @@
+#pragma once
+// run_once: one simulated run of a ModelConfig, from the initial placement to
+// the last tick, returning its metrics. Pure: no globals, no static mutable
+// state; everything a run uses (kernel, world, radio, robots, random streams)
+// is made inside the call, so runs may go in parallel on threads and a seed
+// gives the same result at any thread count.
+//
+// Timeline: tick k (k = 0 .. ticks-1) runs at k * tick_ms. In sync mode one
+// kTick event per tick updates the radio positions, then every robot in id
+// order (perception, communication, motion). In async mode each robot has its
+// own kTick event at k * tick_ms + phase, with a phase uniform in [0, tick_ms)
+// drawn from the stream "run.phase" (index = robot id); its radio position is
+// updated after its move. A kSample event closes each interval of
+// sample_every_ticks ticks at (n * sample_every_ticks) * tick_ms - 1 ns, after
+// every robot tick of that interval; a last partial interval is closed at the
+// end. Frames still in flight at the end are not counted as delivered.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "experiment/config.h"
+#include "net/medium.h"
+#include "robots/comm_policy.h"
+
+namespace waggle::experiment {
+
+struct RunOptions {
+  std::string pcap_path;   // empty: no pcap
+  std::string trace_path;  // empty: no link-verdict CSV
+  // Called after each sampled interval with (ticks done, ticks in the run).
+  std::function<void(std::int64_t, std::int64_t)> progress;
+};
+
+// One row per sampled interval; cum_* are totals since the start, the rest are
+// counts within the interval.
+struct IntervalRow {
+  std::int64_t tick = 0;  // ticks done at the end of the interval
+  std::uint64_t cum_blocks = 0;
+  std::uint64_t int_blocks = 0;
+  std::uint64_t cum_inaccuracies = 0;
+  std::uint64_t int_inaccuracies = 0;
+  std::uint64_t sent = 0;               // robots' packets handed to the radio
+  std::uint64_t nothing_to_send = 0;
+  std::uint64_t delivered = 0;          // frames the medium appended to inboxes
+  std::uint64_t lost = 0;               // frames lost in the channel (stages and collisions)
+  std::uint64_t discarded_receive = 0;  // frames dropped by a failed receive draw
+  std::uint64_t integrated = 0;
+  std::uint64_t rejected_stale = 0;
+  std::uint64_t rejected_malformed = 0;
+  std::uint64_t rejected_min_tau = 0;
+};
+
+struct RunResult {
+  std::uint64_t blocks = 0;        // B: blocks delivered to the nest
+  std::uint64_t inaccuracies = 0;  // I
+  double performance = 0.0;        // P = B / I; NaN when I == 0
+  std::vector<IntervalRow> series;
+  robots::CommCounters comm;       // robot side, whole run
+  net::MediumCounters medium;      // radio side, whole run (all zero without communication)
+  std::uint64_t events_executed = 0;
+  std::uint64_t robot_ticks = 0;
+  double wall_seconds = 0.0;
+  // FNV-1a over B, I, every series row and the counters: equal for equal
+  // outcomes, for determinism tests. Excludes wall time.
+  std::uint64_t hash = 0;
+};
+
+// Runs `config` once with seed config.run.seed. Throws std::invalid_argument
+// for a configuration the world, radio or channel refuses (e.g. a grid over
+// 256 cells a side, a bad channel spec), and std::runtime_error for trace I/O.
+RunResult run_once(const ModelConfig& config, const RunOptions& options = {});
+
+}  // namespace waggle::experiment
