@@ -1,0 +1,108 @@
+// waggle paper: the paper's experiment (Table 3) reproduced side by side with
+// the published table, with figures, in results/paper/ by default.
+
+#include <iostream>
+
+#include <boost/program_options.hpp>
+#include <spdlog/spdlog.h>
+
+#include "cli/command.h"
+#include "cli/run_support.h"
+#include "experiment/output.h"
+#include "experiment/replicate.h"
+#include "experiment/report.h"
+
+namespace waggle::cli {
+namespace {
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+using namespace experiment;
+
+int paper_command(const std::vector<std::string>& args) {
+  po::options_description opts("waggle paper [options]");
+  std::vector<std::string> sets;
+  opts.add_options()
+      ("help,h", "show this help")
+      ("suite", po::value<std::string>()->default_value("scenarios/paper.ini")->value_name("FILE"),
+       "the suite of conditions")
+      ("runs", po::value<int>()->value_name("N"), "replications per condition (default: the files', 50)")
+      ("ticks", po::value<std::int64_t>()->value_name("N"), "ticks per run (default: the files', 50000)")
+      ("seed", po::value<std::uint64_t>()->value_name("N"), "base seed (default: the files', 1)")
+      ("set", po::value<std::vector<std::string>>(&sets)->composing()->value_name("KEY=VALUE"),
+       "override a key in every condition (repeatable)")
+      ("jobs,j", po::value<int>()->default_value(1)->value_name("N"), "runs in parallel")
+      ("out,o", po::value<std::string>()->default_value("results/paper")->value_name("DIR"), "output folder")
+      ("force", "replace an existing output folder")
+      ("quiet,q", "no progress output");
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(opts).run(), vm);
+  po::notify(vm);
+  if (vm.count("help")) {
+    std::cout << "Runs the paper's 12 conditions (sets 1-9, RCS, CRW and the silent control) and writes\n"
+                 "report.md (our Table 3 beside the paper's, ratios, claims), CSVs and figures to --out.\n\n"
+              << opts << "\n";
+    return 0;
+  }
+  const int jobs = vm["jobs"].as<int>();
+  if (jobs < 1 || jobs > 1024) throw UsageError("--jobs must be in 1..1024");
+  std::vector<std::string> overrides;
+  std::string command = "waggle paper";
+  if (vm.count("runs")) {
+    overrides.push_back("run.runs=" + std::to_string(vm["runs"].as<int>()));
+    command += " --runs " + std::to_string(vm["runs"].as<int>());
+  }
+  if (vm.count("ticks")) {
+    overrides.push_back("run.ticks=" + std::to_string(vm["ticks"].as<std::int64_t>()));
+    command += " --ticks " + std::to_string(vm["ticks"].as<std::int64_t>());
+  }
+  if (vm.count("seed")) {
+    overrides.push_back("run.seed=" + std::to_string(vm["seed"].as<std::uint64_t>()));
+    command += " --seed " + std::to_string(vm["seed"].as<std::uint64_t>());
+  }
+  for (const std::string& s : sets) command += " --set " + s;
+  overrides.insert(overrides.end(), sets.begin(), sets.end());
+  const std::vector<Scenario> scenarios = load_scenarios({vm["suite"].as<std::string>()}, overrides);
+
+  const fs::path out = vm["out"].as<std::string>();
+  if (out != "results/paper") command += " --out " + out.string();
+  try {
+    prepare_output_dir(out, vm.count("force") > 0);
+  } catch (const OutputError& e) {
+    throw UsageError(e.what());
+  }
+  // Per-run folders would be 600 small files; runs.csv keeps every run's numbers.
+  const std::vector<RunSpec> specs = plan_runs(scenarios, {});
+  spdlog::info("paper: {} conditions, {} runs, {} job(s), output in {}", scenarios.size(), specs.size(), jobs,
+               out.string());
+  Progress progress("paper", vm.count("quiet") > 0);
+  ExecuteOptions eo;
+  eo.jobs = jobs;
+  eo.write_run_files = false;
+  eo.on_run_done = [&](std::size_t done, std::size_t total) { progress.update(done, total); };
+  const std::vector<RunRecord> records = execute(scenarios, specs, eo);
+
+  std::vector<ConditionStats> stats;
+  for (std::size_t s = 0; s < scenarios.size(); ++s) {
+    std::vector<const RunResult*> runs;
+    for (const RunRecord& r : records) {
+      if (r.spec.scenario == s) runs.push_back(&r.result);
+    }
+    stats.push_back(condition_stats(scenarios[s], runs));
+  }
+  write_file_atomic(out / "runs.csv", runs_csv(scenarios, records));
+  write_file_atomic(out / "conditions.csv", conditions_csv(stats));
+  write_file_atomic(out / "blocks_over_time.csv", blocks_over_time_csv(stats));
+  write_file_atomic(out / "table3.csv", paper_table_csv(stats));
+  const std::string report = paper_report_markdown(stats, command);
+  write_file_atomic(out / "report.md", report);
+  if (auto err = plot_paper_figures(out, stats)) spdlog::warn("{}", *err);
+  std::cout << report;
+  return 0;
+}
+
+}  // namespace
+
+WAGGLE_COMMAND("paper", "reproduce the paper's Table 3 (12 conditions x 50 runs) into results/paper", paper_command);
+
+}  // namespace waggle::cli

@@ -1,0 +1,261 @@
+#include "experiment/report.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <sstream>
+
+#include "experiment/output.h"
+
+namespace waggle::experiment {
+
+namespace fs = std::filesystem;
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+std::string fixed(double v, int digits) {
+  if (std::isnan(v)) return "NaN";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string with_ci(const core::Summary& s, int digits) {
+  if (s.n == 0) return "NaN";
+  if (s.n < 2) return fixed(s.mean, digits);
+  return fixed(s.mean, digits) + " ± " + fixed(s.half_width, digits);
+}
+
+const ConditionStats* find(const std::vector<ConditionStats>& stats, const std::string& name) {
+  for (const auto& c : stats) {
+    if (c.name == name) return &c;
+  }
+  return nullptr;
+}
+
+std::vector<const ConditionStats*> utility_sets(const std::vector<ConditionStats>& stats) {
+  std::vector<const ConditionStats*> out;
+  for (int k = 1; k <= 9; ++k) {
+    if (const ConditionStats* c = find(stats, "set" + std::to_string(k))) out.push_back(c);
+  }
+  return out;
+}
+
+std::string ratio_text(const Ratio& r) {
+  if (std::isnan(r.value)) return "NaN";
+  return fixed(r.value, 2) + " [" + fixed(r.ci_low, 2) + ", " + fixed(r.ci_high, 2) + "]";
+}
+
+}  // namespace
+
+const std::vector<PaperRow>& paper_table3() {
+  static const std::vector<PaperRow> rows = {
+      {"set1", 995.88, 1469.956, 0.6775}, {"set2", 991.26, 1469.595, 0.6745}, {"set3", 972.54, 1470.362, 0.6614},
+      {"set4", 975.94, 1485.119, 0.6571}, {"set5", 989.76, 1468.137, 0.6742}, {"set6", 1002, 1447.042, 0.6924},
+      {"set7", 979.82, 1453.959, 0.6739}, {"set8", 989.7, 1475.9, 0.6706},    {"set9", 995.22, 1502.555, 0.6624},
+      {"rcs", 637.44, 3554.704, 0.1793},  {"crw", 373.52, 0, kNaN},
+  };
+  return rows;
+}
+
+const PaperRow* paper_row(const std::string& condition) {
+  for (const PaperRow& r : paper_table3()) {
+    if (condition == r.condition) return &r;
+  }
+  return nullptr;
+}
+
+Ratio ratio_of_means(const core::Summary& a, const core::Summary& b) {
+  Ratio r;
+  if (a.n == 0 || b.n == 0 || b.mean == 0.0) {
+    r.value = r.ci_low = r.ci_high = kNaN;
+    return r;
+  }
+  r.value = a.mean / b.mean;
+  if (a.n < 2 || b.n < 2) {
+    r.ci_low = r.ci_high = kNaN;
+    return r;
+  }
+  // Delta method: var(A/B) ~ (A/B)^2 (var A / A^2 + var B / B^2), the variances
+  // being those of the means. 1.96 for a normal 95% interval (n = 50 per side).
+  const double va = a.mean != 0.0 ? (a.sd * a.sd / static_cast<double>(a.n)) / (a.mean * a.mean) : 0.0;
+  const double vb = (b.sd * b.sd / static_cast<double>(b.n)) / (b.mean * b.mean);
+  const double se = std::fabs(r.value) * std::sqrt(va + vb);
+  r.ci_low = r.value - 1.96 * se;
+  r.ci_high = r.value + 1.96 * se;
+  return r;
+}
+
+std::string paper_table_csv(const std::vector<ConditionStats>& stats) {
+  std::ostringstream os;
+  os << "condition,runs,B_mean,B_ci_low,B_ci_high,B_paper,I_mean,I_ci_low,I_ci_high,I_paper,"
+        "P_mean,P_ci_low,P_ci_high,B_over_I_of_means,P_paper\n";
+  for (const ConditionStats& c : stats) {
+    const PaperRow* p = paper_row(c.name);
+    os << c.name << ',' << c.runs << ',' << csv_number(c.blocks.mean) << ',' << csv_number(c.blocks.ci_low) << ','
+       << csv_number(c.blocks.ci_high) << ',' << (p ? csv_number(p->blocks) : "") << ','
+       << csv_number(c.inaccuracies.mean) << ',' << csv_number(c.inaccuracies.ci_low) << ','
+       << csv_number(c.inaccuracies.ci_high) << ',' << (p ? csv_number(p->inaccuracies) : "") << ','
+       << csv_number(c.performance.mean) << ',' << csv_number(c.performance.ci_low) << ','
+       << csv_number(c.performance.ci_high) << ',' << csv_number(c.ratio_of_means) << ','
+       << (p ? csv_number(p->performance) : "") << '\n';
+  }
+  return os.str();
+}
+
+std::string paper_report_markdown(const std::vector<ConditionStats>& stats, const std::string& command) {
+  std::ostringstream os;
+  os << "# Table 3, reproduced\n\n"
+     << "Made by `" << command << "` (this file, the CSVs and the figures beside it).\n"
+     << "Ours: mean ± half-width of the 95% Student-t interval over " << (stats.empty() ? 0 : stats.front().runs)
+     << " runs. The paper's P is mean B / mean I (its Table 3 values satisfy that), so both forms are shown.\n\n"
+     << "| condition | B ours | B paper | I ours | I paper | P ours (mean of runs) | mean B / mean I | P paper |\n"
+     << "|---|---|---|---|---|---|---|---|\n";
+  for (const ConditionStats& c : stats) {
+    const PaperRow* p = paper_row(c.name);
+    os << "| " << c.name << " | " << with_ci(c.blocks, 1) << " | " << (p ? fixed(p->blocks, 2) : "–") << " | "
+       << with_ci(c.inaccuracies, 1) << " | " << (p ? fixed(p->inaccuracies, 1) : "–") << " | "
+       << with_ci(c.performance, 4) << " | " << fixed(c.ratio_of_means, 4) << " | "
+       << (p ? fixed(p->performance, 4) : "–") << " |\n";
+  }
+
+  const ConditionStats* rcs = find(stats, "rcs");
+  const ConditionStats* crw = find(stats, "crw");
+  const auto sets = utility_sets(stats);
+  if (rcs != nullptr && !sets.empty()) {
+    os << "\n## The ratios the paper's claims rest on\n\n"
+       << "Ratio of means with a 95% interval (delta method); the paper's from its Table 3.\n\n"
+       << "| set | B utility / B RCS | paper | B utility / B CRW | paper | I RCS / I utility | paper | "
+          "P utility / P RCS | paper |\n|---|---|---|---|---|---|---|---|---|\n";
+    const PaperRow* prcs = paper_row("rcs");
+    const PaperRow* pcrw = paper_row("crw");
+    for (const ConditionStats* s : sets) {
+      const PaperRow* ps = paper_row(s->name);
+      const Ratio b_rcs = ratio_of_means(s->blocks, rcs->blocks);
+      const Ratio b_crw = crw ? ratio_of_means(s->blocks, crw->blocks) : Ratio{kNaN, kNaN, kNaN};
+      const Ratio i_rcs = ratio_of_means(rcs->inaccuracies, s->inaccuracies);
+      const Ratio p_rcs = ratio_of_means(s->performance, rcs->performance);
+      os << "| " << s->name << " | " << ratio_text(b_rcs) << " | " << fixed(ps->blocks / prcs->blocks, 2) << " | "
+         << ratio_text(b_crw) << " | " << fixed(ps->blocks / pcrw->blocks, 2) << " | " << ratio_text(i_rcs) << " | "
+         << fixed(prcs->inaccuracies / ps->inaccuracies, 2) << " | " << ratio_text(p_rcs) << " | "
+         << fixed(ps->performance / prcs->performance, 2) << " |\n";
+    }
+
+    os << "\n## The paper's claims, checked on our runs\n\n";
+    int b_above = 0, i_twice = 0, p_above = 0;
+    for (const ConditionStats* s : sets) {
+      b_above += s->blocks.ci_low > rcs->blocks.ci_high ? 1 : 0;
+      i_twice += rcs->inaccuracies.mean > 2.0 * s->inaccuracies.mean ? 1 : 0;
+      p_above += s->performance.ci_low > rcs->performance.ci_high ? 1 : 0;
+    }
+    const std::size_t n = sets.size();
+    auto verdict = [&](int k) { return k == static_cast<int>(n) ? "holds" : (k == 0 ? "fails" : "partly holds"); };
+    os << "- Every utility set collects more blocks than RCS (95% intervals apart): " << verdict(b_above) << " ("
+       << b_above << " of " << n << " sets).\n";
+    if (crw != nullptr) {
+      const bool rcs_crw = rcs->blocks.ci_low > crw->blocks.ci_high;
+      os << "- RCS collects more than CRW: " << (rcs_crw ? "holds" : "fails") << " (RCS "
+         << with_ci(rcs->blocks, 1) << ", CRW " << with_ci(crw->blocks, 1) << ").\n";
+    }
+    os << "- RCS has more than twice the inaccuracies of every utility set: " << verdict(i_twice) << " (" << i_twice
+       << " of " << n << " sets).\n";
+    os << "- P of every utility set is above P of RCS (95% intervals apart): " << verdict(p_above) << " ("
+       << p_above << " of " << n << " sets).\n";
+    double lo = 1e300, hi = -1e300;
+    for (const ConditionStats* s : sets) {
+      lo = std::fmin(lo, s->blocks.mean);
+      hi = std::fmax(hi, s->blocks.mean);
+    }
+    os << "- Spread of B across the nine utility sets: " << fixed(lo, 1) << " to " << fixed(hi, 1)
+       << " (the paper's: 972.5 to 1002.0).\n";
+  }
+  if (const ConditionStats* silent = find(stats, "silent")) {
+    os << "\nThe `silent` control (memory, no radio; not in the paper): B " << with_ci(silent->blocks, 1) << ", I "
+       << with_ci(silent->inaccuracies, 1) << ".\n";
+  }
+  return os.str();
+}
+
+namespace {
+
+std::string gnuplot_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'') out += "''";
+    else out += c;
+  }
+  return out + "'";
+}
+
+}  // namespace
+
+std::optional<std::string> plot_paper_figures(const fs::path& dir, const std::vector<ConditionStats>& stats) {
+  // Data files the scripts read (kept beside the figures, so they can be redrawn).
+  std::ostringstream perf;
+  perf << "# index condition P_mean P_ci_low P_ci_high\n";
+  int idx = 0;
+  for (const ConditionStats& c : stats) {
+    if (c.performance.n == 0) continue;  // CRW: P undefined (I = 0)
+    perf << idx++ << ' ' << c.name << ' ' << csv_number(c.performance.mean) << ' '
+         << csv_number(std::isnan(c.performance.ci_low) ? c.performance.mean : c.performance.ci_low) << ' '
+         << csv_number(std::isnan(c.performance.ci_high) ? c.performance.mean : c.performance.ci_high) << '\n';
+  }
+  write_file_atomic(dir / "fig3_performance.dat", perf.str());
+
+  std::ostringstream blocks;
+  for (const ConditionStats& c : stats) {
+    blocks << "# " << c.name << "\n";
+    for (std::size_t k = 0; k < c.ticks.size(); ++k) {
+      const core::Summary& s = c.cum_blocks[k];
+      blocks << c.ticks[k] << ' ' << csv_number(s.mean) << ' '
+             << csv_number(std::isnan(s.ci_low) ? s.mean : s.ci_low) << ' '
+             << csv_number(std::isnan(s.ci_high) ? s.mean : s.ci_high) << '\n';
+    }
+    blocks << "\n\n";
+  }
+  write_file_atomic(dir / "blocks_over_time.dat", blocks.str());
+
+  for (const char* ext : {"png", "svg"}) {
+    const std::string term = std::string(ext) == "png" ? "pngcairo size 900,520 font ',10'" : "svg size 900,520 font ',10'";
+    std::ostringstream gp;
+    gp << "# Figure 3 of the paper: P = B / I per condition, mean of runs with 95% intervals.\n"
+       << "set terminal " << term << "\nset output " << gnuplot_quote("fig3_performance." + std::string(ext)) << "\n"
+       << "set title 'Swarm performance P = B / I per condition (95% CI)'\n"
+       << "set ylabel 'P'\nset yrange [0:*]\nset grid ytics\nset key off\nset boxwidth 0.6\n"
+       << "set style fill solid 0.5 border -1\nset xtics rotate by -30\n"
+       << "plot 'fig3_performance.dat' using 1:3:xtic(2) with boxes lc rgb '#4477aa', \\\n"
+       << "     '' using 1:3:4:5 with yerrorbars lc rgb 'black' pt 0\n";
+    write_file_atomic(dir / ("fig3_performance_" + std::string(ext) + ".gp"), gp.str());
+
+    std::ostringstream gb;
+    gb << "# Blocks collected over time per condition: mean with a 95% band.\n"
+       << "set terminal " << term << "\nset output " << gnuplot_quote("blocks_over_time." + std::string(ext)) << "\n"
+       << "set title 'Blocks collected over time (mean of runs, 95% band)'\n"
+       << "set xlabel 'tick'\nset ylabel 'cumulative blocks'\nset grid\nset key left top\n"
+       << "plot ";
+    for (std::size_t i = 0; i < stats.size(); ++i) {
+      gb << (i ? ", \\\n     " : "") << "'blocks_over_time.dat' index " << i
+         << " using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc " << i + 1 << " notitle, \\\n"
+         << "     '' index " << i << " using 1:2 with lines lw 2 lc " << i + 1 << " title " << gnuplot_quote(stats[i].name);
+    }
+    gb << "\n";
+    write_file_atomic(dir / ("blocks_over_time_" + std::string(ext) + ".gp"), gb.str());
+  }
+
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
+    return std::string("gnuplot not found: figures not drawn (install gnuplot-nox; the .gp scripts are written)");
+  }
+  for (const char* script : {"fig3_performance_png.gp", "fig3_performance_svg.gp", "blocks_over_time_png.gp",
+                             "blocks_over_time_svg.gp"}) {
+    std::string shell_dir = "'";
+    for (char c : dir.string()) shell_dir += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    shell_dir += "'";
+    const std::string shell = "cd " + shell_dir + " && gnuplot " + script + " >/dev/null 2>&1";
+    if (std::system(shell.c_str()) != 0) return std::string("gnuplot failed on ") + script;
+  }
+  return std::nullopt;
+}
+
+}  // namespace waggle::experiment

@@ -1,0 +1,44 @@
+#pragma once
+// The paper's reproduction report: our Table 3 beside the published one, the
+// ratios its claims rest on, and checks of each claim; plots through gnuplot.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "experiment/replicate.h"
+
+namespace waggle::experiment {
+
+// A row of White, Harwell & Gini's Table 3 (mean of 50 runs).
+struct PaperRow {
+  const char* condition;  // set1..set9, rcs, crw
+  double blocks;
+  double inaccuracies;
+  double performance;  // NaN for CRW
+};
+const std::vector<PaperRow>& paper_table3();
+const PaperRow* paper_row(const std::string& condition);
+
+// mean(a) / mean(b) with a 95% interval by the delta method (independent samples).
+struct Ratio {
+  double value = 0.0;
+  double ci_low = 0.0;
+  double ci_high = 0.0;
+};
+Ratio ratio_of_means(const core::Summary& a, const core::Summary& b);
+
+// Markdown: the side-by-side table, the ratios, and the claim checks.
+std::string paper_report_markdown(const std::vector<ConditionStats>& stats, const std::string& command);
+// CSV of the same side-by-side table.
+std::string paper_table_csv(const std::vector<ConditionStats>& stats);
+
+// Writes gnuplot scripts and data for Figure 3 (P per condition with 95%
+// intervals) and blocks collected over time per condition, and runs gnuplot
+// on them to make PNG and SVG files. Returns an error message, or nothing on
+// success; a missing gnuplot is an error message, not an exception.
+std::optional<std::string> plot_paper_figures(const std::filesystem::path& dir,
+                                              const std::vector<ConditionStats>& stats);
+
+}  // namespace waggle::experiment
