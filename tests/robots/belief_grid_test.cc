@@ -1,0 +1,94 @@
+#include "robots/belief_grid.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace waggle::robots {
+namespace {
+
+const world::GridGeometry kGrid(24.0, 12.0, 0.2);
+
+TEST(DecayTable, EqualsRepeatedMultiplication) {
+  // Over the whole horizon in which a tau <= 1 can still be read (after it, the
+  // cell is forgotten); beyond the table, factor() continues by pow().
+  const DecayTable t(0.001, 1e-4);
+  double v = 1.0;
+  for (int k = 0; k <= t.forget_age(1.0); ++k) {
+    ASSERT_EQ(t.factor(k), v) << "step " << k;  // bit-equal inside the table
+    v *= 0.999;
+  }
+}
+
+TEST(BeliefGrid, LazyDecayEqualsPerTickDecay) {
+  const DecayTable t(0.001, 1e-4);
+  BeliefGrid b(kGrid, t, false);
+  const int i = kGrid.index(10, 10), j = kGrid.index(11, 10);
+  b.observe_block(i, 4);
+  b.set(j, CellState::kHasBlock, 5, 0.73);
+  double vi = 1.0, vj = 0.73;
+  for (int k = 0; k < 8800; ++k) {  // tau0 = 0.73 is forgotten at step 8892
+    ASSERT_EQ(b.tau(i), vi);  // tau0 = 1: exact
+    // Otherwise tau0 * prod vs ((tau0 * f) * f)...: a few ulps apart. pow()
+    // would differ by more over thousands of steps; the table keeps it tight.
+    ASSERT_NEAR(b.tau(j), vj, 1e-13 * vj + 1e-300);
+    b.decay();
+    vi *= 0.999;
+    vj *= 0.999;
+  }
+  EXPECT_NEAR(b.tau(i), std::pow(0.999, 8800), 1e-12);
+}
+
+TEST(BeliefGrid, ForgetsBelow1e4AtTheHandComputedStep) {
+  // Smallest k with 0.999^k < 1e-4: k = ceil(ln 1e-4 / ln 0.999) = 9206.
+  const DecayTable t(0.001, 1e-4);
+  EXPECT_EQ(t.forget_age(1.0), 9206);
+  EXPECT_GE(t.factor(9205), 1e-4);
+  EXPECT_LT(t.factor(9206), 1e-4);
+  BeliefGrid b(kGrid, t, false);
+  const int i = kGrid.index(3, 4);
+  b.observe_block(i, 9);
+  for (int k = 0; k < 9205; ++k) b.decay();
+  EXPECT_EQ(b.state(i), CellState::kHasBlock);
+  EXPECT_EQ(b.block(i), 9);
+  EXPECT_EQ(b.has_block_cells().size(), 1u);
+  b.decay();
+  EXPECT_EQ(b.state(i), CellState::kUnknown);
+  EXPECT_EQ(b.tau(i), 0.0);
+  EXPECT_EQ(b.block(i), 0);
+  EXPECT_TRUE(b.has_block_cells().empty());
+  // tau0 = 0.5: 0.5 * 0.999^k < 1e-4 first at k = 8513.
+  EXPECT_EQ(t.forget_age(0.5), 8513);
+}
+
+TEST(BeliefGrid, EmptyWithTauZeroIsNeverForgottenButObservedEmptyIs) {
+  const DecayTable t(0.001, 1e-4);
+  BeliefGrid zero(kGrid, t, false), observed(kGrid, t, true);
+  zero.observe_empty(7);
+  observed.observe_empty(7);
+  EXPECT_EQ(zero.tau(7), 0.0);
+  EXPECT_EQ(observed.tau(7), 1.0);
+  for (int k = 0; k < 10000; ++k) {
+    zero.decay();
+    observed.decay();
+  }
+  EXPECT_EQ(zero.state(7), CellState::kEmpty);
+  EXPECT_EQ(observed.state(7), CellState::kUnknown);
+}
+
+TEST(BeliefGrid, ABlockIsBelievedOnOneCellOnly) {
+  const DecayTable t(0.001, 1e-4);
+  BeliefGrid b(kGrid, t, false);
+  b.observe_block(100, 7);
+  b.observe_block(200, 8);
+  b.set(300, CellState::kHasBlock, 7, 0.5);  // block 7 seen elsewhere
+  EXPECT_EQ(b.state(100), CellState::kEmpty);
+  EXPECT_EQ(b.block(300), 7);
+  EXPECT_EQ(b.has_block_cells().size(), 2u);
+  b.observe_empty(300);
+  b.observe_empty(200);
+  EXPECT_TRUE(b.has_block_cells().empty());
+}
+
+}  // namespace
+}  // namespace waggle::robots
