@@ -23,6 +23,11 @@ namespace {
 constexpr std::uint8_t kItemCorrupted = 1;
 constexpr std::uint8_t kItemDuplicate = 2;
 constexpr std::uint32_t kNone = UINT32_MAX;
+// Pending batches a new frame may join (a few: equal arrival times come in runs).
+constexpr std::size_t kRecentBatches = 4;
+// Spatial hash cells are reach / kGridSpan wide (measured: 2 or 3, with 25 or
+// 49 smaller cells a query, were no faster than 1 at the paper density).
+constexpr int kGridSpan = 1;
 // Positions beyond this (m) are refused: they would overflow cell coordinates.
 constexpr double kMaxCoordinate_m = 1e9;
 // The dense grid never grows beyond this many cells.
@@ -37,7 +42,9 @@ constexpr std::int64_t kMaxCells = std::int64_t{1} << 24;
 
 class Medium::Grid {
  public:
-  explicit Grid(double cell_m) : inv_cell_(std::isfinite(cell_m) && cell_m > 0.0 ? 1.0 / cell_m : 0.0) {}
+  // Cells of side reach / span; a query scans (2 span + 1)^2 cells.
+  Grid(double reach_m, int span)
+      : inv_cell_(std::isfinite(reach_m) && reach_m > 0.0 ? span / reach_m : 0.0), span_(span) {}
 
   void add(NodeId id, double x, double y) {
     next_.push_back(kNone);
@@ -61,10 +68,10 @@ class Medium::Grid {
   void for_near(double x, double y, F&& f) const {
     const std::int64_t cx = coord(x) - ox_;
     const std::int64_t cy = coord(y) - oy_;
-    const std::int64_t x0 = std::max<std::int64_t>(cx - 1, 0);
-    const std::int64_t x1 = std::min<std::int64_t>(cx + 1, w_ - 1);
-    const std::int64_t y0 = std::max<std::int64_t>(cy - 1, 0);
-    const std::int64_t y1 = std::min<std::int64_t>(cy + 1, h_ - 1);
+    const std::int64_t x0 = std::max<std::int64_t>(cx - span_, 0);
+    const std::int64_t x1 = std::min<std::int64_t>(cx + span_, w_ - 1);
+    const std::int64_t y0 = std::max<std::int64_t>(cy - span_, 0);
+    const std::int64_t y1 = std::min<std::int64_t>(cy + span_, h_ - 1);
     for (std::int64_t gy = y0; gy <= y1; ++gy) {
       for (std::int64_t gx = x0; gx <= x1; ++gx) {
         for (std::uint32_t n = head_[static_cast<std::size_t>(gy * w_ + gx)]; n != kNone; n = next_[n]) f(n);
@@ -138,6 +145,7 @@ class Medium::Grid {
   }
 
   double inv_cell_;
+  int span_;
   std::int64_t ox_ = 0, oy_ = 0, w_ = 0, h_ = 0;
   std::vector<std::uint32_t> head_;
   std::vector<std::uint32_t> next_, prev_, cell_;
@@ -154,7 +162,7 @@ Medium::Medium(core::Simulator& sim, std::unique_ptr<Channel> channel, std::uint
   channel_->reset(run_seed);
   reach_m_ = channel_->reach_m();
   reach_sq_m2_ = reach_m_ * reach_m_;
-  grid_ = std::make_unique<Grid>(reach_m_);
+  grid_ = std::make_unique<Grid>(reach_m_, kGridSpan);
   lost_by_stage_.assign(channel_->stage_count(), 0);
   for (std::size_t i = 0; i < channel_->stage_count(); ++i) {
     counters_.lost_by_stage.emplace_back(std::string(channel_->stage(i).name()), 0);
@@ -192,8 +200,8 @@ const MediumCounters& Medium::counters() const {
 }
 
 std::uint32_t Medium::batch_for(std::int64_t arrival_ns) {
-  for (const auto& [t, b] : open_batches_) {
-    if (t == arrival_ns) return b;
+  for (auto it = recent_batches_.rbegin(); it != recent_batches_.rend(); ++it) {
+    if (it->first == arrival_ns) return it->second;
   }
   std::uint32_t b = free_batch_;
   if (b != kNone) {
@@ -204,7 +212,8 @@ std::uint32_t Medium::batch_for(std::int64_t arrival_ns) {
   }
   batches_[b].arrival_ns = arrival_ns;
   batches_[b].next_free = kNone;
-  open_batches_.emplace_back(arrival_ns, b);
+  if (recent_batches_.size() == kRecentBatches) recent_batches_.erase(recent_batches_.begin());
+  recent_batches_.emplace_back(arrival_ns, b);
   sim_.schedule_at(core::Time::ns(arrival_ns), core::EventClass::kDelivery, [this, b] { deliver(b); });
   return b;
 }
@@ -266,7 +275,6 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
   const NodeId s = port.id();
   const Pos p = pos_[s];
   std::uint64_t offered = 0;
-  open_batches_.clear();
   if (channel_->deterministic()) {
     // Every link shorter than the reach delivers the frame unchanged after a
     // fixed latency: one batch, no channel calls.
@@ -279,7 +287,13 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
       if (!(dx * dx + dy * dy < reach_sq_m2_)) return;
       ++offered;
       if (items == nullptr) items = &batches_[batch_for(arrival)].items;
-      items->push_back(Item{frame, true, 0, r, s, now_ns});
+      // Field by field into place: building an Item on the stack and copying
+      // it costs a store-forwarding stall per link.
+      Item& it = items->emplace_back();
+      it.bytes = frame;
+      it.receiver = r;
+      it.sender = s;
+      it.sent_ns = now_ns;
     });
   } else {
     const core::Time airtime = channel_->collide_airtime();
@@ -319,7 +333,9 @@ void Medium::deliver(std::uint32_t b) {
   const core::Time arrived = core::Time::ns(batch.arrival_ns);
   for (const Item& it : batch.items) {
     if (!it.alive) continue;
-    ports_[it.receiver]->inbox_.push_back(Received{it.bytes, arrived});
+    Received& in = ports_[it.receiver]->inbox_.emplace_back();
+    in.bytes = it.bytes;
+    in.arrived = arrived;
     ++counters_.delivered;
     if ((it.flags & kItemCorrupted) != 0) ++counters_.corrupted;
     if (trace_) {
@@ -329,6 +345,7 @@ void Medium::deliver(std::uint32_t b) {
     }
   }
   batch.items.clear();
+  std::erase_if(recent_batches_, [b](const auto& e) { return e.second == b; });
   batch.next_free = free_batch_;
   free_batch_ = b;
 }

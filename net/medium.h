@@ -19,8 +19,11 @@
 //   run before ticks at equal times).
 // - Per receiver, frames arrive in order of arrival time, ties in order of
 //   send (the kernel is FIFO within a class); jitter may reorder them.
-// - Deliveries that share an arrival time and come from one broadcast travel
-//   in one kernel event (a batch), which keeps the order above.
+// - Deliveries that share an arrival time travel in one kernel event (a
+//   batch), which keeps the order above: with a fixed latency, all the frames
+//   sent in one slot arrive in one event. (Against other components' events
+//   at the same instant and class, a batch runs where its first frame's event
+//   would have run.)
 //
 // Positions are read at the time of the send. Never-placed nodes sit at the
 // origin. Not thread-safe; one medium per run and simulator.
@@ -163,8 +166,10 @@ class Medium {
   std::unique_ptr<Grid> grid_;
   std::vector<Batch> batches_;
   std::uint32_t free_batch_ = UINT32_MAX;
-  // Batches of the broadcast being fanned out: (arrival, batch).
-  std::vector<std::pair<std::int64_t, std::uint32_t>> open_batches_;
+  // The most recently made pending batches, (arrival, batch), newest last: a
+  // frame whose arrival time matches joins that batch (after its items, so
+  // per-receiver order stays send order); others get a new batch.
+  std::vector<std::pair<std::int64_t, std::uint32_t>> recent_batches_;
   std::vector<NodeId> candidates_;
   std::vector<std::vector<Airborne>> airborne_;  // per receiver, when colliding
   mutable MediumCounters counters_;

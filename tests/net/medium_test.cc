@@ -130,7 +130,7 @@ TEST(Medium, SenderNeverHearsItselfEvenStacked) {
   }
 }
 
-TEST(Medium, EqualArrivalsKeepSendOrderAndShareOneEventPerBroadcast) {
+TEST(Medium, EqualArrivalsKeepSendOrderAndShareOneEvent) {
   World w("ideal");
   RadioPort& r = w.node(0, 0);
   std::vector<RadioPort*> senders;
@@ -141,8 +141,8 @@ TEST(Medium, EqualArrivalsKeepSendOrderAndShareOneEventPerBroadcast) {
   w.sim.run();
   ASSERT_EQ(r.inbox().size(), 6u);
   for (std::size_t k = 0; k < 6; ++k) EXPECT_EQ(r.inbox()[k].bytes[0], order[k]);
-  // Every broadcast reaches 6 nodes in one kernel event.
-  EXPECT_EQ(w.sim.executed(core::EventClass::kDelivery), 6u);
+  // All frames of the slot share the arrival time: one kernel event.
+  EXPECT_EQ(w.sim.executed(core::EventClass::kDelivery), 1u);
   EXPECT_EQ(w.medium.counters().delivered, 36u);
 }
 
