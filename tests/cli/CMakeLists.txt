@@ -1,0 +1,8 @@
+# The scenario layer and the command line, end to end: the tests run the real
+# `waggle` binary and read what it prints and writes.
+waggle_add_test(cli_test
+  scenario_test.cc
+  cli_test.cc
+  LIBS waggle_experiment)
+add_dependencies(cli_test waggle)
+target_compile_definitions(cli_test PRIVATE WAGGLE_BINARY="$<TARGET_FILE:waggle>")

@@ -1,0 +1,179 @@
+#include "experiment/scenario.h"
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <gmock/gmock.h>
+
+namespace waggle::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+class ScenarioFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("waggle_scenario_test_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) {
+    const fs::path p = dir_ / name;
+    std::ofstream(p) << text;
+    return p.string();
+  }
+  std::string error_of(const std::string& path) {
+    try {
+      Scenario s = load_scenario(path);
+      finalize(s);
+    } catch (const ScenarioError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  fs::path dir_;
+};
+
+TEST(Scenario, DefaultsAreTheModelReference) {
+  const Scenario s;
+  EXPECT_EQ(s.model.arena.blocks, 75);
+  EXPECT_EQ(s.model.robots.count, 128);
+  EXPECT_DOUBLE_EQ(s.model.memory.rho, 0.001);
+  EXPECT_DOUBLE_EQ(s.model.channel.range_m, 2.0);
+  EXPECT_EQ(s.model.run.ticks, 50'000);
+  EXPECT_EQ(s.model.run.tick_ms, 200);
+  EXPECT_EQ(s.runs, 50);
+}
+
+TEST(Scenario, BaseFileHoldsEveryKeyAtItsDefault) {
+  const std::string base = std::string(WAGGLE_SOURCE_DIR) + "/scenarios/base.ini";
+  Scenario s = load_scenario(base);
+  const Scenario defaults;
+  for (const KeySpec& k : key_table()) {
+    if (k.name.rfind("scenario.", 0) == 0) continue;
+    EXPECT_EQ(k.get(s), k.get(defaults)) << k.name;
+  }
+  // And every key appears in the file, so it documents them all.
+  std::ifstream in(base);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const KeySpec& k : key_table()) {
+    if (k.name.rfind("scenario.", 0) == 0) continue;
+    const std::string key = k.name.substr(k.name.find('.') + 1);
+    EXPECT_NE(text.find("\n" + key + " ="), std::string::npos) << k.name << " missing from base.ini";
+  }
+}
+
+TEST(Scenario, PaperSuiteNamesTwelveConditionsWithThePapersBetas) {
+  const std::string suite = std::string(WAGGLE_SOURCE_DIR) + "/scenarios/paper.ini";
+  const auto members = suite_members(suite);
+  ASSERT_EQ(members.size(), 12u);
+  const double betas[9][2] = {{0.3, 0.3}, {0.3, 0.6}, {0.3, 0.9}, {0.6, 0.3}, {0.6, 0.6},
+                              {0.6, 0.9}, {0.9, 0.3}, {0.9, 0.6}, {0.9, 0.9}};
+  for (int k = 0; k < 9; ++k) {
+    Scenario s = load_scenario(members[static_cast<std::size_t>(k)]);
+    finalize(s);
+    EXPECT_EQ(s.name, "set" + std::to_string(k + 1));
+    EXPECT_EQ(s.model.comm.controller, Controller::kUtility);
+    EXPECT_DOUBLE_EQ(s.model.comm.beta_send, betas[k][0]) << s.name;
+    EXPECT_DOUBLE_EQ(s.model.comm.beta_receive, betas[k][1]) << s.name;
+    EXPECT_EQ(s.model.robots.count, 128);
+  }
+  Scenario rcs = load_scenario(members[9]);
+  EXPECT_EQ(rcs.model.comm.controller, Controller::kRcs);
+  EXPECT_DOUBLE_EQ(rcs.model.comm.beta_send, 0.9);
+  EXPECT_EQ(load_scenario(members[10]).model.comm.controller, Controller::kCrw);
+  EXPECT_EQ(load_scenario(members[11]).model.comm.controller, Controller::kSilent);
+}
+
+TEST_F(ScenarioFiles, FileOverridesBaseAndCommandLineOverridesFile) {
+  write("b.ini", "[comm]\nbeta_send = 0.3\nbeta_receive = 0.4\n[robots]\ncount = 10\n");
+  const std::string child = write("c.ini", "[scenario]\nbase = b.ini\nname = child\n[comm]\nbeta_send = 0.6\n");
+  Scenario s = load_scenario(child);
+  EXPECT_EQ(s.name, "child");
+  EXPECT_DOUBLE_EQ(s.model.comm.beta_send, 0.6);
+  EXPECT_DOUBLE_EQ(s.model.comm.beta_receive, 0.4);
+  EXPECT_EQ(s.model.robots.count, 10);
+  apply_overrides(s, {"comm.beta_send=0.9", "channel.spec=range(2) | bernoulli(0.5)"});
+  EXPECT_DOUBLE_EQ(s.model.comm.beta_send, 0.9);
+  EXPECT_EQ(s.model.channel.spec, "range(2) | bernoulli(0.5)");
+  EXPECT_NO_THROW(finalize(s));
+}
+
+TEST_F(ScenarioFiles, NameDefaultsToTheFileStem) {
+  EXPECT_EQ(load_scenario(write("my_condition.ini", "[comm]\nbeta_send = 0.5\n")).name, "my_condition");
+}
+
+TEST_F(ScenarioFiles, UnknownKeyNamesFileLineAndKey) {
+  const std::string p = write("bad.ini", "# comment\n[comm]\nbeta_send = 0.3\nbeta_sned = 0.4\n");
+  const std::string e = error_of(p);
+  EXPECT_THAT(e, HasSubstr(p + ":4"));
+  EXPECT_THAT(e, HasSubstr("unknown key 'comm.beta_sned'"));
+}
+
+TEST_F(ScenarioFiles, BadAndOutOfRangeValuesNameTheKeyAndLine) {
+  EXPECT_THAT(error_of(write("a.ini", "[comm]\n\nbeta_send = 1.5\n")),
+              AllOf(HasSubstr("a.ini:3"), HasSubstr("comm.beta_send"), HasSubstr("out of range")));
+  EXPECT_THAT(error_of(write("b.ini", "[robots]\ncount = many\n")),
+              AllOf(HasSubstr("b.ini:2"), HasSubstr("robots.count"), HasSubstr("'many'")));
+  EXPECT_THAT(error_of(write("c.ini", "[comm]\ncontroller = telepathy\n")),
+              AllOf(HasSubstr("comm.controller"), HasSubstr("utility")));
+  EXPECT_THAT(error_of(write("d.ini", "[arena]\nblocks = 300\n")), HasSubstr("arena.blocks"));
+  EXPECT_THAT(error_of(write("e.ini", "[run]\nticks = 10x\n")), HasSubstr("run.ticks"));
+}
+
+TEST_F(ScenarioFiles, CrossFieldErrorsAreCaughtByFinalize) {
+  // 0.05 m cells make a 480 x 240 grid: packet coordinates are one byte.
+  EXPECT_THAT(error_of(write("grid.ini", "[arena]\ncell = 0.05\n")), HasSubstr("256"));
+  EXPECT_THAT(error_of(write("speed.ini", "[robots]\nexplore_speed = 0.5\n")), HasSubstr("robots.explore_speed"));
+}
+
+TEST_F(ScenarioFiles, BadChannelSpecIsRefusedBeforeAnyRun) {
+  const std::string e = error_of(write("ch.ini", "[channel]\nspec = range(2) | bernuolli(0.1)\n"));
+  EXPECT_THAT(e, HasSubstr("channel.spec"));
+  EXPECT_THAT(e, HasSubstr("bernuolli"));
+}
+
+TEST_F(ScenarioFiles, MissingFileAndBaseCycleAreErrors) {
+  EXPECT_THAT(error_of((dir_ / "nope.ini").string()), HasSubstr("cannot open"));
+  write("x.ini", "[scenario]\nbase = y.ini\n");
+  const std::string y = write("y.ini", "[scenario]\nbase = x.ini\n");
+  EXPECT_THAT(error_of(y), HasSubstr("cycle"));
+  EXPECT_THAT(error_of(write("z.ini", "[scenario]\nbase = missing.ini\n")), HasSubstr("no such file"));
+}
+
+TEST_F(ScenarioFiles, MalformedLineIsAnError) {
+  EXPECT_THAT(error_of(write("m.ini", "[comm]\nbeta_send 0.3\n")), HasSubstr("m.ini:2"));
+}
+
+TEST(Scenario, OverrideWithoutEqualsIsAnError) {
+  Scenario s;
+  EXPECT_THROW(apply_overrides(s, {"comm.beta_send"}), ScenarioError);
+  try {
+    apply_overrides(s, {"comm.nope=1"});
+    FAIL();
+  } catch (const ScenarioError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("--set comm.nope"));
+  }
+}
+
+TEST(Scenario, IniTextRoundTrips) {
+  Scenario s;
+  apply_overrides(s, {"comm.beta_send=0.25", "robots.penalty=constant 7", "run.mode=async", "memory.rho=1e-05"});
+  const std::string text = to_ini(s);
+  const fs::path p = fs::temp_directory_path() / ("waggle_roundtrip_" + std::to_string(::getpid()) + ".ini");
+  std::ofstream(p) << "[scenario]\nname = rt\n" << text.substr(text.find("[arena]"));
+  Scenario back = load_scenario(p.string());
+  fs::remove(p);
+  for (const KeySpec& k : key_table()) {
+    if (k.name.rfind("scenario.", 0) == 0) continue;
+    EXPECT_EQ(k.get(back), k.get(s)) << k.name;
+  }
+}
+
+}  // namespace
+}  // namespace waggle::experiment
