@@ -199,9 +199,12 @@ void Forager::act(std::int64_t tick) {
         }
       }
       const world::CellXY me = g.cell_of(sw.x(id_), sw.y(id_));
-      if (g.index(me.x, me.y) == target_) {
-        const world::BlockId id = arena.take(target_);
-        if (belief_) belief_->observe_empty(target_);
+      const int here = g.index(me.x, me.y);
+      // Reaching a block's cell picks the block up, the target's or another
+      // one met on the way (the robot sees it under itself).
+      if (here == target_ || arena.block_at_index(here) != 0) {
+        const world::BlockId id = arena.take(here);
+        if (belief_) belief_->observe_empty(here);
         target_ = -1;
         if (id == 0) {  // the belief was wrong after all: pick the next target
           state_ = ForagerState::kExplore;

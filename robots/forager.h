@@ -10,7 +10,11 @@
 // `nest_drop_ticks` ticks inside) -> drop_wait -> (drop: the block respawns) ->
 // explore or to_block. The pickup takes the block from the world when the robot
 // reaches its cell and then waits the manipulation penalty; the drop waits the
-// penalty and then hands the block to the world.
+// penalty and then hands the block to the world. A robot heading for a block
+// that finds itself on another block's cell picks that one up instead (MODEL:
+// "a robot that reaches a block's cell picks it up"), which keeps a robot that
+// is stuck in a crowd on its way to a believed block from ignoring the blocks
+// under it.
 //
 // Controllers: crw (no memory: a block seen becomes the target), utility / rcs
 // / fordyca (memory and communication, selection by CommPolicy), silent (memory
