@@ -1,0 +1,142 @@
+#include "experiment/runner.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <thread>
+
+namespace waggle::experiment {
+namespace {
+
+ModelConfig short_run(Controller c, std::int64_t ticks, std::uint64_t seed) {
+  ModelConfig m;
+  m.comm.controller = c;
+  m.run.ticks = ticks;
+  m.run.seed = seed;
+  return m;
+}
+
+void expect_same(const RunResult& a, const RunResult& b) {
+  EXPECT_EQ(a.blocks, b.blocks);
+  EXPECT_EQ(a.inaccuracies, b.inaccuracies);
+  EXPECT_EQ(a.comm, b.comm);
+  EXPECT_EQ(a.medium.delivered, b.medium.delivered);
+  EXPECT_EQ(a.events_executed, b.events_executed);
+  EXPECT_EQ(a.series.size(), b.series.size());
+  EXPECT_EQ(a.hash, b.hash);
+}
+
+TEST(Runner, SeriesAddsUpToTheTotals) {
+  const RunResult r = run_once(short_run(Controller::kUtility, 2500, 4));
+  ASSERT_EQ(r.series.size(), 3u);  // 1000, 2000, and the partial 2500
+  EXPECT_EQ(r.series[0].tick, 1000);
+  EXPECT_EQ(r.series[2].tick, 2500);
+  std::uint64_t blocks = 0, inacc = 0, sent = 0, delivered = 0, integrated = 0;
+  for (const IntervalRow& row : r.series) {
+    blocks += row.int_blocks;
+    inacc += row.int_inaccuracies;
+    sent += row.sent;
+    delivered += row.delivered;
+    integrated += row.integrated;
+    EXPECT_EQ(row.cum_blocks, blocks);
+    EXPECT_EQ(row.cum_inaccuracies, inacc);
+  }
+  EXPECT_EQ(blocks, r.blocks);
+  EXPECT_EQ(inacc, r.inaccuracies);
+  EXPECT_EQ(sent, r.comm.sent);
+  EXPECT_EQ(sent, r.medium.sent);
+  EXPECT_EQ(delivered, r.medium.delivered);
+  EXPECT_EQ(integrated, r.comm.integrated);
+  EXPECT_EQ(r.robot_ticks, 128u * 2500u);
+  // Every delivered frame read by the end was integrated, rejected or discarded;
+  // frames delivered after a robot's last tick stay unread.
+  const auto& c = r.comm;
+  EXPECT_EQ(c.received, c.discarded_receive + c.integrated + c.rejected_stale + c.rejected_malformed + c.rejected_min_tau);
+  EXPECT_LE(c.received, r.medium.delivered);
+  EXPECT_GE(c.received + 128u * 64u, r.medium.delivered);
+  EXPECT_DOUBLE_EQ(r.performance, static_cast<double>(r.blocks) / static_cast<double>(r.inaccuracies));
+}
+
+TEST(Runner, CrwHasNoInaccuraciesAndPIsNaN) {
+  const RunResult r = run_once(short_run(Controller::kCrw, 3000, 2));
+  EXPECT_EQ(r.inaccuracies, 0u);
+  EXPECT_TRUE(std::isnan(r.performance));
+  EXPECT_GT(r.blocks, 0u);
+  EXPECT_EQ(r.comm.sent, 0u);
+  EXPECT_EQ(r.medium.delivered, 0u);
+}
+
+TEST(Runner, SilentNeverTalksFordycaIntegratesNothing) {
+  const RunResult s = run_once(short_run(Controller::kSilent, 2000, 3));
+  EXPECT_EQ(s.comm.sent, 0u);
+  const RunResult f = run_once(short_run(Controller::kFordyca, 2000, 3));
+  EXPECT_GT(f.comm.sent, 0u);
+  EXPECT_EQ(f.comm.integrated, 0u);
+  // Nothing integrated and the same streams: the same foraging as silent.
+  EXPECT_EQ(f.blocks, s.blocks);
+  EXPECT_EQ(f.inaccuracies, s.inaccuracies);
+}
+
+TEST(Runner, SameSeedSameRunOtherSeedOtherRun) {
+  const RunResult a = run_once(short_run(Controller::kRcs, 2000, 8));
+  const RunResult b = run_once(short_run(Controller::kRcs, 2000, 8));
+  expect_same(a, b);
+  const RunResult c = run_once(short_run(Controller::kRcs, 2000, 9));
+  EXPECT_NE(a.hash, c.hash);
+}
+
+TEST(Runner, PureAcrossThreads) {
+  const ModelConfig m = short_run(Controller::kUtility, 1500, 5);
+  const RunResult seq = run_once(m);
+  RunResult t1, t2;
+  std::thread a([&] { t1 = run_once(m); });
+  std::thread b([&] { t2 = run_once(m); });
+  a.join();
+  b.join();
+  expect_same(seq, t1);
+  expect_same(seq, t2);
+}
+
+TEST(Runner, AsyncModeRunsEveryRobotEveryTick) {
+  ModelConfig m = short_run(Controller::kUtility, 1500, 6);
+  m.run.mode = TickMode::kAsync;
+  const RunResult a = run_once(m);
+  EXPECT_EQ(a.robot_ticks, 128u * 1500u);
+  EXPECT_GT(a.comm.integrated, 0u);
+  expect_same(a, run_once(m));
+  m.run.mode = TickMode::kSync;
+  EXPECT_NE(run_once(m).hash, a.hash);
+}
+
+TEST(Runner, RefusesAGridOver256Cells) {
+  ModelConfig m = short_run(Controller::kCrw, 10, 1);
+  m.arena.width_m = 60.0;  // 300 cells
+  EXPECT_THROW(run_once(m), std::invalid_argument);
+}
+
+// Golden values: a fixed scenario and seed. Change them only in a commit that
+// means to change the simulation's outcome, and say why there.
+TEST(Runner, GoldenUtilitySet9Seed1) {
+  const RunResult r = run_once(short_run(Controller::kUtility, 3000, 1));
+  EXPECT_EQ(r.blocks, 28u);
+  EXPECT_EQ(r.inaccuracies, 14070u);
+  EXPECT_EQ(r.comm.sent, 345177u);
+  EXPECT_EQ(r.comm.integrated, 388272u);
+  EXPECT_EQ(r.comm.rejected_stale, 18901734u);
+  EXPECT_EQ(r.medium.delivered, 21436361u);
+  EXPECT_EQ(r.hash, 0x7834d1af8bef53a6ull);
+}
+
+TEST(Runner, GoldenRcsAndCrwSeed1) {
+  const RunResult rcs = run_once(short_run(Controller::kRcs, 3000, 1));
+  EXPECT_EQ(rcs.blocks, 55u);
+  EXPECT_EQ(rcs.inaccuracies, 610u);
+  EXPECT_EQ(rcs.comm.integrated, 1673u);
+  EXPECT_EQ(rcs.hash, 0xd3534d8674e93dabull);
+  const RunResult crw = run_once(short_run(Controller::kCrw, 3000, 1));
+  EXPECT_EQ(crw.blocks, 28u);
+  EXPECT_EQ(crw.hash, 0xa04bcf17d49fb1ddull);
+}
+
+}  // namespace
+}  // namespace waggle::experiment
