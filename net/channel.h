@@ -66,7 +66,8 @@
 //
 // Random streams: each stochastic stage draws from its own core::Rng stream per
 // directed link, keyed by (run seed, "net.channel.<stage>.<k>", sender,
-// receiver), where k counts earlier stages of the same name (0 for the first).
+// receiver), where k counts earlier stochastic stages of the same name (0 for
+// the first; a delay(const, ...) draws nothing and is not counted).
 // Every stage sees every link the medium offers, even one an earlier stage has
 // dropped (it still draws, and cannot revive it), so adding, removing or
 // re-parameterising a stage never shifts another stage's draws, and two

@@ -26,7 +26,12 @@
 //   would have run.)
 //
 // Positions are read at the time of the send. Never-placed nodes sit at the
-// origin. Not thread-safe; one medium per run and simulator.
+// origin. Pending delivery events point at the medium: it must outlive the
+// simulator's runs. Not thread-safe; one medium per run and simulator.
+//
+// Cost: a send scans the 3 x 3 cells around the sender (O(neighbours) at a
+// bounded density) and allocates nothing once buffers have warmed up; a
+// delivery event costs one kernel event per distinct arrival time.
 
 #include <cstdint>
 #include <cstdio>
@@ -88,8 +93,10 @@ class Medium {
   // REQUIRES: id < node_count().
   RadioPort& port(NodeId id) { return *ports_[id]; }
 
-  // Moves a node. O(1). Throws std::invalid_argument for an unknown id or a
-  // non-finite coordinate.
+  // Moves a node. O(1) (O(N) when it leaves the grid's bounds, which then
+  // grow). Throws std::invalid_argument for an unknown id, a non-finite
+  // coordinate or one beyond 1e9 m, or positions spread over more than 2^24
+  // cells of the reach's size.
   void set_position(NodeId id, double x_m, double y_m);
   double x_m(NodeId id) const { return pos_[id].x; }
   double y_m(NodeId id) const { return pos_[id].y; }

@@ -4,3 +4,28 @@ waggle_add_test(waggle_net_test
   medium_test.cc
   trace_test.cc
   LIBS waggle_net waggle_core PkgConfig::PCAP)
+
+# The packet and channel subcommands, end to end through the waggle binary.
+if(TARGET waggle)
+  add_test(NAME net_cli.packet_encode
+    COMMAND waggle packet encode --x 17 --y 42 --state has_block --entity 7 --tau 0.5)
+  set_tests_properties(net_cli.packet_encode PROPERTIES PASS_REGULAR_EXPRESSION "^112a03000780\n$")
+  add_test(NAME net_cli.packet_decode COMMAND waggle packet decode 112a03000780)
+  set_tests_properties(net_cli.packet_decode PROPERTIES PASS_REGULAR_EXPRESSION
+    "^x 17\ny 42\nstate has_block\nentity 7\npheromone 128\ntau 0.50196")
+  # Bad input: a one-line message and exit code 2.
+  foreach(bad "packet decode 112a03010780" "packet decode 11zz" "packet decode 112a030007"
+              "packet encode --x 256 --y 0 --state empty" "packet encode --x 1 --y 1 --state full"
+              "packet encode --x 1 --y 1 --state empty --tau 1.5" "packet encode --y 1 --state empty"
+              "packet frob")
+    string(REPLACE " " "_" name "${bad}")
+    add_test(NAME "net_cli.bad.${name}"
+      COMMAND sh -c "out=$($<TARGET_FILE:waggle> ${bad} 2>&1); rc=$?; echo \"$out\"; [ $rc -eq 2 ] && [ -n \"$out\" ] && [ $(printf '%s\\n' \"$out\" | wc -l) -eq 1 ]")
+  endforeach()
+  # A bad channel spec: exit 2, the spec quoted with a caret under the fault.
+  add_test(NAME net_cli.bad.channel_check
+    COMMAND sh -c "out=$($<TARGET_FILE:waggle> channel check 'range(2) | bernuolli(0.1)' 2>&1); rc=$?; echo \"$out\"; [ $rc -eq 2 ] && printf '%s\\n' \"$out\" | grep -qx '             ^^^^^^^^^'")
+  add_test(NAME net_cli.channel_check COMMAND waggle channel check "range(2) | bernoulli(0.1)")
+  set_tests_properties(net_cli.channel_check PROPERTIES PASS_REGULAR_EXPRESSION
+    "channel range\\(2\\) \\| bernoulli\\(0.1\\) \\| delay\\(const, 200ms\\)")
+endif()
