@@ -13,8 +13,12 @@ SendStatus RadioPort::send(const Frame& frame) { return medium_->transmit(*this,
 
 std::uint64_t MediumCounters::lost_by(std::string_view stage_name) const {
   std::uint64_t n = 0;
-  for (const auto& [name, count] : lost_by_stage) {
-    if (name == stage_name) n += count;
+  for (const auto& [label, count] : lost_by_stage) {
+    const std::string_view l(label);
+    if (l == stage_name || (l.size() > stage_name.size() && l.substr(0, stage_name.size()) == stage_name &&
+                            l[stage_name.size()] == '#')) {
+      n += count;
+    }
   }
   return n;
 }
@@ -165,7 +169,10 @@ Medium::Medium(core::Simulator& sim, std::unique_ptr<Channel> channel, std::uint
   grid_ = std::make_unique<Grid>(reach_m_, kGridSpan);
   lost_by_stage_.assign(channel_->stage_count(), 0);
   for (std::size_t i = 0; i < channel_->stage_count(); ++i) {
-    counters_.lost_by_stage.emplace_back(std::string(channel_->stage(i).name()), 0);
+    const std::string name(channel_->stage(i).name());
+    int k = 1;
+    for (std::size_t j = 0; j < i; ++j) k += channel_->stage(j).name() == name;
+    counters_.lost_by_stage.emplace_back(k == 1 ? name : name + "#" + std::to_string(k), 0);
   }
 }
 

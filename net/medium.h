@@ -67,10 +67,13 @@ struct MediumCounters {
   std::uint64_t corrupted = 0;          // delivered frames (copies too) whose bytes changed
   std::uint64_t duplicated = 0;         // extra copies made by duplicate stages
   std::uint64_t collided = 0;           // frames lost to collisions (collide stage)
-  // One entry per stage in pipeline order: (stage name, frames it dropped).
+  // One entry per stage in pipeline order: (label, frames it dropped). The
+  // label is the stage name ("bernoulli"), "#k" appended for its k-th use
+  // ("bernoulli#2"), so labels are unique.
   std::vector<std::pair<std::string, std::uint64_t>> lost_by_stage;
 
-  // Frames dropped by every stage called `stage_name` (e.g. "bernoulli").
+  // Frames dropped by every stage called `stage_name` (e.g. "bernoulli"),
+  // all its uses together.
   std::uint64_t lost_by(std::string_view stage_name) const;
 };
 

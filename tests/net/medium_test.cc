@@ -249,6 +249,25 @@ TEST(Medium, CountersBalanceAndPerStageLosses) {
               5 * std::sqrt(c.offered * 0.2 * 0.8));
 }
 
+TEST(Medium, StageLabelsAreUniqueAndLostBySumsThem) {
+  World w("bernoulli(0.5) | bernoulli(0.5)");
+  for (int i = 0; i < 20; ++i) w.node(0.05 * i, 0);
+  for (NodeId i = 0; i < 20; ++i) w.medium.port(i).send(frame_with(1));
+  w.sim.run();
+  const MediumCounters& c = w.medium.counters();
+  ASSERT_EQ(c.lost_by_stage.size(), 4u);
+  EXPECT_EQ(c.lost_by_stage[1].first, "bernoulli");
+  EXPECT_EQ(c.lost_by_stage[2].first, "bernoulli#2");
+  EXPECT_EQ(c.lost_by_stage[3].first, "delay");
+  EXPECT_GT(c.lost_by_stage[1].second, 0u);
+  EXPECT_GT(c.lost_by_stage[2].second, 0u);
+  EXPECT_EQ(c.lost_by("bernoulli"), c.lost_by_stage[1].second + c.lost_by_stage[2].second);
+  EXPECT_EQ(c.lost_by("bernoulli"), c.lost);
+  EXPECT_EQ(c.lost_by("bern"), 0u);
+  // 380 links: about 1/2 lost at the first, 1/4 at the second.
+  EXPECT_NEAR(static_cast<double>(c.lost), 0.75 * 380, 5 * std::sqrt(380 * 0.75 * 0.25));
+}
+
 TEST(Medium, CollisionsAtOneReceiver) {
   // a and b are 1 m apart; c hears both. airtime 1 ms, latency one tick.
   World w("collide(1ms)");
