@@ -29,7 +29,8 @@ std::vector<RunSpec> plan_runs(const std::vector<Scenario>& scenarios, const fs:
       RunSpec spec;
       spec.scenario = s;
       spec.index = i;
-      spec.seed = replication_seed(scenarios[s].model.run.seed, scenarios[s].name, i);
+      const Scenario& sc = scenarios[s];
+      spec.seed = replication_seed(sc.model.run.seed, sc.seed_name.empty() ? sc.name : sc.seed_name, i);
       if (!out_dir.empty()) {
         char buf[32];
         std::snprintf(buf, sizeof buf, "run_%03d", i);
@@ -196,6 +197,13 @@ std::string hex64(std::uint64_t v) {
 
 }  // namespace
 
+std::string run_fingerprint(const Scenario& s, std::uint64_t seed) {
+  Scenario copy = s;
+  copy.model.run.seed = seed;
+  copy.source.clear();
+  return hex64(core::stream_key(seed, to_ini(copy)));
+}
+
 std::string run_summary_json(const Scenario& s, const RunSpec& spec, const RunResult& r) {
   ModelConfig cfg = s.model;
   cfg.run.seed = spec.seed;
@@ -223,6 +231,7 @@ std::string run_summary_json(const Scenario& s, const RunSpec& spec, const RunRe
       .add("wall_seconds", r.wall_seconds)
       .add("events_per_second", r.wall_seconds > 0 ? static_cast<double>(r.events_executed) / r.wall_seconds : 0.0)
       .add("outcome_hash", hex64(r.hash))
+      .add("fingerprint", run_fingerprint(s, spec.seed))
       .add_raw("config", config.str(2));
   return o.str() + "\n";
 }

@@ -66,6 +66,11 @@ struct ConditionStats {
 
 ConditionStats condition_stats(const Scenario& s, const std::vector<const RunResult*>& runs);
 
+// A fingerprint of what a run computes: its resolved scenario and seed. A
+// finished run's summary.json carries it, so a resumed sweep can tell its own
+// outputs from those of a changed sweep file.
+std::string run_fingerprint(const Scenario& s, std::uint64_t seed);
+
 // Text of the per-run files.
 std::string series_csv(const RunResult& r);
 std::string run_summary_json(const Scenario& s, const RunSpec& spec, const RunResult& r);

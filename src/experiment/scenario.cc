@@ -273,16 +273,15 @@ const KeySpec* find_key(const std::string& name) {
   return nullptr;
 }
 
-// "key = value" lines of an INI file with their line numbers, section-qualified.
-struct IniLine {
-  std::string key;
-  std::string value;
-  int line;
-};
+using IniLine = IniEntry;
+
+std::vector<IniLine> read_ini(const std::string& path) { return read_ini_entries(path); }
+
+}  // namespace
 
 // Reads the file through Boost.Program_Options (so the syntax is exactly its
 // INI dialect), and maps each key to the line it came from for messages.
-std::vector<IniLine> read_ini(const std::string& path) {
+std::vector<IniEntry> read_ini_entries(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw ScenarioError(path + ": cannot open scenario file");
   std::stringstream text;
@@ -335,6 +334,8 @@ std::vector<IniLine> read_ini(const std::string& path) {
   return out;
 }
 
+namespace {
+
 void load_into(Scenario& s, const std::string& path, std::set<std::string>& chain) {
   std::error_code ec;
   const fs::path canon = fs::weakly_canonical(path, ec);
@@ -357,6 +358,10 @@ void load_into(Scenario& s, const std::string& path, std::set<std::string>& chai
     if (e.key.rfind("suite.", 0) == 0) {
       throw ScenarioError(path + ":" + std::to_string(e.line) + ": '" + e.key +
                           "' belongs in a suite file; a suite cannot be used as a scenario");
+    }
+    if (e.key.rfind("sweep.", 0) == 0) {
+      throw ScenarioError(path + ":" + std::to_string(e.line) + ": '" + e.key +
+                          "' declares a sweep variable; run this file with `waggle sweep`");
     }
     apply_key(s, e.key, e.value, path + ":" + std::to_string(e.line));
   }

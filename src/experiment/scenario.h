@@ -31,6 +31,9 @@ struct Scenario {
   std::string source;       // the file it was read from ("" if built in code)
   ModelConfig model;
   int runs = 50;            // [run] runs
+  // Replication seeds derive from (run.seed, seed_name, index); empty means
+  // `name`. Sweep points share their sweep's seed_name (common random numbers).
+  std::string seed_name;
   std::string pcap_path;    // [output] pcap: per-run pcap file name ("" = none)
   std::string trace_path;   // [output] trace: per-run link trace CSV name ("" = none)
 };
@@ -44,6 +47,16 @@ struct KeySpec {
   // The current value, printed as a scenario file would hold it.
   std::function<std::string(const Scenario&)> get;
 };
+
+// One "key = value" line of an INI file, section-qualified ("comm.beta_send"),
+// with its line number (1-based) for messages.
+struct IniEntry {
+  std::string key;
+  std::string value;
+  int line = 0;
+};
+// Reads an INI file through Boost.Program_Options; throws ScenarioError.
+std::vector<IniEntry> read_ini_entries(const std::string& path);
 
 // Every key, in file order of sections. The defaults are those of a
 // default-constructed Scenario.

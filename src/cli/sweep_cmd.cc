@@ -1,0 +1,261 @@
+// waggle sweep FILE: run a sweep in process, list it, plan it for GNU
+// Parallel, or run one shard of it (Slurm job arrays); waggle collate DIR:
+// per-point statistics from a sweep folder.
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <climits>
+#include <map>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include <boost/program_options.hpp>
+#include <spdlog/spdlog.h>
+
+#include "cli/command.h"
+#include "cli/run_support.h"
+#include "experiment/collate.h"
+#include "experiment/output.h"
+#include "experiment/replicate.h"
+#include "experiment/sweep.h"
+
+namespace waggle::cli {
+namespace {
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+using namespace experiment;
+
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string self_path() {
+  char buf[PATH_MAX];
+  const ssize_t n = ::readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return "waggle";
+  buf[n] = '\0';
+  return buf;
+}
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Parses "I/N" with 0 <= I < N.
+void parse_shard(const std::string& text, std::size_t& index, std::size_t& count) {
+  const auto slash = text.find('/');
+  char* end = nullptr;
+  if (slash != std::string::npos) {
+    const std::string a = text.substr(0, slash), b = text.substr(slash + 1);
+    const unsigned long i = std::strtoul(a.c_str(), &end, 10);
+    const bool ok_a = !a.empty() && *end == '\0';
+    const unsigned long n = std::strtoul(b.c_str(), &end, 10);
+    const bool ok_b = !b.empty() && *end == '\0';
+    if (ok_a && ok_b && n >= 1 && i < n) {
+      index = i;
+      count = n;
+      return;
+    }
+  }
+  throw UsageError("--shard '" + text + "': expected I/N with 0 <= I < N (e.g. --shard 0/4)");
+}
+
+int sweep_command(const std::vector<std::string>& args) {
+  po::options_description opts("waggle sweep FILE [options]");
+  std::vector<std::string> sets, only;
+  opts.add_options()
+      ("help,h", "show this help")
+      ("out,o", po::value<std::string>()->value_name("DIR"), "sweep folder (default: out/<sweep name>)")
+      ("jobs,j", po::value<int>()->default_value(1)->value_name("N"), "runs in parallel")
+      ("dry-run", "list the points and the run count, run nothing")
+      ("plan", "write DIR/plan.txt (and print it): one command line per run, for GNU Parallel")
+      ("shard", po::value<std::string>()->value_name("I/N"), "run only shard I of N (0-based; Slurm job arrays)")
+      ("run", po::value<std::vector<std::string>>(&only)->composing()->value_name("RUN_ID"), "run only these runs")
+      ("set", po::value<std::vector<std::string>>(&sets)->composing()->value_name("KEY=VALUE"),
+       "override a key at every point (repeatable)")
+      ("plot", po::value<std::string>()->value_name("VAR"), "plot B, I, P against this sweep variable")
+      ("force", "discard a sweep folder made by a different sweep")
+      ("quiet,q", "no progress output");
+  po::options_description hidden;
+  hidden.add_options()("file", po::value<std::string>());
+  po::options_description all;
+  all.add(opts).add(hidden);
+  po::positional_options_description pos;
+  pos.add("file", 1);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+  po::notify(vm);
+  if (vm.count("help")) {
+    std::cout << "Runs every point of a sweep file's [sweep] section (see scenarios/studies/), skipping runs\n"
+                 "whose complete outputs exist, then collates per-point statistics (summary.csv, summary.md).\n\n"
+              << opts << "\n";
+    return 0;
+  }
+  if (!vm.count("file")) throw UsageError("no sweep file given (e.g. waggle sweep scenarios/studies/loss.ini)");
+  const int jobs = vm["jobs"].as<int>();
+  if (jobs < 1 || jobs > 1024) throw UsageError("--jobs must be in 1..1024");
+  const std::string file = vm["file"].as<std::string>();
+
+  Sweep sw;
+  try {
+    sw = load_sweep(file, sets);
+  } catch (const ScenarioError& e) {
+    throw UsageError(e.what());
+  }
+  const std::vector<ManifestRow> manifest = sweep_manifest(sw);
+
+  if (vm.count("dry-run")) {
+    std::cout << "sweep " << sw.name << " (" << (sw.lockstep ? "lockstep" : "grid") << "): " << sw.points.size()
+              << " points x " << sw.runs << " runs = " << manifest.size() << " runs\n";
+    for (const SweepPoint& p : sw.points) {
+      std::cout << p.id;
+      for (const auto& [n, v] : p.assignment) std::cout << "  " << n << "=" << v;
+      std::cout << "\n";
+    }
+    return 0;
+  }
+
+  const fs::path dir = vm.count("out") ? fs::path(vm["out"].as<std::string>()) : fs::path("out") / sw.name;
+  const std::string manifest_text = manifest_csv(manifest);
+  const std::string points_text = points_csv(sw);
+  try {
+    std::error_code ec;
+    const bool has_manifest = fs::exists(dir / "manifest.csv", ec);
+    if (has_manifest && read_text(dir / "manifest.csv") != manifest_text) {
+      if (!vm.count("force")) {
+        throw OutputError("'" + dir.string() + "' holds a different sweep (its manifest differs: the file, --set or "
+                          "the code changed); use --force to discard it, or another --out");
+      }
+      prepare_output_dir(dir, true);
+    } else if (!has_manifest && fs::exists(dir, ec) && !fs::is_empty(dir, ec)) {
+      if (!vm.count("force")) {
+        throw OutputError("'" + dir.string() + "' exists and is not a sweep folder; use --force to replace it");
+      }
+      prepare_output_dir(dir, true);
+    } else if (!has_manifest) {
+      prepare_output_dir(dir, false);
+    }  // else: this sweep's own folder; finished runs are kept and skipped
+    write_file_atomic(dir / "manifest.csv", manifest_text);
+    write_file_atomic(dir / "points.csv", points_text);
+  } catch (const OutputError& e) {
+    throw UsageError(e.what());
+  }
+
+  if (vm.count("plan")) {
+    std::error_code ec;
+    const std::string exe = self_path();
+    const std::string abs_file = fs::absolute(file, ec).string();
+    const std::string abs_dir = fs::absolute(dir, ec).string();
+    std::string extra;
+    for (const std::string& s : sets) extra += " --set " + shell_quote(s);
+    std::ostringstream plan;
+    for (const ManifestRow& r : manifest) {
+      plan << shell_quote(exe) << " sweep " << shell_quote(abs_file) << " --out " << shell_quote(abs_dir) << extra
+           << " --run " << r.run_id << " --quiet\n";
+    }
+    write_file_atomic(dir / "plan.txt", plan.str());
+    std::cout << plan.str();
+    return 0;
+  }
+
+  // Which runs this invocation owns.
+  std::vector<std::size_t> mine;
+  std::size_t shard_index = 0, shard_count = 1;
+  if (vm.count("shard")) parse_shard(vm["shard"].as<std::string>(), shard_index, shard_count);
+  for (const std::string& id : only) {
+    bool known = false;
+    for (const ManifestRow& r : manifest) known |= r.run_id == id;
+    if (!known) throw UsageError("--run " + id + ": no such run in this sweep (see --dry-run)");
+  }
+  for (std::size_t k = 0; k < manifest.size(); ++k) {
+    if (k % shard_count != shard_index) continue;
+    if (!only.empty() && std::find(only.begin(), only.end(), manifest[k].run_id) == only.end()) continue;
+    mine.push_back(k);
+  }
+  std::vector<Scenario> scenarios;
+  std::map<std::string, std::size_t> point_index;
+  for (const SweepPoint& p : sw.points) {
+    point_index[p.id] = scenarios.size();
+    scenarios.push_back(p.scenario);
+  }
+  std::vector<RunSpec> todo;
+  std::size_t skipped = 0;
+  for (std::size_t k : mine) {
+    const ManifestRow& r = manifest[k];
+    if (run_complete(dir, r)) {
+      ++skipped;
+      continue;
+    }
+    RunSpec spec;
+    spec.scenario = point_index[r.point];
+    spec.index = r.run;
+    spec.seed = r.seed;
+    spec.dir = (dir / "runs" / r.run_id).string();
+    todo.push_back(spec);
+  }
+  spdlog::info("sweep {}: {} runs here, {} already complete, {} to run, {} job(s)", sw.name, mine.size(), skipped,
+               todo.size(), jobs);
+  Progress progress("sweep", vm.count("quiet") > 0);
+  ExecuteOptions eo;
+  eo.jobs = jobs;
+  eo.on_run_done = [&](std::size_t done, std::size_t total) { progress.update(done, total); };
+  execute(scenarios, todo, eo);
+
+  if (vm.count("shard") || !only.empty()) return 0;  // collate when every shard is done
+  CollateOptions co;
+  if (vm.count("plot")) co.plot_x = vm["plot"].as<std::string>();
+  const CollateOutcome out = collate_sweep(dir, co);
+  if (out.plot_error) spdlog::warn("{}", *out.plot_error);
+  std::cout << out.markdown;
+  return 0;
+}
+
+int collate_command(const std::vector<std::string>& args) {
+  po::options_description opts("waggle collate DIR [options]");
+  opts.add_options()("help,h", "show this help")(
+      "plot", po::value<std::string>()->value_name("VAR"), "plot B, I, P against this sweep variable");
+  po::options_description hidden;
+  hidden.add_options()("dir", po::value<std::string>());
+  po::options_description all;
+  all.add(opts).add(hidden);
+  po::positional_options_description pos;
+  pos.add("dir", 1);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+  po::notify(vm);
+  if (vm.count("help")) {
+    std::cout << "Merges the finished runs of a sweep folder into per-point statistics (summary.csv,\n"
+                 "summary.md). Missing or incomplete runs are listed and nothing is written.\n\n"
+              << opts << "\n";
+    return 0;
+  }
+  if (!vm.count("dir")) throw UsageError("no sweep folder given");
+  CollateOptions co;
+  if (vm.count("plot")) co.plot_x = vm["plot"].as<std::string>();
+  try {
+    const CollateOutcome out = collate_sweep(vm["dir"].as<std::string>(), co);
+    if (out.plot_error) spdlog::warn("{}", *out.plot_error);
+    std::cout << out.markdown;
+  } catch (const IncompleteSweep& e) {
+    std::cerr << "waggle collate: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+WAGGLE_COMMAND("sweep", "run, list, plan or shard a sweep file's points (resumable)", sweep_command);
+WAGGLE_COMMAND("collate", "merge a sweep folder's finished runs into per-point statistics", collate_command);
+
+}  // namespace waggle::cli

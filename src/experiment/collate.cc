@@ -1,0 +1,320 @@
+#include "experiment/collate.h"
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+#include "core/stats.h"
+#include "experiment/output.h"
+#include "experiment/replicate.h"
+
+namespace waggle::experiment {
+
+namespace fs = std::filesystem;
+
+std::string csv_quote(const std::string& f) {
+  if (f.find_first_of(",\"\n") == std::string::npos) return f;
+  std::string out = "\"";
+  for (char c : f) {
+    if (c == '"') out += "\"\"";
+    else out += c;
+  }
+  return out + "\"";
+}
+
+std::vector<std::string> csv_split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        cur += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        cur += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else if (c != '\r') {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+std::vector<ManifestRow> sweep_manifest(const Sweep& sw) {
+  std::vector<ManifestRow> rows;
+  for (const SweepPoint& p : sw.points) {
+    for (int i = 0; i < sw.runs; ++i) {
+      ManifestRow r;
+      r.run_id = run_id(p.id, i);
+      r.point = p.id;
+      r.run = i;
+      r.seed = replication_seed(p.scenario.model.run.seed, p.scenario.seed_name, i);
+      r.fingerprint = run_fingerprint(p.scenario, r.seed);
+      rows.push_back(r);
+    }
+  }
+  return rows;
+}
+
+std::string manifest_csv(const std::vector<ManifestRow>& rows) {
+  std::ostringstream os;
+  os << "run_id,point,run,seed,fingerprint\n";
+  for (const ManifestRow& r : rows) {
+    os << r.run_id << ',' << r.point << ',' << r.run << ',' << r.seed << ',' << r.fingerprint << '\n';
+  }
+  return os.str();
+}
+
+std::string points_csv(const Sweep& sw) {
+  std::ostringstream os;
+  os << "point";
+  for (const SweepVariable& v : sw.variables) os << ',' << csv_quote(v.name);
+  os << '\n';
+  for (const SweepPoint& p : sw.points) {
+    os << p.id;
+    for (const auto& [name, value] : p.assignment) os << ',' << csv_quote(value);
+    os << '\n';
+  }
+  return os.str();
+}
+
+namespace {
+
+std::string slurp(const fs::path& p, bool& ok) {
+  std::ifstream in(p, std::ios::binary);
+  ok = static_cast<bool>(in);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The text of a top-level field `"key": value` of our own summary.json.
+std::optional<std::string> json_field(const std::string& text, const std::string& key) {
+  const std::string needle = "\n  \"" + key + "\": ";
+  const std::size_t at = text.find(needle);
+  if (at == std::string::npos) return std::nullopt;
+  const std::size_t start = at + needle.size();
+  std::size_t end = text.find_first_of(",\n", start);
+  if (end == std::string::npos) return std::nullopt;
+  std::string v = text.substr(start, end - start);
+  if (v.size() >= 2 && v.front() == '"' && v.back() == '"') v = v.substr(1, v.size() - 2);
+  return v;
+}
+
+struct RunValues {
+  std::uint64_t blocks = 0;
+  std::uint64_t inaccuracies = 0;
+};
+
+std::optional<RunValues> read_run(const fs::path& dir, const ManifestRow& row) {
+  bool ok = false;
+  const std::string text = slurp(dir / "runs" / row.run_id / "summary.json", ok);
+  if (!ok || text.size() < 3 || text.compare(text.size() - 2, 2, "}\n") != 0) return std::nullopt;
+  const auto fp = json_field(text, "fingerprint");
+  const auto b = json_field(text, "blocks");
+  const auto i = json_field(text, "inaccuracies");
+  if (!fp || *fp != row.fingerprint || !b || !i) return std::nullopt;
+  RunValues v;
+  v.blocks = std::strtoull(b->c_str(), nullptr, 10);
+  v.inaccuracies = std::strtoull(i->c_str(), nullptr, 10);
+  return v;
+}
+
+std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
+  bool ok = false;
+  const std::string text = slurp(p, ok);
+  if (!ok) throw IncompleteSweep("'" + p.string() + "' is missing: is this a sweep folder?");
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (!line.empty()) rows.push_back(csv_split(line));
+  }
+  return rows;
+}
+
+std::string fixed(double v, int digits) {
+  if (std::isnan(v)) return "NaN";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+std::string with_ci(const core::Summary& s, int digits) {
+  if (s.n == 0) return "NaN";
+  if (s.n < 2) return fixed(s.mean, digits);
+  return fixed(s.mean, digits) + " ± " + fixed(s.half_width, digits);
+}
+
+std::string gp_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+std::string sh_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+}  // namespace
+
+bool run_complete(const fs::path& sweep_dir, const ManifestRow& row) { return read_run(sweep_dir, row).has_value(); }
+
+CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options) {
+  const auto manifest = read_csv(dir / "manifest.csv");
+  const auto points = read_csv(dir / "points.csv");
+  if (manifest.empty() || points.empty()) throw IncompleteSweep("'" + dir.string() + "': empty manifest");
+  const std::vector<std::string> vars(points.front().begin() + 1, points.front().end());
+
+  std::map<std::string, std::vector<RunValues>> by_point;
+  std::vector<std::string> missing;
+  for (std::size_t k = 1; k < manifest.size(); ++k) {
+    const auto& f = manifest[k];
+    if (f.size() != 5) throw IncompleteSweep("manifest.csv line " + std::to_string(k + 1) + " is malformed");
+    ManifestRow row{f[0], f[1], std::atoi(f[2].c_str()), std::strtoull(f[3].c_str(), nullptr, 10), f[4]};
+    const auto v = read_run(dir, row);
+    if (!v) {
+      missing.push_back(row.run_id);
+      continue;
+    }
+    by_point[row.point].push_back(*v);
+  }
+  if (!missing.empty()) {
+    std::string msg = std::to_string(missing.size()) + " of " + std::to_string(manifest.size() - 1) +
+                      " runs are missing or incomplete in '" + dir.string() + "' (rerun the sweep to finish them): ";
+    for (std::size_t k = 0; k < missing.size() && k < 20; ++k) msg += (k ? ", " : "") + missing[k];
+    if (missing.size() > 20) msg += ", ...";
+    throw IncompleteSweep(msg);
+  }
+
+  std::ostringstream csv, md;
+  csv << "point";
+  md << "| point";
+  for (const std::string& v : vars) {
+    csv << ',' << csv_quote(v);
+    md << " | " << v;
+  }
+  csv << ",runs,B_mean,B_sd,B_ci_low,B_ci_high,I_mean,I_sd,I_ci_low,I_ci_high,P_mean,P_sd,P_ci_low,P_ci_high,"
+         "B_mean_over_I_mean\n";
+  md << " | runs | blocks B | inaccuracies I | P = B / I |\n|---";
+  for (std::size_t k = 0; k < vars.size(); ++k) md << "|---";
+  md << "|---|---|---|---|\n";
+  std::ostringstream dat;  // for plots: one line per point
+  for (std::size_t k = 1; k < points.size(); ++k) {
+    const auto& p = points[k];
+    const auto& runs = by_point[p[0]];
+    std::vector<double> b, i, perf;
+    for (const RunValues& r : runs) {
+      b.push_back(static_cast<double>(r.blocks));
+      i.push_back(static_cast<double>(r.inaccuracies));
+      perf.push_back(r.inaccuracies > 0 ? static_cast<double>(r.blocks) / static_cast<double>(r.inaccuracies)
+                                        : std::numeric_limits<double>::quiet_NaN());
+    }
+    const core::Summary sb = core::summarize(b), si = core::summarize(i), sp = core::summarize(perf);
+    csv << p[0];
+    md << "| " << p[0];
+    for (std::size_t j = 1; j < p.size(); ++j) {
+      csv << ',' << csv_quote(p[j]);
+      md << " | `" << p[j] << "`";
+    }
+    csv << ',' << runs.size();
+    for (const core::Summary* s : {&sb, &si, &sp}) {
+      csv << ',' << csv_number(s->mean) << ',' << csv_number(s->sd) << ',' << csv_number(s->ci_low) << ','
+          << csv_number(s->ci_high);
+    }
+    csv << ',' << csv_number(si.mean > 0 ? sb.mean / si.mean : std::numeric_limits<double>::quiet_NaN()) << '\n';
+    md << " | " << runs.size() << " | " << with_ci(sb, 1) << " | " << with_ci(si, 1) << " | " << with_ci(sp, 4)
+       << " |\n";
+    // Plot data: x, group label, B, B lo, B hi, I..., P...
+    if (!options.plot_x.empty()) {
+      std::string x, group;
+      for (std::size_t j = 0; j < vars.size(); ++j) {
+        if (vars[j] == options.plot_x) x = p[j + 1];
+        else group += (group.empty() ? "" : " ") + vars[j] + "=" + p[j + 1];
+      }
+      auto lo = [](const core::Summary& s) { return std::isnan(s.ci_low) ? s.mean : s.ci_low; };
+      auto hi = [](const core::Summary& s) { return std::isnan(s.ci_high) ? s.mean : s.ci_high; };
+      dat << x << '\t' << (group.empty() ? "all" : group) << '\t' << csv_number(sb.mean) << '\t'
+          << csv_number(lo(sb)) << '\t' << csv_number(hi(sb)) << '\t' << csv_number(si.mean) << '\t'
+          << csv_number(lo(si)) << '\t' << csv_number(hi(si)) << '\t' << csv_number(sp.mean) << '\t'
+          << csv_number(lo(sp)) << '\t' << csv_number(hi(sp)) << '\n';
+    }
+  }
+  md << "\nValues are mean ± half-width of the 95% Student-t confidence interval over runs.\n";
+  write_file_atomic(dir / "summary.csv", csv.str());
+  write_file_atomic(dir / "summary.md", md.str());
+
+  CollateOutcome outcome;
+  outcome.markdown = md.str();
+  if (options.plot_x.empty()) return outcome;
+  bool known = false;
+  for (const std::string& v : vars) known |= v == options.plot_x;
+  if (!known) {
+    outcome.plot_error = "cannot plot against '" + options.plot_x + "': not a sweep variable";
+    return outcome;
+  }
+  // One gnuplot data block per group (index i), in order of first appearance.
+  std::vector<std::string> groups;
+  std::map<std::string, std::string> blocks;
+  std::istringstream lines(dat.str());
+  std::string line;
+  while (std::getline(lines, line)) {
+    const auto tab = line.find('\t');
+    const auto tab2 = line.find('\t', tab + 1);
+    const std::string g = line.substr(tab + 1, tab2 - tab - 1);
+    if (!blocks.count(g)) groups.push_back(g);
+    blocks[g] += line.substr(0, tab) + line.substr(tab2) + "\n";
+  }
+  std::ostringstream data;
+  for (const std::string& g : groups) data << "# " << g << "\n" << blocks[g] << "\n\n";
+  write_file_atomic(dir / "plot.dat", data.str());
+  for (const std::string ext : {"png", "svg"}) {
+    std::ostringstream gp;
+    gp << "# B, I and P against " << options.plot_x << ", mean with 95% bands, one line per group.\n"
+       << "set terminal " << (ext == "png" ? "pngcairo" : "svg") << " size 1200,420 font ',9'\n"
+       << "set output " << gp_quote("summary." + ext) << "\nset multiplot layout 1,3\nset grid\n"
+       << "set xlabel " << gp_quote(options.plot_x) << "\nset key top right font ',8'\n";
+    const char* titles[] = {"blocks B", "inaccuracies I", "P = B / I"};
+    for (int m = 0; m < 3; ++m) {
+      const int c = 2 + 3 * m;
+      gp << "set title " << gp_quote(titles[m]) << "\nplot ";
+      for (std::size_t g = 0; g < groups.size(); ++g) {
+        gp << (g ? ", \\\n     " : "") << "'plot.dat' index " << g << " using 1:" << c + 1 << ":" << c + 2
+           << " with filledcurves fs transparent solid 0.15 noborder lc " << g + 1 << " notitle, '' index " << g
+           << " using 1:" << c << " with linespoints lw 2 pt 7 ps 0.5 lc " << g + 1 << " title "
+           << gp_quote(groups[g]);
+      }
+      gp << "\n";
+    }
+    gp << "unset multiplot\n";
+    write_file_atomic(dir / ("summary_" + ext + ".gp"), gp.str());
+  }
+  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
+    outcome.plot_error = "gnuplot not found: plots not drawn (the .gp scripts are written)";
+    return outcome;
+  }
+  for (const char* script : {"summary_png.gp", "summary_svg.gp"}) {
+    const std::string cmd = "cd " + sh_quote(dir.string()) + " && gnuplot " + script + " >/dev/null 2>&1";
+    if (std::system(cmd.c_str()) != 0) {
+      outcome.plot_error = std::string("gnuplot failed on ") + script;
+      return outcome;
+    }
+  }
+  return outcome;
+}
+
+}  // namespace waggle::experiment

@@ -1,0 +1,60 @@
+#pragma once
+// Sweep outputs on disk, and their collation into per-point statistics.
+//
+// A sweep folder holds:
+//   manifest.csv        run_id, point, run, seed, fingerprint: every run the sweep has
+//   points.csv          point, then one column per sweep variable
+//   runs/<run_id>/      series.csv, summary.json (written last: marks the run complete)
+//   summary.csv/.md     per-point statistics, written by collate
+// In-process sweeps, GNU Parallel and Slurm shards all write the same run
+// folders, and all are summarised by collate_sweep from disk, so their
+// statistics are byte-identical.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "experiment/sweep.h"
+
+namespace waggle::experiment {
+
+struct ManifestRow {
+  std::string run_id;
+  std::string point;
+  int run = 0;
+  std::uint64_t seed = 0;
+  std::string fingerprint;
+};
+
+// The manifest of a loaded sweep (in the order of its points and runs).
+std::vector<ManifestRow> sweep_manifest(const Sweep& sw);
+std::string manifest_csv(const std::vector<ManifestRow>& rows);
+std::string points_csv(const Sweep& sw);
+
+// True when runs/<run_id>/summary.json exists, is whole, and carries `fingerprint`.
+bool run_complete(const std::filesystem::path& sweep_dir, const ManifestRow& row);
+
+// Thrown by collate_sweep when runs are missing or incomplete; what() lists them.
+struct IncompleteSweep : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct CollateOptions {
+  std::string plot_x;  // a sweep variable to plot B, I and P against ("" = no plots)
+};
+struct CollateOutcome {
+  std::string markdown;                 // the summary table, also written to summary.md
+  std::optional<std::string> plot_error;  // set when plots were asked for and not drawn
+};
+
+// Reads every run of the manifest in `dir` and writes summary.csv and
+// summary.md (and plots). Throws IncompleteSweep listing missing or incomplete
+// runs (writing nothing), OutputError on I/O failure.
+CollateOutcome collate_sweep(const std::filesystem::path& dir, const CollateOptions& options);
+
+// CSV field quoting (RFC 4180) and line splitting, shared with tests.
+std::string csv_quote(const std::string& field);
+std::vector<std::string> csv_split(const std::string& line);
+
+}  // namespace waggle::experiment

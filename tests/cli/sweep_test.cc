@@ -1,0 +1,149 @@
+#include "experiment/sweep.h"
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "experiment/collate.h"
+
+namespace waggle::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::ElementsAre;
+using ::testing::HasSubstr;
+
+TEST(SweepValues, RangesIncludeTheEndAndPrintCleanly) {
+  EXPECT_THAT(expand_values("0..0.3 step 0.1"), ElementsAre("0", "0.1", "0.2", "0.3"));
+  EXPECT_THAT(expand_values("1..3"), ElementsAre("1", "2", "3"));
+  EXPECT_THAT(expand_values("0.5..4 step 0.5").size(), 8u);
+  EXPECT_THAT(expand_values("2..2 step 1"), ElementsAre("2"));
+}
+
+TEST(SweepValues, ListsSplitOutsideParenthesesAndQuotes) {
+  EXPECT_THAT(expand_values("utility, rcs ,silent"), ElementsAre("utility", "rcs", "silent"));
+  EXPECT_THAT(expand_values("ideal, range(2) | gilbert(loss=0.3, burst=5)"),
+              ElementsAre("ideal", "range(2) | gilbert(loss=0.3, burst=5)"));
+  EXPECT_THAT(expand_values("'a, b', c"), ElementsAre("a, b", "c"));
+}
+
+TEST(SweepValues, BadRangesAreRefused) {
+  EXPECT_THROW(expand_values("1..0 step 0.1"), std::invalid_argument);   // empty
+  EXPECT_THROW(expand_values("0..1 step 0"), std::invalid_argument);     // bad step
+  EXPECT_THROW(expand_values("0..1 step -1"), std::invalid_argument);
+  EXPECT_THROW(expand_values("a..1"), std::invalid_argument);
+  EXPECT_THROW(expand_values("a,,b"), std::invalid_argument);
+  EXPECT_THROW(expand_values(""), std::invalid_argument);
+}
+
+class SweepFiles : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("waggle_sweep_test_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string write(const std::string& text) {
+    const fs::path p = dir_ / "s.ini";
+    std::ofstream(p) << "[scenario]\nbase = " << WAGGLE_SOURCE_DIR << "/scenarios/base.ini\nname = s\n" << text;
+    return p.string();
+  }
+  std::string error_of(const std::string& text) {
+    try {
+      load_sweep(write(text));
+    } catch (const ScenarioError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  fs::path dir_;
+};
+
+TEST_F(SweepFiles, GridIsTheProductLastVaryingFastest) {
+  const Sweep sw = load_sweep(write("[channel]\nspec = bernoulli(${loss})\n[sweep]\nloss = 0, 0.5\n"
+                                    "comm.controller = utility, rcs, silent\n"));
+  ASSERT_EQ(sw.points.size(), 6u);
+  EXPECT_EQ(sw.points[1].scenario.model.comm.controller, Controller::kRcs);
+  EXPECT_EQ(sw.points[1].scenario.model.channel.spec, "bernoulli(0)");
+  EXPECT_EQ(sw.points[3].scenario.model.channel.spec, "bernoulli(0.5)");
+  EXPECT_EQ(sw.points[3].scenario.model.comm.controller, Controller::kUtility);
+  // Common random numbers: every point shares the sweep's seeds.
+  const auto manifest = sweep_manifest(sw);
+  EXPECT_EQ(manifest[0].seed, manifest[sw.runs].seed);
+  EXPECT_NE(manifest[0].seed, manifest[1].seed);
+  EXPECT_NE(manifest[0].fingerprint, manifest[sw.runs].fingerprint);
+}
+
+TEST_F(SweepFiles, LockstepZipsEqualLists) {
+  const Sweep sw = load_sweep(write("[sweep]\nmode = lockstep\ncomm.beta_send = 0.3, 0.9\n"
+                                    "comm.beta_receive = 0.6, 0.9\n"));
+  ASSERT_EQ(sw.points.size(), 2u);
+  EXPECT_DOUBLE_EQ(sw.points[0].scenario.model.comm.beta_receive, 0.6);
+  EXPECT_DOUBLE_EQ(sw.points[1].scenario.model.comm.beta_send, 0.9);
+  EXPECT_THAT(error_of("[sweep]\nmode = lockstep\ncomm.beta_send = 0.3, 0.9\ncomm.beta_receive = 0.6\n"),
+              HasSubstr("equal length"));
+}
+
+TEST_F(SweepFiles, ChannelSpecsCanBeSweptWhole) {
+  const Sweep sw = load_sweep(write("[sweep]\nchannel.spec = ideal, range(2) | gilbert(loss=0.3, burst=5)\n"));
+  ASSERT_EQ(sw.points.size(), 2u);
+  EXPECT_EQ(sw.points[1].scenario.model.channel.spec, "range(2) | gilbert(loss=0.3, burst=5)");
+}
+
+TEST_F(SweepFiles, ErrorsNameFileAndLineBeforeAnythingRuns) {
+  EXPECT_THAT(error_of("[sweep]\ncomm.beta_sned = 0.1, 0.2\n"), HasSubstr("not a scenario key"));
+  EXPECT_THAT(error_of("[sweep]\nloss = 1..0 step 0.1\n"), AllOf(HasSubstr("s.ini:5"), HasSubstr("empty range")));
+  EXPECT_THAT(error_of("[sweep]\nloss = 0..1 step 0\n"), HasSubstr("step"));
+  EXPECT_THAT(error_of("[sweep]\nloss = 0, 1\n"), HasSubstr("never used"));
+  EXPECT_THAT(error_of("[channel]\nspec = bernoulli(${lost})\n[sweep]\nloss = 0, 1\n"), HasSubstr("${lost}"));
+  EXPECT_THAT(error_of("[sweep]\ncomm.beta_send = 0.5, 1.5\n"), HasSubstr("out of range"));
+  EXPECT_THAT(error_of("[channel]\nspec = bernoulli(${loss})\n[sweep]\nloss = 0, 2\n"), HasSubstr("channel.spec"));
+  EXPECT_THAT(error_of("[sweep]\nmode = diagonal\ncomm.beta_send = 0.1\n"), HasSubstr("grid, lockstep"));
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+int sh(const std::string& cmd) {
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// The same sweep run in process, and as two shards collated afterwards, gives
+// byte-identical statistics; a missing run is reported, not averaged away.
+TEST_F(SweepFiles, ShardsCollateToTheInProcessResult) {
+  const std::string file = std::string(WAGGLE_SOURCE_DIR) + "/tests/cli/sweep_small.ini";
+  const std::string w = std::string("'") + WAGGLE_BINARY + "' ";
+  const std::string a = (dir_ / "a").string(), b = (dir_ / "b").string();
+  ASSERT_EQ(sh(w + "sweep '" + file + "' --out '" + a + "' -q --jobs 2 >/dev/null 2>&1"), 0);
+  ASSERT_EQ(sh(w + "sweep '" + file + "' --out '" + b + "' -q --shard 1/2 >/dev/null 2>&1"), 0);
+  EXPECT_EQ(sh(w + "collate '" + b + "' >/dev/null 2>&1"), 1) << "half the runs are missing";
+  ASSERT_EQ(sh(w + "sweep '" + file + "' --out '" + b + "' -q --shard 0/2 >/dev/null 2>&1"), 0);
+  ASSERT_EQ(sh(w + "collate '" + b + "' >/dev/null 2>&1"), 0);
+  EXPECT_EQ(slurp(dir_ / "a/summary.csv"), slurp(dir_ / "b/summary.csv"));
+  EXPECT_FALSE(slurp(dir_ / "a/summary.csv").empty());
+  // An interrupted run (no summary.json) is not complete.
+  fs::remove(dir_ / "b/runs/p001_r002/summary.json");
+  EXPECT_EQ(sh(w + "collate '" + b + "' 2>&1 | grep -q p001_r002"), 0);
+  // Rerunning the sweep redoes only that run, and the result is unchanged.
+  ASSERT_EQ(sh(w + "sweep '" + file + "' --out '" + b + "' -q >/dev/null 2>&1"), 0);
+  EXPECT_EQ(slurp(dir_ / "a/summary.csv"), slurp(dir_ / "b/summary.csv"));
+  // A different sweep refuses to reuse the folder.
+  EXPECT_EQ(sh(w + "sweep '" + file + "' --out '" + b + "' --set run.ticks=300 -q >/dev/null 2>&1"), 2);
+}
+
+}  // namespace
+}  // namespace waggle::experiment
