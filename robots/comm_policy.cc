@@ -52,26 +52,23 @@ std::optional<int> CommPolicy::select(BeliefGrid& belief, core::Rng& rng) const 
 std::optional<int> CommPolicy::select_fordyca(BeliefGrid& belief) const {
   const int nx = static_cast<int>(params_.nest_x_m);
   const int ny = static_cast<int>(params_.nest_y_m);
-  int best_value = 0, best_x = 0, best_y = 0;
   // FORDYCA scans i (column) outer, j (row) inner, keeping the first strict
-  // maximum; only HasBlock cells are valued, so the believed blocks suffice,
-  // visited in that same order.
-  const std::vector<int>& cells = belief.has_block_cells();
-  std::vector<int> order;  // small: the believed blocks
-  order.reserve(cells.size());
-  for (int i : cells) order.push_back(i);
-  std::sort(order.begin(), order.end(), [&](int a, int b) {
-    const world::CellXY ca = grid_.cell_of_index(a), cb = grid_.cell_of_index(b);
-    return ca.x != cb.x ? ca.x < cb.x : ca.y < cb.y;
-  });
-  for (int idx : order) {
+  // maximum above 0. Only HasBlock cells are valued, so visiting the believed
+  // blocks in any order and breaking ties towards the smaller (i, j) in that
+  // column-major order gives the same cell, without a scan of the grid.
+  int best_value = 0, best_x = 0, best_y = 0;
+  bool found = false;
+  for (int idx : belief.has_block_cells()) {
     const world::CellXY c = grid_.cell_of_index(idx);
     const int i = c.x, j = c.y;
     const int d = (((i - nx) ^ 2) + ((j - ny) ^ 2)) ^ (1 / 2);
     const int inv = d == 0 ? 0 : 1 / d;
     const int block_count = 1;
     const int value = static_cast<int>(inv * block_count * belief.tau(idx));
-    if (value > best_value) {
+    if (value <= 0) continue;
+    const bool earlier = i < best_x || (i == best_x && j < best_y);
+    if (!found || value > best_value || (value == best_value && earlier)) {
+      found = true;
       best_value = value;
       best_x = i;
       best_y = j;
