@@ -19,6 +19,11 @@ CommCounters& CommCounters::operator+=(const CommCounters& o) {
 }
 
 CommPolicy::CommPolicy(const CommParams& params, const world::GridGeometry& grid) : params_(params), grid_(grid) {
+  for (int b = 0; b < 256; ++b) {
+    net::Packet p;
+    p.pheromone = static_cast<std::uint8_t>(b);
+    tau_of_byte_[static_cast<std::size_t>(b)] = p.tau();
+  }
   inv_dist_.resize(static_cast<std::size_t>(grid.cells()));
   for (int i = 0; i < grid.cells(); ++i) {
     const world::CellXY c = grid.cell_of_index(i);
@@ -92,7 +97,7 @@ Verdict CommPolicy::accept(BeliefGrid& belief, const net::Packet& p) const {
   if (!grid_.contains(p.x, p.y)) return Verdict::kMalformed;
   if (p.state == CellState::kHasBlock && p.entity == 0) return Verdict::kMalformed;
   if (params_.selection == Selection::kFordyca && (p.x == 0 || p.y == 0)) return Verdict::kMalformed;
-  const double tau_s = p.tau();
+  const double tau_s = tau_of_byte_[p.pheromone];  // == p.tau(), without a division per frame
   if (tau_s < params_.min_tau) return Verdict::kMinTau;
   const int i = grid_.index(p.x, p.y);
   const double own = belief.tau(i);

@@ -43,6 +43,7 @@
 //   else accepted as the robot's own observation: state, block id, and
 //   tau = tau_s (accept_tau = received) or 1 (reset).
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -122,6 +123,7 @@ class CommPolicy {
   CommParams params_;
   world::GridGeometry grid_;
   std::vector<double> inv_dist_;
+  std::array<double, 256> tau_of_byte_{};
 };
 
 }  // namespace waggle::robots

@@ -122,6 +122,17 @@ TEST(Forager, ABelievedBlockThatIsGoneIsCorrectedAndTheNextChosen) {
   EXPECT_EQ(f.inaccuracies(), 1u);                         // the ghost, once
 }
 
+TEST(Forager, PicksUpABlockItReachesOnTheWayToAnother) {
+  Scene s(2);
+  ASSERT_TRUE(s.arena->relocate(1, s.cell(80, 30)));  // on the straight line to the target
+  ASSERT_TRUE(s.arena->relocate(2, s.cell(100, 30)));
+  Forager& f = s.add(0, 10.1, 6.1);
+  f.belief().set(s.cell(100, 30), CellState::kHasBlock, 2, 1.0);  // block 1 is not yet known
+  for (std::int64_t t = 0; t < 1000 && f.carrying() == 0; ++t) f.tick(t);
+  EXPECT_EQ(f.carrying(), 1);
+  EXPECT_EQ(s.arena->block_cell(2), s.cell(100, 30));
+}
+
 TEST(Forager, CrwTargetsWhatItSeesAndNeverCountsInaccuracies) {
   Scene s(75, 16, ControllerKind::kCrw);
   for (int i = 0; i < 16; ++i) s.add(i, 19.0 + 0.3 * (i % 4), 3.0 + 1.5 * (i / 4));
