@@ -107,9 +107,9 @@ void BeliefGrid::write(int i, CellState s, std::uint8_t id, double tau) {
     return;
   }
   c.tau0 = tau;
-  c.t0 = now_;
+  c.t0 = static_cast<std::int32_t>(now_);
   const std::int64_t age = decay_->forget_age(tau);
-  c.forget_at = age == DecayTable::kNever ? DecayTable::kNever : now_ + age;
+  c.forget_at = age == DecayTable::kNever || now_ + age >= kNever32 ? kNever32 : static_cast<std::int32_t>(now_ + age);
   if (s == CellState::kHasBlock) {
     block_cell_[id] = i;
     index_add(i);

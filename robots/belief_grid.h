@@ -19,6 +19,7 @@
 // reads Empty), so selection and target choice never scan the whole grid.
 //
 // Not thread-safe; one per robot. The DecayTable is shared and must outlive it.
+// REQUIRES: fewer than 2^31 - 1 decay steps (ticks) in a run.
 
 #include <cstdint>
 #include <limits>
@@ -104,11 +105,13 @@ class BeliefGrid {
   }
 
  private:
+  // 16 bytes: steps are stored in 32 bits (a run of up to 2^31 - 1 ticks).
   struct Cell {
     double tau0 = 0.0;
-    std::int64_t t0 = 0;
-    std::int64_t forget_at = DecayTable::kNever;
+    std::int32_t t0 = 0;
+    std::int32_t forget_at = kNever32;
   };
+  static constexpr std::int32_t kNever32 = std::numeric_limits<std::int32_t>::max();
   void index_add(int i);
   void index_remove(int i);
   void prune();

@@ -155,7 +155,9 @@ void Forager::move_along_heading(double speed_mps) {
     if (speed_mps > params_.explore_speed_mps) speed_mps = params_.explore_speed_mps;
   }
   const double step = speed_mps * params_.tick_s;
-  const double moved = sw.move(id_, step * std::cos(h), step * std::sin(h));
+  // The heading is unchanged unless something was avoided: reuse its cos/sin.
+  const double cx = obstacle ? std::cos(h) : hx, cy = obstacle ? std::sin(h) : hy;
+  const double moved = sw.move(id_, step * cx, step * cy);
   if (moved == 0.0) h += motion_rng_.uniform(-0.5 * std::numbers::pi, 0.5 * std::numbers::pi);
   if (h > std::numbers::pi) h -= 2.0 * std::numbers::pi;
   if (h < -std::numbers::pi) h += 2.0 * std::numbers::pi;
