@@ -213,7 +213,7 @@ int sweep_command(const std::vector<std::string>& args) {
 
   if (vm.count("shard") || !only.empty()) return 0;  // collate when every shard is done
   CollateOptions co;
-  if (vm.count("plot")) co.plot_x = vm["plot"].as<std::string>();
+  co.plot_x = vm.count("plot") ? vm["plot"].as<std::string>() : sw.plot_x;
   const CollateOutcome out = collate_sweep(dir, co);
   if (out.plot_error) spdlog::warn("{}", *out.plot_error);
   std::cout << out.markdown;

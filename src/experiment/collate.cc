@@ -118,6 +118,7 @@ std::optional<std::string> json_field(const std::string& text, const std::string
 struct RunValues {
   std::uint64_t blocks = 0;
   std::uint64_t inaccuracies = 0;
+  double delivery_ratio = 0.0;  // NaN without radio traffic
 };
 
 std::optional<RunValues> read_run(const fs::path& dir, const ManifestRow& row) {
@@ -131,6 +132,8 @@ std::optional<RunValues> read_run(const fs::path& dir, const ManifestRow& row) {
   RunValues v;
   v.blocks = std::strtoull(b->c_str(), nullptr, 10);
   v.inaccuracies = std::strtoull(i->c_str(), nullptr, 10);
+  const auto dr = json_field(text, "delivery_ratio");
+  v.delivery_ratio = (!dr || *dr == "null") ? std::numeric_limits<double>::quiet_NaN() : std::strtod(dr->c_str(), nullptr);
   return v;
 }
 
@@ -209,22 +212,24 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
     md << " | " << v;
   }
   csv << ",runs,B_mean,B_sd,B_ci_low,B_ci_high,I_mean,I_sd,I_ci_low,I_ci_high,P_mean,P_sd,P_ci_low,P_ci_high,"
-         "B_mean_over_I_mean\n";
-  md << " | runs | blocks B | inaccuracies I | P = B / I |\n|---";
+         "B_mean_over_I_mean,delivery_ratio_mean\n";
+  md << " | runs | blocks B | inaccuracies I | P = B / I | delivered / offered |\n|---";
   for (std::size_t k = 0; k < vars.size(); ++k) md << "|---";
-  md << "|---|---|---|---|\n";
+  md << "|---|---|---|---|---|\n";
   std::ostringstream dat;  // for plots: one line per point
   for (std::size_t k = 1; k < points.size(); ++k) {
     const auto& p = points[k];
     const auto& runs = by_point[p[0]];
-    std::vector<double> b, i, perf;
+    std::vector<double> b, i, perf, dr;
     for (const RunValues& r : runs) {
+      dr.push_back(r.delivery_ratio);
       b.push_back(static_cast<double>(r.blocks));
       i.push_back(static_cast<double>(r.inaccuracies));
       perf.push_back(r.inaccuracies > 0 ? static_cast<double>(r.blocks) / static_cast<double>(r.inaccuracies)
                                         : std::numeric_limits<double>::quiet_NaN());
     }
     const core::Summary sb = core::summarize(b), si = core::summarize(i), sp = core::summarize(perf);
+    const core::Summary sd = core::summarize(dr);
     csv << p[0];
     md << "| " << p[0];
     for (std::size_t j = 1; j < p.size(); ++j) {
@@ -236,9 +241,10 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
       csv << ',' << csv_number(s->mean) << ',' << csv_number(s->sd) << ',' << csv_number(s->ci_low) << ','
           << csv_number(s->ci_high);
     }
-    csv << ',' << csv_number(si.mean > 0 ? sb.mean / si.mean : std::numeric_limits<double>::quiet_NaN()) << '\n';
+    csv << ',' << csv_number(si.mean > 0 ? sb.mean / si.mean : std::numeric_limits<double>::quiet_NaN()) << ','
+        << csv_number(sd.mean) << '\n';
     md << " | " << runs.size() << " | " << with_ci(sb, 1) << " | " << with_ci(si, 1) << " | " << with_ci(sp, 4)
-       << " |\n";
+       << " | " << (sd.n == 0 ? std::string("–") : fixed(sd.mean, 3)) << " |\n";
     // Plot data: x, group label, B, B lo, B hi, I..., P...
     if (!options.plot_x.empty()) {
       std::string x, group;

@@ -224,6 +224,9 @@ std::string run_summary_json(const Scenario& s, const RunSpec& spec, const RunRe
       .add_int("blocks", static_cast<long long>(r.blocks))
       .add_int("inaccuracies", static_cast<long long>(r.inaccuracies))
       .add("performance", r.performance)
+      .add("delivery_ratio", r.medium.offered > 0 ? static_cast<double>(r.medium.delivered) /
+                                                        static_cast<double>(r.medium.offered)
+                                                  : std::numeric_limits<double>::quiet_NaN())
       .add_raw("comm", comm_json(r.comm, 2))
       .add_raw("medium", medium_json(r.medium, 2))
       .add_int("events_executed", static_cast<long long>(r.events_executed))

@@ -165,6 +165,7 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
   sw.source = path;
   std::string base_file;
   int base_line = 0;
+  int plot_line = 0;
   std::vector<IniEntry> body;  // the file's own keys, applied to every point
   for (const IniEntry& e : entries) {
     const std::string where = path + ":" + std::to_string(e.line);
@@ -173,6 +174,9 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
       if (m == "grid") sw.lockstep = false;
       else if (m == "lockstep") sw.lockstep = true;
       else throw ScenarioError(where + ": sweep.mode: '" + m + "' is not one of: grid, lockstep");
+    } else if (e.key == "sweep.plot") {
+      sw.plot_x = trim(e.value);
+      plot_line = e.line;
     } else if (e.key.rfind("sweep.", 0) == 0) {
       SweepVariable v;
       v.name = e.key.substr(6);
@@ -201,6 +205,14 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
     }
   }
   if (sw.variables.empty()) throw ScenarioError(path + ": no [sweep] variables declared");
+  if (!sw.plot_x.empty()) {
+    bool known = false;
+    for (const auto& v : sw.variables) known |= v.name == sw.plot_x;
+    if (!known) {
+      throw ScenarioError(path + ":" + std::to_string(plot_line) + ": sweep.plot: '" + sw.plot_x +
+                          "' is not a sweep variable");
+    }
+  }
 
   // The points.
   std::vector<std::vector<std::size_t>> combos;

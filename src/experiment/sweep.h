@@ -11,6 +11,7 @@
 //   base = ../set1.ini, ../set9.ini, ../rcs.ini # `base`: per-point base scenario file
 //   comm.beta_send = 0.3, 0.9                  # a key name: sets that key directly
 //   mode = grid                                # grid (full product, default) or lockstep
+//   plot = loss                                # the variable plots put on the x axis (optional)
 //
 // Lists are separated by commas outside parentheses and quotes, so channel
 // specs can be list items: `ch = 'range(2) | gilbert(loss=0.3, burst=5)', ideal`.
@@ -49,6 +50,7 @@ struct Sweep {
   std::string source;  // the sweep file
   std::vector<SweepVariable> variables;
   bool lockstep = false;
+  std::string plot_x;  // [sweep] plot: a numeric variable for the x axis of plots
   std::vector<SweepPoint> points;
   int runs = 0;  // replications per point (the same for every point)
 };
