@@ -184,6 +184,7 @@ RadioPort& Medium::add_node() {
   ports_.push_back(&p);
   pos_.push_back(Pos{});
   airborne_.emplace_back();
+  candidates_.resize(ports_.size() + 1);  // room for every node, and one spare write
   grid_->add(id, 0.0, 0.0);
   return p;
 }
@@ -286,22 +287,31 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
     // Every link shorter than the reach delivers the frame unchanged after a
     // fixed latency: one batch, no channel calls.
     const std::int64_t arrival = now_ns + channel_->constant_latency().count_ns();
-    std::vector<Item>* items = nullptr;
+    // Receivers are gathered without branches (whether a candidate is in
+    // range is a coin flip to the branch predictor), then appended in bulk.
+    NodeId* out = candidates_.data();
+    std::size_t k = 0;
     grid_->for_near(p.x, p.y, [&](NodeId r) {
-      if (r == s) return;
       const double dx = pos_[r].x - p.x;
       const double dy = pos_[r].y - p.y;
-      if (!(dx * dx + dy * dy < reach_sq_m2_)) return;
-      ++offered;
-      if (items == nullptr) items = &batches_[batch_for(arrival)].items;
+      out[k] = r;
+      k += static_cast<std::size_t>((dx * dx + dy * dy < reach_sq_m2_) & (r != s));
+    });
+    offered = k;
+    if (k > 0) {
+      std::vector<Item>& items = batches_[batch_for(arrival)].items;
+      const std::size_t base = items.size();
+      items.resize(base + k);
       // Field by field into place: building an Item on the stack and copying
       // it costs a store-forwarding stall per link.
-      Item& it = items->emplace_back();
-      it.bytes = frame;
-      it.receiver = r;
-      it.sender = s;
-      it.sent_ns = now_ns;
-    });
+      for (std::size_t i = 0; i < k; ++i) {
+        Item& it = items[base + i];
+        it.bytes = frame;
+        it.receiver = out[i];
+        it.sender = s;
+        it.sent_ns = now_ns;
+      }
+    }
   } else {
     const core::Time airtime = channel_->collide_airtime();
     grid_->for_near(p.x, p.y, [&](NodeId r) {

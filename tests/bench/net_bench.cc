@@ -28,9 +28,9 @@ using waggle::net::NodeId;
 constexpr double kDensity_per_m2 = 0.44;
 const Time kSlot = Time::ms(200);
 
-void run_ticks(benchmark::State& state, const char* spec) {
+void run_ticks(benchmark::State& state, const char* spec, double density_per_m2 = kDensity_per_m2) {
   const auto n = static_cast<std::size_t>(state.range(0));
-  const double side_m = std::sqrt(static_cast<double>(n) / kDensity_per_m2);
+  const double side_m = std::sqrt(static_cast<double>(n) / density_per_m2);
   Simulator sim;
   Medium medium(sim, waggle::net::parse_channel(spec), 1, kSlot);
   Rng rng(1, "bench.positions");
@@ -68,6 +68,11 @@ void run_ticks(benchmark::State& state, const char* spec) {
 // The default channel: fixed verdicts, one kernel event per slot.
 void BM_MediumIdeal(benchmark::State& state) { run_ticks(state, "ideal"); }
 BENCHMARK(BM_MediumIdeal)->Arg(128)->Arg(10'000)->Unit(benchmark::kMicrosecond);
+
+// A crowd: 2.3 nodes/m^2, about 29 neighbours, as a run of the paper's
+// scenario reaches once robots gather at the nest and the source.
+void BM_MediumIdealCrowd(benchmark::State& state) { run_ticks(state, "ideal", 2.3); }
+BENCHMARK(BM_MediumIdealCrowd)->Arg(128)->Unit(benchmark::kMicrosecond);
 
 // Same deliveries through the full per-link pipeline (a stage with a random
 // stream per link), still one kernel event per slot.
