@@ -94,12 +94,13 @@ void BeliefGrid::prune() {
 
 void BeliefGrid::write(int i, CellState s, std::uint8_t id, double tau) {
   const auto u = static_cast<std::size_t>(i);
-  if (state_[u] == static_cast<std::uint8_t>(CellState::kHasBlock)) {
+  if ((state_[u] & kStateMask) == static_cast<std::uint8_t>(CellState::kHasBlock)) {
     const std::uint8_t old = id_[u];
     if (block_cell_[old] == i) block_cell_[old] = -1;
     index_remove(i);
   }
   state_[u] = static_cast<std::uint8_t>(s);
+  if (s != CellState::kUnknown && !(tau > 0.0)) state_[u] |= kZeroTau;
   id_[u] = s == CellState::kHasBlock ? id : 0;
   Cell& c = cells_[u];
   if (s == CellState::kUnknown) {

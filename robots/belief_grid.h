@@ -72,14 +72,18 @@ class BeliefGrid {
 
   CellState state(int i) const {
     const auto u = static_cast<std::size_t>(i);
-    const auto s = static_cast<CellState>(state_[u]);
+    const std::uint8_t raw = state_[u];
+    if (raw & kZeroTau) return static_cast<CellState>(raw & kStateMask);  // tau 0: never forgotten
+    const auto s = static_cast<CellState>(raw);
     if (s != CellState::kUnknown && cells_[u].forget_at <= now_) return CellState::kUnknown;
     return s;
   }
   double tau(int i) const {
     const auto u = static_cast<std::size_t>(i);
+    const std::uint8_t raw = state_[u];
+    if (raw == static_cast<std::uint8_t>(CellState::kUnknown) || (raw & kZeroTau)) return 0.0;
     const Cell& c = cells_[u];
-    if (state_[u] == static_cast<std::uint8_t>(CellState::kUnknown) || c.forget_at <= now_) return 0.0;
+    if (c.forget_at <= now_) return 0.0;
     return c.tau0 * decay_->factor(now_ - c.t0);
   }
   // The believed block id (0 unless the cell reads HasBlock).
@@ -89,7 +93,7 @@ class BeliefGrid {
   void observe_block(int i, std::uint8_t id) { set(i, CellState::kHasBlock, id, 1.0); }
   void observe_empty(int i) {
     const auto u = static_cast<std::size_t>(i);
-    if (!empty_tau_observed_ && state_[u] == static_cast<std::uint8_t>(CellState::kEmpty) && cells_[u].tau0 == 0.0) return;
+    if (!empty_tau_observed_ && state_[u] == (static_cast<std::uint8_t>(CellState::kEmpty) | kZeroTau)) return;
     set(i, CellState::kEmpty, 0, empty_tau_observed_ ? 1.0 : 0.0);
   }
   // Sets a cell's belief (an observation or an accepted packet). HasBlock with
@@ -116,6 +120,13 @@ class BeliefGrid {
   void index_remove(int i);
   void prune();
   void write(int i, CellState s, std::uint8_t id, double tau);
+
+  // state_ holds the CellState, with kZeroTau set when the cell's tau is 0
+  // (an Empty cell under the FORDYCA rule): such cells are answered from this
+  // byte array alone, without touching cells_, which keeps line-of-sight and
+  // receive checks in cache.
+  static constexpr std::uint8_t kZeroTau = 0x80;
+  static constexpr std::uint8_t kStateMask = 0x7f;
 
   world::GridGeometry grid_;
   const DecayTable* decay_;
