@@ -149,8 +149,8 @@ class LogDistanceStage final : public RandomStage {
   }
   std::string_view name() const override { return "logdistance"; }
   std::string describe() const override {
-    return "logdistance(" + fmt_num(d50_m_) + ", " + fmt_num(n_) + ", " + fmt_num(sigma_db_) + ", " +
-           fmt_num(max_m_) + ")";
+    return "logdistance(" + fmt_num(d50_m_) + ", " + fmt_num(n_) + ", " + fmt_num(sigma_db_) +
+           ", " + fmt_num(max_m_) + ")";
   }
   double reach_m() const override { return max_m_; }
   bool stateful() const override { return sigma_db_ > 0.0; }
@@ -225,34 +225,45 @@ class DelayStage final : public RandomStage {
   std::string_view name() const override { return "delay"; }
   std::string describe() const override {
     switch (kind_) {
-      case DelayKind::kConst: return "delay(const, " + fmt_time(a_) + ")";
-      case DelayKind::kUniform: return "delay(uniform, " + fmt_time(a_) + ", " + fmt_time(b_) + ")";
-      case DelayKind::kNormal: return "delay(normal, " + fmt_time(a_) + ", " + fmt_time(b_) + ")";
-      case DelayKind::kExp: return "delay(exp, " + fmt_time(a_) + ")";
+      case DelayKind::kConst:
+        return "delay(const, " + fmt_time(a_) + ")";
+      case DelayKind::kUniform:
+        return "delay(uniform, " + fmt_time(a_) + ", " + fmt_time(b_) + ")";
+      case DelayKind::kNormal:
+        return "delay(normal, " + fmt_time(a_) + ", " + fmt_time(b_) + ")";
+      case DelayKind::kExp:
+        return "delay(exp, " + fmt_time(a_) + ")";
     }
     return "delay()";
   }
   bool stateful() const override { return kind_ != DelayKind::kConst; }
   bool fixed() const override { return kind_ == DelayKind::kConst; }
-  core::Time fixed_latency() const override { return kind_ == DelayKind::kConst ? a_ : core::Time{}; }
+  core::Time fixed_latency() const override {
+    return kind_ == DelayKind::kConst ? a_ : core::Time{};
+  }
   void apply(const LinkInput&, std::size_t link, std::uint8_t, Verdict& v) override {
     const auto a = static_cast<double>(a_.count_ns());
     const auto b = static_cast<double>(b_.count_ns());
     switch (kind_) {
-      case DelayKind::kConst: v.latency += a_; return;
+      case DelayKind::kConst:
+        v.latency += a_;
+        return;
       case DelayKind::kUniform: {
         // Uniform on [lo, hi) in whole nanoseconds.
         const double span = b - a;
-        v.latency += core::Time::ns(a_.count_ns() +
-                                    static_cast<std::int64_t>(std::floor(span * rngs_[link].uniform01())));
+        v.latency += core::Time::ns(
+            a_.count_ns() + static_cast<std::int64_t>(std::floor(span * rngs_[link].uniform01())));
         return;
       }
       case DelayKind::kNormal: {
-        const double x = rngs_[link].truncated_normal(a, b, 0.0, std::numeric_limits<double>::max());
+        const double x =
+            rngs_[link].truncated_normal(a, b, 0.0, std::numeric_limits<double>::max());
         v.latency += core::Time::ns(std::llround(x));
         return;
       }
-      case DelayKind::kExp: v.latency += core::Time::ns(std::llround(rngs_[link].exponential(a))); return;
+      case DelayKind::kExp:
+        v.latency += core::Time::ns(std::llround(rngs_[link].exponential(a)));
+        return;
     }
   }
 
@@ -328,7 +339,8 @@ struct Channel::LinkTable {
 Channel::Channel(std::vector<std::unique_ptr<Stage>> stages)
     : stages_(std::move(stages)), links_(std::make_unique<LinkTable>()) {
   if (stages_.empty() || stages_.size() > 255) {
-    throw std::invalid_argument("a channel needs 1 to 255 stages, got " + std::to_string(stages_.size()));
+    throw std::invalid_argument("a channel needs 1 to 255 stages, got " +
+                                std::to_string(stages_.size()));
   }
   reach_m_ = std::numeric_limits<double>::infinity();
   deterministic_ = true;
@@ -372,7 +384,8 @@ void Channel::evaluate(const LinkInput& in, Verdict& v) {
     link = index;
     if (inserted) {
       for (std::size_t j = 0; j < stateful_stages_.size(); ++j) {
-        stateful_stages_[j]->add_link(link, core::Rng(run_seed_, stream_names_[j], in.sender, in.receiver));
+        stateful_stages_[j]->add_link(
+            link, core::Rng(run_seed_, stream_names_[j], in.sender, in.receiver));
       }
     }
   }
@@ -395,9 +408,9 @@ std::string Channel::describe() const {
 namespace {
 
 struct Arg {
-  std::string_view key;    // empty for a positional argument
+  std::string_view key;  // empty for a positional argument
   std::string_view value;
-  std::size_t col = 0;     // 1-based column of the argument (key or value)
+  std::size_t col = 0;  // 1-based column of the argument (key or value)
   std::size_t len = 0;
   std::size_t value_col = 0;
   bool used = false;
@@ -453,7 +466,8 @@ class Parser {
 
   StageText stage(std::size_t b, std::size_t e) const {
     trim(b, e);
-    if (b == e) fail(b + 1, 1, b >= spec_.size() && out_empty_hint(b) ? "empty spec" : "empty stage");
+    if (b == e)
+      fail(b + 1, 1, b >= spec_.size() && out_empty_hint(b) ? "empty spec" : "empty stage");
     StageText st;
     std::size_t i = b;
     while (i < e && (std::isalnum(static_cast<unsigned char>(spec_[i])) || spec_[i] == '_')) ++i;
@@ -467,7 +481,8 @@ class Parser {
       st.close_col = i + 1;
       return st;
     }
-    if (spec_[j] != '(') fail(j + 1, e - j, "expected '(' or '|' after stage \"" + std::string(st.name) + "\"");
+    if (spec_[j] != '(')
+      fail(j + 1, e - j, "expected '(' or '|' after stage \"" + std::string(st.name) + "\"");
     const std::size_t open = j;
     const std::size_t close = spec_.find(')', open);  // split() guarantees one before e
     if (close == std::string_view::npos || close >= e) fail(e + 1, 1, "missing ')'");
@@ -545,7 +560,8 @@ class Args {
         if (named != nullptr && named->key.empty()) {
           p_.fail(a.col, a.len, "parameter \"" + std::string(key) + "\" given twice");
         }
-        if (named != nullptr) p_.fail(a.col, a.len, "parameter \"" + std::string(key) + "\" given twice");
+        if (named != nullptr)
+          p_.fail(a.col, a.len, "parameter \"" + std::string(key) + "\" given twice");
         named = &a;
       }
     }
@@ -575,7 +591,8 @@ class Args {
     const char* e = b + a.value.size();
     const auto r = std::from_chars(b, e, v);
     if (r.ec != std::errc() || r.ptr == b) {
-      bad(a, "parameter \"" + std::string(key) + "\" expects a number, got \"" + std::string(a.value) + "\"");
+      bad(a, "parameter \"" + std::string(key) + "\" expects a number, got \"" +
+                 std::string(a.value) + "\"");
     }
     if (!std::isfinite(v)) bad(a, "parameter \"" + std::string(key) + "\" must be finite");
     std::string_view suffix(r.ptr, static_cast<std::size_t>(e - r.ptr));
@@ -583,8 +600,8 @@ class Args {
     return {v, suffix};
   }
 
-  double real(std::size_t pos, std::string_view key, std::optional<double> dflt, double lo, double hi,
-              bool lo_open, bool hi_open, std::string_view unit, std::string_view what) {
+  double real(std::size_t pos, std::string_view key, std::optional<double> dflt, double lo,
+              double hi, bool lo_open, bool hi_open, std::string_view unit, std::string_view what) {
     Arg* a = find(pos, key);
     if (a == nullptr) {
       if (!dflt) missing(key, what);
@@ -593,13 +610,14 @@ class Args {
     auto [v, suffix] = number(*a, key);
     if (!suffix.empty() && suffix != unit) {
       bad(*a, "parameter \"" + std::string(key) + "\": bad unit \"" + std::string(suffix) + "\"" +
-                  (unit.empty() ? std::string(" (no unit expected)") : " (expected " + std::string(unit) + ")"));
+                  (unit.empty() ? std::string(" (no unit expected)")
+                                : " (expected " + std::string(unit) + ")"));
     }
     const bool below = lo_open ? !(v > lo) : !(v >= lo);
     const bool above = hi_open ? !(v < hi) : !(v <= hi);
     if (below || above) {
-      bad(*a, "parameter \"" + std::string(key) + "\" = " + std::string(a->value) + " is out of range " +
-                  (lo_open ? "(" : "[") + fmt_num(lo) + ", " +
+      bad(*a, "parameter \"" + std::string(key) + "\" = " + std::string(a->value) +
+                  " is out of range " + (lo_open ? "(" : "[") + fmt_num(lo) + ", " +
                   (std::isinf(hi) ? std::string("inf") : fmt_num(hi)) + (hi_open ? ")" : "]"));
     }
     return v;
@@ -608,7 +626,8 @@ class Args {
     return real(pos, key, dflt, 0.0, 1.0, false, false, "", "a probability in [0, 1]");
   }
 
-  core::Time time(std::size_t pos, std::string_view key, std::optional<core::Time> dflt, bool positive) {
+  core::Time time(std::size_t pos, std::string_view key, std::optional<core::Time> dflt,
+                  bool positive) {
     Arg* a = find(pos, key);
     if (a == nullptr) {
       if (!dflt) missing(key, "a time with a unit: ns, us, ms or s");
@@ -616,13 +635,21 @@ class Args {
     }
     auto [v, suffix] = number(*a, key);
     double scale = 0.0;
-    if (suffix == "ns") scale = 1.0;
-    else if (suffix == "us") scale = 1e3;
-    else if (suffix == "ms") scale = 1e6;
-    else if (suffix == "s") scale = 1e9;
-    else if (suffix.empty() && v == 0.0) scale = 1.0;
-    else if (suffix.empty()) bad(*a, "parameter \"" + std::string(key) + "\" needs a time unit (ns, us, ms or s)");
-    else bad(*a, "parameter \"" + std::string(key) + "\": bad unit \"" + std::string(suffix) + "\" (expected ns, us, ms or s)");
+    if (suffix == "ns")
+      scale = 1.0;
+    else if (suffix == "us")
+      scale = 1e3;
+    else if (suffix == "ms")
+      scale = 1e6;
+    else if (suffix == "s")
+      scale = 1e9;
+    else if (suffix.empty() && v == 0.0)
+      scale = 1.0;
+    else if (suffix.empty())
+      bad(*a, "parameter \"" + std::string(key) + "\" needs a time unit (ns, us, ms or s)");
+    else
+      bad(*a, "parameter \"" + std::string(key) + "\": bad unit \"" + std::string(suffix) +
+                  "\" (expected ns, us, ms or s)");
     const double ns = v * scale;
     if (positive ? !(ns > 0.0) : !(ns >= 0.0)) {
       bad(*a, "parameter \"" + std::string(key) + "\" must be " + (positive ? "> 0" : ">= 0"));
@@ -642,11 +669,12 @@ class Args {
     const char* e = b + a->value.size();
     const auto r = std::from_chars(b, e, v);
     if (r.ec != std::errc() || r.ptr != e) {
-      bad(*a, "parameter \"" + std::string(key) + "\" expects an integer, got \"" + std::string(a->value) + "\"");
+      bad(*a, "parameter \"" + std::string(key) + "\" expects an integer, got \"" +
+                  std::string(a->value) + "\"");
     }
     if (v < lo || v > hi) {
-      bad(*a, "parameter \"" + std::string(key) + "\" = " + std::string(a->value) + " is out of range [" +
-                  std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      bad(*a, "parameter \"" + std::string(key) + "\" = " + std::string(a->value) +
+                  " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     }
     return v;
   }
@@ -666,7 +694,8 @@ class Args {
     for (const Arg& a : st_.args) {
       if (!a.used) {
         if (!a.key.empty()) {
-          p_.fail(a.col, a.len, std::string(st_.name) + ": unknown parameter \"" + std::string(a.key) + "\"");
+          p_.fail(a.col, a.len,
+                  std::string(st_.name) + ": unknown parameter \"" + std::string(a.key) + "\"");
         }
         p_.fail(a.col, a.len, std::string(st_.name) + ": too many parameters");
       }
@@ -686,10 +715,13 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 using Factory = std::unique_ptr<Stage> (*)(Args&);
 
 std::unique_ptr<Stage> make_range(Args& a) {
-  return std::make_unique<RangeStage>(a.real(0, "r", std::nullopt, 0.0, kInf, true, true, "m", "range in m"));
+  return std::make_unique<RangeStage>(
+      a.real(0, "r", std::nullopt, 0.0, kInf, true, true, "m", "range in m"));
 }
 
-std::unique_ptr<Stage> make_bernoulli(Args& a) { return std::make_unique<BernoulliStage>(a.prob(0, "p")); }
+std::unique_ptr<Stage> make_bernoulli(Args& a) {
+  return std::make_unique<BernoulliStage>(a.prob(0, "p"));
+}
 
 std::unique_ptr<Stage> make_gilbert(Args& a) {
   if (a.has("loss") || a.has("burst")) {
@@ -697,10 +729,13 @@ std::unique_ptr<Stage> make_gilbert(Args& a) {
       a.parser().fail(a.text().col, a.text().len,
                       "gilbert: give either (p, r, h, k) or (loss, burst), not both");
     }
-    const double loss = a.real(99, "loss", std::nullopt, 0.0, 1.0, true, true, "", "mean loss in (0, 1)");
-    const double burst = a.real(99, "burst", std::nullopt, 1.0, kInf, false, true, "", "mean burst length >= 1 packet");
+    const double loss =
+        a.real(99, "loss", std::nullopt, 0.0, 1.0, true, true, "", "mean loss in (0, 1)");
+    const double burst = a.real(99, "burst", std::nullopt, 1.0, kInf, false, true, "",
+                                "mean burst length >= 1 packet");
     for (const Arg& x : a.text().args) {
-      if (x.key.empty()) a.parser().fail(x.col, x.len, "gilbert: positional parameter with loss/burst");
+      if (x.key.empty())
+        a.parser().fail(x.col, x.len, "gilbert: positional parameter with loss/burst");
     }
     const double r = 1.0 / burst;
     const double p = loss * r / (1.0 - loss);
@@ -712,19 +747,22 @@ std::unique_ptr<Stage> make_gilbert(Args& a) {
     a.finish();
     return std::make_unique<GilbertStage>(p, r, 0.0, 1.0);
   }
-  const double p = a.real(0, "p", std::nullopt, 0.0, 1.0, true, false, "", "P(good->bad) in (0, 1]");
-  const double r = a.real(1, "r", std::nullopt, 0.0, 1.0, true, false, "", "P(bad->good) in (0, 1]");
+  const double p =
+      a.real(0, "p", std::nullopt, 0.0, 1.0, true, false, "", "P(good->bad) in (0, 1]");
+  const double r =
+      a.real(1, "r", std::nullopt, 0.0, 1.0, true, false, "", "P(bad->good) in (0, 1]");
   const double h = a.prob(2, "h", 0.0);
   const double k = a.prob(3, "k", 1.0);
   return std::make_unique<GilbertStage>(p, r, h, k);
 }
 
 std::unique_ptr<Stage> make_logdistance(Args& a) {
-  const double d50 = a.real(0, "d50", std::nullopt, 0.0, kInf, true, true, "m", "median range in m");
+  const double d50 =
+      a.real(0, "d50", std::nullopt, 0.0, kInf, true, true, "m", "median range in m");
   const double n = a.real(1, "n", 3.0, 0.0, kInf, true, true, "", "path-loss exponent");
   const double sigma = a.real(2, "sigma", 4.0, 0.0, kInf, false, true, "dB", "shadowing in dB");
-  const double max = a.real(3, "max", LogDistanceStage::default_max_m(d50, n, sigma), 0.0, kInf, true, true,
-                            "m", "cut-off in m");
+  const double max = a.real(3, "max", LogDistanceStage::default_max_m(d50, n, sigma), 0.0, kInf,
+                            true, true, "m", "cut-off in m");
   return std::make_unique<LogDistanceStage>(d50, n, sigma, max);
 }
 
@@ -743,7 +781,8 @@ std::unique_ptr<Stage> make_duplicate(Args& a) {
 std::unique_ptr<Stage> make_delay(Args& a) {
   const std::string_view kind = a.word(0, "kind", "const, uniform, normal or exp");
   if (kind == "const") {
-    return std::make_unique<DelayStage>(DelayKind::kConst, a.time(1, "d", std::nullopt, false), core::Time{});
+    return std::make_unique<DelayStage>(DelayKind::kConst, a.time(1, "d", std::nullopt, false),
+                                        core::Time{});
   }
   if (kind == "uniform") {
     const core::Time lo = a.time(1, "lo", std::nullopt, false);
@@ -760,7 +799,8 @@ std::unique_ptr<Stage> make_delay(Args& a) {
     return std::make_unique<DelayStage>(DelayKind::kNormal, mean, sd);
   }
   if (kind == "exp") {
-    return std::make_unique<DelayStage>(DelayKind::kExp, a.time(1, "mean", std::nullopt, true), core::Time{});
+    return std::make_unique<DelayStage>(DelayKind::kExp, a.time(1, "mean", std::nullopt, true),
+                                        core::Time{});
   }
   Arg& k = a.arg_of(0, "kind");
   a.bad(k, "unknown kind \"" + std::string(kind) + "\" (expected const, uniform, normal or exp)");
@@ -776,9 +816,9 @@ struct FactoryEntry {
 };
 
 constexpr FactoryEntry kFactories[] = {
-    {"range", make_range},         {"bernoulli", make_bernoulli}, {"logdistance", make_logdistance},
-    {"gilbert", make_gilbert},     {"corrupt", make_corrupt},     {"duplicate", make_duplicate},
-    {"delay", make_delay},         {"collide", make_collide},
+    {"range", make_range},     {"bernoulli", make_bernoulli}, {"logdistance", make_logdistance},
+    {"gilbert", make_gilbert}, {"corrupt", make_corrupt},     {"duplicate", make_duplicate},
+    {"delay", make_delay},     {"collide", make_collide},
 };
 
 }  // namespace
@@ -788,11 +828,14 @@ const std::vector<StageInfo>& known_stages() {
       {"ideal", "unit disk of the default range (2 m); default latency one tick"},
       {"range", "range(r): lost unless distance < r (m)"},
       {"bernoulli", "bernoulli(p): independent loss with probability p"},
-      {"logdistance", "logdistance(d50, n=3, sigma=4dB, max): log-distance path loss, log-normal shadowing"},
-      {"gilbert", "gilbert(p, r, h=0, k=1) or gilbert(loss=L, burst=B): Gilbert-Elliott burst loss per link"},
+      {"logdistance",
+       "logdistance(d50, n=3, sigma=4dB, max): log-distance path loss, log-normal shadowing"},
+      {"gilbert",
+       "gilbert(p, r, h=0, k=1) or gilbert(loss=L, burst=B): Gilbert-Elliott burst loss per link"},
       {"corrupt", "corrupt(p, bits=1): with probability p flip exactly `bits` bits"},
       {"duplicate", "duplicate(p, extra=1ms): with probability p a second copy, `extra` later"},
-      {"delay", "delay(const, d) | delay(uniform, lo, hi) | delay(normal, mean, sd) | delay(exp, mean)"},
+      {"delay",
+       "delay(const, d) | delay(uniform, lo, hi) | delay(normal, mean, sd) | delay(exp, mean)"},
       {"collide", "collide(airtime): ALOHA collisions at each receiver (last stage)"},
   };
   return kInfo;
@@ -802,11 +845,13 @@ std::unique_ptr<Channel> parse_channel(std::string_view spec, const ChannelDefau
   if (!(defaults.range_m > 0.0) || !std::isfinite(defaults.range_m)) {
     throw std::invalid_argument("channel default range must be a positive finite number of metres");
   }
-  if (defaults.latency < core::Time{}) throw std::invalid_argument("channel default latency must be >= 0");
+  if (defaults.latency < core::Time{})
+    throw std::invalid_argument("channel default latency must be >= 0");
   Parser parser(spec);
   bool blank = true;
   for (char c : spec) blank = blank && is_space(c);
-  if (blank) throw ChannelSpecError(spec, 1, 1, "empty spec (use \"ideal\" for the default channel)");
+  if (blank)
+    throw ChannelSpecError(spec, 1, 1, "empty spec (use \"ideal\" for the default channel)");
   std::vector<StageText> texts = parser.split();
 
   std::vector<std::unique_ptr<Stage>> stages;
@@ -815,7 +860,8 @@ std::unique_ptr<Channel> parse_channel(std::string_view spec, const ChannelDefau
   for (std::size_t i = 0; i < texts.size(); ++i) {
     StageText& st = texts[i];
     if (st.name == "ideal") {
-      if (!st.args.empty()) parser.fail(st.args[0].col, st.args[0].len, "ideal takes no parameters");
+      if (!st.args.empty())
+        parser.fail(st.args[0].col, st.args[0].len, "ideal takes no parameters");
       stages.push_back(std::make_unique<RangeStage>(defaults.range_m));
       has_reach = true;
       continue;
@@ -826,11 +872,14 @@ std::unique_ptr<Channel> parse_channel(std::string_view spec, const ChannelDefau
     }
     if (f == nullptr) {
       std::string known;
-      for (const StageInfo& k : known_stages()) known += (known.empty() ? "" : ", ") + std::string(k.name);
-      parser.fail(st.col, st.len, "unknown stage \"" + std::string(st.name) + "\" (known: " + known + ")");
+      for (const StageInfo& k : known_stages())
+        known += (known.empty() ? "" : ", ") + std::string(k.name);
+      parser.fail(st.col, st.len,
+                  "unknown stage \"" + std::string(st.name) + "\" (known: " + known + ")");
     }
     if (st.name == "collide" && i + 1 != texts.size()) {
-      parser.fail(st.col, st.len, "collide must be the last stage (it needs the final arrival time)");
+      parser.fail(st.col, st.len,
+                  "collide must be the last stage (it needs the final arrival time)");
     }
     Args args(parser, st);
     std::unique_ptr<Stage> stage = f->make(args);
@@ -843,9 +892,11 @@ std::unique_ptr<Channel> parse_channel(std::string_view spec, const ChannelDefau
   if (!has_delay) {
     auto at = stages.end();
     if (dynamic_cast<CollideStage*>(stages.back().get()) != nullptr) --at;
-    stages.insert(at, std::make_unique<DelayStage>(DelayKind::kConst, defaults.latency, core::Time{}));
+    stages.insert(at,
+                  std::make_unique<DelayStage>(DelayKind::kConst, defaults.latency, core::Time{}));
   }
-  if (stages.size() > 255) throw ChannelSpecError(spec, 1, spec.size(), "too many stages (at most 255)");
+  if (stages.size() > 255)
+    throw ChannelSpecError(spec, 1, spec.size(), "too many stages (at most 255)");
   return std::make_unique<Channel>(std::move(stages));
 }
 

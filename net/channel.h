@@ -13,30 +13,32 @@
 // ms, s ("200ms", "1.5s"; a bare "0" is allowed); probabilities are plain
 // numbers in [0, 1]; decibels are plain numbers or end in "dB".
 //
-//   stage                     | parameters (units)                    | effect
-//   --------------------------+---------------------------------------+------------------------------
-//   ideal                     | none                                  | range(default_range_m)
-//   range(r)                  | r > 0 (m)                             | lost unless distance < r
-//   bernoulli(p)              | p in [0,1]                            | lost with probability p
-//   logdistance(d50, n, sigma,| d50 > 0 (m): median range;            | log-distance path loss with
-//               max)          | n > 0: path-loss exponent (3);        | log-normal shadowing and a
-//                             | sigma >= 0 (dB): shadowing (4);       | reception threshold (below)
-//                             | max > 0 (m): hard cut-off (default:   |
-//                             |   where P(receive) falls to 1e-6)     |
-//   gilbert(p, r, h, k)       | p: P(good->bad), r: P(bad->good),     | Gilbert-Elliott burst loss,
-//                             |   both in (0,1]; h: P(receive | bad)  | one chain per directed link
-//                             |   (0); k: P(receive | good) (1)       |
-//   gilbert(loss=L, burst=B)  | L in (0,1): mean loss; B >= 1: mean   | same with h=0, k=1,
-//                             |   burst length in packets             | r = 1/B, p = L r / (1 - L)
-//   corrupt(p, bits)          | p in [0,1]; bits in 1..48 (1)         | with probability p flips exactly
-//                             |                                       | `bits` distinct bits of 6 bytes
-//   duplicate(p, extra)       | p in [0,1]; extra >= 0 (time, 1ms)    | with probability p a second
-//                             |                                       | copy arrives `extra` later
-//   delay(const, d)           | d >= 0 (time)                         | latency += d
-//   delay(uniform, lo, hi)    | 0 <= lo <= hi (time)                  | latency += U[lo, hi)
-//   delay(normal, mean, sd)   | mean >= 0, sd >= 0 (time)             | latency += N(mean, sd) | >= 0
-//   delay(exp, mean)          | mean > 0 (time)                       | latency += Exp(mean)
-//   collide(airtime)          | airtime > 0 (time); last stage only   | ALOHA collisions (below)
+//   stage                    | parameters (units; default)         | effect
+//   -------------------------+-------------------------------------+---------------------------
+//   ideal                    | none                                | range(default_range_m)
+//   range(r)                 | r > 0 (m)                           | lost unless distance < r
+//   bernoulli(p)             | p in [0,1]                          | lost with probability p
+//   logdistance(d50, n,      | d50 > 0 (m): median range;          | log-distance path loss,
+//               sigma, max)  | n > 0: path-loss exponent (3);      | log-normal shadowing and
+//                            | sigma >= 0 (dB): shadowing (4);     | a reception threshold
+//                            | max > 0 (m): hard cut-off (where    | (below)
+//                            |   P(receive) falls to 1e-6)         |
+//   gilbert(p, r, h, k)      | p: P(good->bad), r: P(bad->good),   | Gilbert-Elliott burst
+//                            |   both in (0,1]; h: P(receive|bad)  | loss, one chain per
+//                            |   (0); k: P(receive|good) (1)       | directed link
+//   gilbert(loss=L, burst=B) | L in (0,1): mean loss; B >= 1:      | the same with h=0, k=1,
+//                            |   mean burst length (packets)       | r = 1/B, p = L r / (1-L)
+//   corrupt(p, bits)         | p in [0,1]; bits in 1..48 (1)       | with probability p flips
+//                            |                                     | exactly `bits` distinct
+//                            |                                     | bits of the 6 bytes
+//   duplicate(p, extra)      | p in [0,1]; extra >= 0 (time; 1ms)  | with probability p a 2nd
+//                            |                                     | copy arrives extra later
+//   delay(const, d)          | d >= 0 (time)                       | latency += d
+//   delay(uniform, lo, hi)   | 0 <= lo <= hi (time)                | latency += U[lo, hi)
+//   delay(normal, mean, sd)  | mean >= 0, sd >= 0 (time)           | latency += N(mean, sd),
+//                            |                                     |   conditioned on >= 0
+//   delay(exp, mean)         | mean > 0 (time)                     | latency += Exp(mean)
+//   collide(airtime)         | airtime > 0 (time); last stage only | ALOHA collisions (below)
 //
 // Defaults (ChannelDefaults): a spec without range or logdistance stage gets
 // range(default_range_m) in front; a spec without a delay stage gets
@@ -126,17 +128,17 @@ struct LinkInput {
 // rest to their defaults; stages edit it in order.
 struct Verdict {
   bool delivered = true;
-  std::uint8_t cause = 0;       // when !delivered: index of the stage that dropped it
-  bool corrupted = false;       // bytes differ from the frame sent
-  bool duplicated = false;      // a second copy arrives duplicate_extra after the first
-  core::Time latency;           // send to arrival (of the first copy)
+  std::uint8_t cause = 0;   // when !delivered: index of the stage that dropped it
+  bool corrupted = false;   // bytes differ from the frame sent
+  bool duplicated = false;  // a second copy arrives duplicate_extra after the first
+  core::Time latency;       // send to arrival (of the first copy)
   core::Time duplicate_extra;
-  core::Time airtime;           // > 0: subject to collisions (collide stage)
+  core::Time airtime;  // > 0: subject to collisions (collide stage)
   Frame bytes{};
 };
 
 struct ChannelDefaults {
-  double range_m = 2.0;                    // MODEL.md: r_k = 2 m
+  double range_m = 2.0;                      // MODEL.md: r_k = 2 m
   core::Time latency = core::Time::ms(200);  // one tick
 };
 

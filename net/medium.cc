@@ -15,8 +15,9 @@ std::uint64_t MediumCounters::lost_by(std::string_view stage_name) const {
   std::uint64_t n = 0;
   for (const auto& [label, count] : lost_by_stage) {
     const std::string_view l(label);
-    if (l == stage_name || (l.size() > stage_name.size() && l.substr(0, stage_name.size()) == stage_name &&
-                            l[stage_name.size()] == '#')) {
+    if (l == stage_name ||
+        (l.size() > stage_name.size() && l.substr(0, stage_name.size()) == stage_name &&
+         l[stage_name.size()] == '#')) {
       n += count;
     }
   }
@@ -78,13 +79,17 @@ class Medium::Grid {
     const std::int64_t y1 = std::min<std::int64_t>(cy + span_, h_ - 1);
     for (std::int64_t gy = y0; gy <= y1; ++gy) {
       for (std::int64_t gx = x0; gx <= x1; ++gx) {
-        for (std::uint32_t n = head_[static_cast<std::size_t>(gy * w_ + gx)]; n != kNone; n = next_[n]) f(n);
+        for (std::uint32_t n = head_[static_cast<std::size_t>(gy * w_ + gx)]; n != kNone;
+             n = next_[n])
+          f(n);
       }
     }
   }
 
  private:
-  std::int64_t coord(double v) const { return static_cast<std::int64_t>(std::floor(v * inv_cell_)); }
+  std::int64_t coord(double v) const {
+    return static_cast<std::int64_t>(std::floor(v * inv_cell_));
+  }
 
   void unlink(NodeId id) {
     const std::uint32_t c = cell_[id];
@@ -134,8 +139,9 @@ class Medium::Grid {
     const std::int64_t w = x1 - x0 + 1;
     const std::int64_t h = y1 - y0 + 1;
     if (w > kMaxCells / h) {
-      throw std::invalid_argument("node positions span too large an area for the medium's spatial hash (" +
-                                  std::to_string(w) + " x " + std::to_string(h) + " cells)");
+      throw std::invalid_argument(
+          "node positions span too large an area for the medium's spatial hash (" +
+          std::to_string(w) + " x " + std::to_string(h) + " cells)");
     }
     ox_ = x0;
     oy_ = y0;
@@ -162,7 +168,8 @@ Medium::Medium(core::Simulator& sim, std::unique_ptr<Channel> channel, std::uint
                core::Time slot)
     : sim_(sim), channel_(std::move(channel)), slot_(slot) {
   if (channel_ == nullptr) throw std::invalid_argument("Medium: null channel");
-  if (slot_ <= core::Time{}) throw std::invalid_argument("Medium: slot must be > 0, got " + slot_.to_string());
+  if (slot_ <= core::Time{})
+    throw std::invalid_argument("Medium: slot must be > 0, got " + slot_.to_string());
   channel_->reset(run_seed);
   reach_m_ = channel_->reach_m();
   reach_sq_m2_ = reach_m_ * reach_m_;
@@ -203,7 +210,8 @@ void Medium::set_position(NodeId id, double x_m, double y_m) {
 }
 
 const MediumCounters& Medium::counters() const {
-  for (std::size_t i = 0; i < lost_by_stage_.size(); ++i) counters_.lost_by_stage[i].second = lost_by_stage_[i];
+  for (std::size_t i = 0; i < lost_by_stage_.size(); ++i)
+    counters_.lost_by_stage[i].second = lost_by_stage_[i];
   return counters_;
 }
 
@@ -222,7 +230,8 @@ std::uint32_t Medium::batch_for(std::int64_t arrival_ns) {
   batches_[b].next_free = kNone;
   if (recent_batches_.size() == kRecentBatches) recent_batches_.erase(recent_batches_.begin());
   recent_batches_.emplace_back(arrival_ns, b);
-  sim_.schedule_at(core::Time::ns(arrival_ns), core::EventClass::kDelivery, [this, b] { deliver(b); });
+  sim_.schedule_at(core::Time::ns(arrival_ns), core::EventClass::kDelivery,
+                   [this, b] { deliver(b); });
   return b;
 }
 
@@ -237,8 +246,8 @@ void Medium::add_item(std::int64_t arrival_ns, const Item& item, core::Time airt
   }
 }
 
-void Medium::collide_at(NodeId receiver, std::int64_t start_ns, std::int64_t end_ns, std::uint32_t batch,
-                        std::uint32_t item) {
+void Medium::collide_at(NodeId receiver, std::int64_t start_ns, std::int64_t end_ns,
+                        std::uint32_t batch, std::uint32_t item) {
   std::vector<Airborne>& air = airborne_[receiver];
   const std::int64_t now = sim_.now().count_ns();
   // Frames that ended by now cannot overlap a frame starting at or after now.
@@ -248,8 +257,9 @@ void Medium::collide_at(NodeId receiver, std::int64_t start_ns, std::int64_t end
     Item& it = batches_[b].items[i];
     it.alive = false;
     ++counters_.collided;
-    if (trace_) trace_row(it.sent_ns, it.sender, it.receiver, "collided", "collide",
-                          batches_[b].arrival_ns - it.sent_ns);
+    if (trace_)
+      trace_row(it.sent_ns, it.sender, it.receiver, "collided", "collide",
+                batches_[b].arrival_ns - it.sent_ns);
   };
   for (Airborne& a : air) {
     if (a.start_ns < end_ns && start_ns < a.end_ns) {
@@ -330,13 +340,15 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
         if (trace_) trace_row(now_ns, s, r, "lost", channel_->stage(v.cause).name(), -1);
         return;
       }
-      Item it{v.bytes, true, static_cast<std::uint8_t>(v.corrupted ? kItemCorrupted : 0), r, s, now_ns};
+      Item it{v.bytes, true, static_cast<std::uint8_t>(v.corrupted ? kItemCorrupted : 0),
+              r,       s,    now_ns};
       const std::int64_t arrival = now_ns + v.latency.count_ns();
       add_item(arrival, it, v.airtime > core::Time{} ? v.airtime : airtime);
       if (v.duplicated) {
         ++counters_.duplicated;
         it.flags |= kItemDuplicate;
-        add_item(arrival + v.duplicate_extra.count_ns(), it, v.airtime > core::Time{} ? v.airtime : airtime);
+        add_item(arrival + v.duplicate_extra.count_ns(), it,
+                 v.airtime > core::Time{} ? v.airtime : airtime);
       }
     });
   }
@@ -356,7 +368,8 @@ void Medium::deliver(std::uint32_t b) {
     ++counters_.delivered;
     if ((it.flags & kItemCorrupted) != 0) ++counters_.corrupted;
     if (trace_) {
-      static constexpr std::string_view kCause[] = {"", "corrupt", "duplicate", "corrupt+duplicate"};
+      static constexpr std::string_view kCause[] = {"", "corrupt", "duplicate",
+                                                    "corrupt+duplicate"};
       trace_row(it.sent_ns, it.sender, it.receiver, "delivered", kCause[it.flags & 3],
                 batch.arrival_ns - it.sent_ns);
     }
@@ -367,8 +380,8 @@ void Medium::deliver(std::uint32_t b) {
   free_batch_ = b;
 }
 
-void Medium::trace_row(std::int64_t sent_ns, NodeId sender, NodeId receiver, std::string_view verdict,
-                       std::string_view cause, std::int64_t latency_ns) {
+void Medium::trace_row(std::int64_t sent_ns, NodeId sender, NodeId receiver,
+                       std::string_view verdict, std::string_view cause, std::int64_t latency_ns) {
   trace_->row(sent_ns, sender, receiver, verdict, cause, latency_ns);
 }
 

@@ -160,8 +160,8 @@ class Medium {
   std::uint32_t batch_for(std::int64_t arrival_ns);
   void add_item(std::int64_t arrival_ns, const Item& item, core::Time airtime);
   void deliver(std::uint32_t batch);
-  void collide_at(NodeId receiver, std::int64_t start_ns, std::int64_t end_ns,
-                  std::uint32_t batch, std::uint32_t item);
+  void collide_at(NodeId receiver, std::int64_t start_ns, std::int64_t end_ns, std::uint32_t batch,
+                  std::uint32_t item);
   void trace_row(std::int64_t sent_ns, NodeId sender, NodeId receiver, std::string_view verdict,
                  std::string_view cause, std::int64_t latency_ns);
 

@@ -16,7 +16,8 @@ void rename_into_place(const std::string& partial, const std::string& path) {
   if (std::rename(partial.c_str(), path.c_str()) != 0) {
     const std::string why = errno_text();
     std::remove(partial.c_str());
-    throw std::runtime_error("cannot write " + path + ": rename from " + partial + " failed: " + why);
+    throw std::runtime_error("cannot write " + path + ": rename from " + partial +
+                             " failed: " + why);
   }
 }
 
@@ -25,8 +26,10 @@ void rename_into_place(const std::string& partial, const std::string& path) {
 // ---------------------------------------------------------------------------
 
 PcapWriter::PcapWriter(const std::string& path) : path_(path), partial_(path + ".partial") {
-  pcap_t* p = pcap_open_dead_with_tstamp_precision(kPcapLinkType, 65535, PCAP_TSTAMP_PRECISION_NANO);
-  if (p == nullptr) throw std::runtime_error("cannot open pcap file " + path + ": pcap_open_dead failed");
+  pcap_t* p =
+      pcap_open_dead_with_tstamp_precision(kPcapLinkType, 65535, PCAP_TSTAMP_PRECISION_NANO);
+  if (p == nullptr)
+    throw std::runtime_error("cannot open pcap file " + path + ": pcap_open_dead failed");
   pcap_dumper_t* d = pcap_dump_open(p, partial_.c_str());
   if (d == nullptr) {
     const std::string why = pcap_geterr(p);
@@ -80,7 +83,8 @@ void PcapWriter::commit() {
 
 TraceWriter::TraceWriter(const std::string& path) : path_(path), partial_(path + ".partial") {
   file_ = std::fopen(partial_.c_str(), "w");
-  if (file_ == nullptr) throw std::runtime_error("cannot open trace file " + path + ": " + errno_text());
+  if (file_ == nullptr)
+    throw std::runtime_error("cannot open trace file " + path + ": " + errno_text());
   std::fputs("time_ns,sender,receiver,verdict,cause,latency_ns\n", file_);
 }
 
@@ -94,12 +98,13 @@ TraceWriter::~TraceWriter() {
 void TraceWriter::row(std::int64_t time_ns, std::uint32_t sender, std::uint32_t receiver,
                       std::string_view verdict, std::string_view cause, std::int64_t latency_ns) {
   if (latency_ns >= 0) {
-    std::fprintf(file_, "%lld,%u,%u,%.*s,%.*s,%lld\n", static_cast<long long>(time_ns), sender, receiver,
-                 static_cast<int>(verdict.size()), verdict.data(), static_cast<int>(cause.size()), cause.data(),
-                 static_cast<long long>(latency_ns));
+    std::fprintf(file_, "%lld,%u,%u,%.*s,%.*s,%lld\n", static_cast<long long>(time_ns), sender,
+                 receiver, static_cast<int>(verdict.size()), verdict.data(),
+                 static_cast<int>(cause.size()), cause.data(), static_cast<long long>(latency_ns));
   } else {
-    std::fprintf(file_, "%lld,%u,%u,%.*s,%.*s,\n", static_cast<long long>(time_ns), sender, receiver,
-                 static_cast<int>(verdict.size()), verdict.data(), static_cast<int>(cause.size()), cause.data());
+    std::fprintf(file_, "%lld,%u,%u,%.*s,%.*s,\n", static_cast<long long>(time_ns), sender,
+                 receiver, static_cast<int>(verdict.size()), verdict.data(),
+                 static_cast<int>(cause.size()), cause.data());
   }
   ++rows_;
 }

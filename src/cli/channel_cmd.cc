@@ -3,13 +3,12 @@
 //   waggle channel stages
 //   waggle channel sample "gilbert(loss=0.3, burst=5)" --distance 1 --packets 100000
 
+#include <boost/program_options.hpp>
 #include <charconv>
 #include <cmath>
 #include <iostream>
 #include <string>
 #include <vector>
-
-#include <boost/program_options.hpp>
 
 #include "cli/command.h"
 #include "net/channel.h"
@@ -37,8 +36,10 @@ int check_command(const std::vector<std::string>& args) {
   const auto c = parse_or_usage(args[0]);
   std::cout << "channel " << c->describe() << "\n"
             << "reach_m " << c->reach_m() << "\n";
-  if (c->deterministic()) std::cout << "latency " << c->constant_latency().to_string() << " (fixed)\n";
-  if (c->collide_airtime() > core::Time{}) std::cout << "airtime " << c->collide_airtime().to_string() << "\n";
+  if (c->deterministic())
+    std::cout << "latency " << c->constant_latency().to_string() << " (fixed)\n";
+  if (c->collide_airtime() > core::Time{})
+    std::cout << "airtime " << c->collide_airtime().to_string() << "\n";
   return 0;
 }
 
@@ -53,17 +54,18 @@ int stages_command() {
 
 int sample_command(const std::vector<std::string>& args) {
   po::options_description opts("waggle channel sample SPEC");
-  opts.add_options()("help,h", "show this help")
-      ("distance", po::value<double>()->default_value(1.0), "link length, m")
-      ("packets", po::value<long>()->default_value(100000), "packets to send over the link")
-      ("seed", po::value<std::uint64_t>()->default_value(1), "run seed")
-      ("spec", po::value<std::string>(), "channel spec");
+  opts.add_options()("help,h", "show this help")(
+      "distance", po::value<double>()->default_value(1.0), "link length, m")(
+      "packets", po::value<long>()->default_value(100000), "packets to send over the link")(
+      "seed", po::value<std::uint64_t>()->default_value(1), "run seed")(
+      "spec", po::value<std::string>(), "channel spec");
   po::positional_options_description pos;
   pos.add("spec", 1);
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).positional(pos).run(), vm);
   if (vm.count("help")) {
-    std::cout << "Sends packets over one link (node 0 -> node 1) and reports what arrived.\n\n" << opts << "\n";
+    std::cout << "Sends packets over one link (node 0 -> node 1) and reports what arrived.\n\n"
+              << opts << "\n";
     return 0;
   }
   if (!vm.count("spec")) throw UsageError(std::string("missing SPEC\n") + kUsage);
@@ -95,25 +97,30 @@ int sample_command(const std::vector<std::string>& args) {
   std::cout << "channel " << c->describe() << "\n"
             << "packets " << n << "\n"
             << "delivered " << delivered << "\n"
-            << "lost " << lost << " (" << static_cast<double>(lost) / static_cast<double>(n) << ")\n";
+            << "lost " << lost << " (" << static_cast<double>(lost) / static_cast<double>(n)
+            << ")\n";
   for (std::size_t i = 0; i < lost_by.size(); ++i) {
     if (lost_by[i] > 0) std::cout << "lost_by " << c->stage(i).name() << " " << lost_by[i] << "\n";
   }
-  if (bursts > 0) std::cout << "mean_burst " << static_cast<double>(lost) / static_cast<double>(bursts) << "\n";
+  if (bursts > 0)
+    std::cout << "mean_burst " << static_cast<double>(lost) / static_cast<double>(bursts) << "\n";
   std::cout << "corrupted " << corrupted << "\n"
             << "duplicated " << duplicated << "\n";
-  if (delivered > 0) std::cout << "mean_latency_s " << latency_sum_s / static_cast<double>(delivered) << "\n";
+  if (delivered > 0)
+    std::cout << "mean_latency_s " << latency_sum_s / static_cast<double>(delivered) << "\n";
   return 0;
 }
 
 int channel_command(const std::vector<std::string>& args) {
-  if (args.empty()) throw UsageError(std::string("missing action (check, stages or sample)\n") + kUsage);
+  if (args.empty())
+    throw UsageError(std::string("missing action (check, stages or sample)\n") + kUsage);
   const std::vector<std::string> rest(args.begin() + 1, args.end());
   if (args[0] == "check") return check_command(rest);
   if (args[0] == "stages") return stages_command();
   if (args[0] == "sample") return sample_command(rest);
   if (args[0] == "--help" || args[0] == "-h") {
-    std::cout << "Checks channel specs and samples channel models.\n\n" << kUsage << "\n\nstages:\n";
+    std::cout << "Checks channel specs and samples channel models.\n\n"
+              << kUsage << "\n\nstages:\n";
     return stages_command();
   }
   throw UsageError("unknown action \"" + args[0] + "\" (expected check, stages or sample)");
@@ -121,6 +128,7 @@ int channel_command(const std::vector<std::string>& args) {
 
 }  // namespace
 
-WAGGLE_COMMAND("channel", "check a channel spec, list its stages, or sample one link", channel_command);
+WAGGLE_COMMAND("channel", "check a channel spec, list its stages, or sample one link",
+               channel_command);
 
 }  // namespace waggle::cli

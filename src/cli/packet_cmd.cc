@@ -1,14 +1,14 @@
 // waggle packet: encode and decode the 6-byte belief packet by hand.
 //   waggle packet encode --x 17 --y 42 --state has_block --entity 7 --tau 0.5   -> 112a03000780
-//   waggle packet decode 112a03000780                                           -> one field per line
+//   waggle packet decode 112a03000780                                           -> one field per
+//   line
 
+#include <boost/program_options.hpp>
 #include <charconv>
 #include <cmath>
 #include <iostream>
 #include <string>
 #include <vector>
-
-#include <boost/program_options.hpp>
 
 #include "cli/command.h"
 #include "net/packet.h"
@@ -19,7 +19,8 @@ namespace {
 namespace po = boost::program_options;
 
 constexpr const char* kUsage =
-    "usage: waggle packet encode --x X --y Y --state STATE [--entity ID] [--tau T | --pheromone B]\n"
+    "usage: waggle packet encode --x X --y Y --state STATE [--entity ID] [--tau T | --pheromone "
+    "B]\n"
     "       waggle packet decode HEX";
 
 std::uint8_t parse_byte(const std::string& name, const std::string& text) {
@@ -35,13 +36,16 @@ std::uint8_t parse_byte(const std::string& name, const std::string& text) {
 
 int encode_command(const std::vector<std::string>& args) {
   po::options_description opts("waggle packet encode");
-  opts.add_options()("help,h", "show this help")
-      ("x", po::value<std::string>()->value_name("X"), "cell column, 0..255 (required)")
-      ("y", po::value<std::string>()->value_name("Y"), "cell row, 0..255 (required)")
-      ("state", po::value<std::string>()->value_name("STATE"), "unknown, empty or has_block (required)")
-      ("entity", po::value<std::string>()->value_name("ID")->default_value("0"), "block id 0..255 (0 = none)")
-      ("tau", po::value<std::string>()->value_name("T"), "pheromone in [0, 1], sent as round(T * 255)")
-      ("pheromone", po::value<std::string>()->value_name("B"), "pheromone byte 0..255 (instead of --tau)");
+  opts.add_options()("help,h", "show this help")("x", po::value<std::string>()->value_name("X"),
+                                                 "cell column, 0..255 (required)")(
+      "y", po::value<std::string>()->value_name("Y"), "cell row, 0..255 (required)")(
+      "state", po::value<std::string>()->value_name("STATE"),
+      "unknown, empty or has_block (required)")(
+      "entity", po::value<std::string>()->value_name("ID")->default_value("0"),
+      "block id 0..255 (0 = none)")("tau", po::value<std::string>()->value_name("T"),
+                                    "pheromone in [0, 1], sent as round(T * 255)")(
+      "pheromone", po::value<std::string>()->value_name("B"),
+      "pheromone byte 0..255 (instead of --tau)");
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).run(), vm);
   if (vm.count("help")) {
@@ -49,9 +53,11 @@ int encode_command(const std::vector<std::string>& args) {
     return 0;
   }
   for (const char* req : {"x", "y", "state"}) {
-    if (!vm.count(req)) throw UsageError(std::string("missing --") + req + " (see waggle packet encode --help)");
+    if (!vm.count(req))
+      throw UsageError(std::string("missing --") + req + " (see waggle packet encode --help)");
   }
-  if (vm.count("tau") && vm.count("pheromone")) throw UsageError("give --tau or --pheromone, not both");
+  if (vm.count("tau") && vm.count("pheromone"))
+    throw UsageError("give --tau or --pheromone, not both");
   net::Packet p;
   p.x = parse_byte("x", vm["x"].as<std::string>());
   p.y = parse_byte("y", vm["y"].as<std::string>());
@@ -77,8 +83,9 @@ int encode_command(const std::vector<std::string>& args) {
 
 int decode_command(const std::vector<std::string>& args) {
   if (args.size() == 1 && (args[0] == "--help" || args[0] == "-h")) {
-    std::cout << "Prints the fields of a packet given in hex (separators ' ', ':', '-' allowed).\n\n"
-              << kUsage << "\n";
+    std::cout
+        << "Prints the fields of a packet given in hex (separators ' ', ':', '-' allowed).\n\n"
+        << kUsage << "\n";
     return 0;
   }
   if (args.empty()) throw UsageError("missing HEX (e.g. waggle packet decode 112a03000780)");
@@ -86,9 +93,11 @@ int decode_command(const std::vector<std::string>& args) {
   for (const std::string& a : args) text += a;  // "11 2a 03 ..." may come as several arguments
   std::string bytes;
   if (!net::from_hex(text, bytes)) {
-    throw UsageError("\"" + text + "\" is not hex (two digits per byte; ' ', ':' and '-' may separate them)");
+    throw UsageError("\"" + text +
+                     "\" is not hex (two digits per byte; ' ', ':' and '-' may separate them)");
   }
-  const std::span<const std::uint8_t> span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
+  const std::span<const std::uint8_t> span(reinterpret_cast<const std::uint8_t*>(bytes.data()),
+                                           bytes.size());
   const net::DecodeResult r = net::decode(span);
   if (!r.ok()) {
     throw UsageError("malformed packet " + net::to_hex(span) + " (" + std::to_string(bytes.size()) +

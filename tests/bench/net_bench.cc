@@ -58,8 +58,8 @@ void run_ticks(benchmark::State& state, const char* spec, double density_per_m2 
   }
   const double delivered = static_cast<double>(medium.counters().delivered - delivered0);
   // Seconds (CPU) per broadcast / per delivered frame, printed with an SI prefix ("110ns").
-  state.counters["per_broadcast"] =
-      benchmark::Counter(static_cast<double>(broadcasts), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["per_broadcast"] = benchmark::Counter(
+      static_cast<double>(broadcasts), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["per_delivery"] =
       benchmark::Counter(delivered, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["neighbours"] = delivered / static_cast<double>(broadcasts);
@@ -76,7 +76,9 @@ BENCHMARK(BM_MediumIdealCrowd)->Arg(128)->Unit(benchmark::kMicrosecond);
 
 // Same deliveries through the full per-link pipeline (a stage with a random
 // stream per link), still one kernel event per slot.
-void BM_MediumPipeline(benchmark::State& state) { run_ticks(state, "bernoulli(0) | delay(const, 200ms)"); }
+void BM_MediumPipeline(benchmark::State& state) {
+  run_ticks(state, "bernoulli(0) | delay(const, 200ms)");
+}
 BENCHMARK(BM_MediumPipeline)->Arg(128)->Arg(10'000)->Unit(benchmark::kMicrosecond);
 
 // Jitter: every link its own arrival time, so one kernel event per link.

@@ -30,7 +30,9 @@ Verdict eval(Channel& c, NodeId s, NodeId r, double d_m = 1.0, core::Time now = 
 }
 
 // Binomial tolerance: `sigmas` standard deviations of a count of n trials at p.
-double binomial_tol(double n, double p, double sigmas = 5.0) { return sigmas * std::sqrt(n * p * (1 - p)); }
+double binomial_tol(double n, double p, double sigmas = 5.0) {
+  return sigmas * std::sqrt(n * p * (1 - p));
+}
 
 double phi(double z) { return 0.5 * std::erfc(-z / std::numbers::sqrt2); }
 
@@ -52,8 +54,10 @@ TEST(ChannelParse, DefaultsFollowTheCaller) {
 }
 
 TEST(ChannelParse, MissingRangeAndDelayAreFilledIn) {
-  EXPECT_EQ(parse_channel("bernoulli(0.1)")->describe(), "range(2) | bernoulli(0.1) | delay(const, 200ms)");
-  EXPECT_EQ(parse_channel("collide(1ms)")->describe(), "range(2) | delay(const, 200ms) | collide(1ms)");
+  EXPECT_EQ(parse_channel("bernoulli(0.1)")->describe(),
+            "range(2) | bernoulli(0.1) | delay(const, 200ms)");
+  EXPECT_EQ(parse_channel("collide(1ms)")->describe(),
+            "range(2) | delay(const, 200ms) | collide(1ms)");
   EXPECT_EQ(parse_channel("ideal | delay(exp, 5ms)")->describe(), "range(2) | delay(exp, 5ms)");
   EXPECT_EQ(parse_channel("logdistance(2, 3, 0)")->describe(),
             "logdistance(2, 3, 0, 2) | delay(const, 200ms)");
@@ -62,8 +66,10 @@ TEST(ChannelParse, MissingRangeAndDelayAreFilledIn) {
 TEST(ChannelParse, CanonicalFormParsesBackToItself) {
   const char* specs[] = {
       "range(2) | bernoulli(0.1) | delay(const, 200ms)",
-      "  range( 2.5m ) |bernoulli(p=0.25)|gilbert(0.01,0.3)| corrupt(0.1, 3) | duplicate(0.2, extra=3ms) "
-      "| delay(uniform, 0, 10ms) | delay(normal, mean=1ms, sd=200us) | delay(exp, 1.5s) | collide(500us)",
+      "  range( 2.5m ) |bernoulli(p=0.25)|gilbert(0.01,0.3)| corrupt(0.1, 3) | duplicate(0.2, "
+      "extra=3ms) "
+      "| delay(uniform, 0, 10ms) | delay(normal, mean=1ms, sd=200us) | delay(exp, 1.5s) | "
+      "collide(500us)",
       "logdistance(d50=2, n=2.5, sigma=3dB) | gilbert(loss=0.3, burst=5)",
   };
   for (const char* s : specs) {
@@ -72,7 +78,8 @@ TEST(ChannelParse, CanonicalFormParsesBackToItself) {
   }
   EXPECT_EQ(parse_channel(specs[1])->describe(),
             "range(2.5) | bernoulli(0.25) | gilbert(0.01, 0.3, 0, 1) | corrupt(0.1, 3) | "
-            "duplicate(0.2, 3ms) | delay(uniform, 0s, 10ms) | delay(normal, 1ms, 200us) | delay(exp, 1.5s) | "
+            "duplicate(0.2, 3ms) | delay(uniform, 0s, 10ms) | delay(normal, 1ms, 200us) | "
+            "delay(exp, 1.5s) | "
             "collide(500us)");
 }
 
@@ -118,44 +125,39 @@ TEST_P(ChannelParseError, PointsAtTheOffendingPart) {
 
 INSTANTIATE_TEST_SUITE_P(
     Specs, ChannelParseError,
-    ::testing::Values(BadSpec{"", 1, "empty spec"}, BadSpec{"   ", 1, "empty spec"},
-                      BadSpec{"range(2) | bernuolli(0.1)", 12, "unknown stage \"bernuolli\""},
-                      BadSpec{"range(2) | | bernoulli(0.1)", 12, "empty stage"},
-                      BadSpec{"range(2) |", 11, "empty stage"},
-                      BadSpec{"range()", 7, "missing parameter \"r\""},
-                      BadSpec{"range", 6, "missing parameter \"r\""},
-                      BadSpec{"range(-1)", 7, "out of range"},
-                      BadSpec{"range(0)", 7, "out of range"},
-                      BadSpec{"range(2km)", 7, "bad unit \"km\""},
-                      BadSpec{"range(two)", 7, "expects a number"},
-                      BadSpec{"range(2, 3)", 10, "too many parameters"},
-                      BadSpec{"range(2", 8, "missing ')'"},
-                      BadSpec{"range(2))", 9, "unmatched ')'"},
-                      BadSpec{"range 2", 7, "expected '('"},
-                      BadSpec{"bernoulli(1.5)", 11, "out of range [0, 1]"},
-                      BadSpec{"bernoulli(nan)", 11, "finite"},
-                      BadSpec{"bernoulli(p=0.1, q=2)", 18, "unknown parameter \"q\""},
-                      BadSpec{"bernoulli(0.1, p=0.2)", 16, "given twice"},
-                      BadSpec{"bernoulli(p=0.1, 0.2)", 18, "positional parameter after a named one"},
-                      BadSpec{"delay(const, 200)", 14, "needs a time unit"},
-                      BadSpec{"delay(const, 200xs)", 14, "bad unit \"xs\""},
-                      BadSpec{"delay(const, -1ms)", 14, ">= 0"},
-                      BadSpec{"delay(warp, 1ms)", 7, "unknown kind \"warp\""},
-                      BadSpec{"delay(uniform, 5ms, 1ms)", 21, "must be >= lo"},
-                      BadSpec{"delay(exp, 0)", 12, "> 0"},
-                      BadSpec{"delay(normal, 1ms)", 18, "missing parameter \"sd\""},
-                      BadSpec{"gilbert(0, 0.5)", 9, "out of range (0, 1]"},
-                      BadSpec{"gilbert(loss=0.3, burst=5, p=0.1)", 1, "not both"},
-                      BadSpec{"gilbert(loss=0.9, burst=1)", 1, "raise the burst length"},
-                      BadSpec{"gilbert(loss=1, burst=3)", 14, "out of range (0, 1)"},
-                      BadSpec{"gilbert(loss=0.2, burst=0.5)", 25, "out of range [1, inf)"},
-                      BadSpec{"corrupt(0.1, 49)", 14, "out of range [1, 48]"},
-                      BadSpec{"corrupt(0.1, 1.5)", 14, "expects an integer"},
-                      BadSpec{"collide(1ms) | bernoulli(0.1)", 1, "collide must be the last stage"},
-                      BadSpec{"collide(0)", 9, "> 0"},
-                      BadSpec{"ideal(3)", 7, "takes no parameters"},
-                      BadSpec{"logdistance(2, 0)", 16, "out of range"},
-                      BadSpec{"range(2) | bernoulli(0.1) delay(const, 1ms)", 26, "unexpected text after ')'"}));
+    ::testing::Values(
+        BadSpec{"", 1, "empty spec"}, BadSpec{"   ", 1, "empty spec"},
+        BadSpec{"range(2) | bernuolli(0.1)", 12, "unknown stage \"bernuolli\""},
+        BadSpec{"range(2) | | bernoulli(0.1)", 12, "empty stage"},
+        BadSpec{"range(2) |", 11, "empty stage"}, BadSpec{"range()", 7, "missing parameter \"r\""},
+        BadSpec{"range", 6, "missing parameter \"r\""}, BadSpec{"range(-1)", 7, "out of range"},
+        BadSpec{"range(0)", 7, "out of range"}, BadSpec{"range(2km)", 7, "bad unit \"km\""},
+        BadSpec{"range(two)", 7, "expects a number"},
+        BadSpec{"range(2, 3)", 10, "too many parameters"}, BadSpec{"range(2", 8, "missing ')'"},
+        BadSpec{"range(2))", 9, "unmatched ')'"}, BadSpec{"range 2", 7, "expected '('"},
+        BadSpec{"bernoulli(1.5)", 11, "out of range [0, 1]"},
+        BadSpec{"bernoulli(nan)", 11, "finite"},
+        BadSpec{"bernoulli(p=0.1, q=2)", 18, "unknown parameter \"q\""},
+        BadSpec{"bernoulli(0.1, p=0.2)", 16, "given twice"},
+        BadSpec{"bernoulli(p=0.1, 0.2)", 18, "positional parameter after a named one"},
+        BadSpec{"delay(const, 200)", 14, "needs a time unit"},
+        BadSpec{"delay(const, 200xs)", 14, "bad unit \"xs\""},
+        BadSpec{"delay(const, -1ms)", 14, ">= 0"},
+        BadSpec{"delay(warp, 1ms)", 7, "unknown kind \"warp\""},
+        BadSpec{"delay(uniform, 5ms, 1ms)", 21, "must be >= lo"},
+        BadSpec{"delay(exp, 0)", 12, "> 0"},
+        BadSpec{"delay(normal, 1ms)", 18, "missing parameter \"sd\""},
+        BadSpec{"gilbert(0, 0.5)", 9, "out of range (0, 1]"},
+        BadSpec{"gilbert(loss=0.3, burst=5, p=0.1)", 1, "not both"},
+        BadSpec{"gilbert(loss=0.9, burst=1)", 1, "raise the burst length"},
+        BadSpec{"gilbert(loss=1, burst=3)", 14, "out of range (0, 1)"},
+        BadSpec{"gilbert(loss=0.2, burst=0.5)", 25, "out of range [1, inf)"},
+        BadSpec{"corrupt(0.1, 49)", 14, "out of range [1, 48]"},
+        BadSpec{"corrupt(0.1, 1.5)", 14, "expects an integer"},
+        BadSpec{"collide(1ms) | bernoulli(0.1)", 1, "collide must be the last stage"},
+        BadSpec{"collide(0)", 9, "> 0"}, BadSpec{"ideal(3)", 7, "takes no parameters"},
+        BadSpec{"logdistance(2, 0)", 16, "out of range"},
+        BadSpec{"range(2) | bernoulli(0.1) delay(const, 1ms)", 26, "unexpected text after ')'"}));
 
 TEST(ChannelParse, KnownStagesListEveryFactory) {
   for (const StageInfo& s : known_stages()) {
@@ -174,9 +176,9 @@ TEST(ChannelParse, KnownStagesListEveryFactory) {
 
 TEST(ChannelRange, ExactlyAtJustBelowJustAbove) {
   auto c = make("range(2) | delay(const, 0)");
-  EXPECT_FALSE(eval(*c, 0, 1, 2.0).delivered);                          // exactly r: out (ARGoS: d < r)
-  EXPECT_TRUE(eval(*c, 0, 1, std::nextafter(2.0, 0.0)).delivered);      // just below
-  EXPECT_FALSE(eval(*c, 0, 1, std::nextafter(2.0, 3.0)).delivered);     // just above
+  EXPECT_FALSE(eval(*c, 0, 1, 2.0).delivered);                      // exactly r: out (ARGoS: d < r)
+  EXPECT_TRUE(eval(*c, 0, 1, std::nextafter(2.0, 0.0)).delivered);  // just below
+  EXPECT_FALSE(eval(*c, 0, 1, std::nextafter(2.0, 3.0)).delivered);  // just above
   EXPECT_TRUE(eval(*c, 0, 1, 0.0).delivered);
   const Verdict v = eval(*c, 0, 1, 2.0);
   EXPECT_EQ(v.cause, 0);
@@ -256,7 +258,8 @@ TEST(ChannelStreams, LinkStreamDoesNotDependOnOtherLinksFirstUse) {
 
 TEST(ChannelStreams, AddingAStageLeavesOtherStagesDrawsUnchanged) {
   auto plain = make("range(2) | bernoulli(0.3)");
-  auto more = make("range(2) | delay(uniform, 0, 10ms) | corrupt(0.5, 2) | bernoulli(0.3) | duplicate(0.5)");
+  auto more = make(
+      "range(2) | delay(uniform, 0, 10ms) | corrupt(0.5, 2) | bernoulli(0.3) | duplicate(0.5)");
   auto lossy_first = make("range(2) | bernoulli(0.9) | bernoulli(0.3)");
   const int n = 5000;
   int second_lost = 0;
@@ -318,7 +321,8 @@ double gilbert_sd_of_mean(double p, double r, double h, double k, double n) {
   const double gg = 1 - k, gb = 1 - h;
   const double mean = pi_g * gg + pi_b * gb;
   const double lambda = 1 - p - r;
-  const double var = mean * (1 - mean) + 2 * (gb - gg) * (gb - gg) * pi_g * pi_b * lambda / (1 - lambda);
+  const double var =
+      mean * (1 - mean) + 2 * (gb - gg) * (gb - gg) * pi_g * pi_b * lambda / (1 - lambda);
   return std::sqrt(var / n);
 }
 
@@ -329,7 +333,8 @@ TEST(ChannelGilbert, MeanLossMatchesTheory) {
   const int n = 400'000;
   int lost = 0;
   for (int i = 0; i < n; ++i) lost += !eval(*c, 1, 2).delivered;
-  EXPECT_NEAR(static_cast<double>(lost) / n, theory, 5 * gilbert_sd_of_mean(p, r, h, k, n)) << theory;
+  EXPECT_NEAR(static_cast<double>(lost) / n, theory, 5 * gilbert_sd_of_mean(p, r, h, k, n))
+      << theory;
 }
 
 TEST(ChannelGilbert, LossAndBurstFormGivesMeanLossAndBurstLength) {
@@ -410,7 +415,8 @@ TEST(ChannelCorrupt, FlipsExactlyBitsBits) {
       for (int b = 0; b < 48; ++b) hits[b] += ((v.bytes[b / 8] ^ kFrame[b / 8]) >> (b % 8)) & 1;
     }
     // Every bit position gets flipped (5000 * bits / 48 expected each).
-    for (int b = 0; b < 48; ++b) EXPECT_GT(hits[b], 0) << "bit " << b << " never flipped, bits=" << bits;
+    for (int b = 0; b < 48; ++b)
+      EXPECT_GT(hits[b], 0) << "bit " << b << " never flipped, bits=" << bits;
   }
 }
 

@@ -110,7 +110,7 @@ TEST(Medium, OneSendPerSlot) {
   w.at(kTick + core::Time::ms(100), [ap, stp] { stp->push_back(ap->send(frame_with(6))); });
   w.sim.run();
   EXPECT_EQ(st, (std::vector<SendStatus>{SendStatus::kRefusedSameSlot, SendStatus::kSent,
-                                          SendStatus::kRefusedSameSlot}));
+                                         SendStatus::kRefusedSameSlot}));
   EXPECT_EQ(w.medium.counters().sent, 3u);
   EXPECT_EQ(w.medium.counters().refused_same_slot, 3u);
   ASSERT_EQ(b.inbox().size(), 2u);  // frames 1 and 5 only
@@ -137,7 +137,8 @@ TEST(Medium, EqualArrivalsKeepSendOrderAndShareOneEvent) {
   for (int i = 0; i < 6; ++i) senders.push_back(&w.node(0.1 * (i + 1), 0));
   // Send in a shuffled id order: arrival order must be that send order.
   const int order[] = {3, 0, 5, 1, 4, 2};
-  for (int i : order) senders[static_cast<std::size_t>(i)]->send(frame_with(static_cast<std::uint8_t>(i)));
+  for (int i : order)
+    senders[static_cast<std::size_t>(i)]->send(frame_with(static_cast<std::uint8_t>(i)));
   w.sim.run();
   ASSERT_EQ(r.inbox().size(), 6u);
   for (std::size_t k = 0; k < 6; ++k) EXPECT_EQ(r.inbox()[k].bytes[0], order[k]);
@@ -170,11 +171,13 @@ TEST(Medium, SpatialHashMatchesBruteForce) {
     }
     std::set<std::pair<int, int>> expect;
     for (int s = 0; s < n; ++s) {
-      w.medium.port(static_cast<NodeId>(s)).send(frame_with(static_cast<std::uint8_t>(s & 0xff),
-                                                            static_cast<std::uint8_t>(s >> 8)));
+      w.medium.port(static_cast<NodeId>(s))
+          .send(frame_with(static_cast<std::uint8_t>(s & 0xff), static_cast<std::uint8_t>(s >> 8)));
       for (int r = 0; r < n; ++r) {
-        const double dx = pos[static_cast<std::size_t>(s)].first - pos[static_cast<std::size_t>(r)].first;
-        const double dy = pos[static_cast<std::size_t>(s)].second - pos[static_cast<std::size_t>(r)].second;
+        const double dx =
+            pos[static_cast<std::size_t>(s)].first - pos[static_cast<std::size_t>(r)].first;
+        const double dy =
+            pos[static_cast<std::size_t>(s)].second - pos[static_cast<std::size_t>(r)].second;
         if (r != s && dx * dx + dy * dy < 4.0) expect.emplace(s, r);
       }
     }
@@ -214,9 +217,10 @@ TEST(Medium, JitterReordersAndTheInboxShowsIt) {
 }
 
 TEST(Medium, CountersBalanceAndPerStageLosses) {
-  World w("bernoulli(0.2) | gilbert(loss=0.1, burst=3) | corrupt(0.1) | duplicate(0.1) | "
-          "delay(exp, 50ms) | collide(2ms)",
-          11, core::Time::ms(100));
+  World w(
+      "bernoulli(0.2) | gilbert(loss=0.1, burst=3) | corrupt(0.1) | duplicate(0.1) | "
+      "delay(exp, 50ms) | collide(2ms)",
+      11, core::Time::ms(100));
   const int n = 30;
   core::Rng rng(5, "test.place");
   for (int i = 0; i < n; ++i) w.node(rng.uniform(0, 4), rng.uniform(0, 4));
@@ -224,7 +228,8 @@ TEST(Medium, CountersBalanceAndPerStageLosses) {
   for (int t = 0; t < 200; ++t) {
     w.at(core::Time::ms(100) * t, [m, t] {
       for (NodeId i = 0; i < 30; ++i) {
-        if ((i + static_cast<NodeId>(t)) % 4 == 0) m->port(i).send(frame_with(static_cast<std::uint8_t>(i)));
+        if ((i + static_cast<NodeId>(t)) % 4 == 0)
+          m->port(i).send(frame_with(static_cast<std::uint8_t>(i)));
       }
     });
   }
@@ -336,7 +341,8 @@ TEST(Medium, SameSeedSameRunOtherSeedOther) {
     w.sim.run();
     std::vector<std::pair<int, std::int64_t>> out;
     for (NodeId i = 0; i < 10; ++i) {
-      for (const Received& r : w.medium.port(i).inbox()) out.emplace_back(r.bytes[0], r.arrived.count_ns());
+      for (const Received& r : w.medium.port(i).inbox())
+        out.emplace_back(r.bytes[0], r.arrived.count_ns());
     }
     return out;
   };

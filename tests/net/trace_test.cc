@@ -20,9 +20,10 @@ using ::testing::HasSubstr;
 class TraceTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("waggle_net_trace_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ =
+        fs::temp_directory_path() /
+        ("waggle_net_trace_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+         "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -50,8 +51,9 @@ TEST_F(TraceTest, PcapRecordsEveryTransmissionWithSimulatedTime) {
     RadioPort* ap = &a;
     RadioPort* bp = &b;
     a.send(Frame{0x11, 0x2a, 0x03, 0x00, 0x07, 0x80});
-    sim.schedule_at(core::Time::ms(1500) + core::Time::ns(7), core::EventClass::kTick,
-                    [bp] { bp->send(Frame{1, 2, 2, 0, 0, 255}); });
+    sim.schedule_at(core::Time::ms(1500) + core::Time::ns(7), core::EventClass::kTick, [bp] {
+      bp->send(Frame{1, 2, 2, 0, 0, 255});
+    });
     sim.schedule_at(core::Time::s(3), core::EventClass::kTick, [ap] {
       ap->send(Frame{3, 4, 1, 0, 9, 0});
       ap->send(Frame{3, 4, 1, 0, 9, 1});  // refused: not transmitted, not recorded
@@ -64,7 +66,8 @@ TEST_F(TraceTest, PcapRecordsEveryTransmissionWithSimulatedTime) {
     EXPECT_FALSE(fs::exists(file + ".partial"));
   }
   char err[PCAP_ERRBUF_SIZE];
-  pcap_t* p = pcap_open_offline_with_tstamp_precision(file.c_str(), PCAP_TSTAMP_PRECISION_NANO, err);
+  pcap_t* p =
+      pcap_open_offline_with_tstamp_precision(file.c_str(), PCAP_TSTAMP_PRECISION_NANO, err);
   ASSERT_NE(p, nullptr) << err;
   EXPECT_EQ(pcap_datalink(p), DLT_USER0);
   struct Rec {
@@ -91,7 +94,8 @@ TEST_F(TraceTest, PcapRecordsEveryTransmissionWithSimulatedTime) {
 }
 
 TEST_F(TraceTest, TsharkReadsThePcapIfInstalled) {
-  if (std::system("command -v tshark > /dev/null 2>&1") != 0) GTEST_SKIP() << "tshark not installed";
+  if (std::system("command -v tshark > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "tshark not installed";
   const std::string file = path("t.pcap");
   {
     PcapWriter w(file);
@@ -99,7 +103,8 @@ TEST_F(TraceTest, TsharkReadsThePcapIfInstalled) {
     w.commit();
   }
   const std::string out = path("t.txt");
-  const std::string cmd = "tshark -r '" + file + "' -T fields -e frame.time_relative -e data > '" + out + "' 2>/dev/null";
+  const std::string cmd = "tshark -r '" + file + "' -T fields -e frame.time_relative -e data > '" +
+                          out + "' 2>/dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_THAT(slurp(out), HasSubstr("112a03000780"));
 }
@@ -148,7 +153,8 @@ TEST_F(TraceTest, CsvRowPerLinkVerdict) {
   const std::string file = path("verdicts.csv");
   core::Simulator sim;
   Medium m(sim, parse_channel("range(2) | bernoulli(1) | delay(const, 0)"), 1, core::Time::ms(200));
-  Medium m2(sim, parse_channel("corrupt(1) | duplicate(1, 5ms) | delay(const, 10ms)"), 1, core::Time::ms(200));
+  Medium m2(sim, parse_channel("corrupt(1) | duplicate(1, 5ms) | delay(const, 10ms)"), 1,
+            core::Time::ms(200));
   m.open_trace(file);
   m2.open_trace(path("v2.csv"));
   for (Medium* x : {&m, &m2}) {
