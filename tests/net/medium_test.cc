@@ -352,3 +352,51 @@ TEST(Medium, SameSeedSameRunOtherSeedOther) {
 
 }  // namespace
 }  // namespace waggle::net
+
+namespace waggle::net {
+namespace {
+
+// A fixed scene and seed give one exact sequence of arrivals. The golden value
+// changes only in deliberate commits (a change to stream derivation, stage
+// draws or delivery order shows up here).
+TEST(Medium, GoldenArrivalHash) {
+  World w(
+      "bernoulli(0.3) | gilbert(loss=0.2, burst=3) | corrupt(0.1, 2) | duplicate(0.05) | "
+      "delay(uniform, 0, 300ms)",
+      424242);
+  core::Rng place(1, "test.golden");
+  for (int i = 0; i < 40; ++i) w.node(place.uniform(0, 6), place.uniform(0, 6));
+  Medium* m = &w.medium;
+  for (int t = 0; t < 50; ++t) {
+    w.at(kTick * t, [m, t] {
+      for (NodeId i = 0; i < 40; ++i) {
+        if ((i * 7 + static_cast<NodeId>(t)) % 3 != 0) {
+          m->port(i).send(frame_with(static_cast<std::uint8_t>(i), static_cast<std::uint8_t>(t)));
+        }
+      }
+    });
+  }
+  w.sim.run();
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  auto mix = [&h](std::uint64_t v) {
+    for (int b = 0; b < 8; ++b) {
+      h ^= (v >> (8 * b)) & 0xff;
+      h *= 0x100000001b3ULL;
+    }
+  };
+  std::uint64_t n = 0;
+  for (NodeId r = 0; r < 40; ++r) {
+    for (const Received& x : w.medium.port(r).inbox()) {
+      mix(r);
+      mix(static_cast<std::uint64_t>(x.arrived.count_ns()));
+      for (std::uint8_t b : x.bytes) mix(b);
+      ++n;
+    }
+  }
+  EXPECT_EQ(n, w.medium.counters().delivered);
+  EXPECT_EQ(h, 0xd9f369b08ed83119ULL)
+      << std::hex << "0x" << h << std::dec << " over " << n << " arrivals";
+}
+
+}  // namespace
+}  // namespace waggle::net
