@@ -309,18 +309,16 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
     });
     offered = k;
     if (k > 0) {
-      std::vector<Item>& items = batches_[batch_for(arrival)].items;
-      const std::size_t base = items.size();
-      items.resize(base + k);
-      // Field by field into place: building an Item on the stack and copying
-      // it costs a store-forwarding stall per link.
-      for (std::size_t i = 0; i < k; ++i) {
-        Item& it = items[base + i];
-        it.bytes = frame;
-        it.receiver = out[i];
-        it.sender = s;
-        it.sent_ns = now_ns;
-      }
+      // 4 bytes per link, the frame once per broadcast: at tens of neighbours
+      // the batch stays in cache.
+      Batch& batch = batches_[batch_for(arrival)];
+      Cast& c = batch.casts.emplace_back();
+      c.bytes = frame;
+      c.sender = s;
+      c.first = static_cast<std::uint32_t>(batch.receivers.size());
+      c.count = static_cast<std::uint32_t>(k);
+      c.sent_ns = now_ns;
+      batch.receivers.insert(batch.receivers.end(), out, out + k);
     }
   } else {
     const core::Time airtime = channel_->collide_airtime();
@@ -360,6 +358,22 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
 void Medium::deliver(std::uint32_t b) {
   Batch& batch = batches_[b];
   const core::Time arrived = core::Time::ns(batch.arrival_ns);
+  for (const Cast& c : batch.casts) {
+    const NodeId* r = batch.receivers.data() + c.first;
+    for (std::uint32_t i = 0; i < c.count; ++i) {
+      Received& in = ports_[r[i]]->inbox_.emplace_back();
+      in.bytes = c.bytes;
+      in.arrived = arrived;
+    }
+    counters_.delivered += c.count;
+    if (trace_) {
+      for (std::uint32_t i = 0; i < c.count; ++i) {
+        trace_row(c.sent_ns, c.sender, r[i], "delivered", "", batch.arrival_ns - c.sent_ns);
+      }
+    }
+  }
+  batch.casts.clear();
+  batch.receivers.clear();
   for (const Item& it : batch.items) {
     if (!it.alive) continue;
     Received& in = ports_[it.receiver]->inbox_.emplace_back();

@@ -144,10 +144,19 @@ class Medium {
     NodeId sender = 0;
     std::int64_t sent_ns = 0;
   };
-  struct Batch {  // items sharing one arrival time
+  struct Cast {  // a fixed-latency broadcast: its frame once, its receivers as a range
+    Frame bytes{};
+    NodeId sender = 0;
+    std::uint32_t first = 0;  // into Batch::receivers
+    std::uint32_t count = 0;
+    std::int64_t sent_ns = 0;
+  };
+  struct Batch {  // frames sharing one arrival time
     std::int64_t arrival_ns = 0;
     std::uint32_t next_free = UINT32_MAX;
-    std::vector<Item> items;
+    std::vector<Item> items;        // one per link (channels with per-link verdicts)
+    std::vector<Cast> casts;        // one per broadcast (deterministic channels)
+    std::vector<NodeId> receivers;  // 4 bytes per link for the casts
   };
   struct Airborne {  // a frame occupying a receiver (collide)
     std::int64_t start_ns;

@@ -6,17 +6,29 @@ namespace waggle::net {
 
 std::string_view to_string(CellState s) {
   switch (s) {
-    case CellState::kUnknown: return "unknown";
-    case CellState::kEmpty: return "empty";
-    case CellState::kHasBlock: return "has_block";
+    case CellState::kUnknown:
+      return "unknown";
+    case CellState::kEmpty:
+      return "empty";
+    case CellState::kHasBlock:
+      return "has_block";
   }
   return "invalid";
 }
 
 bool parse_cell_state(std::string_view text, CellState& out) {
-  if (text == "unknown" || text == "1") { out = CellState::kUnknown; return true; }
-  if (text == "empty" || text == "2") { out = CellState::kEmpty; return true; }
-  if (text == "has_block" || text == "3") { out = CellState::kHasBlock; return true; }
+  if (text == "unknown" || text == "1") {
+    out = CellState::kUnknown;
+    return true;
+  }
+  if (text == "empty" || text == "2") {
+    out = CellState::kEmpty;
+    return true;
+  }
+  if (text == "has_block" || text == "3") {
+    out = CellState::kHasBlock;
+    return true;
+  }
   return false;
 }
 
@@ -39,25 +51,14 @@ Frame encode(const Packet& p) {
 
 std::string_view to_string(DecodeError e) {
   switch (e) {
-    case DecodeError::kWrongSize: return "wrong size (a packet is exactly 6 bytes)";
-    case DecodeError::kInvalidState: return "invalid state byte (must be 1, 2 or 3)";
-    case DecodeError::kReservedNonZero: return "reserved byte is not zero";
+    case DecodeError::kWrongSize:
+      return "wrong size (a packet is exactly 6 bytes)";
+    case DecodeError::kInvalidState:
+      return "invalid state byte (must be 1, 2 or 3)";
+    case DecodeError::kReservedNonZero:
+      return "reserved byte is not zero";
   }
   return "unknown error";
-}
-
-DecodeResult decode(std::span<const std::uint8_t> b) {
-  if (b.size() != kPacketSize) return DecodeError::kWrongSize;
-  const std::uint8_t state = b[kOffsetState];
-  if (state < 1 || state > 3) return DecodeError::kInvalidState;
-  if (b[kOffsetReserved] != 0) return DecodeError::kReservedNonZero;
-  Packet p;
-  p.x = b[kOffsetX];
-  p.y = b[kOffsetY];
-  p.state = static_cast<CellState>(state);
-  p.entity = b[kOffsetEntity];
-  p.pheromone = b[kOffsetPheromone];
-  return p;
 }
 
 std::string to_hex(std::span<const std::uint8_t> bytes) {
@@ -77,10 +78,14 @@ bool from_hex(std::string_view text, std::string& out) {
   for (char c : text) {
     if (c == ' ' || c == ':' || c == '-') continue;
     int v;
-    if (c >= '0' && c <= '9') v = c - '0';
-    else if (c >= 'a' && c <= 'f') v = c - 'a' + 10;
-    else if (c >= 'A' && c <= 'F') v = c - 'A' + 10;
-    else return false;
+    if (c >= '0' && c <= '9')
+      v = c - '0';
+    else if (c >= 'a' && c <= 'f')
+      v = c - 'a' + 10;
+    else if (c >= 'A' && c <= 'F')
+      v = c - 'A' + 10;
+    else
+      return false;
     if (pending < 0) {
       pending = v;
     } else {

@@ -24,7 +24,6 @@
 #include <span>
 #include <string>
 #include <string_view>
-#include <variant>
 
 namespace waggle::net {
 
@@ -71,22 +70,38 @@ enum class DecodeError : std::uint8_t {
 std::string_view to_string(DecodeError e);
 
 // Either a packet or the first fault found (size, then state, then reserved).
+// A plain struct, not a variant: receivers decode every frame they get, so
+// decode() is inline and cheap.
 class DecodeResult {
  public:
-  DecodeResult(Packet p) : v_(p) {}          // NOLINT(google-explicit-constructor)
-  DecodeResult(DecodeError e) : v_(e) {}     // NOLINT(google-explicit-constructor)
-  bool ok() const { return std::holds_alternative<Packet>(v_); }
+  DecodeResult(Packet p) : packet_(p), ok_(true) {}       // NOLINT(google-explicit-constructor)
+  DecodeResult(DecodeError e) : error_(e), ok_(false) {}  // NOLINT(google-explicit-constructor)
+  bool ok() const { return ok_; }
   explicit operator bool() const { return ok(); }
   // REQUIRES: ok().
-  const Packet& packet() const { return std::get<Packet>(v_); }
+  const Packet& packet() const { return packet_; }
   // REQUIRES: !ok().
-  DecodeError error() const { return std::get<DecodeError>(v_); }
+  DecodeError error() const { return error_; }
 
  private:
-  std::variant<Packet, DecodeError> v_;
+  Packet packet_{};
+  DecodeError error_ = DecodeError::kWrongSize;
+  bool ok_;
 };
 
-DecodeResult decode(std::span<const std::uint8_t> bytes);
+inline DecodeResult decode(std::span<const std::uint8_t> b) {
+  if (b.size() != kPacketSize) return DecodeError::kWrongSize;
+  const std::uint8_t state = b[kOffsetState];
+  if (state < 1 || state > 3) return DecodeError::kInvalidState;
+  if (b[kOffsetReserved] != 0) return DecodeError::kReservedNonZero;
+  Packet p;
+  p.x = b[kOffsetX];
+  p.y = b[kOffsetY];
+  p.state = static_cast<CellState>(state);
+  p.entity = b[kOffsetEntity];
+  p.pheromone = b[kOffsetPheromone];
+  return p;
+}
 
 // "112a03000780" (lower-case hex, no separators).
 std::string to_hex(std::span<const std::uint8_t> bytes);
