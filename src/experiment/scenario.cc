@@ -246,6 +246,15 @@ std::vector<KeySpec> build_table() {
   t.push_back(real_key("comm.beta_receive", "", "probability of integrating the tick's received batch", FIELD(model.comm.beta_receive), 0, 1));
   t.push_back(enum_key("comm.accept_tau", "tau given to an accepted cell: received (tau_s) or reset (1.0, FORDYCA)", FIELD(model.comm.accept_tau), kAcceptTau));
   t.push_back(real_key("comm.min_tau", "", "reject packets whose tau is below this (FORDYCA used 0.1)", FIELD(model.comm.min_tau), 0, 1));
+  t.push_back(KeySpec{"comm.stale_quantized", "",
+                      "stale test at packet resolution: reject when byte(tau_sent) <= round(255 tau_own) (true/false)",
+                      [](Scenario& s, const std::string& v) {
+                        const std::string x = trim(v);
+                        if (x == "true" || x == "1" || x == "yes") s.model.comm.stale_quantized = true;
+                        else if (x == "false" || x == "0" || x == "no") s.model.comm.stale_quantized = false;
+                        else throw std::invalid_argument("'" + x + "' is not one of: true, false");
+                      },
+                      [](const Scenario& s) { return std::string(s.model.comm.stale_quantized ? "true" : "false"); }});
 
   t.push_back(text_key("channel.spec", "channel model: ideal, or stages like 'range(2) | bernoulli(0.1) | delay(const, 200ms)'", FIELD(model.channel.spec)));
   t.push_back(real_key("channel.range", "m", "radio range used by 'ideal'", FIELD(model.channel.range_m), 0, kBig, true));
