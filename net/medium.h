@@ -30,8 +30,10 @@
 // simulator's runs. Not thread-safe; one medium per run and simulator.
 //
 // Cost: a send scans the 3 x 3 cells around the sender (O(neighbours) at a
-// bounded density) and allocates nothing once buffers have warmed up; a
-// delivery event costs one kernel event per distinct arrival time.
+// bounded density) and allocates nothing once buffers have warmed up (a
+// stochastic channel also makes per-link state on a link's first use);
+// deliveries cost one kernel event per distinct arrival time. A fixed-latency
+// channel stores the frame once per broadcast and 4 bytes per receiver.
 
 #include <cstdint>
 #include <cstdio>
