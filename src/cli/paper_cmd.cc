@@ -34,10 +34,11 @@ int paper_command(const std::vector<std::string>& args) {
       ("jobs,j", po::value<int>()->default_value(1)->value_name("N"), "runs in parallel")
       ("out,o", po::value<std::string>()->default_value("results/paper")->value_name("DIR"), "output folder")
       ("force", "replace an existing output folder")
-      ("quiet,q", "no progress output");
+      ("quiet,q", "no progress output and no informational log lines");
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).run(), vm);
   po::notify(vm);
+  if (vm.count("quiet")) quiet_logs();
   if (vm.count("help")) {
     std::cout << "Runs the paper's 12 conditions (sets 1-9, RCS, CRW and the silent control) and writes\n"
                  "report.md (our Table 3 beside the paper's, ratios, claims), CSVs and figures to --out.\n\n"

@@ -35,7 +35,7 @@ int run_command(const std::vector<std::string>& args) {
       ("force", "replace an existing output folder")
       ("pcap", po::value<std::string>()->value_name("FILE"), "write each run's transmissions to FILE in its run folder")
       ("trace", po::value<std::string>()->value_name("FILE"), "write each run's link verdicts to FILE in its run folder")
-      ("quiet,q", "no progress output");
+      ("quiet,q", "no progress output and no informational log lines");
   po::options_description hidden;
   hidden.add_options()("scenario", po::value<std::vector<std::string>>());
   po::options_description all;
@@ -45,6 +45,7 @@ int run_command(const std::vector<std::string>& args) {
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
   po::notify(vm);
+  if (vm.count("quiet")) quiet_logs();
   if (vm.count("help")) {
     std::cout << "Runs replications of scenario files (or suites) and writes, under --out:\n"
                  "  <scenario>/run_NNN/series.csv, summary.json   per run\n"

@@ -5,6 +5,8 @@
 
 #include <unistd.h>
 
+#include <spdlog/spdlog.h>
+
 #include "cli/command.h"
 
 namespace waggle::cli {
@@ -47,6 +49,10 @@ std::string format_duration(double seconds) {
     std::snprintf(buf, sizeof buf, "%llds", s);
   }
   return buf;
+}
+
+void quiet_logs() {
+  if (spdlog::get_level() < spdlog::level::warn) spdlog::set_level(spdlog::level::warn);
 }
 
 Progress::Progress(std::string what, bool quiet)

@@ -33,4 +33,7 @@ class Progress {
 
 std::string format_duration(double seconds);
 
+// --quiet: informational log lines off (warnings and errors still print).
+void quiet_logs();
+
 }  // namespace waggle::cli

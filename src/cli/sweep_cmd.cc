@@ -85,7 +85,7 @@ int sweep_command(const std::vector<std::string>& args) {
        "override a key at every point (repeatable)")
       ("plot", po::value<std::string>()->value_name("VAR"), "plot B, I, P against this sweep variable")
       ("force", "discard a sweep folder made by a different sweep")
-      ("quiet,q", "no progress output");
+      ("quiet,q", "no progress output and no informational log lines");
   po::options_description hidden;
   hidden.add_options()("file", po::value<std::string>());
   po::options_description all;
@@ -95,6 +95,7 @@ int sweep_command(const std::vector<std::string>& args) {
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
   po::notify(vm);
+  if (vm.count("quiet")) quiet_logs();
   if (vm.count("help")) {
     std::cout << "Runs every point of a sweep file's [sweep] section (see scenarios/studies/), skipping runs\n"
                  "whose complete outputs exist, then collates per-point statistics (summary.csv, summary.md).\n\n"
