@@ -83,14 +83,7 @@ int paper_command(const std::vector<std::string>& args) {
   eo.on_run_done = [&](std::size_t done, std::size_t total) { progress.update(done, total); };
   const std::vector<RunRecord> records = execute(scenarios, specs, eo);
 
-  std::vector<ConditionStats> stats;
-  for (std::size_t s = 0; s < scenarios.size(); ++s) {
-    std::vector<const RunResult*> runs;
-    for (const RunRecord& r : records) {
-      if (r.spec.scenario == s) runs.push_back(&r.result);
-    }
-    stats.push_back(condition_stats(scenarios[s], runs));
-  }
+  const std::vector<ConditionStats> stats = condition_stats(scenarios, records);
   write_file_atomic(out / "runs.csv", runs_csv(scenarios, records));
   write_file_atomic(out / "conditions.csv", conditions_csv(stats));
   write_file_atomic(out / "blocks_over_time.csv", blocks_over_time_csv(stats));

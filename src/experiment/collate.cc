@@ -150,29 +150,6 @@ std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
   return rows;
 }
 
-std::string fixed(double v, int digits) {
-  if (std::isnan(v)) return "NaN";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-std::string with_ci(const core::Summary& s, int digits) {
-  if (s.n == 0) return "NaN";
-  if (s.n < 2) return fixed(s.mean, digits);
-  return fixed(s.mean, digits) + " ± " + fixed(s.half_width, digits);
-}
-
-std::string gp_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
-std::string sh_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
 }  // namespace
 
 bool run_complete(const fs::path& sweep_dir, const ManifestRow& row) { return read_run(sweep_dir, row).has_value(); }
@@ -243,7 +220,7 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
     }
     csv << ',' << csv_number(si.mean > 0 ? sb.mean / si.mean : std::numeric_limits<double>::quiet_NaN()) << ','
         << csv_number(sd.mean) << '\n';
-    md << " | " << runs.size() << " | " << with_ci(sb, 1) << " | " << with_ci(si, 1) << " | " << with_ci(sp, 4)
+    md << " | " << runs.size() << " | " << mean_ci(sb, 1) << " | " << mean_ci(si, 1) << " | " << mean_ci(sp, 4)
        << " | " << (sd.n == 0 ? std::string("–") : fixed(sd.mean, 3)) << " |\n";
     // Plot data: x, group label, B, B lo, B hi, I..., P...
     if (!options.plot_x.empty()) {
@@ -292,17 +269,17 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
     std::ostringstream gp;
     gp << "# B, I and P against " << options.plot_x << ", mean with 95% bands, one line per group.\n"
        << "set terminal " << (ext == "png" ? "pngcairo" : "svg") << " size 1200,420 font ',9'\n"
-       << "set output " << gp_quote("summary." + ext) << "\nset multiplot layout 1,3\nset grid\n"
-       << "set xlabel " << gp_quote(options.plot_x) << "\nset key top right font ',8'\n";
+       << "set output " << gnuplot_quote("summary." + ext) << "\nset multiplot layout 1,3\nset grid\n"
+       << "set xlabel " << gnuplot_quote(options.plot_x) << "\nset key top right font ',8'\n";
     const char* titles[] = {"blocks B", "inaccuracies I", "P = B / I"};
     for (int m = 0; m < 3; ++m) {
       const int c = 2 + 3 * m;
-      gp << "set title " << gp_quote(titles[m]) << "\nplot ";
+      gp << "set title " << gnuplot_quote(titles[m]) << "\nplot ";
       for (std::size_t g = 0; g < groups.size(); ++g) {
         gp << (g ? ", \\\n     " : "") << "'plot.dat' index " << g << " using 1:" << c + 1 << ":" << c + 2
            << " with filledcurves fs transparent solid 0.15 noborder lc " << g + 1 << " notitle, '' index " << g
            << " using 1:" << c << " with linespoints lw 2 pt 7 ps 0.5 lc " << g + 1 << " title "
-           << gp_quote(groups[g]);
+           << gnuplot_quote(groups[g]);
       }
       gp << "\n";
     }
@@ -314,7 +291,7 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
     return outcome;
   }
   for (const char* script : {"summary_png.gp", "summary_svg.gp"}) {
-    const std::string cmd = "cd " + sh_quote(dir.string()) + " && gnuplot " + script + " >/dev/null 2>&1";
+    const std::string cmd = "cd " + shell_quote(dir.string()) + " && gnuplot " + script + " >/dev/null 2>&1";
     if (std::system(cmd.c_str()) != 0) {
       outcome.plot_error = std::string("gnuplot failed on ") + script;
       return outcome;

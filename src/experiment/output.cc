@@ -107,6 +107,44 @@ std::string json_string(std::string_view s) {
   return out + "\"";
 }
 
+std::string fixed(double v, int digits) {
+  if (std::isnan(v)) return "NaN";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+std::string mean_ci(const core::Summary& s, int digits) {
+  if (s.n == 0) return "NaN";
+  if (s.n < 2) return fixed(s.mean, digits);
+  return fixed(s.mean, digits) + " ± " + fixed(s.half_width, digits);
+}
+
+std::string shell_quote(std::string_view s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'') out += "'\\''";
+    else out += c;
+  }
+  return out + "'";
+}
+
+std::string gnuplot_quote(std::string_view s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'') out += "''";
+    else out += c;
+  }
+  return out + "'";
+}
+
+std::string trim(std::string_view s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string_view::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return std::string(s.substr(b, e - b + 1));
+}
+
 JsonObject& JsonObject::add(std::string_view key, double v) {
   fields_.emplace_back(std::string(key), json_number(v));
   return *this;

@@ -9,6 +9,8 @@
 #include <string_view>
 #include <vector>
 
+#include "core/stats.h"
+
 namespace waggle::experiment {
 
 struct OutputError : std::runtime_error {
@@ -28,6 +30,16 @@ std::string csv_number(double v);
 // JSON: NaN and infinities become null.
 std::string json_number(double v);
 std::string json_string(std::string_view s);
+
+// "12.35" with `digits` decimals; "NaN" for NaN.
+std::string fixed(double v, int digits);
+// "mean ± half-width" of a summary (just the mean when n < 2; "NaN" when n == 0).
+std::string mean_ci(const core::Summary& s, int digits);
+// Quoted for a POSIX shell ('...'), and for gnuplot ('...' with '' inside).
+std::string shell_quote(std::string_view s);
+std::string gnuplot_quote(std::string_view s);
+// Leading and trailing white space removed.
+std::string trim(std::string_view s);
 
 // Minimal JSON object builder (keys kept in insertion order).
 class JsonObject {

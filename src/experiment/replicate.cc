@@ -142,6 +142,19 @@ ConditionStats condition_stats(const Scenario& s, const std::vector<const RunRes
   return c;
 }
 
+std::vector<ConditionStats> condition_stats(const std::vector<Scenario>& scenarios,
+                                            const std::vector<RunRecord>& records) {
+  std::vector<ConditionStats> stats;
+  for (std::size_t s = 0; s < scenarios.size(); ++s) {
+    std::vector<const RunResult*> runs;
+    for (const RunRecord& r : records) {
+      if (r.spec.scenario == s) runs.push_back(&r.result);
+    }
+    stats.push_back(condition_stats(scenarios[s], runs));
+  }
+  return stats;
+}
+
 std::string series_csv(const RunResult& r) {
   std::ostringstream os;
   os << "tick,cum_blocks,int_blocks,cum_inaccuracies,int_inaccuracies,int_sent,int_nothing_to_send,"
@@ -254,27 +267,13 @@ std::string conditions_csv(const std::vector<ConditionStats>& stats) {
   return os.str();
 }
 
-namespace {
-std::string fixed(double v, int digits) {
-  if (std::isnan(v)) return "NaN";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-std::string with_ci(const core::Summary& s, int digits) {
-  if (s.n == 0) return "NaN";
-  if (s.n < 2) return fixed(s.mean, digits);
-  return fixed(s.mean, digits) + " ± " + fixed(s.half_width, digits);
-}
-}  // namespace
-
 std::string conditions_markdown(const std::vector<ConditionStats>& stats) {
   std::ostringstream os;
   os << "| condition | runs | blocks B | inaccuracies I | P = B / I (mean of runs) | mean B / mean I |\n"
         "|---|---|---|---|---|---|\n";
   for (const ConditionStats& c : stats) {
-    os << "| " << c.name << " | " << c.runs << " | " << with_ci(c.blocks, 1) << " | " << with_ci(c.inaccuracies, 1)
-       << " | " << with_ci(c.performance, 4) << " | " << fixed(c.ratio_of_means, 4) << " |\n";
+    os << "| " << c.name << " | " << c.runs << " | " << mean_ci(c.blocks, 1) << " | " << mean_ci(c.inaccuracies, 1)
+       << " | " << mean_ci(c.performance, 4) << " | " << fixed(c.ratio_of_means, 4) << " |\n";
   }
   os << "\nValues are mean ± half-width of the 95% Student-t confidence interval over runs.\n";
   return os.str();

@@ -65,6 +65,9 @@ struct ConditionStats {
 };
 
 ConditionStats condition_stats(const Scenario& s, const std::vector<const RunResult*>& runs);
+// One ConditionStats per scenario, from the records of execute().
+std::vector<ConditionStats> condition_stats(const std::vector<Scenario>& scenarios,
+                                            const std::vector<RunRecord>& records);
 
 // A fingerprint of what a run computes: its resolved scenario and seed. A
 // finished run's summary.json carries it, so a resumed sweep can tell its own

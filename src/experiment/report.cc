@@ -15,19 +15,6 @@ namespace fs = std::filesystem;
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-std::string fixed(double v, int digits) {
-  if (std::isnan(v)) return "NaN";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-std::string with_ci(const core::Summary& s, int digits) {
-  if (s.n == 0) return "NaN";
-  if (s.n < 2) return fixed(s.mean, digits);
-  return fixed(s.mean, digits) + " ± " + fixed(s.half_width, digits);
-}
-
 const ConditionStats* find(const std::vector<ConditionStats>& stats, const std::string& name) {
   for (const auto& c : stats) {
     if (c.name == name) return &c;
@@ -115,9 +102,9 @@ std::string paper_report_markdown(const std::vector<ConditionStats>& stats, cons
      << "|---|---|---|---|---|---|---|---|\n";
   for (const ConditionStats& c : stats) {
     const PaperRow* p = paper_row(c.name);
-    os << "| " << c.name << " | " << with_ci(c.blocks, 1) << " | " << (p ? fixed(p->blocks, 2) : "–") << " | "
-       << with_ci(c.inaccuracies, 1) << " | " << (p ? fixed(p->inaccuracies, 1) : "–") << " | "
-       << with_ci(c.performance, 4) << " | " << fixed(c.ratio_of_means, 4) << " | "
+    os << "| " << c.name << " | " << mean_ci(c.blocks, 1) << " | " << (p ? fixed(p->blocks, 2) : "–") << " | "
+       << mean_ci(c.inaccuracies, 1) << " | " << (p ? fixed(p->inaccuracies, 1) : "–") << " | "
+       << mean_ci(c.performance, 4) << " | " << fixed(c.ratio_of_means, 4) << " | "
        << (p ? fixed(p->performance, 4) : "–") << " |\n";
   }
 
@@ -157,7 +144,7 @@ std::string paper_report_markdown(const std::vector<ConditionStats>& stats, cons
     if (crw != nullptr) {
       const bool rcs_crw = rcs->blocks.ci_low > crw->blocks.ci_high;
       os << "- RCS collects more than CRW: " << (rcs_crw ? "holds" : "fails") << " (RCS "
-         << with_ci(rcs->blocks, 1) << ", CRW " << with_ci(crw->blocks, 1) << ").\n";
+         << mean_ci(rcs->blocks, 1) << ", CRW " << mean_ci(crw->blocks, 1) << ").\n";
     }
     os << "- RCS has more than twice the inaccuracies of every utility set: " << verdict(i_twice) << " (" << i_twice
        << " of " << n << " sets).\n";
@@ -172,24 +159,12 @@ std::string paper_report_markdown(const std::vector<ConditionStats>& stats, cons
        << " (the paper's: 972.5 to 1002.0).\n";
   }
   if (const ConditionStats* silent = find(stats, "silent")) {
-    os << "\nThe `silent` control (memory, no radio; not in the paper): B " << with_ci(silent->blocks, 1) << ", I "
-       << with_ci(silent->inaccuracies, 1) << ".\n";
+    os << "\nThe `silent` control (memory, no radio; not in the paper): B " << mean_ci(silent->blocks, 1) << ", I "
+       << mean_ci(silent->inaccuracies, 1) << ".\n";
   }
   return os.str();
 }
 
-namespace {
-
-std::string gnuplot_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'') out += "''";
-    else out += c;
-  }
-  return out + "'";
-}
-
-}  // namespace
 
 std::optional<std::string> plot_paper_figures(const fs::path& dir, const std::vector<ConditionStats>& stats) {
   // Data files the scripts read (kept beside the figures, so they can be redrawn).
@@ -249,10 +224,7 @@ std::optional<std::string> plot_paper_figures(const fs::path& dir, const std::ve
   }
   for (const char* script : {"fig3_performance_png.gp", "fig3_performance_svg.gp", "blocks_over_time_png.gp",
                              "blocks_over_time_svg.gp"}) {
-    std::string shell_dir = "'";
-    for (char c : dir.string()) shell_dir += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    shell_dir += "'";
-    const std::string shell = "cd " + shell_dir + " && gnuplot " + script + " >/dev/null 2>&1";
+    const std::string shell = "cd " + shell_quote(dir.string()) + " && gnuplot " + script + " >/dev/null 2>&1";
     if (std::system(shell.c_str()) != 0) return std::string("gnuplot failed on ") + script;
   }
   return std::nullopt;

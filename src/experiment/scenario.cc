@@ -12,6 +12,7 @@
 #include <boost/program_options.hpp>
 
 #include "core/time.h"
+#include "experiment/output.h"
 #include "net/channel.h"
 
 namespace waggle::experiment {
@@ -20,13 +21,6 @@ namespace po = boost::program_options;
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t\r\n");
-  return s.substr(b, e - b + 1);
-}
 
 // Shortest text that reads back as the same double.
 std::string fmt_double(double v) {

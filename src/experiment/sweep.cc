@@ -8,18 +8,13 @@
 #include <set>
 #include <stdexcept>
 
+#include "experiment/output.h"
+
 namespace waggle::experiment {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t\r\n");
-  return s.substr(b, e - b + 1);
-}
 
 bool parse_number(const std::string& t, double& out) {
   if (t.empty()) return false;
