@@ -1,6 +1,7 @@
 // waggle paper: the paper's experiment (Table 3) reproduced side by side with
 // the published table, with figures, in results/paper/ by default.
 
+#include <fstream>
 #include <iostream>
 
 #include <boost/program_options.hpp>
@@ -34,6 +35,8 @@ int paper_command(const std::vector<std::string>& args) {
       ("jobs,j", po::value<int>()->default_value(1)->value_name("N"), "runs in parallel")
       ("out,o", po::value<std::string>()->default_value("results/paper")->value_name("DIR"), "output folder")
       ("force", "replace an existing output folder")
+      ("report-only", "run nothing: rebuild report.md, the tables and the figures from --out's runs.csv and "
+                      "blocks_over_time.csv")
       ("quiet,q", "no progress output and no informational log lines");
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).run(), vm);
@@ -67,6 +70,29 @@ int paper_command(const std::vector<std::string>& args) {
 
   const fs::path out = vm["out"].as<std::string>();
   if (out != "results/paper") command += " --out " + out.string();
+  if (vm.count("report-only")) {
+    std::optional<std::string> plot_error;
+    std::string report;
+    try {
+      // The command that made the runs is kept from the existing report.
+      std::string made_by = command;
+      std::ifstream old(out / "report.md");
+      std::string line;
+      while (std::getline(old, line)) {
+        const auto a = line.find("Made by `"), b = line.find("`", a + 9);
+        if (a != std::string::npos && b != std::string::npos) {
+          made_by = line.substr(a + 9, b - a - 9);
+          break;
+        }
+      }
+      report = write_paper_report(out, made_by, plot_error);
+    } catch (const OutputError& e) {
+      throw UsageError(e.what());
+    }
+    if (plot_error) spdlog::warn("{}", *plot_error);
+    std::cout << report;
+    return 0;
+  }
   try {
     prepare_output_dir(out, vm.count("force") > 0);
   } catch (const OutputError& e) {
@@ -85,12 +111,11 @@ int paper_command(const std::vector<std::string>& args) {
 
   const std::vector<ConditionStats> stats = condition_stats(scenarios, records);
   write_file_atomic(out / "runs.csv", runs_csv(scenarios, records));
-  write_file_atomic(out / "conditions.csv", conditions_csv(stats));
   write_file_atomic(out / "blocks_over_time.csv", blocks_over_time_csv(stats));
-  write_file_atomic(out / "table3.csv", paper_table_csv(stats));
-  const std::string report = paper_report_markdown(stats, command);
-  write_file_atomic(out / "report.md", report);
-  if (auto err = plot_paper_figures(out, stats)) spdlog::warn("{}", *err);
+  // The report is built from the files just written, as --report-only does.
+  std::optional<std::string> plot_error;
+  const std::string report = write_paper_report(out, command, plot_error);
+  if (plot_error) spdlog::warn("{}", *plot_error);
   std::cout << report;
   return 0;
 }

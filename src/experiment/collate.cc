@@ -16,44 +16,6 @@ namespace waggle::experiment {
 
 namespace fs = std::filesystem;
 
-std::string csv_quote(const std::string& f) {
-  if (f.find_first_of(",\"\n") == std::string::npos) return f;
-  std::string out = "\"";
-  for (char c : f) {
-    if (c == '"') out += "\"\"";
-    else out += c;
-  }
-  return out + "\"";
-}
-
-std::vector<std::string> csv_split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cur;
-  bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
-    if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
-        cur += '"';
-        ++i;
-      } else if (c == '"') {
-        quoted = false;
-      } else {
-        cur += c;
-      }
-    } else if (c == '"') {
-      quoted = true;
-    } else if (c == ',') {
-      out.push_back(cur);
-      cur.clear();
-    } else if (c != '\r') {
-      cur += c;
-    }
-  }
-  out.push_back(cur);
-  return out;
-}
-
 std::vector<ManifestRow> sweep_manifest(const Sweep& sw) {
   std::vector<ManifestRow> rows;
   for (const SweepPoint& p : sw.points) {
@@ -138,16 +100,11 @@ std::optional<RunValues> read_run(const fs::path& dir, const ManifestRow& row) {
 }
 
 std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
-  bool ok = false;
-  const std::string text = slurp(p, ok);
-  if (!ok) throw IncompleteSweep("'" + p.string() + "' is missing: is this a sweep folder?");
-  std::vector<std::vector<std::string>> rows;
-  std::istringstream in(text);
-  std::string line;
-  while (std::getline(in, line)) {
-    if (!line.empty()) rows.push_back(csv_split(line));
+  try {
+    return read_csv_file(p);
+  } catch (const OutputError&) {
+    throw IncompleteSweep("'" + p.string() + "' is missing: is this a sweep folder?");
   }
-  return rows;
 }
 
 }  // namespace

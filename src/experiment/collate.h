@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "experiment/output.h"
 #include "experiment/sweep.h"
 
 namespace waggle::experiment {
@@ -52,9 +53,5 @@ struct CollateOutcome {
 // summary.md (and plots). Throws IncompleteSweep listing missing or incomplete
 // runs (writing nothing), OutputError on I/O failure.
 CollateOutcome collate_sweep(const std::filesystem::path& dir, const CollateOptions& options);
-
-// CSV field quoting (RFC 4180) and line splitting, shared with tests.
-std::string csv_quote(const std::string& field);
-std::vector<std::string> csv_split(const std::string& line);
 
 }  // namespace waggle::experiment

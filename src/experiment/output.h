@@ -41,6 +41,12 @@ std::string gnuplot_quote(std::string_view s);
 // Leading and trailing white space removed.
 std::string trim(std::string_view s);
 
+// CSV field quoting (RFC 4180), line splitting, and a whole file read into
+// rows of fields (empty lines skipped; OutputError if it cannot be read).
+std::string csv_quote(const std::string& field);
+std::vector<std::string> csv_split(const std::string& line);
+std::vector<std::vector<std::string>> read_csv_file(const std::filesystem::path& path);
+
 // Minimal JSON object builder (keys kept in insertion order).
 class JsonObject {
  public:

@@ -166,6 +166,69 @@ std::string paper_report_markdown(const std::vector<ConditionStats>& stats, cons
 }
 
 
+std::vector<ConditionStats> stats_from_outputs(const fs::path& dir) {
+  const auto runs = read_csv_file(dir / "runs.csv");
+  const auto series = read_csv_file(dir / "blocks_over_time.csv");
+  if (runs.size() < 2 || runs.front().size() < 6 || runs.front()[3] != "B" || runs.front()[4] != "I") {
+    throw OutputError("'" + (dir / "runs.csv").string() + "' is not a waggle runs table");
+  }
+  std::vector<std::string> order;
+  std::vector<std::vector<double>> b, i, p;
+  auto slot = [&](const std::string& name) {
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      if (order[k] == name) return k;
+    }
+    order.push_back(name);
+    b.emplace_back();
+    i.emplace_back();
+    p.emplace_back();
+    return order.size() - 1;
+  };
+  for (std::size_t r = 1; r < runs.size(); ++r) {
+    const auto& f = runs[r];
+    if (f.size() < 6) throw OutputError("runs.csv line " + std::to_string(r + 1) + " is malformed");
+    const std::size_t k = slot(f[0]);
+    b[k].push_back(std::strtod(f[3].c_str(), nullptr));
+    i[k].push_back(std::strtod(f[4].c_str(), nullptr));
+    p[k].push_back(f[5] == "nan" ? kNaN : std::strtod(f[5].c_str(), nullptr));
+  }
+  std::vector<ConditionStats> stats;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    ConditionStats c;
+    c.name = order[k];
+    c.runs = b[k].size();
+    c.blocks = core::summarize(b[k]);
+    c.inaccuracies = core::summarize(i[k]);
+    c.performance = core::summarize(p[k]);
+    c.ratio_of_means = c.inaccuracies.mean > 0 ? c.blocks.mean / c.inaccuracies.mean : kNaN;
+    for (std::size_t r = 1; r < series.size(); ++r) {
+      const auto& f = series[r];
+      if (f.size() != 5 || f[0] != c.name) continue;
+      core::Summary s;
+      s.n = c.runs;
+      s.mean = std::strtod(f[2].c_str(), nullptr);
+      s.ci_low = f[3] == "nan" ? kNaN : std::strtod(f[3].c_str(), nullptr);
+      s.ci_high = f[4] == "nan" ? kNaN : std::strtod(f[4].c_str(), nullptr);
+      s.half_width = (s.ci_high - s.ci_low) / 2;
+      c.ticks.push_back(std::strtoll(f[1].c_str(), nullptr, 10));
+      c.cum_blocks.push_back(s);
+    }
+    stats.push_back(std::move(c));
+  }
+  return stats;
+}
+
+std::string write_paper_report(const fs::path& dir, const std::string& command,
+                               std::optional<std::string>& plot_error) {
+  const std::vector<ConditionStats> stats = stats_from_outputs(dir);
+  write_file_atomic(dir / "conditions.csv", conditions_csv(stats));
+  write_file_atomic(dir / "table3.csv", paper_table_csv(stats));
+  const std::string report = paper_report_markdown(stats, command);
+  write_file_atomic(dir / "report.md", report);
+  plot_error = plot_paper_figures(dir, stats);
+  return report;
+}
+
 std::optional<std::string> plot_paper_figures(const fs::path& dir, const std::vector<ConditionStats>& stats) {
   // Data files the scripts read (kept beside the figures, so they can be redrawn).
   std::ostringstream perf;
@@ -198,10 +261,12 @@ std::optional<std::string> plot_paper_figures(const fs::path& dir, const std::ve
     gp << "# Figure 3 of the paper: P = B / I per condition, mean of runs with 95% intervals.\n"
        << "set terminal " << term << "\nset output " << gnuplot_quote("fig3_performance." + std::string(ext)) << "\n"
        << "set title 'Swarm performance P = B / I per condition (95% CI)'\n"
-       << "set ylabel 'P'\nset yrange [0:*]\nset grid ytics\nset key off\nset boxwidth 0.6\n"
+       << "set ylabel 'P (log scale)'\nset logscale y\nset yrange [1e-5:1]\nset format y '10^{%L}'\n"
+       << "set grid ytics\nset key off\nset boxwidth 0.6\n"
        << "set style fill solid 0.5 border -1\nset xtics rotate by -30\n"
        << "plot 'fig3_performance.dat' using 1:3:xtic(2) with boxes lc rgb '#4477aa', \\\n"
-       << "     '' using 1:3:4:5 with yerrorbars lc rgb 'black' pt 0\n";
+       << "     '' using 1:3:4:5 with yerrorbars lc rgb 'black' pt 0, \\\n"
+       << "     '' using 1:($3*1.6):(sprintf('%.2g', $3)) with labels font ',8'\n";
     write_file_atomic(dir / ("fig3_performance_" + std::string(ext) + ".gp"), gp.str());
 
     std::ostringstream gb;
@@ -210,10 +275,17 @@ std::optional<std::string> plot_paper_figures(const fs::path& dir, const std::ve
        << "set title 'Blocks collected over time (mean of runs, 95% band)'\n"
        << "set xlabel 'tick'\nset ylabel 'cumulative blocks'\nset grid\nset key left top\n"
        << "plot ";
+    // Twelve distinguishable colours (Paul Tol's muted and bright schemes);
+    // utility sets dashed by beta_send so that they stay apart where they overlap.
+    static constexpr const char* kColours[] = {"#332288", "#88ccee", "#44aa99", "#117733", "#999933", "#ddcc77",
+                                               "#cc6677", "#882255", "#aa4499", "#4477aa", "#ee6677", "#228833"};
     for (std::size_t i = 0; i < stats.size(); ++i) {
+      const std::string colour = std::string("rgb '") + kColours[i % 12] + "'";
+      const int dash = stats[i].name.rfind("set", 0) == 0 ? 1 + static_cast<int>((i % 9) / 3) : 1;
       gb << (i ? ", \\\n     " : "") << "'blocks_over_time.dat' index " << i
-         << " using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc " << i + 1 << " notitle, \\\n"
-         << "     '' index " << i << " using 1:2 with lines lw 2 lc " << i + 1 << " title " << gnuplot_quote(stats[i].name);
+         << " using 1:3:4 with filledcurves fs transparent solid 0.15 noborder lc " << colour << " notitle, \\\n"
+         << "     '' index " << i << " using 1:2 with lines lw 2 dt " << dash << " lc " << colour << " title "
+         << gnuplot_quote(stats[i].name);
     }
     gb << "\n";
     write_file_atomic(dir / ("blocks_over_time_" + std::string(ext) + ".gp"), gb.str());

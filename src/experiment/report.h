@@ -34,6 +34,19 @@ std::string paper_report_markdown(const std::vector<ConditionStats>& stats, cons
 // CSV of the same side-by-side table.
 std::string paper_table_csv(const std::vector<ConditionStats>& stats);
 
+// Rebuilds per-condition statistics from a reproduction folder's runs.csv
+// (B, I, P per run) and blocks_over_time.csv (the per-interval means and
+// intervals), in the order conditions first appear. The in-process
+// reproduction writes those files first and reports from them, so a report
+// regenerated from the files is identical to the original. Throws OutputError.
+std::vector<ConditionStats> stats_from_outputs(const std::filesystem::path& dir);
+
+// Writes report.md, table3.csv and the figures into `dir` from
+// stats_from_outputs(dir); returns the report text. `plot_error` is set when
+// figures could not be drawn.
+std::string write_paper_report(const std::filesystem::path& dir, const std::string& command,
+                               std::optional<std::string>& plot_error);
+
 // Writes gnuplot scripts and data for Figure 3 (P per condition with 95%
 // intervals) and blocks collected over time per condition, and runs gnuplot
 // on them to make PNG and SVG files. Returns an error message, or nothing on

@@ -198,4 +198,25 @@ TEST_F(Cli, UnwritableOutputIsAClearError) {
   EXPECT_THAT(r.err, HasSubstr("afile"));
 }
 
+TEST_F(Cli, PaperReportRegeneratesIdenticallyFromItsFiles) {
+  const fs::path out = dir_ / "paper";
+  const Result r = waggle("paper --suite tests/cli/small_suite.ini --runs 3 --ticks 300 --set robots.count=16 "
+                          "--quiet --out " + q(out));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("| set9 |"));
+  EXPECT_THAT(r.out, HasSubstr("995.22")) << "the paper's value beside ours";
+  for (const char* f : {"report.md", "table3.csv", "conditions.csv", "runs.csv", "blocks_over_time.csv"}) {
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  }
+  const std::string report = slurp(out / "report.md"), table = slurp(out / "table3.csv");
+  fs::remove(out / "table3.csv");
+  fs::remove(out / "conditions.csv");
+  const Result again = waggle("paper --report-only --quiet --out " + q(out));
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(slurp(out / "report.md"), report) << "the report keeps the command that made the runs";
+  EXPECT_EQ(slurp(out / "table3.csv"), table);
+  EXPECT_TRUE(fs::exists(out / "conditions.csv"));
+  EXPECT_EQ(waggle("paper --report-only --out " + q(dir_ / "nothing")).code, 2);
+}
+
 }  // namespace
