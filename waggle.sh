@@ -4,7 +4,8 @@
 #   bash waggle.sh test    install dependencies, build, run the whole test suite
 #   bash waggle.sh deps | build | bench
 # Environment: BUILD_DIR (default build), JOBS (default: number of cores),
-# WAGGLE_CMAKE_ARGS (extra -D options), SKIP_DEPS=1 to skip apt-get.
+# WAGGLE_CMAKE_ARGS (extra -D options), SKIP_DEPS=1 to skip apt-get,
+# PAPER_OUT (where `paper` writes; default out/paper, replaced on each run).
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -53,12 +54,14 @@ case "$cmd" in
     ;;
   paper)
     deps; build
-    "$build_dir/src/cli/waggle" paper --jobs "$jobs" "$@"
+    # A fresh clone holds the committed results/paper; the reproduction goes
+    # beside it (PAPER_OUT, default out/paper) so the two can be compared.
+    "$build_dir/src/cli/waggle" paper --jobs "$jobs" --out "${PAPER_OUT:-out/paper}" --force "$@"
     ;;
   bench)
     deps; build
     "$build_dir/src/cli/waggle" bench "$@"
-    "$build_dir/tests/bench/waggle_microbench" "$@"
+    "$build_dir/tests/bench/waggle_microbench"
     ;;
   *)
     echo "usage: bash waggle.sh {paper|test|deps|build|bench} [args...]" >&2
