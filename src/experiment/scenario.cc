@@ -22,20 +22,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Shortest text that reads back as the same double.
-std::string fmt_double(double v) {
-  for (int prec = 6; prec <= 17; ++prec) {
-    std::ostringstream os;
-    os.precision(prec);
-    os << v;
-    if (std::strtod(os.str().c_str(), nullptr) == v) return os.str();
-  }
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
-
 double parse_double(const std::string& text) {
   const std::string t = trim(text);
   if (t.empty()) throw std::invalid_argument("expected a number, got an empty value");
@@ -75,8 +61,8 @@ std::uint64_t parse_uint(const std::string& text) {
 void check_range(double v, double lo, double hi, bool lo_open = false) {
   if (v < lo || v > hi || (lo_open && v == lo)) {
     std::ostringstream os;
-    os << "value " << fmt_double(v) << " is out of range " << (lo_open ? "(" : "[") << fmt_double(lo) << ", "
-       << fmt_double(hi) << "]";
+    os << "value " << csv_number(v) << " is out of range " << (lo_open ? "(" : "[") << csv_number(lo) << ", "
+       << csv_number(hi) << "]";
     throw std::invalid_argument(os.str());
   }
 }
@@ -131,7 +117,7 @@ KeySpec real_key(std::string name, std::string unit, std::string help, F field, 
                    check_range(x, lo, hi, lo_open);
                    field(s) = x;
                  },
-                 [=](const Scenario& s) { return fmt_double(field(const_cast<Scenario&>(s))); }};
+                 [=](const Scenario& s) { return csv_number(field(const_cast<Scenario&>(s))); }};
 }
 
 template <class T, class F>

@@ -24,19 +24,6 @@ bool parse_number(const std::string& t, double& out) {
   return end == t.c_str() + t.size() && errno != ERANGE && std::isfinite(out);
 }
 
-// Shortest text that reads back as the same double.
-std::string fmt(double v) {
-  if (v == 0.0) return "0";
-  for (int prec = 1; prec <= 17; ++prec) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.*g", prec, v);
-    if (std::strtod(buf, nullptr) == v) return buf;
-  }
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
 // Splits on commas outside parentheses and quotes; strips quotes.
 std::vector<std::string> split_list(const std::string& text) {
   std::vector<std::string> items;
@@ -134,7 +121,7 @@ std::vector<std::string> expand_values(const std::string& text) {
       char buf[64];
       std::snprintf(buf, sizeof buf, "%.12g", v);
       v = std::strtod(buf, nullptr);
-      out.push_back(fmt(v));
+      out.push_back(csv_number(v));
     }
     return out;
   }
