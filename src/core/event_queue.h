@@ -1,147 +1,208 @@
 #pragma once
-// EventQueue: the future-event set, a 4-ary min-heap of 16-byte entries.
+// EventQueue: the simulator's future-event set, a radix heap on event time.
 //
-// An entry is (time, key) where key packs, from the most significant bit:
-//   [ class : 3 bits | sequence : 37 bits | slot : 24 bits ]
-// so comparing (time, key) as one unsigned 128-bit number orders events by
-// time, then by class, then first in, first out (sequence numbers are unique
-// and increasing). The slot names where the event's payload lives; it never
-// decides order because sequence numbers never tie.
+// A discrete-event kernel only removes the earliest event and never schedules
+// before the current time, so the times it removes never decrease. A radix
+// heap (Ahuja, Mehlhorn, Orlin and Tarjan, 1990) exploits exactly that. With
+// `last` the time of the most recent removal, an entry of time t lives
+//   * in bucket 0 if t == last;
+//   * else in bucket (L, d), where digit L (6 bits: bits 6L..6L+5) holds the
+//     highest bit in which t and last differ, and d is t's value of digit L.
+// Every entry of (L, d) is earlier than every entry of (L, d') for d < d', and
+// of any level above L, so the lowest non-empty bucket, found from two masks,
+// holds the minimum. Buckets are unsorted arrays. When bucket 0 is empty, the
+// lowest bucket is emptied: `last` becomes its smallest time (kept per bucket)
+// and each of its entries moves to a lower level. An entry thus moves at most
+// 11 times and in practice once per 6-bit digit of its delay (three or four
+// times for a millisecond), each move a sequential append: no comparisons
+// between entries, and past the caches the traffic is streaming rather than a
+// miss per level of a heap.
 //
-// Layout: four children of a node share one 64-byte cache line (the array is
-// offset so that index 1 starts a line), which keeps a pop at about one cache
-// miss per level of the heap once it outgrows the caches.
+// Bucket 0 holds the entries of one instant as a small binary heap ordered by
+// key, so equal times still leave in (class, first in, first out) order (see
+// queue_entry.h). An entry pushed at time == last goes straight there,
+// whatever its class.
 //
-// Complexity: push O(log4 n) worst case, O(1) expected for random keys;
-// pop O(log4 n); top O(1). Not thread-safe.
+// `last` starts at 0. Pushing a time before `last` into a non-empty queue is
+// allowed but slow (every entry is re-bucketed, O(n)). The simulator never does
+// it: it refuses the past, and `last` never passes its clock while events are
+// pending.
+//
+// Complexity: push O(1) (plus O(log m) for m entries at the current instant);
+// pop amortised O(digits of the delay), top_time and next_key_hint O(1).
+// Not thread-safe.
 
+#include <algorithm>
+#include <array>
+#include <bit>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
+#include <functional>
+#include <limits>
 #include <new>
-#include <utility>
+#include <vector>
+
+#include "core/queue_entry.h"
 
 namespace waggle::core {
 
-struct QueueEntry {
-  std::int64_t time_ns;
-  std::uint64_t key;
-};
-static_assert(sizeof(QueueEntry) == 16);
-
 class EventQueue {
-  __extension__ using U128 = unsigned __int128;
-  // Times are never negative (the simulator refuses the past and starts at 0),
-  // so the signed time orders the same as its unsigned bits.
-  static U128 key_of(const QueueEntry& e) {
-    return (static_cast<U128>(static_cast<std::uint64_t>(e.time_ns)) << 64) | e.key;
-  }
-
  public:
   EventQueue() = default;
   EventQueue(const EventQueue&) = delete;
   EventQueue& operator=(const EventQueue&) = delete;
-  ~EventQueue() { release(); }
+  ~EventQueue() {
+    for (Bucket& b : buckets_) std::free(b.data);
+  }
 
   bool empty() const { return size_ == 0; }
   std::size_t size() const { return size_; }
 
-  // REQUIRES: !empty().
-  const QueueEntry& top() const { return data_[0]; }
+  // Time of the smallest entry, without moving anything. REQUIRES: !empty().
+  std::int64_t top_time() const {
+    return !near_.empty() ? near_.front().time_ns : buckets_[lowest()].min;
+  }
+
+  // The key of the entry most likely to leave next, without moving anything:
+  // exact unless several pending entries share the smallest time. For
+  // prefetching that event's payload a whole event ahead. REQUIRES: !empty().
+  std::uint64_t next_key_hint() const {
+    if (!near_.empty()) return near_.front().key;
+    const Bucket& b = buckets_[lowest()];
+    return b.data[b.argmin].key;
+  }
+
+  // The smallest entry. REQUIRES: !empty().
+  QueueEntry top() {
+    settle();
+    return near_.front();
+  }
 
   void push(QueueEntry e) {
-    if (size_ == capacity_) grow();
-    std::size_t hole = size_++;
-    while (hole > 0) {
-      const std::size_t parent = (hole - 1) >> 2;
-      if (!less(e, data_[parent])) break;
-      data_[hole] = data_[parent];
-      hole = parent;
-    }
-    data_[hole] = e;
-  }
-
-  // Removes the smallest entry. REQUIRES: !empty().
-  void pop() {
-    const QueueEntry last = data_[--size_];
-    const std::size_t n = size_;
-    if (n == 0) return;
-    // Bottom-up: walk the hole down to a leaf along the smallest children,
-    // then sift the former last entry up from there. The last entry usually
-    // belongs near the bottom, so this saves a comparison per level. The
-    // minimum of four children is found with selects, not branches: with
-    // random keys a branch there mispredicts half the time.
-    std::size_t hole = 0;
-    for (;;) {
-      const std::size_t first = 4 * hole + 1;
-      std::size_t best;
-      if (first + 3 < n) {
-        // While the four children are compared, fetch their children's lines
-        // (one per child): past the caches this hides most of the next level's miss.
-        const std::size_t grand = 4 * first + 1;
-        if (grand + 15 < n) {
-          __builtin_prefetch(&data_[grand]);
-          __builtin_prefetch(&data_[grand + 4]);
-          __builtin_prefetch(&data_[grand + 8]);
-          __builtin_prefetch(&data_[grand + 12]);
-        }
-        const U128 k0 = key_of(data_[first]), k1 = key_of(data_[first + 1]);
-        const U128 k2 = key_of(data_[first + 2]), k3 = key_of(data_[first + 3]);
-        const bool c01 = k1 < k0, c23 = k3 < k2;
-        const std::size_t b01 = first + c01, b23 = first + 2 + c23;
-        const U128 m01 = c01 ? k1 : k0, m23 = c23 ? k3 : k2;
-        best = m23 < m01 ? b23 : b01;
-      } else if (first < n) {
-        best = first;
-        for (std::size_t c = first + 1; c < n; ++c) {
-          if (less(data_[c], data_[best])) best = c;
-        }
+    if (e.time_ns < last_) {
+      if (size_ == 0) {
+        last_ = e.time_ns;  // nothing to re-bucket
       } else {
-        break;
+        rebase(e.time_ns);
       }
-      data_[hole] = data_[best];
-      hole = best;
     }
-    while (hole > 0) {
-      const std::size_t parent = (hole - 1) >> 2;
-      if (!less(last, data_[parent])) break;
-      data_[hole] = data_[parent];
-      hole = parent;
-    }
-    data_[hole] = last;
+    ++size_;
+    place(e);
   }
 
-  void clear() { size_ = 0; }
-  void reserve(std::size_t n) {
-    while (capacity_ < n) grow();
+  // Removes and returns the smallest entry. REQUIRES: !empty().
+  QueueEntry pop() {
+    settle();
+    const QueueEntry e = near_.front();
+    if (near_.size() > 1) std::pop_heap(near_.begin(), near_.end(), later);
+    near_.pop_back();
+    --size_;
+    return e;
   }
 
-  static bool less(const QueueEntry& a, const QueueEntry& b) { return key_of(a) < key_of(b); }
+  void clear() {
+    near_.clear();
+    for (Bucket& b : buckets_) {
+      b.size = 0;
+      b.min = kNoTime;
+    }
+    digit_mask_.fill(0);
+    level_mask_ = 0;
+    size_ = 0;
+  }
 
  private:
-  static constexpr std::size_t kOffset = 3;  // entries before index 0 in the line
+  // Digits of kDigitBits bits: level L holds entries whose highest bit
+  // differing from last_ lies in digit L, one bucket per value of that digit.
+  static constexpr int kDigitBits = 6;  // 64 buckets a level: one mask word
+  static constexpr int kDigits = 1 << kDigitBits;
+  static constexpr int kLevels = (64 + kDigitBits - 1) / kDigitBits;
+  static constexpr std::int64_t kNoTime = std::numeric_limits<std::int64_t>::max();
 
-  void grow() {
-    const std::size_t cap = capacity_ == 0 ? 1024 - kOffset : 2 * (capacity_ + kOffset) - kOffset;
-    auto* raw = static_cast<QueueEntry*>(
-        ::operator new[]((cap + kOffset) * sizeof(QueueEntry), std::align_val_t{64}));
-    QueueEntry* data = raw + kOffset;
-    for (std::size_t i = 0; i < size_; ++i) data[i] = data_[i];
-    release();
-    raw_ = raw;
-    data_ = data;
-    capacity_ = cap;
-  }
-  void release() {
-    if (raw_ != nullptr) ::operator delete[](raw_, std::align_val_t{64});
-    raw_ = nullptr;
-    data_ = nullptr;
+  struct Bucket {
+    QueueEntry* data = nullptr;
+    std::uint32_t size = 0;
+    std::uint32_t capacity = 0;
+    std::int64_t min = kNoTime;  // smallest time in the bucket
+    std::uint32_t argmin = 0;    // where that time first sits
+  };
+
+  std::size_t lowest() const {
+    const int level = std::countr_zero(level_mask_);
+    return static_cast<std::size_t>(level * kDigits + std::countr_zero(digit_mask_[level]));
   }
 
-  QueueEntry* raw_ = nullptr;
-  QueueEntry* data_ = nullptr;
+  // REQUIRES: e.time_ns >= last_.
+  void place(const QueueEntry& e) {
+    const std::uint64_t diff =
+        static_cast<std::uint64_t>(e.time_ns) ^ static_cast<std::uint64_t>(last_);
+    if (diff == 0) {
+      near_.push_back(e);
+      if (near_.size() > 1) std::push_heap(near_.begin(), near_.end(), later);
+      return;
+    }
+    const int level = (63 - std::countl_zero(diff)) / kDigitBits;
+    const auto digit = static_cast<int>(
+        (static_cast<std::uint64_t>(e.time_ns) >> (level * kDigitBits)) & (kDigits - 1));
+    Bucket& b = buckets_[static_cast<std::size_t>(level * kDigits + digit)];
+    if (b.size == b.capacity) grow(b);
+    if (e.time_ns < b.min) {
+      b.min = e.time_ns;
+      b.argmin = b.size;
+    }
+    b.data[b.size++] = e;
+    digit_mask_[static_cast<std::size_t>(level)] |= std::uint64_t{1} << digit;
+    level_mask_ |= 1u << level;
+  }
+
+  // Makes bucket 0 non-empty. REQUIRES: !empty().
+  void settle() {
+    if (!near_.empty()) return;
+    const std::size_t index = lowest();
+    Bucket& from = buckets_[index];
+    last_ = from.min;
+    const std::uint32_t n = from.size;
+    from.size = 0;
+    from.min = kNoTime;
+    const auto level = index / kDigits;
+    digit_mask_[level] &= ~(std::uint64_t{1} << (index % kDigits));
+    if (digit_mask_[level] == 0) level_mask_ &= ~(1u << level);
+    // Every entry agrees with the new last_ above this level, so it lands in
+    // a lower level (or in bucket 0): never back in `from`.
+    for (std::uint32_t i = 0; i < n; ++i) place(from.data[i]);
+  }
+
+  static void grow(Bucket& b) {
+    const std::uint32_t capacity = b.capacity == 0 ? 16 : 2 * b.capacity;
+    void* data = std::realloc(b.data, capacity * sizeof(QueueEntry));
+    if (data == nullptr) throw std::bad_alloc();
+    b.data = static_cast<QueueEntry*>(data);
+    b.capacity = capacity;
+  }
+
+  // Restarts the buckets from a time before last_: the slow path for a push
+  // into the past of the most recent removal.
+  void rebase(std::int64_t time) {
+    std::vector<QueueEntry> all;
+    all.reserve(size_);
+    all.insert(all.end(), near_.begin(), near_.end());
+    for (const Bucket& b : buckets_) all.insert(all.end(), b.data, b.data + b.size);
+    const std::size_t n = size_;
+    clear();
+    size_ = n;
+    last_ = time;
+    for (const QueueEntry& e : all) place(e);
+  }
+
+  static bool later(const QueueEntry& a, const QueueEntry& b) { return entry_less(b, a); }
+
+  std::vector<QueueEntry> near_;  // bucket 0: the entries at time last_, a min-heap by key
+  std::array<Bucket, static_cast<std::size_t>(kLevels* kDigits)> buckets_{};
+  std::array<std::uint64_t, kLevels> digit_mask_{};  // bit d of [L]: bucket (L, d) is non-empty
+  std::uint32_t level_mask_ = 0;                     // bit L: some bucket of level L is non-empty
+  std::int64_t last_ = 0;
   std::size_t size_ = 0;
-  std::size_t capacity_ = 0;
 };
 
 }  // namespace waggle::core

@@ -14,16 +14,15 @@ Rng::Rng(std::uint64_t run_seed, std::string_view name, std::uint64_t index, std
   engine_ = pcg64(state, stream);
 }
 
-std::uint64_t Rng::below(std::uint64_t n) {
+// The rare branch of below(): the first product's low half fell under n, so
+// it may lie in the biased zone and is redrawn until it clears the threshold.
+__extension__ std::uint64_t Rng::below_slow(std::uint64_t n, unsigned __int128 m) {
   __extension__ using U128 = unsigned __int128;
-  U128 m = static_cast<U128>(next_u64()) * n;
+  const std::uint64_t threshold = (0 - n) % n;
   auto low = static_cast<std::uint64_t>(m);
-  if (low < n) {
-    const std::uint64_t threshold = (0 - n) % n;
-    while (low < threshold) {
-      m = static_cast<U128>(next_u64()) * n;
-      low = static_cast<std::uint64_t>(m);
-    }
+  while (low < threshold) {
+    m = static_cast<U128>(next_u64()) * n;
+    low = static_cast<std::uint64_t>(m);
   }
   return static_cast<std::uint64_t>(m >> 64);
 }

@@ -13,9 +13,8 @@
 // run owns its streams.
 
 #include <cstdint>
-#include <string_view>
-
 #include <pcg_random.hpp>
+#include <string_view>
 
 namespace waggle::core {
 
@@ -39,8 +38,8 @@ constexpr std::uint64_t mix64(std::uint64_t x) {
 
 // A stable 64-bit key for (seed, name, index, index2); used to derive streams
 // and for derived seeds (e.g. the seed of replication i).
-constexpr std::uint64_t stream_key(std::uint64_t seed, std::string_view name, std::uint64_t index = 0,
-                                   std::uint64_t index2 = 0) {
+constexpr std::uint64_t stream_key(std::uint64_t seed, std::string_view name,
+                                   std::uint64_t index = 0, std::uint64_t index2 = 0) {
   std::uint64_t h = mix64(seed);
   h = mix64(h ^ fnv1a64(name));
   h = mix64(h ^ index);
@@ -52,7 +51,8 @@ class Rng {
  public:
   // The stream for component `name` (e.g. "robot.motion"), instance `index`
   // (e.g. robot id), sub-index `index2` (e.g. the receiver of a link).
-  Rng(std::uint64_t run_seed, std::string_view name, std::uint64_t index = 0, std::uint64_t index2 = 0);
+  Rng(std::uint64_t run_seed, std::string_view name, std::uint64_t index = 0,
+      std::uint64_t index2 = 0);
 
   // Raw 64 random bits.
   std::uint64_t next_u64() { return engine_(); }
@@ -62,7 +62,13 @@ class Rng {
   // Uniform on [lo, hi).
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform01(); }
   // Unbiased uniform integer in [0, n) (Lemire's multiply-and-reject). REQUIRES: n > 0.
-  std::uint64_t below(std::uint64_t n);
+  std::uint64_t below(std::uint64_t n) {
+    __extension__ using U128 = unsigned __int128;
+    U128 m = static_cast<U128>(next_u64()) * n;
+    if (static_cast<std::uint64_t>(m) < n) [[unlikely]]
+      return below_slow(n, m);
+    return static_cast<std::uint64_t>(m >> 64);
+  }
   // Unbiased uniform integer in [lo, hi]. REQUIRES: lo <= hi.
   std::int64_t between(std::int64_t lo, std::int64_t hi);
   // True with probability p (p <= 0 never, p >= 1 always); one draw.
@@ -77,6 +83,8 @@ class Rng {
   double truncated_normal(double mean, double sd, double lo, double hi);
 
  private:
+  __extension__ std::uint64_t below_slow(std::uint64_t n, unsigned __int128 m);
+
   pcg64 engine_;
 };
 

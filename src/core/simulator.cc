@@ -2,12 +2,7 @@
 
 namespace waggle::core {
 
-std::uint32_t Simulator::alloc_slot() {
-  if (free_head_ != UINT32_MAX) {
-    const std::uint32_t slot = free_head_;
-    free_head_ = records_[slot].next_free;
-    return slot;
-  }
+std::uint32_t Simulator::grow_slots() {
   if (records_.size() > kSlotMask) throw_capacity("pending events (16M)");
   records_.emplace_back();
   return static_cast<std::uint32_t>(records_.size() - 1);
@@ -31,8 +26,14 @@ bool Simulator::cancel(EventHandle h) {
   return true;
 }
 
-void Simulator::execute_top(QueueEntry e) {
-  queue_.pop();
+void Simulator::execute_next() {
+  const QueueEntry e = queue_.pop();
+  // Start fetching the next event's record now: once the slot table outgrows
+  // the first-level caches (kPrefetchSlots), this hides most of the miss
+  // behind the current handler.
+  if (records_.size() > kPrefetchSlots && !queue_.empty()) {
+    __builtin_prefetch(&records_[queue_.next_key_hint() & kSlotMask]);
+  }
   const auto slot = static_cast<std::uint32_t>(e.key & kSlotMask);
   Record& r = records_[slot];
   void (*invoke)(void*) = r.invoke;
@@ -55,7 +56,7 @@ void Simulator::execute_top(QueueEntry e) {
 bool Simulator::step() {
   while (!queue_.empty()) {
     const std::uint64_t before = executed_;
-    execute_top(queue_.top());
+    execute_next();
     if (executed_ != before) return true;
   }
   return false;
@@ -64,9 +65,8 @@ bool Simulator::step() {
 void Simulator::run_until(Time until) {
   stopped_ = false;
   while (!queue_.empty() && !stopped_) {
-    const QueueEntry e = queue_.top();
-    if (e.time_ns > until.count_ns()) break;
-    execute_top(e);
+    if (queue_.top_time() > until.count_ns()) break;
+    execute_next();
   }
   if (!stopped_ && until != Time::max() && now_ < until) now_ = until;
 }

@@ -54,7 +54,7 @@ class Simulator {
   Time now() const { return now_; }
 
   // Schedules `fn()` at absolute time `at`. REQUIRES: at >= now() (else throws
-  // std::invalid_argument naming both times). O(log n).
+  // std::invalid_argument naming both times). O(1) (see event_queue.h).
   template <class F>
   EventHandle schedule_at(Time at, EventClass cls, F&& fn);
 
@@ -85,10 +85,7 @@ class Simulator {
   // Events scheduled and neither run nor cancelled.
   std::size_t pending() const { return queue_.size() - cancelled_in_queue_; }
 
-  void reserve(std::size_t events) {
-    queue_.reserve(events);
-    records_.reserve(events);
-  }
+  void reserve(std::size_t events) { records_.reserve(events); }
 
  private:
   struct alignas(16) Record {
@@ -103,10 +100,19 @@ class Simulator {
   static constexpr int kSeqBits = 37;
   static constexpr std::uint64_t kSlotMask = (std::uint64_t{1} << kSlotBits) - 1;
   static constexpr std::uint64_t kMaxSeq = (std::uint64_t{1} << kSeqBits) - 1;
+  static constexpr std::size_t kPrefetchSlots = 4096;  // 256 KiB of records
 
-  // Pops `e` (the queue top) and runs it unless cancelled.
-  void execute_top(QueueEntry e);
-  std::uint32_t alloc_slot();
+  // Pops the earliest queued event and runs it unless cancelled.
+  void execute_next();
+  std::uint32_t alloc_slot() {
+    if (free_head_ != UINT32_MAX) [[likely]] {
+      const std::uint32_t slot = free_head_;
+      free_head_ = records_[slot].next_free;
+      return slot;
+    }
+    return grow_slots();
+  }
+  std::uint32_t grow_slots();
   void free_slot(std::uint32_t slot);
   [[noreturn]] void throw_past(Time at) const;
   [[noreturn]] static void throw_capacity(const char* what);
@@ -126,10 +132,12 @@ class Simulator {
 template <class F>
 EventHandle Simulator::schedule_at(Time at, EventClass cls, F&& fn) {
   using Fn = std::decay_t<F>;
-  static_assert(sizeof(Fn) <= kInlineBytes, "event callable too large: capture less (a pointer and ids)");
+  static_assert(sizeof(Fn) <= kInlineBytes,
+                "event callable too large: capture less (a pointer and ids)");
   static_assert(alignof(Fn) <= 16, "event callable over-aligned");
-  static_assert(std::is_trivially_copyable_v<Fn> && std::is_trivially_destructible_v<Fn>,
-                "event callable must be trivially copyable and destructible (capture pointers and values)");
+  static_assert(
+      std::is_trivially_copyable_v<Fn> && std::is_trivially_destructible_v<Fn>,
+      "event callable must be trivially copyable and destructible (capture pointers and values)");
   static_assert(std::is_invocable_v<Fn&>, "event callable must be callable with no arguments");
   if (at < now_) throw_past(at);
   if (next_seq_ > kMaxSeq) throw_capacity("sequence numbers");

@@ -4,6 +4,11 @@
 // items (events) per second. Two baselines in the same binary:
 //   * std::priority_queue of std::function events (a common hand-rolled kernel);
 //   * a std::multimap keyed by (time, uid) (ns-3's default MapScheduler).
+// BM_QueueHold runs the same model on the bare future-event sets (no payloads):
+// the radix EventQueue the simulator uses, against the 4-ary HeapQueue it used
+// before.
+
+#include <benchmark/benchmark.h>
 
 #include <cstdint>
 #include <functional>
@@ -12,8 +17,8 @@
 #include <utility>
 #include <vector>
 
-#include <benchmark/benchmark.h>
-
+#include "core/event_queue.h"
+#include "core/heap_queue.h"
 #include "core/rng.h"
 #include "core/simulator.h"
 
@@ -34,8 +39,8 @@ struct HoldCtx {
 struct HoldEvent {
   HoldCtx* ctx;
   void operator()() const {
-    ctx->sim->schedule_in(Time::ns(static_cast<std::int64_t>(ctx->rng->below(2 * kMeanNs))), EventClass::kTick,
-                          HoldEvent{ctx});
+    ctx->sim->schedule_in(Time::ns(static_cast<std::int64_t>(ctx->rng->below(2 * kMeanNs))),
+                          EventClass::kTick, HoldEvent{ctx});
   }
 };
 
@@ -46,7 +51,8 @@ void BM_HoldWaggle(benchmark::State& state) {
   Rng rng(1, "bench.hold");
   HoldCtx ctx{&sim, &rng};
   for (std::size_t i = 0; i < n; ++i) {
-    sim.schedule_at(Time::ns(static_cast<std::int64_t>(rng.below(2 * kMeanNs))), EventClass::kTick, HoldEvent{&ctx});
+    sim.schedule_at(Time::ns(static_cast<std::int64_t>(rng.below(2 * kMeanNs))), EventClass::kTick,
+                    HoldEvent{&ctx});
   }
   // Warm up into the steady state of the hold model.
   for (std::size_t i = 0; i < 2 * n; ++i) sim.step();
@@ -78,9 +84,11 @@ void BM_HoldPriorityQueueStdFunction(benchmark::State& state) {
   auto* rngp = &rng;
   auto* bodyp = &body;
   body = [pqp, nowp, uidp, rngp, bodyp] {
-    pqp->push(PqEvent{*nowp + static_cast<std::int64_t>(rngp->below(2 * kMeanNs)), (*uidp)++, *bodyp});
+    pqp->push(
+        PqEvent{*nowp + static_cast<std::int64_t>(rngp->below(2 * kMeanNs)), (*uidp)++, *bodyp});
   };
-  for (std::size_t i = 0; i < n; ++i) pq.push(PqEvent{static_cast<std::int64_t>(rng.below(2 * kMeanNs)), uid++, body});
+  for (std::size_t i = 0; i < n; ++i)
+    pq.push(PqEvent{static_cast<std::int64_t>(rng.below(2 * kMeanNs)), uid++, body});
   auto step = [&] {
     PqEvent e = std::move(const_cast<PqEvent&>(pq.top()));
     pq.pop();
@@ -106,9 +114,11 @@ void BM_HoldMultimap(benchmark::State& state) {
   auto* rngp = &rng;
   auto* bodyp = &body;
   body = [ev, nowp, uidp, rngp, bodyp] {
-    ev->emplace(Key{*nowp + static_cast<std::int64_t>(rngp->below(2 * kMeanNs)), (*uidp)++}, *bodyp);
+    ev->emplace(Key{*nowp + static_cast<std::int64_t>(rngp->below(2 * kMeanNs)), (*uidp)++},
+                *bodyp);
   };
-  for (std::size_t i = 0; i < n; ++i) events.emplace(Key{static_cast<std::int64_t>(rng.below(2 * kMeanNs)), uid++}, body);
+  for (std::size_t i = 0; i < n; ++i)
+    events.emplace(Key{static_cast<std::int64_t>(rng.below(2 * kMeanNs)), uid++}, body);
   auto step = [&] {
     auto it = events.begin();
     now = it->first.first;
@@ -121,8 +131,42 @@ void BM_HoldMultimap(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 
+// Bare-queue hold: pop the minimum, push it back a random increment later.
+template <class Queue>
+waggle::core::QueueEntry pop_min(Queue& q) {
+  if constexpr (requires { q.top_time(); }) {
+    return q.pop();
+  } else {
+    const waggle::core::QueueEntry e = q.top();
+    q.pop();
+    return e;
+  }
+}
+
+template <class Queue>
+void BM_QueueHold(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  Queue q;
+  Rng rng(1, "bench.hold");
+  std::uint64_t seq = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    q.push({static_cast<std::int64_t>(rng.below(2 * kMeanNs)), seq++ << 24});
+  auto hold = [&] {
+    const waggle::core::QueueEntry e = pop_min(q);
+    q.push({e.time_ns + static_cast<std::int64_t>(rng.below(2 * kMeanNs)), seq++ << 24});
+  };
+  for (std::size_t i = 0; i < 2 * n; ++i) hold();
+  for (auto _ : state) hold();
+  state.SetItemsProcessed(state.iterations());
+}
+
 }  // namespace
 
+BENCHMARK_TEMPLATE(BM_QueueHold, waggle::core::EventQueue)
+    ->Arg(1'000)
+    ->Arg(100'000)
+    ->Arg(1'000'000);
+BENCHMARK_TEMPLATE(BM_QueueHold, waggle::core::HeapQueue)->Arg(1'000)->Arg(100'000)->Arg(1'000'000);
 BENCHMARK(BM_HoldWaggle)->Arg(1'000)->Arg(100'000)->Arg(1'000'000);
 BENCHMARK(BM_HoldPriorityQueueStdFunction)->Arg(1'000)->Arg(100'000)->Arg(1'000'000);
 BENCHMARK(BM_HoldMultimap)->Arg(1'000)->Arg(100'000)->Arg(1'000'000);
