@@ -41,6 +41,7 @@
 #include <functional>
 #include <limits>
 #include <new>
+#include <utility>
 #include <vector>
 
 #include "core/queue_entry.h"
@@ -147,10 +148,11 @@ class EventQueue {
         (static_cast<std::uint64_t>(e.time_ns) >> (level * kDigitBits)) & (kDigits - 1));
     Bucket& b = buckets_[static_cast<std::size_t>(level * kDigits + digit)];
     if (b.size == b.capacity) grow(b);
-    if (e.time_ns < b.min) {
-      b.min = e.time_ns;
-      b.argmin = b.size;
-    }
+    // Selects, not a branch: whether an entry is its bucket's earliest is a
+    // coin toss the predictor cannot learn.
+    const bool earliest = e.time_ns < b.min;
+    b.min = earliest ? e.time_ns : b.min;
+    b.argmin = earliest ? b.size : b.argmin;
     b.data[b.size++] = e;
     digit_mask_[static_cast<std::size_t>(level)] |= std::uint64_t{1} << digit;
     level_mask_ |= 1u << level;
@@ -167,10 +169,13 @@ class EventQueue {
     from.min = kNoTime;
     const auto level = index / kDigits;
     digit_mask_[level] &= ~(std::uint64_t{1} << (index % kDigits));
-    if (digit_mask_[level] == 0) level_mask_ &= ~(1u << level);
-    // Every entry agrees with the new last_ above this level, so it lands in
-    // a lower level (or in bucket 0): never back in `from`.
-    for (std::uint32_t i = 0; i < n; ++i) place(from.data[i]);
+    level_mask_ &= ~(static_cast<std::uint32_t>(digit_mask_[level] == 0) << level);
+    // The earliest entry goes to bucket 0 directly, the rest are placed anew;
+    // they all agree with the new last_ above this level, so they land in a
+    // lower level (or in bucket 0 if they tie): never back in `from`.
+    std::swap(from.data[from.argmin], from.data[n - 1]);
+    near_.push_back(from.data[n - 1]);
+    for (std::uint32_t i = 0; i + 1 < n; ++i) place(from.data[i]);
   }
 
   static void grow(Bucket& b) {
