@@ -36,14 +36,17 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
 find_path(PCG_INCLUDE_DIR pcg_random.hpp REQUIRED)
 
-# Version and git commit, baked into the binary for `waggle --version` and run summaries.
-execute_process(COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE WAGGLE_GIT_COMMIT
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT WAGGLE_GIT_COMMIT)
-  set(WAGGLE_GIT_COMMIT "unknown")
-endif()
-configure_file(src/core/version.h.in ${CMAKE_BINARY_DIR}/generated/waggle/version.h @ONLY)
+# Version and git commit, baked into the binary for `waggle --version` and run
+# summaries. The commit is read at every build, not only at configure time;
+# the header changes (and two files recompile) only when the commit does.
+set(WAGGLE_VERSION_ARGS -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DIN=${CMAKE_SOURCE_DIR}/src/core/version.h.in
+  -DOUT=${CMAKE_BINARY_DIR}/generated/waggle/version.h -DPROJECT_VERSION=${PROJECT_VERSION}
+  -P ${CMAKE_SOURCE_DIR}/src/core/version.cmake)
+execute_process(COMMAND ${CMAKE_COMMAND} ${WAGGLE_VERSION_ARGS})
+add_custom_target(waggle_version
+  COMMAND ${CMAKE_COMMAND} ${WAGGLE_VERSION_ARGS}
+  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/waggle/version.h
+  VERBATIM)
 
 add_subdirectory(src/core)
 add_subdirectory(net)

@@ -6,3 +6,4 @@ add_library(waggle_core
 )
 target_include_directories(waggle_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated ${PCG_INCLUDE_DIR})
 target_link_libraries(waggle_core PUBLIC waggle_options)
+add_dependencies(waggle_core waggle_version)
