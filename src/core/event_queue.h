@@ -170,12 +170,9 @@ class EventQueue {
     const auto level = index / kDigits;
     digit_mask_[level] &= ~(std::uint64_t{1} << (index % kDigits));
     level_mask_ &= ~(static_cast<std::uint32_t>(digit_mask_[level] == 0) << level);
-    // The earliest entry goes to bucket 0 directly, the rest are placed anew;
-    // they all agree with the new last_ above this level, so they land in a
-    // lower level (or in bucket 0 if they tie): never back in `from`.
-    std::swap(from.data[from.argmin], from.data[n - 1]);
-    near_.push_back(from.data[n - 1]);
-    for (std::uint32_t i = 0; i + 1 < n; ++i) place(from.data[i]);
+    // Every entry agrees with the new last_ above this level, so it lands in
+    // a lower level (or in bucket 0): never back in `from`.
+    for (std::uint32_t i = 0; i < n; ++i) place(from.data[i]);
   }
 
   static void grow(Bucket& b) {
