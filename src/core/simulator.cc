@@ -28,12 +28,10 @@ bool Simulator::cancel(EventHandle h) {
 
 void Simulator::execute_next() {
   const QueueEntry e = queue_.pop();
-  // Start fetching the next event's record now: once the slot table outgrows
-  // the first-level caches (kPrefetchSlots), this hides most of the miss
-  // behind the current handler.
-  if (records_.size() > kPrefetchSlots && !queue_.empty()) {
-    __builtin_prefetch(&records_[queue_.next_key_hint() & kSlotMask]);
-  }
+  // Start fetching the next event's record now: past about 700 pending events
+  // the slot table outgrows the first-level cache, and this hides most of
+  // the miss behind the current handler.
+  if (!queue_.empty()) __builtin_prefetch(&records_[queue_.next_key_hint() & kSlotMask]);
   const auto slot = static_cast<std::uint32_t>(e.key & kSlotMask);
   Record& r = records_[slot];
   void (*invoke)(void*) = r.invoke;

@@ -100,7 +100,6 @@ class Simulator {
   static constexpr int kSeqBits = 37;
   static constexpr std::uint64_t kSlotMask = (std::uint64_t{1} << kSlotBits) - 1;
   static constexpr std::uint64_t kMaxSeq = (std::uint64_t{1} << kSeqBits) - 1;
-  static constexpr std::size_t kPrefetchSlots = 4096;  // 256 KiB of records
 
   // Pops the earliest queued event and runs it unless cancelled.
   void execute_next();
