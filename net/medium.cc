@@ -215,28 +215,47 @@ const MediumCounters& Medium::counters() const {
   return counters_;
 }
 
-std::uint32_t Medium::batch_for(std::int64_t arrival_ns) {
+std::uint32_t Medium::recent_batch(std::int64_t arrival_ns) const {
   for (auto it = recent_batches_.rbegin(); it != recent_batches_.rend(); ++it) {
     if (it->first == arrival_ns) return it->second;
   }
-  std::uint32_t b = free_batch_;
-  if (b != kNone) {
-    free_batch_ = batches_[b].next_free;
+  return kNone;
+}
+
+std::uint32_t Medium::open_batch(std::int64_t arrival_ns, const Item* first) {
+  std::uint32_t b;
+  if (!free_batches_.empty()) {
+    b = free_batches_.back();
+    free_batches_.pop_back();
   } else {
     b = static_cast<std::uint32_t>(batches_.size());
     batches_.emplace_back();
+    if (filled_.size() * 64 < batches_.size()) filled_.push_back(0);
   }
-  batches_[b].arrival_ns = arrival_ns;
-  batches_[b].next_free = kNone;
   if (recent_batches_.size() == kRecentBatches) recent_batches_.erase(recent_batches_.begin());
   recent_batches_.emplace_back(arrival_ns, b);
-  sim_.schedule_at(core::Time::ns(arrival_ns), core::EventClass::kDelivery,
-                   [this, b] { deliver(b); });
+  if (first != nullptr) {
+    sim_.schedule_at(core::Time::ns(arrival_ns), core::EventClass::kDelivery,
+                     [this, b, it = *first] { deliver_first(b, it); });
+  } else {
+    sim_.schedule_at(core::Time::ns(arrival_ns), core::EventClass::kDelivery,
+                     [this, b] { deliver(b); });
+  }
   return b;
 }
 
 void Medium::add_item(std::int64_t arrival_ns, const Item& item, core::Time airtime) {
-  const std::uint32_t b = batch_for(arrival_ns);
+  std::uint32_t b = recent_batch(arrival_ns);
+  if (b == kNone) {
+    if (airtime <= core::Time{}) {
+      open_batch(arrival_ns, &item);  // the event carries the frame
+      return;
+    }
+    // A colliding frame may be killed after it is queued, so it lives in the
+    // batch where collide_at can reach it.
+    b = open_batch(arrival_ns, nullptr);
+  }
+  filled_[b / 64] |= std::uint64_t{1} << (b % 64);
   std::vector<Item>& items = batches_[b].items;
   const auto index = static_cast<std::uint32_t>(items.size());
   items.push_back(item);
@@ -253,25 +272,24 @@ void Medium::collide_at(NodeId receiver, std::int64_t start_ns, std::int64_t end
   // Frames that ended by now cannot overlap a frame starting at or after now.
   std::erase_if(air, [now](const Airborne& a) { return a.end_ns <= now; });
   bool hit = false;
-  auto kill = [this](std::uint32_t b, std::uint32_t i) {
+  auto kill = [this](std::uint32_t b, std::uint32_t i, std::int64_t arrival_ns) {
     Item& it = batches_[b].items[i];
     it.alive = false;
     ++counters_.collided;
     if (trace_)
-      trace_row(it.sent_ns, it.sender, it.receiver, "collided", "collide",
-                batches_[b].arrival_ns - it.sent_ns);
+      trace_row(it.sent_ns, it.sender, it.receiver, "collided", "collide", arrival_ns - it.sent_ns);
   };
   for (Airborne& a : air) {
     if (a.start_ns < end_ns && start_ns < a.end_ns) {
       hit = true;
       if (a.batch != kNone) {
-        kill(a.batch, a.item);
+        kill(a.batch, a.item, a.end_ns);
         a.batch = kNone;
       }
     }
   }
   if (hit) {
-    kill(batch, item);
+    kill(batch, item, end_ns);
     air.push_back(Airborne{start_ns, end_ns, kNone, 0});
   } else {
     air.push_back(Airborne{start_ns, end_ns, batch, item});
@@ -311,7 +329,10 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
     if (k > 0) {
       // 4 bytes per link, the frame once per broadcast: at tens of neighbours
       // the batch stays in cache.
-      Batch& batch = batches_[batch_for(arrival)];
+      std::uint32_t b = recent_batch(arrival);
+      if (b == kNone) b = open_batch(arrival, nullptr);
+      filled_[b / 64] |= std::uint64_t{1} << (b % 64);
+      Batch& batch = batches_[b];
       Cast& c = batch.casts.emplace_back();
       c.bytes = frame;
       c.sender = s;
@@ -357,7 +378,8 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
 
 void Medium::deliver(std::uint32_t b) {
   Batch& batch = batches_[b];
-  const core::Time arrived = core::Time::ns(batch.arrival_ns);
+  const core::Time arrived = sim_.now();
+  const std::int64_t arrival_ns = arrived.count_ns();
   for (const Cast& c : batch.casts) {
     const NodeId* r = batch.receivers.data() + c.first;
     for (std::uint32_t i = 0; i < c.count; ++i) {
@@ -368,30 +390,49 @@ void Medium::deliver(std::uint32_t b) {
     counters_.delivered += c.count;
     if (trace_) {
       for (std::uint32_t i = 0; i < c.count; ++i) {
-        trace_row(c.sent_ns, c.sender, r[i], "delivered", "", batch.arrival_ns - c.sent_ns);
+        trace_row(c.sent_ns, c.sender, r[i], "delivered", "", arrival_ns - c.sent_ns);
       }
     }
   }
-  batch.casts.clear();
-  batch.receivers.clear();
-  for (const Item& it : batch.items) {
-    if (!it.alive) continue;
-    Received& in = ports_[it.receiver]->inbox_.emplace_back();
-    in.bytes = it.bytes;
-    in.arrived = arrived;
-    ++counters_.delivered;
-    if ((it.flags & kItemCorrupted) != 0) ++counters_.corrupted;
-    if (trace_) {
-      static constexpr std::string_view kCause[] = {"", "corrupt", "duplicate",
-                                                    "corrupt+duplicate"};
-      trace_row(it.sent_ns, it.sender, it.receiver, "delivered", kCause[it.flags & 3],
-                batch.arrival_ns - it.sent_ns);
-    }
+  for (const Item& it : batch.items) deliver_item(it, arrival_ns);
+  release(b);
+}
+
+void Medium::deliver_first(std::uint32_t b, const Item& first) {
+  const std::int64_t arrival_ns = sim_.now().count_ns();
+  deliver_item(first, arrival_ns);
+  if ((filled_[b / 64] >> (b % 64)) & 1) {
+    for (const Item& it : batches_[b].items) deliver_item(it, arrival_ns);
   }
-  batch.items.clear();
+  release(b);
+}
+
+void Medium::deliver_item(const Item& it, std::int64_t arrival_ns) {
+  if (!it.alive) return;
+  Received& in = ports_[it.receiver]->inbox_.emplace_back();
+  in.bytes = it.bytes;
+  in.arrived = core::Time::ns(arrival_ns);
+  ++counters_.delivered;
+  if ((it.flags & kItemCorrupted) != 0) ++counters_.corrupted;
+  if (trace_) {
+    static constexpr std::string_view kCause[] = {"", "corrupt", "duplicate", "corrupt+duplicate"};
+    trace_row(it.sent_ns, it.sender, it.receiver, "delivered", kCause[it.flags & 3],
+              arrival_ns - it.sent_ns);
+  }
+}
+
+void Medium::release(std::uint32_t b) {
+  std::uint64_t& word = filled_[b / 64];
+  const std::uint64_t bit = std::uint64_t{1} << (b % 64);
+  if ((word & bit) != 0) {
+    Batch& batch = batches_[b];
+    batch.casts.clear();
+    batch.receivers.clear();
+    batch.items.clear();
+    word &= ~bit;
+  }
   std::erase_if(recent_batches_, [b](const auto& e) { return e.second == b; });
-  batch.next_free = free_batch_;
-  free_batch_ = b;
+  free_batches_.push_back(b);
 }
 
 void Medium::trace_row(std::int64_t sent_ns, NodeId sender, NodeId receiver,

@@ -153,9 +153,7 @@ class Medium {
     std::uint32_t count = 0;
     std::int64_t sent_ns = 0;
   };
-  struct Batch {  // frames sharing one arrival time
-    std::int64_t arrival_ns = 0;
-    std::uint32_t next_free = UINT32_MAX;
+  struct Batch {                    // frames sharing one arrival time
     std::vector<Item> items;        // one per link (channels with per-link verdicts)
     std::vector<Cast> casts;        // one per broadcast (deterministic channels)
     std::vector<NodeId> receivers;  // 4 bytes per link for the casts
@@ -168,9 +166,16 @@ class Medium {
   };
   class Grid;
 
-  std::uint32_t batch_for(std::int64_t arrival_ns);
+  // The pending batch arriving at arrival_ns among the recent ones, or none.
+  std::uint32_t recent_batch(std::int64_t arrival_ns) const;
+  // A new batch and its delivery event. With `first`, the event itself
+  // carries that frame and the batch stays untouched unless others join it.
+  std::uint32_t open_batch(std::int64_t arrival_ns, const Item* first);
   void add_item(std::int64_t arrival_ns, const Item& item, core::Time airtime);
   void deliver(std::uint32_t batch);
+  void deliver_first(std::uint32_t batch, const Item& first);
+  void deliver_item(const Item& it, std::int64_t arrival_ns);
+  void release(std::uint32_t batch);
   void collide_at(NodeId receiver, std::int64_t start_ns, std::int64_t end_ns, std::uint32_t batch,
                   std::uint32_t item);
   void trace_row(std::int64_t sent_ns, NodeId sender, NodeId receiver, std::string_view verdict,
@@ -185,8 +190,14 @@ class Medium {
   std::vector<RadioPort*> ports_;
   std::vector<Pos> pos_;
   std::unique_ptr<Grid> grid_;
+  // Batch storage is touched only when a batch has more than the frame its
+  // event carries: with per-link jitter nearly every arrival time is unique,
+  // and hundreds of thousands of batches in flight would otherwise cost a
+  // cache miss or two per delivery. filled_ has bit b set when batch b holds
+  // frames; the free list is a separate stack for the same reason.
   std::vector<Batch> batches_;
-  std::uint32_t free_batch_ = UINT32_MAX;
+  std::vector<std::uint64_t> filled_;
+  std::vector<std::uint32_t> free_batches_;
   // The most recently made pending batches, (arrival, batch), newest last: a
   // frame whose arrival time matches joins that batch (after its items, so
   // per-receiver order stays send order); others get a new batch.
