@@ -12,8 +12,7 @@ void Simulator::free_slot(std::uint32_t slot) {
   Record& r = records_[slot];
   r.invoke = nullptr;
   ++r.generation;  // stale handles no longer match
-  r.next_free = free_head_;
-  free_head_ = slot;
+  free_slots_.push_back(slot);
 }
 
 bool Simulator::cancel(EventHandle h) {

@@ -85,13 +85,15 @@ class Simulator {
   // Events scheduled and neither run nor cancelled.
   std::size_t pending() const { return queue_.size() - cancelled_in_queue_; }
 
-  void reserve(std::size_t events) { records_.reserve(events); }
+  void reserve(std::size_t events) {
+    records_.reserve(events);
+    free_slots_.reserve(events);
+  }
 
  private:
   struct alignas(16) Record {
     void (*invoke)(void* storage) = nullptr;  // nullptr: free or cancelled
     std::uint32_t generation = 0;
-    std::uint32_t next_free = UINT32_MAX;
     alignas(16) unsigned char storage[kInlineBytes];
   };
   static_assert(sizeof(Record) == 64);
@@ -104,9 +106,9 @@ class Simulator {
   // Pops the earliest queued event and runs it unless cancelled.
   void execute_next();
   std::uint32_t alloc_slot() {
-    if (free_head_ != UINT32_MAX) [[likely]] {
-      const std::uint32_t slot = free_head_;
-      free_head_ = records_[slot].next_free;
+    if (!free_slots_.empty()) [[likely]] {
+      const std::uint32_t slot = free_slots_.back();
+      free_slots_.pop_back();
       return slot;
     }
     return grow_slots();
@@ -118,7 +120,10 @@ class Simulator {
 
   EventQueue queue_;
   std::vector<Record> records_;
-  std::uint32_t free_head_ = UINT32_MAX;
+  // Free slots as a stack of ids, not a list threaded through the records:
+  // when one event schedules many (a broadcast's deliveries), walking such a
+  // list would miss the cache once per event in a large table.
+  std::vector<std::uint32_t> free_slots_;
   Time now_;
   std::uint64_t next_seq_ = 0;
   std::uint64_t executed_ = 0;
