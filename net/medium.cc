@@ -255,7 +255,7 @@ void Medium::add_item(std::int64_t arrival_ns, const Item& item, core::Time airt
     // batch where collide_at can reach it.
     b = open_batch(arrival_ns, nullptr);
   }
-  filled_[b / 64] |= std::uint64_t{1} << (b % 64);
+  mark_filled(b);
   std::vector<Item>& items = batches_[b].items;
   const auto index = static_cast<std::uint32_t>(items.size());
   items.push_back(item);
@@ -331,7 +331,7 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
       // the batch stays in cache.
       std::uint32_t b = recent_batch(arrival);
       if (b == kNone) b = open_batch(arrival, nullptr);
-      filled_[b / 64] |= std::uint64_t{1} << (b % 64);
+      mark_filled(b);
       Batch& batch = batches_[b];
       Cast& c = batch.casts.emplace_back();
       c.bytes = frame;
@@ -401,7 +401,7 @@ void Medium::deliver(std::uint32_t b) {
 void Medium::deliver_first(std::uint32_t b, const Item& first) {
   const std::int64_t arrival_ns = sim_.now().count_ns();
   deliver_item(first, arrival_ns);
-  if ((filled_[b / 64] >> (b % 64)) & 1) {
+  if (is_filled(b)) {
     for (const Item& it : batches_[b].items) deliver_item(it, arrival_ns);
   }
   release(b);
@@ -422,14 +422,12 @@ void Medium::deliver_item(const Item& it, std::int64_t arrival_ns) {
 }
 
 void Medium::release(std::uint32_t b) {
-  std::uint64_t& word = filled_[b / 64];
-  const std::uint64_t bit = std::uint64_t{1} << (b % 64);
-  if ((word & bit) != 0) {
+  if (is_filled(b)) {
     Batch& batch = batches_[b];
     batch.casts.clear();
     batch.receivers.clear();
     batch.items.clear();
-    word &= ~bit;
+    filled_[b / 64] &= ~(std::uint64_t{1} << (b % 64));
   }
   std::erase_if(recent_batches_, [b](const auto& e) { return e.second == b; });
   free_batches_.push_back(b);

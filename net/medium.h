@@ -176,6 +176,8 @@ class Medium {
   void deliver_first(std::uint32_t batch, const Item& first);
   void deliver_item(const Item& it, std::int64_t arrival_ns);
   void release(std::uint32_t batch);
+  void mark_filled(std::uint32_t b) { filled_[b / 64] |= std::uint64_t{1} << (b % 64); }
+  bool is_filled(std::uint32_t b) const { return ((filled_[b / 64] >> (b % 64)) & 1) != 0; }
   void collide_at(NodeId receiver, std::int64_t start_ns, std::int64_t end_ns, std::uint32_t batch,
                   std::uint32_t item);
   void trace_row(std::int64_t sent_ns, NodeId sender, NodeId receiver, std::string_view verdict,
