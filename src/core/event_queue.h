@@ -38,10 +38,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
-#include <functional>
 #include <limits>
 #include <new>
-#include <utility>
 #include <vector>
 
 #include "core/queue_entry.h"
