@@ -72,12 +72,6 @@ class EventQueue {
     return b.data[b.argmin].key;
   }
 
-  // The smallest entry. REQUIRES: !empty().
-  QueueEntry top() {
-    settle();
-    return near_.front();
-  }
-
   void push(QueueEntry e) {
     if (e.time_ns < last_) {
       if (size_ == 0) {
