@@ -12,11 +12,12 @@
 // of any level above L, so the lowest non-empty bucket, found from two masks,
 // holds the minimum. Buckets are unsorted arrays. When bucket 0 is empty, the
 // lowest bucket is emptied: `last` becomes its smallest time (kept per bucket)
-// and each of its entries moves to a lower level. An entry thus moves at most
-// 11 times and in practice once per 6-bit digit of its delay (three or four
-// times for a millisecond), each move a sequential append: no comparisons
-// between entries, and past the caches the traffic is streaming rather than a
-// miss per level of a heap.
+// and each of its entries moves to a lower level; a bucket holding a single
+// entry is popped directly instead, since that entry is the minimum. An entry
+// thus moves at most 11 times and in practice once per 6-bit digit of its
+// delay (two or three times for a millisecond), each move a sequential append:
+// no comparisons between entries, and past the caches the traffic is
+// streaming rather than a miss per level of a heap.
 //
 // Bucket 0 holds the entries of one instant as a small binary heap ordered by
 // key, so equal times still leave in (class, first in, first out) order (see
@@ -86,7 +87,19 @@ class EventQueue {
 
   // Removes and returns the smallest entry. REQUIRES: !empty().
   QueueEntry pop() {
-    settle();
+    if (near_.empty()) {
+      const std::size_t index = lowest();
+      Bucket& b = buckets_[index];
+      if (b.size == 1) {
+        // A lone entry is the minimum: take it without moving it to bucket 0.
+        // Its time becomes last_, which leaves every other entry's bucket valid.
+        last_ = b.min;
+        unlink(b, index);
+        --size_;
+        return b.data[0];
+      }
+      settle(index);
+    }
     const QueueEntry e = near_.front();
     if (near_.size() > 1) std::pop_heap(near_.begin(), near_.end(), later);
     near_.pop_back();
@@ -150,18 +163,22 @@ class EventQueue {
     level_mask_ |= 1u << level;
   }
 
-  // Makes bucket 0 non-empty. REQUIRES: !empty().
-  void settle() {
-    if (!near_.empty()) return;
-    const std::size_t index = lowest();
-    Bucket& from = buckets_[index];
-    last_ = from.min;
-    const std::uint32_t n = from.size;
-    from.size = 0;
-    from.min = kNoTime;
+  // Marks bucket `index` empty.
+  void unlink(Bucket& b, std::size_t index) {
+    b.size = 0;
+    b.min = kNoTime;
     const auto level = index / kDigits;
     digit_mask_[level] &= ~(std::uint64_t{1} << (index % kDigits));
     level_mask_ &= ~(static_cast<std::uint32_t>(digit_mask_[level] == 0) << level);
+  }
+
+  // Empties the lowest bucket, `index`, into lower levels and bucket 0.
+  // REQUIRES: bucket 0 is empty and `index` == lowest().
+  void settle(std::size_t index) {
+    Bucket& from = buckets_[index];
+    last_ = from.min;
+    const std::uint32_t n = from.size;
+    unlink(from, index);
     // Every entry agrees with the new last_ above this level, so it lands in
     // a lower level (or in bucket 0): never back in `from`.
     for (std::uint32_t i = 0; i < n; ++i) place(from.data[i]);
