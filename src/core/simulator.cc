@@ -25,7 +25,7 @@ bool Simulator::cancel(EventHandle h) {
   return true;
 }
 
-void Simulator::execute_next() {
+bool Simulator::execute_next() {
   const QueueEntry e = queue_.pop();
   // Start fetching the next event's record now: past about 700 pending events
   // the slot table outgrows the first-level cache, and this hides most of
@@ -37,24 +37,27 @@ void Simulator::execute_next() {
   if (invoke == nullptr) {  // cancelled
     --cancelled_in_queue_;
     free_slot(slot);
-    return;
+    return false;
   }
   // Copy the callable out and free its slot before running it: the handler
   // may schedule (reusing this slot, or growing the table).
   alignas(16) unsigned char local[kInlineBytes];
   std::memcpy(local, r.storage, kInlineBytes);
-  free_slot(slot);
+  r.invoke = nullptr;
+  ++r.generation;                             // stale handles no longer match
+  if (spare_slot_ != kNoSlot) [[unlikely]] {  // the last handler scheduled nothing
+    free_slots_.push_back(spare_slot_);
+  }
+  spare_slot_ = slot;
   now_ = Time::ns(e.time_ns);
-  ++executed_;
   ++executed_by_class_[e.key >> (kSeqBits + kSlotBits)];
   invoke(local);
+  return true;
 }
 
 bool Simulator::step() {
   while (!queue_.empty()) {
-    const std::uint64_t before = executed_;
-    execute_next();
-    if (executed_ != before) return true;
+    if (execute_next()) return true;
   }
   return false;
 }

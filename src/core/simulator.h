@@ -79,7 +79,11 @@ class Simulator {
   // Makes run()/run_until() return after the current event.
   void stop() { stopped_ = true; }
 
-  std::uint64_t executed() const { return executed_; }
+  std::uint64_t executed() const {
+    std::uint64_t total = 0;
+    for (const std::uint64_t n : executed_by_class_) total += n;
+    return total;
+  }
   std::uint64_t executed(EventClass cls) const { return executed_by_class_[static_cast<int>(cls)]; }
   std::uint64_t cancelled() const { return cancelled_total_; }
   // Events scheduled and neither run nor cancelled.
@@ -103,10 +107,18 @@ class Simulator {
   static constexpr std::uint64_t kSlotMask = (std::uint64_t{1} << kSlotBits) - 1;
   static constexpr std::uint64_t kMaxSeq = (std::uint64_t{1} << kSeqBits) - 1;
 
-  // Pops the earliest queued event and runs it unless cancelled.
-  void execute_next();
+  static constexpr std::uint32_t kNoSlot = UINT32_MAX;
+
+  // Pops the earliest queued event and runs it unless cancelled. Returns
+  // whether it ran.
+  bool execute_next();
   std::uint32_t alloc_slot() {
-    if (!free_slots_.empty()) [[likely]] {
+    if (spare_slot_ != kNoSlot) [[likely]] {
+      const std::uint32_t slot = spare_slot_;
+      spare_slot_ = kNoSlot;
+      return slot;
+    }
+    if (!free_slots_.empty()) {
       const std::uint32_t slot = free_slots_.back();
       free_slots_.pop_back();
       return slot;
@@ -124,9 +136,13 @@ class Simulator {
   // when one event schedules many (a broadcast's deliveries), walking such a
   // list would miss the cache once per event in a large table.
   std::vector<std::uint32_t> free_slots_;
+  // A free slot kept off free_slots_: the slot of the event last run, so that
+  // its handler's first schedule takes it back without touching the stack
+  // (most handlers schedule a successor). kNoSlot once taken; if the handler
+  // took none, the next event puts it on the stack.
+  std::uint32_t spare_slot_ = kNoSlot;
   Time now_;
   std::uint64_t next_seq_ = 0;
-  std::uint64_t executed_ = 0;
   std::array<std::uint64_t, kEventClassCount> executed_by_class_{};
   std::uint64_t cancelled_total_ = 0;
   std::size_t cancelled_in_queue_ = 0;
