@@ -1,36 +1,41 @@
 #pragma once
-// EventQueue: the simulator's future-event set, a radix heap on event time.
+// EventQueue: the simulator's future-event set, a timing wheel in front of
+// radix heaps (radix_queue.h), with a slot width that adapts to the workload.
 //
-// A discrete-event kernel only removes the earliest event and never schedules
-// before the current time, so the times it removes never decrease. A radix
-// heap (Ahuja, Mehlhorn, Orlin and Tarjan, 1990) exploits exactly that. With
-// `last` the time of the most recent removal, an entry of time t lives
-//   * in bucket 0 if t == last;
-//   * else in bucket (L, d), where digit L (6 bits: bits 6L..6L+5) holds the
-//     highest bit in which t and last differ, and d is t's value of digit L.
-// Every entry of (L, d) is earlier than every entry of (L, d') for d < d', and
-// of any level above L, so the lowest non-empty bucket, found from two masks,
-// holds the minimum. Buckets are unsorted arrays. When bucket 0 is empty, the
-// lowest bucket is emptied: `last` becomes its smallest time (kept per bucket)
-// and each of its entries moves to a lower level; a bucket holding a single
-// entry is popped directly instead, since that entry is the minimum. An entry
-// thus moves at most 11 times and in practice once per 6-bit digit of its
-// delay (two or three times for a millisecond), each move a sequential append:
-// no comparisons between entries, and past the caches the traffic is
-// streaming rather than a miss per level of a heap.
+// Time is cut into slots of 2^width ns; `cur` is the slot being served. An
+// entry of slot s lives
+//   * in the served slot if s <= cur (s < cur only for a push before the
+//     latest removal, which the simulator never makes);
+//   * in the wheel if cur < s < cur + kSlots: an unsorted array per slot, at
+//     index s mod kSlots, with a bitmap of non-empty slots and a summary word
+//     over the bitmap;
+//   * in `far_`, a radix heap, if s >= cur + kSlots.
+// Every wheel entry is later than every entry of the served slot and earlier
+// than every entry of `far_`. When the served slot runs dry, cur advances to
+// the next non-empty slot (two count-trailing-zeros over the bitmap), the
+// entries of `far_` that the advance brought within the wheel's reach move
+// onto it, and the new slot's entries move into the served slot. The served
+// slot is a binary heap by (time, key) if it held at most kCrowded entries
+// when drained, else a radix heap, whose cost per entry does not grow with
+// the count. Both order equal times by key, so ties keep (class, first in,
+// first out) order (queue_entry.h).
 //
-// Bucket 0 holds the entries of one instant as a small binary heap ordered by
-// key, so equal times still leave in (class, first in, first out) order (see
-// queue_entry.h). An entry pushed at time == last goes straight there,
-// whatever its class.
+// An entry whose delay is within the wheel's reach, kSlots * 2^width ns, thus
+// moves twice (onto its slot, then into the served slot) however far ahead it
+// is, where a radix heap alone moves it once per 6-bit digit of its delay.
+// The width adapts. Every max(kTuneEpoch, size()) removals the queue looks at
+// what it saw since the last look and, if the width should change by a step,
+// rebuilds itself around the new one (O(size()), so O(1) amortised):
+//   * one step wider if more than 1 push in 8 overshot the reach into `far_`;
+//   * one step narrower if removals at distinct times outnumbered advances of
+//     cur more than twice over (slots hold several distinct times) and a
+//     reach of half would still have held at least 15 pushes in 16.
+// The two rules cannot undo each other's step: after a widening, half the
+// new reach is the old reach, which more than 1 push in 8 overshot.
 //
-// `last` starts at 0. Pushing a time before `last` into a non-empty queue is
-// allowed but slow (every entry is re-bucketed, O(n)). The simulator never does
-// it: it refuses the past, and `last` never passes its clock while events are
-// pending.
-//
-// Complexity: push O(1) (plus O(log m) for m entries at the current instant);
-// pop amortised O(digits of the delay), top_time and next_key_hint O(1).
+// Complexity: push O(1); pop amortised O(1) for delays within the reach, plus
+// the radix cost of entries beyond it and in crowded slots; top_time and
+// next_key_hint amortised O(1) (they may advance cur, so they are not const).
 // Not thread-safe.
 
 #include <algorithm>
@@ -39,181 +44,251 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
-#include <limits>
 #include <new>
 #include <vector>
 
 #include "core/queue_entry.h"
+#include "core/radix_queue.h"
 
 namespace waggle::core {
 
 class EventQueue {
  public:
+  static constexpr int kSlotBits = 11;
+  static constexpr std::int64_t kSlots = std::int64_t{1} << kSlotBits;
+  static constexpr int kInitialWidth = 10;  // 1.024 us slots: a 2.1 ms reach
+  static constexpr int kMaxWidth = 40;      // 18-minute slots: a 26-day reach
+  static constexpr std::uint64_t kTuneEpoch = 4096;
+  static constexpr std::uint32_t kCrowded = 32;
+
   EventQueue() = default;
   EventQueue(const EventQueue&) = delete;
   EventQueue& operator=(const EventQueue&) = delete;
   ~EventQueue() {
-    for (Bucket& b : buckets_) std::free(b.data);
+    for (Slot& s : slots_) std::free(s.data);
   }
 
   bool empty() const { return size_ == 0; }
   std::size_t size() const { return size_; }
+  // log2 of the slot width in nanoseconds, as adapted so far.
+  int slot_width_log2() const { return width_; }
 
-  // Time of the smallest entry, without moving anything. REQUIRES: !empty().
-  std::int64_t top_time() const {
-    return !near_.empty() ? near_.front().time_ns : buckets_[lowest()].min;
+  // Time of the smallest entry. REQUIRES: !empty().
+  std::int64_t top_time() {
+    settle();
+    return crowded_ ? crowd_.top_time() : now_.front().time_ns;
   }
 
-  // The key of the entry most likely to leave next, without moving anything:
-  // exact unless several pending entries share the smallest time. For
-  // prefetching that event's payload a whole event ahead. REQUIRES: !empty().
-  std::uint64_t next_key_hint() const {
-    if (!near_.empty()) return near_.front().key;
-    const Bucket& b = buckets_[lowest()];
-    return b.data[b.argmin].key;
+  // The key of the entry most likely to leave next (exact unless several
+  // entries share the smallest time), for prefetching its payload.
+  // REQUIRES: !empty().
+  std::uint64_t next_key_hint() {
+    settle();
+    return crowded_ ? crowd_.next_key_hint() : now_.front().key;
   }
 
   void push(QueueEntry e) {
-    if (e.time_ns < last_) {
-      if (size_ == 0) {
-        last_ = e.time_ns;  // nothing to re-bucket
-      } else {
-        rebase(e.time_ns);
-      }
-    }
     ++size_;
-    place(e);
+    const std::int64_t ahead = (e.time_ns >> width_) - cur_;
+    ++stats_.pushes;
+    stats_.beyond_half += static_cast<std::uint64_t>(ahead >= kSlots / 2);
+    stats_.beyond += static_cast<std::uint64_t>(ahead >= kSlots);
+    place(e, ahead);
   }
 
   // Removes and returns the smallest entry. REQUIRES: !empty().
   QueueEntry pop() {
-    if (near_.empty()) {
-      const std::size_t index = lowest();
-      Bucket& b = buckets_[index];
-      if (b.size == 1) {
-        // A lone entry is the minimum: take it without moving it to bucket 0.
-        // Its time becomes last_, which leaves every other entry's bucket valid.
-        last_ = b.min;
-        unlink(b, index);
-        --size_;
-        return b.data[0];
-      }
-      settle(index);
-    }
-    const QueueEntry e = near_.front();
-    if (near_.size() > 1) std::pop_heap(near_.begin(), near_.end(), later);
-    near_.pop_back();
+    settle();
     --size_;
+    const QueueEntry e = pop_now();
+    stats_.distinct += static_cast<std::uint64_t>(e.time_ns != last_pop_);
+    last_pop_ = e.time_ns;
+    if (++stats_.pops >= std::max<std::uint64_t>(kTuneEpoch, size_)) [[unlikely]] {
+      retune();
+    }
     return e;
   }
 
   void clear() {
-    near_.clear();
-    for (Bucket& b : buckets_) {
-      b.size = 0;
-      b.min = kNoTime;
-    }
-    digit_mask_.fill(0);
-    level_mask_ = 0;
+    now_.clear();
+    crowd_.clear();
+    crowded_ = false;
+    far_.clear();
+    for (Slot& s : slots_) s.size = 0;
+    occupied_.fill(0);
+    summary_ = 0;
+    wheel_size_ = 0;
     size_ = 0;
+    cur_ = 0;
+    last_pop_ = 0;
+    stats_ = {};
   }
 
  private:
-  // Digits of kDigitBits bits: level L holds entries whose highest bit
-  // differing from last_ lies in digit L, one bucket per value of that digit.
-  static constexpr int kDigitBits = 6;  // 64 buckets a level: one mask word
-  static constexpr int kDigits = 1 << kDigitBits;
-  static constexpr int kLevels = (64 + kDigitBits - 1) / kDigitBits;
-  static constexpr std::int64_t kNoTime = std::numeric_limits<std::int64_t>::max();
+  static constexpr std::size_t kWords = static_cast<std::size_t>(kSlots / 64);
+  static_assert(kWords <= 64, "the summary is one word");
+  static constexpr std::int64_t kIndexMask = kSlots - 1;
 
-  struct Bucket {
+  struct Slot {
     QueueEntry* data = nullptr;
     std::uint32_t size = 0;
     std::uint32_t capacity = 0;
-    std::int64_t min = kNoTime;  // smallest time in the bucket
-    std::uint32_t argmin = 0;    // where that time first sits
   };
 
-  std::size_t lowest() const {
-    const int level = std::countr_zero(level_mask_);
-    return static_cast<std::size_t>(level * kDigits + std::countr_zero(digit_mask_[level]));
+  // What the removals since the last retune saw.
+  struct Stats {
+    std::uint64_t pops = 0;
+    std::uint64_t pushes = 0;
+    std::uint64_t beyond = 0;       // pushes past the wheel's reach
+    std::uint64_t beyond_half = 0;  // pushes past half of it
+    std::uint64_t advances = 0;     // moves of cur_ to a later slot
+    std::uint64_t distinct = 0;     // removals at a later time than the one before
+  };
+
+  // `ahead` is e's slot minus cur_.
+  void place(const QueueEntry& e, std::int64_t ahead) {
+    if (ahead <= 0) {
+      push_now(e);
+    } else if (ahead < kSlots) {
+      append(e, static_cast<std::size_t>((cur_ + ahead) & kIndexMask));
+    } else {
+      far_.push(e);
+    }
   }
 
-  // REQUIRES: e.time_ns >= last_.
-  void place(const QueueEntry& e) {
-    const std::uint64_t diff =
-        static_cast<std::uint64_t>(e.time_ns) ^ static_cast<std::uint64_t>(last_);
-    if (diff == 0) {
-      near_.push_back(e);
-      if (near_.size() > 1) std::push_heap(near_.begin(), near_.end(), later);
+  void append(const QueueEntry& e, std::size_t index) {
+    Slot& s = slots_[index];
+    if (s.size == s.capacity) grow(s);
+    s.data[s.size++] = e;
+    occupied_[index / 64] |= std::uint64_t{1} << (index % 64);
+    summary_ |= std::uint64_t{1} << (index / 64);
+    ++wheel_size_;
+  }
+
+  // Makes the served slot non-empty unless the whole queue is empty.
+  void settle() {
+    if (!now_empty() || size_ == 0) [[likely]] {
       return;
     }
-    const int level = (63 - std::countl_zero(diff)) / kDigitBits;
-    const auto digit = static_cast<int>(
-        (static_cast<std::uint64_t>(e.time_ns) >> (level * kDigitBits)) & (kDigits - 1));
-    Bucket& b = buckets_[static_cast<std::size_t>(level * kDigits + digit)];
-    if (b.size == b.capacity) grow(b);
-    // Selects, not a branch: whether an entry is its bucket's earliest is a
-    // coin toss the predictor cannot learn.
-    const bool earliest = e.time_ns < b.min;
-    b.min = earliest ? e.time_ns : b.min;
-    b.argmin = earliest ? b.size : b.argmin;
-    b.data[b.size++] = e;
-    digit_mask_[static_cast<std::size_t>(level)] |= std::uint64_t{1} << digit;
-    level_mask_ |= 1u << level;
+    ++stats_.advances;
+    cur_ = wheel_size_ > 0 ? cur_ + distance_to_next() : far_.top_time() >> width_;
+    // The advance brings far_'s earliest entries within reach (and, after a
+    // jump, into the slot itself).
+    while (!far_.empty() && (far_.top_time() >> width_) < cur_ + kSlots) {
+      const QueueEntry e = far_.pop();
+      append(e, static_cast<std::size_t>((e.time_ns >> width_) & kIndexMask));
+    }
+    drain(static_cast<std::size_t>(cur_ & kIndexMask));
   }
 
-  // Marks bucket `index` empty.
-  void unlink(Bucket& b, std::size_t index) {
-    b.size = 0;
-    b.min = kNoTime;
-    const auto level = index / kDigits;
-    digit_mask_[level] &= ~(std::uint64_t{1} << (index % kDigits));
-    level_mask_ &= ~(static_cast<std::uint32_t>(digit_mask_[level] == 0) << level);
+  // Slots from cur_ to the next non-empty one. REQUIRES: wheel_size_ > 0.
+  std::int64_t distance_to_next() const {
+    const auto here = static_cast<std::size_t>(cur_ & kIndexMask);
+    const std::size_t start = (here + 1) & static_cast<std::size_t>(kIndexMask);
+    const std::size_t word = start / 64;
+    const std::uint64_t rest = occupied_[word] & (~std::uint64_t{0} << (start % 64));
+    std::size_t index;
+    if (rest != 0) {
+      index = word * 64 + static_cast<std::size_t>(std::countr_zero(rest));
+    } else {
+      // Later words first, then wrap around to the lowest non-empty one.
+      const std::uint64_t later = word + 1 < 64 ? summary_ & (~std::uint64_t{0} << (word + 1)) : 0;
+      const auto w = static_cast<std::size_t>(std::countr_zero(later != 0 ? later : summary_));
+      index = w * 64 + static_cast<std::size_t>(std::countr_zero(occupied_[w]));
+    }
+    return static_cast<std::int64_t>((index - here) & static_cast<std::size_t>(kIndexMask));
   }
 
-  // Empties the lowest bucket, `index`, into lower levels and bucket 0.
-  // REQUIRES: bucket 0 is empty and `index` == lowest().
-  void settle(std::size_t index) {
-    Bucket& from = buckets_[index];
-    last_ = from.min;
-    const std::uint32_t n = from.size;
-    unlink(from, index);
-    // Every entry agrees with the new last_ above this level, so it lands in
-    // a lower level (or in bucket 0): never back in `from`.
-    for (std::uint32_t i = 0; i < n; ++i) place(from.data[i]);
+  // Moves every entry of wheel slot `index` into the served slot.
+  // REQUIRES: the slot is non-empty and the served slot empty.
+  void drain(std::size_t index) {
+    Slot& s = slots_[index];
+    const std::uint32_t n = s.size;
+    crowded_ = n > kCrowded;
+    if (crowded_) crowd_.restart(cur_ << width_);  // the slot's start
+    s.size = 0;
+    wheel_size_ -= n;
+    occupied_[index / 64] &= ~(std::uint64_t{1} << (index % 64));
+    summary_ &= ~(static_cast<std::uint64_t>(occupied_[index / 64] == 0) << (index / 64));
+    for (std::uint32_t i = 0; i < n; ++i) push_now(s.data[i]);
   }
 
-  static void grow(Bucket& b) {
-    const std::uint32_t capacity = b.capacity == 0 ? 16 : 2 * b.capacity;
-    void* data = std::realloc(b.data, capacity * sizeof(QueueEntry));
-    if (data == nullptr) throw std::bad_alloc();
-    b.data = static_cast<QueueEntry*>(data);
-    b.capacity = capacity;
-  }
-
-  // Restarts the buckets from a time before last_: the slow path for a push
-  // into the past of the most recent removal.
-  void rebase(std::int64_t time) {
+  // Picks the slot width from stats_ and, if it changed, rebuilds the queue
+  // around it: O(size()).
+  void retune() {
+    const Stats s = stats_;
+    stats_ = {};
+    int width = width_;
+    if (s.beyond * 8 > s.pushes) {
+      width = std::min(width_ + 1, kMaxWidth);
+    } else if (width_ > 0 && s.distinct > 2 * s.advances + 2 && s.beyond_half * 16 < s.pushes) {
+      width = width_ - 1;
+    }
+    if (width == width_) return;
     std::vector<QueueEntry> all;
     all.reserve(size_);
-    all.insert(all.end(), near_.begin(), near_.end());
-    for (const Bucket& b : buckets_) all.insert(all.end(), b.data, b.data + b.size);
-    const std::size_t n = size_;
-    clear();
-    size_ = n;
-    last_ = time;
-    for (const QueueEntry& e : all) place(e);
+    all.insert(all.end(), now_.begin(), now_.end());
+    now_.clear();
+    crowd_.drain_into(all, last_pop_);
+    for (Slot& slot : slots_) {
+      all.insert(all.end(), slot.data, slot.data + slot.size);
+      slot.size = 0;
+    }
+    occupied_.fill(0);
+    summary_ = 0;
+    wheel_size_ = 0;
+    width_ = width;
+    // Entries up to the end of the latest removal's slot go back to the
+    // served slot.
+    cur_ = last_pop_ >> width_;
+    // far_ keeps what lies past the reach; saturate where that is past the
+    // end of time (then nothing does).
+    const std::int64_t reach_end =
+        cur_ + kSlots <= (INT64_MAX >> width_) ? (cur_ + kSlots) << width_ : INT64_MAX;
+    far_.drain_into(all, reach_end);
+    for (const QueueEntry& e : all) place(e, (e.time_ns >> width_) - cur_);
+  }
+
+  static void grow(Slot& s) {
+    const std::uint32_t capacity = s.capacity == 0 ? 4 : 2 * s.capacity;
+    void* data = std::realloc(s.data, capacity * sizeof(QueueEntry));
+    if (data == nullptr) throw std::bad_alloc();
+    s.data = static_cast<QueueEntry*>(data);
+    s.capacity = capacity;
   }
 
   static bool later(const QueueEntry& a, const QueueEntry& b) { return entry_less(b, a); }
+  bool now_empty() const { return crowded_ ? crowd_.empty() : now_.empty(); }
+  void push_now(const QueueEntry& e) {
+    if (crowded_) {
+      crowd_.push(e);
+      return;
+    }
+    now_.push_back(e);
+    if (now_.size() > 1) std::push_heap(now_.begin(), now_.end(), later);
+  }
+  QueueEntry pop_now() {
+    if (crowded_) return crowd_.pop();
+    const QueueEntry e = now_.front();
+    if (now_.size() > 1) std::pop_heap(now_.begin(), now_.end(), later);
+    now_.pop_back();
+    return e;
+  }
 
-  std::vector<QueueEntry> near_;  // bucket 0: the entries at time last_, a min-heap by key
-  std::array<Bucket, static_cast<std::size_t>(kLevels* kDigits)> buckets_{};
-  std::array<std::uint64_t, kLevels> digit_mask_{};  // bit d of [L]: bucket (L, d) is non-empty
-  std::uint32_t level_mask_ = 0;                     // bit L: some bucket of level L is non-empty
-  std::int64_t last_ = 0;
+  // The served slot: now_ (a binary heap) or, if crowded_, crowd_.
+  std::vector<QueueEntry> now_;
+  RadixQueue crowd_;
+  bool crowded_ = false;
+  std::array<Slot, static_cast<std::size_t>(kSlots)> slots_{};
+  std::array<std::uint64_t, kWords> occupied_{};  // bit i: slot i is non-empty
+  std::uint64_t summary_ = 0;                     // bit w: occupied_[w] != 0
+  RadixQueue far_;
+  std::int64_t cur_ = 0;  // the slot being served
+  int width_ = kInitialWidth;
+  std::size_t wheel_size_ = 0;
   std::size_t size_ = 0;
+  std::int64_t last_pop_ = 0;
+  Stats stats_;
 };
 
 }  // namespace waggle::core

@@ -2,9 +2,10 @@
 // HeapQueue: a 4-ary min-heap of 16-byte (time, key) entries.
 //
 // This was the simulator's future-event set before the radix queue
-// (event_queue.h). It stays as the reference implementation: the tests check
-// the radix queue against it on random workloads, and the hold benchmark runs
-// both so the gain is measured in one binary.
+// (radix_queue.h) and the timing wheel in front of it (event_queue.h). It
+// stays as the reference implementation: the tests check both against it on
+// random workloads, and the hold benchmark runs all three so the gains are
+// measured in one binary.
 //
 // An entry is (time, key) where key packs, from the most significant bit:
 //   [ class : 3 bits | sequence : 37 bits | slot : 24 bits ]

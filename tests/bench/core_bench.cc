@@ -5,8 +5,8 @@
 //   * std::priority_queue of std::function events (a common hand-rolled kernel);
 //   * a std::multimap keyed by (time, uid) (ns-3's default MapScheduler).
 // BM_QueueHold runs the same model on the bare future-event sets (no payloads):
-// the radix EventQueue the simulator uses, against the 4-ary HeapQueue it used
-// before.
+// the EventQueue the simulator uses (a timing wheel over radix heaps), against
+// the RadixQueue alone and the 4-ary HeapQueue, which it used before.
 
 #include <benchmark/benchmark.h>
 
@@ -19,6 +19,7 @@
 
 #include "core/event_queue.h"
 #include "core/heap_queue.h"
+#include "core/radix_queue.h"
 #include "core/rng.h"
 #include "core/simulator.h"
 
@@ -163,6 +164,10 @@ void BM_QueueHold(benchmark::State& state) {
 }  // namespace
 
 BENCHMARK_TEMPLATE(BM_QueueHold, waggle::core::EventQueue)
+    ->Arg(1'000)
+    ->Arg(100'000)
+    ->Arg(1'000'000);
+BENCHMARK_TEMPLATE(BM_QueueHold, waggle::core::RadixQueue)
     ->Arg(1'000)
     ->Arg(100'000)
     ->Arg(1'000'000);

@@ -6,13 +6,21 @@
 #include <vector>
 
 #include "core/heap_queue.h"
+#include "core/radix_queue.h"
 #include "core/rng.h"
 
 namespace waggle::core {
 namespace {
 
-TEST(EventQueue, PopsInKeyOrderAcrossGrowth) {
-  EventQueue q;
+// The simulator's queue (a timing wheel over radix heaps) and the radix heap
+// alone must both order exactly like the reference heap.
+template <class Q>
+class QueueTest : public ::testing::Test {};
+using Queues = ::testing::Types<EventQueue, RadixQueue>;
+TYPED_TEST_SUITE(QueueTest, Queues);
+
+TYPED_TEST(QueueTest, PopsInKeyOrderAcrossGrowth) {
+  TypeParam q;
   Rng rng(42, "test.queue");
   std::vector<QueueEntry> ref;
   for (std::uint64_t i = 0; i < 20'000; ++i) {
@@ -31,8 +39,8 @@ TEST(EventQueue, PopsInKeyOrderAcrossGrowth) {
   EXPECT_TRUE(q.empty());
 }
 
-TEST(EventQueue, KeyBreaksTimeTies) {
-  EventQueue q;
+TYPED_TEST(QueueTest, KeyBreaksTimeTies) {
+  TypeParam q;
   q.push({5, 3});
   q.push({5, 1});
   q.push({4, 9});
@@ -46,8 +54,8 @@ TEST(EventQueue, KeyBreaksTimeTies) {
 // interleaved with pushes at or after the last removed time (including the
 // same instant with a smaller class), spreads from nanoseconds to hours, and
 // the queue draining to empty and restarting. Every pop must agree.
-TEST(EventQueue, MatchesHeapOnMonotoneWorkload) {
-  EventQueue radix;
+TYPED_TEST(QueueTest, MatchesHeapOnMonotoneWorkload) {
+  TypeParam radix;
   HeapQueue heap;
   Rng rng(9, "test.queue.differential");
   std::int64_t now = 0;
@@ -93,8 +101,8 @@ TEST(EventQueue, MatchesHeapOnMonotoneWorkload) {
 
 // Pushing before the most recent removal is not what the simulator does, but
 // the queue must still order it correctly (through its slow path).
-TEST(EventQueue, PushBeforeLastRemovalStillOrders) {
-  EventQueue q;
+TYPED_TEST(QueueTest, PushBeforeLastRemovalStillOrders) {
+  TypeParam q;
   q.push({100, 1});
   q.push({500, 2});
   q.push({900, 3});
@@ -107,8 +115,8 @@ TEST(EventQueue, PushBeforeLastRemovalStillOrders) {
   EXPECT_EQ(keys, (std::vector<std::uint64_t>{4, 0, 2, 3}));
 }
 
-TEST(EventQueue, ClearEmptiesAndRestarts) {
-  EventQueue q;
+TYPED_TEST(QueueTest, ClearEmptiesAndRestarts) {
+  TypeParam q;
   for (std::int64_t t = 0; t < 1000; t += 7) q.push({t, static_cast<std::uint64_t>(t)});
   q.pop();
   q.clear();
@@ -117,6 +125,84 @@ TEST(EventQueue, ClearEmptiesAndRestarts) {
   q.push({1, 1});
   EXPECT_EQ(q.pop().key, 1u);
   EXPECT_EQ(q.pop().key, 3u);
+  EXPECT_TRUE(q.empty());
+}
+
+}  // namespace
+}  // namespace waggle::core
+
+namespace waggle::core {
+namespace {
+
+// Holds `pending` entries and runs `holds` pop-then-push steps with delays
+// uniform in [0, max_delay), checking every pop against the reference heap.
+void hold_against_heap(EventQueue& q, HeapQueue& ref, Rng& rng, std::uint64_t& seq,
+                       std::uint64_t max_delay, int holds) {
+  for (int i = 0; i < holds; ++i) {
+    ASSERT_EQ(q.top_time(), ref.top().time_ns) << "hold " << i;
+    const QueueEntry a = q.pop();
+    ASSERT_EQ(a.key, ref.top().key) << "hold " << i;
+    ref.pop();
+    const QueueEntry next{a.time_ns + static_cast<std::int64_t>(rng.below(max_delay)), seq++ << 24};
+    q.push(next);
+    ref.push(next);
+  }
+}
+
+// The wheel's slot width follows the delays: it widens until nearly every push
+// lands within the wheel's reach of 2^(width + 11) ns, and narrows again when
+// slots fill with distinct times that a shorter reach would still hold.
+TEST(EventQueueWheel, SlotWidthFollowsTheDelays) {
+  EventQueue q;
+  HeapQueue ref;
+  Rng rng(5, "test.queue.width");
+  std::uint64_t seq = 0;
+  for (int i = 0; i < 1000; ++i) {
+    const QueueEntry e{static_cast<std::int64_t>(rng.below(1 << 20)), seq++ << 24};
+    q.push(e);
+    ref.push(e);
+  }
+  EXPECT_EQ(q.slot_width_log2(), EventQueue::kInitialWidth);
+  hold_against_heap(q, ref, rng, seq, std::uint64_t{1} << 30, 150'000);  // delays up to ~1 s
+  // A reach of 2^30 ns holds every delay; one of 2^29 would miss half of them.
+  EXPECT_GE(q.slot_width_log2(), 19);
+  EXPECT_LE(q.slot_width_log2(), 20);
+  // Drain, then hold 1,000 entries within 4 us of each other.
+  std::int64_t now = 0;
+  while (!q.empty()) {
+    const QueueEntry a = q.pop();
+    ASSERT_EQ(a.key, ref.top().key);
+    ref.pop();
+    now = a.time_ns;
+  }
+  for (int i = 0; i < 1000; ++i) {
+    const QueueEntry e{now + static_cast<std::int64_t>(rng.below(1 << 12)), seq++ << 24};
+    q.push(e);
+    ref.push(e);
+  }
+  hold_against_heap(q, ref, rng, seq, std::uint64_t{1} << 12, 150'000);
+  // Slots of at most 16 ns keep them apart.
+  EXPECT_LE(q.slot_width_log2(), 4);
+  while (!q.empty()) {
+    ASSERT_EQ(q.pop().key, ref.top().key);
+    ref.pop();
+  }
+  EXPECT_TRUE(ref.empty());
+}
+
+// A lone entry far past the wheel's reach, then one nearer: the queue jumps
+// to the far one only when nothing nearer is left.
+TEST(EventQueueWheel, JumpsAcrossEmptyStretches) {
+  EventQueue q;
+  q.push({std::int64_t{3'600} * 1'000'000'000, 1});  // an hour on
+  q.push({5, 2});
+  EXPECT_EQ(q.pop().key, 2u);
+  q.push({7'000'000, 3});  // past the initial 2.1 ms reach
+  EXPECT_EQ(q.top_time(), 7'000'000);
+  EXPECT_EQ(q.pop().key, 3u);
+  q.push({INT64_MAX, 4});  // the end of time
+  EXPECT_EQ(q.pop().key, 1u);
+  EXPECT_EQ(q.pop().key, 4u);
   EXPECT_TRUE(q.empty());
 }
 
