@@ -15,10 +15,11 @@
 // the next non-empty slot (two count-trailing-zeros over the bitmap), the
 // entries of `far_` that the advance brought within the wheel's reach move
 // onto it, and the new slot's entries move into the served slot. The served
-// slot is a binary heap by (time, key) if it held at most kCrowded entries
-// when drained, else a radix heap, whose cost per entry does not grow with
-// the count. Both order equal times by key, so ties keep (class, first in,
-// first out) order (queue_entry.h).
+// slot is a run sorted by (time, key) if it held at most kCrowded entries
+// when drained (removal is then a read, and a push, usually the latest entry,
+// an append), else a radix heap, whose cost per entry does not grow with the
+// count. Both order equal times by key, so ties keep (class, first in, first
+// out) order (queue_entry.h).
 //
 // An entry whose delay is within the wheel's reach, kSlots * 2^width ns, thus
 // moves twice (onto its slot, then into the served slot) however far ahead it
@@ -76,7 +77,7 @@ class EventQueue {
   // Time of the smallest entry. REQUIRES: !empty().
   std::int64_t top_time() {
     settle();
-    return crowded_ ? crowd_.top_time() : now_.front().time_ns;
+    return crowded_ ? crowd_.top_time() : run_[head_].time_ns;
   }
 
   // The key of the entry most likely to leave next (exact unless several
@@ -84,15 +85,13 @@ class EventQueue {
   // REQUIRES: !empty().
   std::uint64_t next_key_hint() {
     settle();
-    return crowded_ ? crowd_.next_key_hint() : now_.front().key;
+    return crowded_ ? crowd_.next_key_hint() : run_[head_].key;
   }
 
   void push(QueueEntry e) {
     ++size_;
     const std::int64_t ahead = (e.time_ns >> width_) - cur_;
-    ++stats_.pushes;
     stats_.beyond_half += static_cast<std::uint64_t>(ahead >= kSlots / 2);
-    stats_.beyond += static_cast<std::uint64_t>(ahead >= kSlots);
     place(e, ahead);
   }
 
@@ -110,7 +109,8 @@ class EventQueue {
   }
 
   void clear() {
-    now_.clear();
+    run_.clear();
+    head_ = 0;
     crowd_.clear();
     crowded_ = false;
     far_.clear();
@@ -122,6 +122,7 @@ class EventQueue {
     cur_ = 0;
     last_pop_ = 0;
     stats_ = {};
+    stats_size_ = 0;
   }
 
  private:
@@ -152,6 +153,7 @@ class EventQueue {
     } else if (ahead < kSlots) {
       append(e, static_cast<std::size_t>((cur_ + ahead) & kIndexMask));
     } else {
+      ++stats_.beyond;
       far_.push(e);
     }
   }
@@ -204,20 +206,34 @@ class EventQueue {
   void drain(std::size_t index) {
     Slot& s = slots_[index];
     const std::uint32_t n = s.size;
-    crowded_ = n > kCrowded;
-    if (crowded_) crowd_.restart(cur_ << width_);  // the slot's start
     s.size = 0;
     wheel_size_ -= n;
     occupied_[index / 64] &= ~(std::uint64_t{1} << (index % 64));
     summary_ &= ~(static_cast<std::uint64_t>(occupied_[index / 64] == 0) << (index / 64));
-    for (std::uint32_t i = 0; i < n; ++i) push_now(s.data[i]);
+    crowded_ = n > kCrowded;
+    if (crowded_) {
+      crowd_.restart(cur_ << width_);  // the slot's start
+      for (std::uint32_t i = 0; i < n; ++i) crowd_.push(s.data[i]);
+      return;
+    }
+    run_.assign(s.data, s.data + n);
+    head_ = 0;
+    // Insertion sort: n is at most kCrowded, and usually one or two.
+    for (std::size_t i = 1; i < n; ++i) {
+      const QueueEntry e = run_[i];
+      std::size_t j = i;
+      for (; j > 0 && entry_less(e, run_[j - 1]); --j) run_[j] = run_[j - 1];
+      run_[j] = e;
+    }
   }
 
   // Picks the slot width from stats_ and, if it changed, rebuilds the queue
   // around it: O(size()).
   void retune() {
-    const Stats s = stats_;
+    Stats s = stats_;
+    s.pushes = s.pops + size_ - stats_size_;
     stats_ = {};
+    stats_size_ = size_;
     int width = width_;
     if (s.beyond * 8 > s.pushes) {
       width = std::min(width_ + 1, kMaxWidth);
@@ -227,8 +243,9 @@ class EventQueue {
     if (width == width_) return;
     std::vector<QueueEntry> all;
     all.reserve(size_);
-    all.insert(all.end(), now_.begin(), now_.end());
-    now_.clear();
+    all.insert(all.end(), run_.begin() + static_cast<std::ptrdiff_t>(head_), run_.end());
+    run_.clear();
+    head_ = 0;
     crowd_.drain_into(all, last_pop_);
     for (Slot& slot : slots_) {
       all.insert(all.end(), slot.data, slot.data + slot.size);
@@ -257,26 +274,56 @@ class EventQueue {
     s.capacity = capacity;
   }
 
-  static bool later(const QueueEntry& a, const QueueEntry& b) { return entry_less(b, a); }
-  bool now_empty() const { return crowded_ ? crowd_.empty() : now_.empty(); }
+  bool now_empty() const { return crowded_ ? crowd_.empty() : head_ == run_.size(); }
+
   void push_now(const QueueEntry& e) {
     if (crowded_) {
       crowd_.push(e);
       return;
     }
-    now_.push_back(e);
-    if (now_.size() > 1) std::push_heap(now_.begin(), now_.end(), later);
+    if (run_.size() >= 2 * kCrowded) [[unlikely]] {
+      if (run_.size() - head_ >= kCrowded) {
+        crowd_from_run(e);
+        return;
+      }
+      // Drop the removed prefix: at least kCrowded entries, for fewer moved.
+      run_.erase(run_.begin(), run_.begin() + static_cast<std::ptrdiff_t>(head_));
+      head_ = 0;
+    }
+    // Usually the latest entry: the insertion stops at once.
+    run_.push_back(e);
+    std::size_t j = run_.size() - 1;
+    for (; j > head_ && entry_less(e, run_[j - 1]); --j) run_[j] = run_[j - 1];
+    run_[j] = e;
   }
+
   QueueEntry pop_now() {
     if (crowded_) return crowd_.pop();
-    const QueueEntry e = now_.front();
-    if (now_.size() > 1) std::pop_heap(now_.begin(), now_.end(), later);
-    now_.pop_back();
+    const QueueEntry e = run_[head_];
+    if (++head_ == run_.size()) {
+      run_.clear();
+      head_ = 0;
+    }
     return e;
   }
 
-  // The served slot: now_ (a binary heap) or, if crowded_, crowd_.
-  std::vector<QueueEntry> now_;
+  // The served slot outgrew the run: moves the run and `e` into crowd_.
+  void crowd_from_run(const QueueEntry& e) {
+    crowd_.restart(std::min(run_[head_].time_ns, e.time_ns));
+    for (std::size_t i = head_; i < run_.size(); ++i) crowd_.push(run_[i]);
+    crowd_.push(e);
+    run_.clear();
+    head_ = 0;
+    crowded_ = true;
+  }
+
+  // The served slot: run_[head_..], sorted by (time, key), or crowd_ if
+  // crowded_. A slot is crowded if it drains with more than kCrowded entries,
+  // or if its run reaches 2 * kCrowded entries of which kCrowded or more are
+  // pending; else the removed prefix is dropped there. So run_ never exceeds
+  // 2 * kCrowded entries, and an insertion shifts fewer than that.
+  std::vector<QueueEntry> run_;
+  std::size_t head_ = 0;
   RadixQueue crowd_;
   bool crowded_ = false;
   std::array<Slot, static_cast<std::size_t>(kSlots)> slots_{};
@@ -289,6 +336,7 @@ class EventQueue {
   std::size_t size_ = 0;
   std::int64_t last_pop_ = 0;
   Stats stats_;
+  std::size_t stats_size_ = 0;  // size() when stats_ was last reset
 };
 
 }  // namespace waggle::core

@@ -208,3 +208,54 @@ TEST(EventQueueWheel, JumpsAcrossEmptyStretches) {
 
 }  // namespace
 }  // namespace waggle::core
+
+namespace waggle::core {
+namespace {
+
+// Many entries within one slot of the wheel, pushed while that slot is being
+// served: the served slot's sorted run must drop its removed prefix when it
+// keeps few entries, and hand over to its radix heap when it keeps many, in
+// either case without breaking order (classes out of order included).
+TEST(EventQueueWheel, ServedSlotStaysOrderedAsItFillsAndEmpties) {
+  EventQueue q;
+  HeapQueue ref;
+  Rng rng(11, "test.queue.served");
+  std::uint64_t seq = 0;
+  std::int64_t now = 0;
+  auto push = [&] {
+    // Within a few hundred nanoseconds: inside the 1.024 us initial slot.
+    const QueueEntry e{now + static_cast<std::int64_t>(rng.below(300)),
+                       (rng.below(4) << 61) | (seq++ << 24)};
+    q.push(e);
+    ref.push(e);
+  };
+  auto pop = [&] {
+    ASSERT_EQ(q.top_time(), ref.top().time_ns);
+    const QueueEntry a = q.pop();
+    ASSERT_EQ(a.key, ref.top().key);
+    ref.pop();
+    now = a.time_ns;
+  };
+  push();
+  for (int round = 0; round < 20; ++round) {
+    // Steady: one in, one out, a handful pending.
+    for (int i = 0; i < 4; ++i) push();
+    for (int i = 0; i < 500; ++i) {
+      push();
+      pop();
+    }
+    // Filling: two in, one out, until well past the run's limit.
+    for (int i = 0; i < 200; ++i) {
+      push();
+      push();
+      pop();
+    }
+    while (!q.empty()) pop();
+    push();
+  }
+  while (!q.empty()) pop();
+  EXPECT_TRUE(ref.empty());
+}
+
+}  // namespace
+}  // namespace waggle::core
