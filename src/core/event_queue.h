@@ -45,7 +45,6 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
-#include <new>
 #include <vector>
 
 #include "core/queue_entry.h"
@@ -160,7 +159,7 @@ class EventQueue {
 
   void append(const QueueEntry& e, std::size_t index) {
     Slot& s = slots_[index];
-    if (s.size == s.capacity) grow(s);
+    if (s.size == s.capacity) grow_entries(s.data, s.capacity, 4);
     s.data[s.size++] = e;
     occupied_[index / 64] |= std::uint64_t{1} << (index % 64);
     summary_ |= std::uint64_t{1} << (index / 64);
@@ -264,14 +263,6 @@ class EventQueue {
         cur_ + kSlots <= (INT64_MAX >> width_) ? (cur_ + kSlots) << width_ : INT64_MAX;
     far_.drain_into(all, reach_end);
     for (const QueueEntry& e : all) place(e, (e.time_ns >> width_) - cur_);
-  }
-
-  static void grow(Slot& s) {
-    const std::uint32_t capacity = s.capacity == 0 ? 4 : 2 * s.capacity;
-    void* data = std::realloc(s.data, capacity * sizeof(QueueEntry));
-    if (data == nullptr) throw std::bad_alloc();
-    s.data = static_cast<QueueEntry*>(data);
-    s.capacity = capacity;
   }
 
   bool now_empty() const { return crowded_ ? crowd_.empty() : head_ == run_.size(); }

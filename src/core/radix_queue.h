@@ -41,7 +41,6 @@
 #include <cstdint>
 #include <cstdlib>
 #include <limits>
-#include <new>
 #include <vector>
 
 #include "core/queue_entry.h"
@@ -169,7 +168,7 @@ class RadixQueue {
     const auto digit = static_cast<int>(
         (static_cast<std::uint64_t>(e.time_ns) >> (level * kDigitBits)) & (kDigits - 1));
     Bucket& b = buckets_[static_cast<std::size_t>(level * kDigits + digit)];
-    if (b.size == b.capacity) grow(b);
+    if (b.size == b.capacity) grow_entries(b.data, b.capacity, 16);
     // Selects, not a branch: whether an entry is its bucket's earliest is a
     // coin toss the predictor cannot learn.
     const bool earliest = e.time_ns < b.min;
@@ -199,14 +198,6 @@ class RadixQueue {
     // Every entry agrees with the new last_ above this level, so it lands in
     // a lower level (or in bucket 0): never back in `from`.
     for (std::uint32_t i = 0; i < n; ++i) place(from.data[i]);
-  }
-
-  static void grow(Bucket& b) {
-    const std::uint32_t capacity = b.capacity == 0 ? 16 : 2 * b.capacity;
-    void* data = std::realloc(b.data, capacity * sizeof(QueueEntry));
-    if (data == nullptr) throw std::bad_alloc();
-    b.data = static_cast<QueueEntry*>(data);
-    b.capacity = capacity;
   }
 
   // Restarts the buckets from a time before last_: the slow path for a push
