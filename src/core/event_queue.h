@@ -138,7 +138,7 @@ class EventQueue {
   // What the removals since the last retune saw.
   struct Stats {
     std::uint64_t pops = 0;
-    std::uint64_t pushes = 0;
+    std::uint64_t pushes = 0;       // filled in by retune() from pops and the size change
     std::uint64_t beyond = 0;       // pushes past the wheel's reach
     std::uint64_t beyond_half = 0;  // pushes past half of it
     std::uint64_t advances = 0;     // moves of cur_ to a later slot
