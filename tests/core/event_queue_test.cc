@@ -19,6 +19,17 @@ class QueueTest : public ::testing::Test {};
 using Queues = ::testing::Types<EventQueue, RadixQueue>;
 TYPED_TEST_SUITE(QueueTest, Queues);
 
+// Pops everything left, checking each entry against the reference heap.
+template <class Q>
+void drain_against(Q& q, HeapQueue& ref) {
+  while (!q.empty()) {
+    ASSERT_FALSE(ref.empty());
+    ASSERT_EQ(q.pop().key, ref.top().key);
+    ref.pop();
+  }
+  EXPECT_TRUE(ref.empty());
+}
+
 TYPED_TEST(QueueTest, PopsInKeyOrderAcrossGrowth) {
   TypeParam q;
   Rng rng(42, "test.queue");
@@ -92,11 +103,7 @@ TYPED_TEST(QueueTest, MatchesHeapOnMonotoneWorkload) {
       }
     }
   }
-  while (!radix.empty()) {
-    ASSERT_EQ(radix.pop().key, heap.top().key);
-    heap.pop();
-  }
-  EXPECT_TRUE(heap.empty());
+  drain_against(radix, heap);
 }
 
 // Pushing before the most recent removal is not what the simulator does, but
@@ -127,12 +134,6 @@ TYPED_TEST(QueueTest, ClearEmptiesAndRestarts) {
   EXPECT_EQ(q.pop().key, 3u);
   EXPECT_TRUE(q.empty());
 }
-
-}  // namespace
-}  // namespace waggle::core
-
-namespace waggle::core {
-namespace {
 
 // Holds `pending` entries and runs `holds` pop-then-push steps with delays
 // uniform in [0, max_delay), checking every pop against the reference heap.
@@ -183,11 +184,7 @@ TEST(EventQueueWheel, SlotWidthFollowsTheDelays) {
   hold_against_heap(q, ref, rng, seq, std::uint64_t{1} << 12, 150'000);
   // Slots of at most 16 ns keep them apart.
   EXPECT_LE(q.slot_width_log2(), 4);
-  while (!q.empty()) {
-    ASSERT_EQ(q.pop().key, ref.top().key);
-    ref.pop();
-  }
-  EXPECT_TRUE(ref.empty());
+  drain_against(q, ref);
 }
 
 // A lone entry far past the wheel's reach, then one nearer: the queue jumps
@@ -205,12 +202,6 @@ TEST(EventQueueWheel, JumpsAcrossEmptyStretches) {
   EXPECT_EQ(q.pop().key, 4u);
   EXPECT_TRUE(q.empty());
 }
-
-}  // namespace
-}  // namespace waggle::core
-
-namespace waggle::core {
-namespace {
 
 // Many entries within one slot of the wheel, pushed while that slot is being
 // served: the served slot's sorted run must drop its removed prefix when it
