@@ -15,6 +15,7 @@ option(WAGGLE_WERROR "Treat compiler warnings as errors" OFF)
 option(WAGGLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(WAGGLE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(WAGGLE_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+option(WAGGLE_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang)" OFF)
 
 add_library(waggle_options INTERFACE)
 target_compile_options(waggle_options INTERFACE -Wall -Wextra -Wpedantic
@@ -25,6 +26,12 @@ if(WAGGLE_WERROR)
 endif()
 if(WAGGLE_SANITIZE)
   target_compile_options(waggle_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(waggle_options INTERFACE -fsanitize=address,undefined)
+endif()
+if(WAGGLE_FUZZ)
+  # Coverage instrumentation in every library, so the fuzzer sees the code it drives.
+  target_compile_options(waggle_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+    -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(waggle_options INTERFACE -fsanitize=address,undefined)
 endif()
 
@@ -64,4 +71,7 @@ endif()
 if(WAGGLE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(tests/bench)
+endif()
+if(WAGGLE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
