@@ -3,6 +3,8 @@
 #   bash waggle.sh paper   install dependencies, build, run the paper's experiment
 #   bash waggle.sh test    install dependencies, build, run the whole test suite
 #   bash waggle.sh deps | build | bench
+#   bash waggle.sh fuzz [SECONDS]   build the libFuzzer targets (clang, in build-fuzz)
+#                                   and run each SECONDS (default 60) from its corpus
 # Environment: BUILD_DIR (default build), JOBS (default: number of cores),
 # WAGGLE_CMAKE_ARGS (extra -D options), SKIP_DEPS=1 to skip apt-get,
 # PAPER_OUT (where `paper` writes; default out/paper, replaced on each run).
@@ -23,10 +25,16 @@ packages=(
   gnuplot-nox parallel
 )
 
+# Only `waggle.sh fuzz` needs these: clang and its libFuzzer runtime.
+fuzz_packages=(clang libclang-rt-14-dev)
+
+# deps [package...]: installs what is missing of the packages (default: packages).
 deps() {
   [ "${SKIP_DEPS:-0}" = 1 ] && return 0
+  local want=("$@")
+  [ ${#want[@]} -eq 0 ] && want=("${packages[@]}")
   local missing=()
-  for p in "${packages[@]}"; do
+  for p in "${want[@]}"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   [ ${#missing[@]} -eq 0 ] && return 0
@@ -41,6 +49,46 @@ build() {
   # shellcheck disable=SC2086
   cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE=Release ${WAGGLE_CMAKE_ARGS:-} >/dev/null
   cmake --build "$build_dir" -j "$jobs"
+}
+
+# The libFuzzer targets of tests/fuzz and their corpora, one name each:
+# tests/fuzz/corpus/NAME, tests/fuzz/NAME.dict (if any), build-fuzz/tests/fuzz/fuzz_NAME.
+fuzz_targets=(packet channel scenario sweep)
+
+fuzz() {
+  local seconds=${1:-60}
+  local dir=build-fuzz
+  # Libraries get -fsanitize=fuzzer-no-link,address,undefined (WAGGLE_FUZZ);
+  # tests and benchmarks are not needed.
+  CC=clang CXX=clang++ cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWAGGLE_FUZZ=ON \
+    -DWAGGLE_BUILD_TESTS=OFF -DWAGGLE_BUILD_BENCHMARKS=OFF >/dev/null
+  cmake --build "$dir" -j "$jobs" --target waggle_fuzzers
+  # Runs grow a scratch copy of each corpus, never the committed one; crash
+  # reproducers land in the scratch folder's artifacts/ and are reported.
+  local scratch
+  scratch=$(mktemp -d)
+  local failed=()
+  for t in "${fuzz_targets[@]}"; do
+    mkdir -p "$scratch/$t/corpus" "$scratch/$t/artifacts"
+    cp tests/fuzz/corpus/"$t"/* "$scratch/$t/corpus/"
+    local dict=()
+    [ -f "tests/fuzz/$t.dict" ] && dict=(-dict="tests/fuzz/$t.dict")
+    echo "== fuzz $t (${seconds}s) =="
+    if ! "$dir/tests/fuzz/fuzz_$t" "${dict[@]}" -max_total_time="$seconds" -timeout=25 -rss_limit_mb=2048 \
+        -max_len=4096 -print_final_stats=1 -artifact_prefix="$scratch/$t/artifacts/" \
+        "$scratch/$t/corpus" > "$scratch/$t/log" 2>&1 || [ -n "$(ls -A "$scratch/$t/artifacts")" ]; then
+      failed+=("$t")
+      tail -n 60 "$scratch/$t/log" >&2
+      ls "$scratch/$t/artifacts" >&2
+    fi
+    grep -E '^(#[0-9]+.*DONE|stat::number_of_executed_units|stat::average_exec_per_sec)' "$scratch/$t/log" || true
+  done
+  if [ ${#failed[@]} -gt 0 ]; then
+    echo "fuzz: findings in ${failed[*]}; reproducers kept in $scratch" >&2
+    return 1
+  fi
+  rm -rf "$scratch"
+  echo "fuzz: ${#fuzz_targets[@]} targets, no findings"
 }
 
 cmd=${1:-}
@@ -58,13 +106,17 @@ case "$cmd" in
     # beside it (PAPER_OUT, default out/paper) so the two can be compared.
     "$build_dir/src/cli/waggle" paper --jobs "$jobs" --out "${PAPER_OUT:-out/paper}" --force "$@"
     ;;
+  fuzz)
+    deps "${packages[@]}" "${fuzz_packages[@]}"
+    fuzz "$@"
+    ;;
   bench)
     deps; build
     "$build_dir/src/cli/waggle" bench "$@"
     "$build_dir/tests/bench/waggle_microbench"
     ;;
   *)
-    echo "usage: bash waggle.sh {paper|test|deps|build|bench} [args...]" >&2
+    echo "usage: bash waggle.sh {paper|test|deps|build|bench|fuzz} [args...]" >&2
     exit 2
     ;;
 esac
