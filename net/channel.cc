@@ -54,6 +54,26 @@ std::string fmt_num(double v) {
 
 std::string fmt_time(core::Time t) { return t.to_string(); }
 
+// latency + d, saturating at kMaxLatency (and never overflowing, whatever a
+// stage put in `latency`). REQUIRES: d >= 0.
+core::Time add_latency(core::Time latency, core::Time d) {
+  std::int64_t sum = 0;
+  if (__builtin_add_overflow(latency.count_ns(), d.count_ns(), &sum) ||
+      sum > kMaxLatency.count_ns()) {
+    return kMaxLatency;
+  }
+  return core::Time::ns(sum);
+}
+
+// A drawn delay in nanoseconds as a time in [0, kMaxLatency]: the tail beyond
+// the maximum (and a NaN, which no draw should give) is cut at the maximum.
+core::Time drawn_delay(double ns) {
+  constexpr auto kMax_ns = static_cast<double>(kMaxLatency.count_ns());
+  if (!(ns < kMax_ns)) return kMaxLatency;
+  if (!(ns > 0.0)) return core::Time{};
+  return core::Time::ns(std::llround(ns));
+}
+
 inline void drop(Verdict& v, std::uint8_t self) {
   if (v.delivered) {
     v.delivered = false;
@@ -246,23 +266,24 @@ class DelayStage final : public RandomStage {
     const auto b = static_cast<double>(b_.count_ns());
     switch (kind_) {
       case DelayKind::kConst:
-        v.latency += a_;
+        v.latency = add_latency(v.latency, a_);
         return;
       case DelayKind::kUniform: {
-        // Uniform on [lo, hi) in whole nanoseconds.
+        // Uniform on [lo, hi) in whole nanoseconds (lo, hi <= kMaxLatency).
         const double span = b - a;
-        v.latency += core::Time::ns(
-            a_.count_ns() + static_cast<std::int64_t>(std::floor(span * rngs_[link].uniform01())));
+        v.latency = add_latency(
+            v.latency, core::Time::ns(a_.count_ns() + static_cast<std::int64_t>(std::floor(
+                                                          span * rngs_[link].uniform01()))));
         return;
       }
       case DelayKind::kNormal: {
         const double x =
             rngs_[link].truncated_normal(a, b, 0.0, std::numeric_limits<double>::max());
-        v.latency += core::Time::ns(std::llround(x));
+        v.latency = add_latency(v.latency, drawn_delay(x));
         return;
       }
       case DelayKind::kExp:
-        v.latency += core::Time::ns(std::llround(rngs_[link].exponential(a)));
+        v.latency = add_latency(v.latency, drawn_delay(rngs_[link].exponential(a)));
         return;
     }
   }
@@ -349,7 +370,7 @@ Channel::Channel(std::vector<std::unique_ptr<Stage>> stages)
     Stage& s = *stages_[i];
     reach_m_ = std::min(reach_m_, s.reach_m());
     if (s.fixed()) {
-      constant_latency_ += s.fixed_latency();
+      constant_latency_ = add_latency(constant_latency_, s.fixed_latency());
     } else {
       deterministic_ = false;
     }
@@ -654,7 +675,10 @@ class Args {
     if (positive ? !(ns > 0.0) : !(ns >= 0.0)) {
       bad(*a, "parameter \"" + std::string(key) + "\" must be " + (positive ? "> 0" : ">= 0"));
     }
-    if (ns > 9.0e18) bad(*a, "parameter \"" + std::string(key) + "\" is too large");
+    if (ns > static_cast<double>(kMaxLatency.count_ns())) {
+      bad(*a, "parameter \"" + std::string(key) + "\" = " + std::string(a->value) +
+                  " is too large (at most " + kMaxLatency.to_string() + ")");
+    }
     return core::Time::ns(std::llround(ns));
   }
 
@@ -845,8 +869,10 @@ std::unique_ptr<Channel> parse_channel(std::string_view spec, const ChannelDefau
   if (!(defaults.range_m > 0.0) || !std::isfinite(defaults.range_m)) {
     throw std::invalid_argument("channel default range must be a positive finite number of metres");
   }
-  if (defaults.latency < core::Time{})
-    throw std::invalid_argument("channel default latency must be >= 0");
+  if (defaults.latency < core::Time{} || defaults.latency > kMaxLatency) {
+    throw std::invalid_argument("channel default latency must be in [0, " +
+                                kMaxLatency.to_string() + "], got " + defaults.latency.to_string());
+  }
   Parser parser(spec);
   bool blank = true;
   for (char c : spec) blank = blank && is_space(c);

@@ -10,8 +10,9 @@
 // Example: "range(2) | bernoulli(0.1) | delay(const, 200ms)".
 //
 // Units: lengths in metres ("2" or "2m"); times need a unit, one of ns, us,
-// ms, s ("200ms", "1.5s"; a bare "0" is allowed); probabilities are plain
-// numbers in [0, 1]; decibels are plain numbers or end in "dB".
+// ms, s ("200ms", "1.5s"; a bare "0" is allowed) and are at most 10^6 s
+// (kMaxLatency); probabilities are plain numbers in [0, 1]; decibels are plain
+// numbers or end in "dB".
 //
 //   stage                    | parameters (units; default)         | effect
 //   -------------------------+-------------------------------------+---------------------------
@@ -38,6 +39,9 @@
 //   delay(normal, mean, sd)  | mean >= 0, sd >= 0 (time)           | latency += N(mean, sd),
 //                            |                                     |   conditioned on >= 0
 //   delay(exp, mean)         | mean > 0 (time)                     | latency += Exp(mean)
+//                            |                                     | (each delay's draw is cut
+//                            |                                     | at 10^6 s, and the sum
+//                            |                                     | saturates there)
 //   collide(airtime)         | airtime > 0 (time); last stage only | ALOHA collisions (below)
 //
 // Defaults (ChannelDefaults): a spec without range or logdistance stage gets
@@ -136,6 +140,13 @@ struct Verdict {
   core::Time airtime;  // > 0: subject to collisions (collide stage)
   Frame bytes{};
 };
+
+// The longest latency a channel gives a frame, and the largest time any stage
+// parameter may be (10^6 s, about 11.6 days; a run of the paper is 10^4 s).
+// The parser refuses larger times; a delay stage's random draw is cut at this
+// value, and the latency summed over the delay stages saturates at it. So no
+// spec the parser accepts can overflow the time arithmetic.
+inline constexpr core::Time kMaxLatency = core::Time::s(1'000'000);
 
 struct ChannelDefaults {
   double range_m = 2.0;                      // MODEL.md: r_k = 2 m

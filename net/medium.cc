@@ -37,6 +37,15 @@ constexpr int kGridSpan = 1;
 constexpr double kMaxCoordinate_m = 1e9;
 // The dense grid never grows beyond this many cells.
 constexpr std::int64_t kMaxCells = std::int64_t{1} << 24;
+
+// t + latency, saturating at Time::max(): a frame due after the end of
+// simulated time arrives at its last nanosecond. REQUIRES: latency >= 0.
+inline std::int64_t arrival_after(std::int64_t t_ns, std::int64_t latency_ns) {
+  std::int64_t at = 0;
+  if (__builtin_add_overflow(t_ns, latency_ns, &at)) [[unlikely]]
+    at = core::Time::max().count_ns();
+  return at;
+}
 }  // namespace
 
 // ---------------------------------------------------------------------------
@@ -314,7 +323,7 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
   if (channel_->deterministic()) {
     // Every link shorter than the reach delivers the frame unchanged after a
     // fixed latency: one batch, no channel calls.
-    const std::int64_t arrival = now_ns + channel_->constant_latency().count_ns();
+    const std::int64_t arrival = arrival_after(now_ns, channel_->constant_latency().count_ns());
     // Receivers are gathered without branches (whether a candidate is in
     // range is a coin flip to the branch predictor), then appended in bulk.
     NodeId* out = candidates_.data();
@@ -361,12 +370,12 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
       }
       Item it{v.bytes, true, static_cast<std::uint8_t>(v.corrupted ? kItemCorrupted : 0),
               r,       s,    now_ns};
-      const std::int64_t arrival = now_ns + v.latency.count_ns();
+      const std::int64_t arrival = arrival_after(now_ns, v.latency.count_ns());
       add_item(arrival, it, v.airtime > core::Time{} ? v.airtime : airtime);
       if (v.duplicated) {
         ++counters_.duplicated;
         it.flags |= kItemDuplicate;
-        add_item(arrival + v.duplicate_extra.count_ns(), it,
+        add_item(arrival_after(arrival, v.duplicate_extra.count_ns()), it,
                  v.airtime > core::Time{} ? v.airtime : airtime);
       }
     });

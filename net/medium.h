@@ -25,6 +25,9 @@
 //   at the same instant and class, a batch runs where its first frame's event
 //   would have run.)
 //
+// - Arrival times saturate at core::Time::max(): a frame sent so late that it
+//   would arrive after the end of simulated time arrives at Time::max().
+//
 // Positions are read at the time of the send. Never-placed nodes sit at the
 // origin. Pending delivery events point at the medium: it must outlive the
 // simulator's runs. Not thread-safe; one medium per run and simulator.

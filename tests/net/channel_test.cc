@@ -143,6 +143,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadSpec{"delay(const, 200)", 14, "needs a time unit"},
         BadSpec{"delay(const, 200xs)", 14, "bad unit \"xs\""},
         BadSpec{"delay(const, -1ms)", 14, ">= 0"},
+        BadSpec{"delay(const, 2e6s)", 14, "too large (at most 1000000s)"},
         BadSpec{"delay(warp, 1ms)", 7, "unknown kind \"warp\""},
         BadSpec{"delay(uniform, 5ms, 1ms)", 21, "must be >= lo"},
         BadSpec{"delay(exp, 0)", 12, "> 0"},
@@ -510,6 +511,84 @@ TEST(ChannelDelay, StagesAdd) {
   const Moments m = latency_moments("delay(const, 200ms) | delay(exp, 2ms)", n);
   EXPECT_NEAR(m.mean, 202e6, 5 * 2e6 / std::sqrt(n));
   EXPECT_GE(m.min, 200'000'000);
+}
+
+// ---------------------------------------------------------------------------
+// Overflow: every time a spec can give is at most kMaxLatency, and latency sums
+// saturate there, so no accepted spec overflows the 64-bit nanosecond clock.
+
+std::string repeat_stage(std::string_view stage, int n) {
+  std::string out;
+  for (int i = 0; i < n; ++i) {
+    if (i > 0) out += " | ";
+    out += stage;
+  }
+  return out;
+}
+
+TEST(ChannelOverflow, TimesBeyondTheMaximumAreRefused) {
+  // Each of these used to parse; summing or drawing from them overflowed.
+  for (const std::string& spec :
+       {std::string("delay(const, 5e9s) | delay(const, 5e9s)"),
+        repeat_stage("delay(uniform, 4e9s, 4e9s)", 3), std::string("delay(exp, 9e9s)"),
+        std::string("delay(normal, 9e9s, 1s)"), std::string("duplicate(0.5, 9e9s)"),
+        std::string("collide(9e9s)"), std::string("delay(const, 1e18s)"),
+        std::string("delay(const, 1000000000000001ns)")}) {
+    try {
+      parse_channel(spec);
+      ADD_FAILURE() << "accepted: " << spec;
+    } catch (const ChannelSpecError& e) {
+      EXPECT_THAT(e.message(), HasSubstr("at most 1000000s")) << spec;
+    }
+  }
+  EXPECT_EQ(parse_channel("delay(const, 1000000s)")->constant_latency(), kMaxLatency);
+  EXPECT_EQ(kMaxLatency, core::Time::s(1'000'000));
+  // The default latency the parser adds obeys the same bound.
+  EXPECT_EQ(parse_channel("ideal", ChannelDefaults{2.0, kMaxLatency})->constant_latency(),
+            kMaxLatency);
+  EXPECT_THROW(parse_channel("ideal", ChannelDefaults{2.0, kMaxLatency + core::Time::ns(1)}),
+               std::invalid_argument);
+}
+
+TEST(ChannelOverflow, StackedDelaysSaturateAtTheMaximum) {
+  // Fixed delays: the channel's constant latency and its verdicts agree.
+  auto fixed = make(repeat_stage("delay(const, 1000000s)", 200));
+  EXPECT_TRUE(fixed->deterministic());
+  EXPECT_EQ(fixed->constant_latency(), kMaxLatency);
+  EXPECT_EQ(eval(*fixed, 0, 1).latency, kMaxLatency);
+  auto near = make("delay(const, 999999s) | delay(const, 2s)");
+  EXPECT_EQ(near->constant_latency(), kMaxLatency);
+  EXPECT_EQ(make("delay(const, 999999s) | delay(const, 1s)")->constant_latency(), kMaxLatency);
+  EXPECT_EQ(make("delay(const, 999998s) | delay(const, 1s)")->constant_latency(),
+            kMaxLatency - core::Time::s(1));
+  // Drawn delays, every kind, stacked.
+  auto drawn = make(repeat_stage("delay(uniform, 999999s, 1000000s)", 50) + " | " +
+                    repeat_stage("delay(normal, 1000000s, 1000000s)", 50) + " | " +
+                    repeat_stage("delay(exp, 1000000s)", 50) + " | duplicate(1, 1000000s)");
+  for (int i = 0; i < 100; ++i) {
+    const Verdict v = eval(*drawn, 0, 1);
+    ASSERT_EQ(v.latency, kMaxLatency);
+    ASSERT_EQ(v.duplicate_extra, kMaxLatency);
+  }
+}
+
+TEST(ChannelOverflow, HeavyTailsAreCutAtTheMaximum) {
+  // Exp(10^6 s) exceeds 10^6 s with probability 1/e, N(10^6 s, 10^6 s) | >= 0
+  // with 0.5 / Phi(1): those draws give exactly the maximum, the rest are as drawn.
+  const int n = 20'000;
+  for (const auto& [spec, p_cut] :
+       {std::pair<const char*, double>{"delay(exp, 1000000s)", std::exp(-1.0)},
+        std::pair<const char*, double>{"delay(normal, 1000000s, 1000000s)", 0.5 / phi(1.0)}}) {
+    auto c = make(spec);
+    int cut = 0;
+    for (int i = 0; i < n; ++i) {
+      const core::Time l = eval(*c, 0, 1).latency;
+      ASSERT_GE(l, core::Time{}) << spec;
+      ASSERT_LE(l, kMaxLatency) << spec;
+      cut += l == kMaxLatency;
+    }
+    EXPECT_NEAR(cut, p_cut * n, binomial_tol(n, p_cut)) << spec;
+  }
 }
 
 }  // namespace

@@ -350,6 +350,27 @@ TEST(Medium, SameSeedSameRunOtherSeedOther) {
   EXPECT_NE(run(1), run(2));
 }
 
+// A frame sent just before the end of simulated time with the longest latency a
+// channel gives: its arrival saturates at Time::max() instead of wrapping around.
+TEST(MediumOverflow, ArrivalPastTheEndOfTimeSaturates) {
+  for (const char* spec :
+       {"delay(const, 1000000s)", "bernoulli(0) | duplicate(1, 1000000s) | delay(const, 1000000s)",
+        "delay(uniform, 999999s, 1000000s) | collide(1ms)"}) {
+    World w(spec);
+    RadioPort& a = w.node(0, 0);
+    RadioPort& b = w.node(1, 0);
+    RadioPort* ap = &a;
+    const core::Time late = core::Time::max() - core::Time::s(10);
+    w.at(late, [ap] { ap->send(frame_with(1)); });
+    w.sim.run();
+    const MediumCounters& c = w.medium.counters();
+    EXPECT_EQ(c.offered, 1u) << spec;
+    EXPECT_EQ(c.delivered, 1u + c.duplicated) << spec;
+    ASSERT_EQ(b.inbox().size(), c.delivered) << spec;
+    for (const Received& r : b.inbox()) EXPECT_EQ(r.arrived, core::Time::max()) << spec;
+  }
+}
+
 }  // namespace
 }  // namespace waggle::net
 
