@@ -879,6 +879,12 @@ std::unique_ptr<Channel> parse_channel(std::string_view spec, const ChannelDefau
   if (blank)
     throw ChannelSpecError(spec, 1, 1, "empty spec (use \"ideal\" for the default channel)");
   std::vector<StageText> texts = parser.split();
+  if (texts.size() > kMaxSpecStages) {
+    const StageText& extra = texts[kMaxSpecStages];
+    parser.fail(extra.col, extra.len,
+                "too many stages: " + std::to_string(texts.size()) + " written, at most " +
+                    std::to_string(kMaxSpecStages));
+  }
 
   std::vector<std::unique_ptr<Stage>> stages;
   bool has_reach = false;
@@ -921,8 +927,7 @@ std::unique_ptr<Channel> parse_channel(std::string_view spec, const ChannelDefau
     stages.insert(at,
                   std::make_unique<DelayStage>(DelayKind::kConst, defaults.latency, core::Time{}));
   }
-  if (stages.size() > 255)
-    throw ChannelSpecError(spec, 1, spec.size(), "too many stages (at most 255)");
+  // At most kMaxSpecStages + 2 <= 255 stages: within what a Channel holds.
   return std::make_unique<Channel>(std::move(stages));
 }
 

@@ -7,7 +7,8 @@
 //   spec  := "ideal" | stage ( "|" stage )*
 //   stage := name [ "(" arg ( "," arg )* ")" ]
 //   arg   := [ key "=" ] value            (positional args come first)
-// Example: "range(2) | bernoulli(0.1) | delay(const, 200ms)".
+// Example: "range(2) | bernoulli(0.1) | delay(const, 200ms)". A spec has at
+// most 253 stages (kMaxSpecStages), counted as written.
 //
 // Units: lengths in metres ("2" or "2m"); times need a unit, one of ns, us,
 // ms, s ("200ms", "1.5s"; a bare "0" is allowed) and are at most 10^6 s
@@ -147,6 +148,11 @@ struct Verdict {
 // value, and the latency summed over the delay stages saturates at it. So no
 // spec the parser accepts can overflow the time arithmetic.
 inline constexpr core::Time kMaxLatency = core::Time::s(1'000'000);
+
+// The most stages a spec may write. A channel holds at most 255 (a verdict
+// names the stage that dropped a frame in one byte), and the parser may add
+// two the spec does not write: range in front and delay at the end.
+inline constexpr std::size_t kMaxSpecStages = 253;
 
 struct ChannelDefaults {
   double range_m = 2.0;                      // MODEL.md: r_k = 2 m

@@ -160,6 +160,38 @@ INSTANTIATE_TEST_SUITE_P(
         BadSpec{"logdistance(2, 0)", 16, "out of range"},
         BadSpec{"range(2) | bernoulli(0.1) delay(const, 1ms)", 26, "unexpected text after ')'"}));
 
+// The limit counts the stages a spec writes, whatever the parser adds (range
+// in front, delay at the end), and the message says so.
+TEST(ChannelParse, StageLimitCountsTheStagesWritten) {
+  auto spec_of = [](int n, std::string_view stage) {
+    std::string out;
+    for (int i = 0; i < n; ++i) out += (i > 0 ? " | " : "") + std::string(stage);
+    return out;
+  };
+  // 253 written: accepted with or without the stages the parser adds.
+  EXPECT_EQ(parse_channel(spec_of(253, "bernoulli(0)"))->stage_count(), 255u);
+  EXPECT_EQ(parse_channel("range(2) | " + spec_of(251, "bernoulli(0)") + " | delay(const, 1ms)")
+                ->stage_count(),
+            253u);
+  EXPECT_EQ(parse_channel(spec_of(252, "bernoulli(0)") + " | collide(1ms)")->stage_count(), 255u);
+  // 254 written: refused, pointing at the 254th, whatever they are.
+  for (const std::string& spec :
+       {spec_of(254, "bernoulli(0)"),
+        "range(2) | " + spec_of(252, "bernoulli(0)") + " | delay(const, 1ms)",
+        spec_of(300, "ideal")}) {
+    try {
+      parse_channel(spec);
+      ADD_FAILURE() << "accepted " << spec.size() << " characters";
+    } catch (const ChannelSpecError& e) {
+      EXPECT_THAT(e.message(), HasSubstr("too many stages")) << e.message();
+      EXPECT_THAT(e.message(), HasSubstr("at most 253")) << e.message();
+      std::size_t at = 0;  // where the 254th stage starts
+      for (int i = 0; i < 253; ++i) at = spec.find(" | ", at) + 3;
+      EXPECT_EQ(e.column(), at + 1) << e.message();
+    }
+  }
+}
+
 TEST(ChannelParse, KnownStagesListEveryFactory) {
   for (const StageInfo& s : known_stages()) {
     if (s.name == "ideal") continue;
