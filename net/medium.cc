@@ -1,6 +1,7 @@
 #include "net/medium.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -221,7 +222,29 @@ void Medium::set_position(NodeId id, double x_m, double y_m) {
 const MediumCounters& Medium::counters() const {
   for (std::size_t i = 0; i < lost_by_stage_.size(); ++i)
     counters_.lost_by_stage[i].second = lost_by_stage_[i];
+  counters_.in_flight = frames_in_flight();
   return counters_;
+}
+
+// Counted from the pending batches themselves, not as the difference of the
+// other counters, so the identity in medium.h checks them. A pending batch is
+// one not on the free list. One without the filled bit holds just the frame
+// its event carries; a filled one holds its casts' receivers and its live
+// items, plus the carried frame if it was opened with one.
+std::uint64_t Medium::frames_in_flight() const {
+  const std::uint64_t pending = batches_.size() - free_batches_.size();
+  std::uint64_t filled = 0;
+  std::uint64_t frames = 0;
+  for (std::size_t w = 0; w < filled_.size(); ++w) {
+    for (std::uint64_t bits = filled_[w]; bits != 0; bits &= bits - 1) {
+      const Batch& batch = batches_[w * 64 + static_cast<std::size_t>(std::countr_zero(bits))];
+      ++filled;
+      frames += batch.carried ? 1 : 0;
+      for (const Cast& c : batch.casts) frames += c.count;
+      for (const Item& it : batch.items) frames += it.alive ? 1 : 0;
+    }
+  }
+  return frames + (pending - filled);
 }
 
 std::uint32_t Medium::recent_batch(std::int64_t arrival_ns) const {
@@ -263,6 +286,8 @@ void Medium::add_item(std::int64_t arrival_ns, const Item& item, core::Time airt
     // A colliding frame may be killed after it is queued, so it lives in the
     // batch where collide_at can reach it.
     b = open_batch(arrival_ns, nullptr);
+  } else if (!is_filled(b)) {
+    batches_[b].carried = true;  // opened with a frame in its event (others fill at once)
   }
   mark_filled(b);
   std::vector<Item>& items = batches_[b].items;
@@ -338,6 +363,8 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
     if (k > 0) {
       // 4 bytes per link, the frame once per broadcast: at tens of neighbours
       // the batch stays in cache.
+      // (Every batch here was opened without a frame in its event: a
+      // deterministic channel never queues one, so none is carried.)
       std::uint32_t b = recent_batch(arrival);
       if (b == kNone) b = open_batch(arrival, nullptr);
       mark_filled(b);
@@ -436,6 +463,7 @@ void Medium::release(std::uint32_t b) {
     batch.casts.clear();
     batch.receivers.clear();
     batch.items.clear();
+    batch.carried = false;
     filled_[b / 64] &= ~(std::uint64_t{1} << (b % 64));
   }
   std::erase_if(recent_batches_, [b](const auto& e) { return e.second == b; });

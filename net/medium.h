@@ -58,10 +58,15 @@ namespace waggle::net {
 class TraceWriter;
 class PcapWriter;
 
-// Counts since the medium was made. Every offered link ends as exactly one of
-// delivered, lost (by a stage) or collided, once all deliveries have run;
-// duplicates add one delivered (or collided) copy each:
-//   offered + duplicated == delivered + lost + collided.
+// Counts since the medium was made. Every offered link is, at any time,
+// exactly one of delivered, lost (by a stage), collided or in flight (queued
+// for delivery); duplicates add one more copy each, counted the same way. So
+// whenever the counters are read (Medium::counters()):
+//   offered + duplicated == delivered + lost + collided + in_flight,
+// and in_flight is 0 once every delivery has run. A run that ends with frames
+// still travelling has in_flight > 0: the share of frames the channel
+// delivered is delivered / (offered + duplicated - in_flight), over the frames
+// whose fate is decided.
 struct MediumCounters {
   std::uint64_t sent = 0;               // broadcasts transmitted
   std::uint64_t refused_same_slot = 0;  // second sends in one slot (not transmitted)
@@ -72,6 +77,7 @@ struct MediumCounters {
   std::uint64_t corrupted = 0;          // delivered frames (copies too) whose bytes changed
   std::uint64_t duplicated = 0;         // extra copies made by duplicate stages
   std::uint64_t collided = 0;           // frames lost to collisions (collide stage)
+  std::uint64_t in_flight = 0;          // frames queued, not yet delivered or collided
   // One entry per stage in pipeline order: (label, frames it dropped). The
   // label is the stage name ("bernoulli"), "#k" appended for its k-th use
   // ("bernoulli#2"), so labels are unique.
@@ -109,6 +115,8 @@ class Medium {
   double x_m(NodeId id) const { return pos_[id].x; }
   double y_m(NodeId id) const { return pos_[id].y; }
 
+  // The counters as of now. Counting the frames in flight costs
+  // O(pending arrival times + frames in batches); nothing on the delivery path.
   const MediumCounters& counters() const;
   const Channel& channel() const { return *channel_; }
   core::Time slot() const { return slot_; }
@@ -160,6 +168,7 @@ class Medium {
     std::vector<Item> items;        // one per link (channels with per-link verdicts)
     std::vector<Cast> casts;        // one per broadcast (deterministic channels)
     std::vector<NodeId> receivers;  // 4 bytes per link for the casts
+    bool carried = false;           // its delivery event carries one more frame
   };
   struct Airborne {  // a frame occupying a receiver (collide)
     std::int64_t start_ns;
@@ -179,6 +188,7 @@ class Medium {
   void deliver_first(std::uint32_t batch, const Item& first);
   void deliver_item(const Item& it, std::int64_t arrival_ns);
   void release(std::uint32_t batch);
+  std::uint64_t frames_in_flight() const;
   void mark_filled(std::uint32_t b) { filled_[b / 64] |= std::uint64_t{1} << (b % 64); }
   bool is_filled(std::uint32_t b) const { return ((filled_[b / 64] >> (b % 64)) & 1) != 0; }
   void collide_at(NodeId receiver, std::int64_t start_ns, std::int64_t end_ns, std::uint32_t batch,

@@ -235,6 +235,7 @@ TEST(Medium, CountersBalanceAndPerStageLosses) {
   }
   w.sim.run();
   const MediumCounters& c = w.medium.counters();
+  EXPECT_EQ(c.in_flight, 0u);  // every delivery has run
   EXPECT_EQ(c.offered + c.duplicated, c.delivered + c.lost + c.collided);
   std::uint64_t sum = 0;
   for (const auto& [name, count] : c.lost_by_stage) sum += count;
@@ -348,6 +349,97 @@ TEST(Medium, SameSeedSameRunOtherSeedOther) {
   };
   EXPECT_EQ(run(1), run(1));
   EXPECT_NE(run(1), run(2));
+}
+
+// offered + duplicated == delivered + lost + collided + in_flight whenever the
+// counters are read, and in_flight is exactly the frames that arrive later.
+TEST(MediumCounters, IdentityHoldsWithFramesInFlight) {
+  const char* specs[] = {
+      "ideal",
+      "delay(const, 5s)",
+      "bernoulli(0.3)",
+      "duplicate(0.5, 300ms)",
+      "duplicate(0.5, 0)",  // the copy joins the original's batch
+      "collide(2ms)",
+      "bernoulli(0.2) | duplicate(0.3, 1ms) | delay(uniform, 0, 3s) | collide(5ms)",
+      "delay(normal, 400ms, 100ms) | duplicate(0.2, 500ms) | collide(3ms)",
+  };
+  for (const char* spec : specs) {
+    SCOPED_TRACE(spec);
+    World w(spec, 5);
+    core::Rng place(2, "test.place");
+    const int n = 30;
+    for (int i = 0; i < n; ++i) w.node(place.uniform(0, 4), place.uniform(0, 4));
+    Medium* m = &w.medium;
+    const int ticks = 40;
+    for (int t = 0; t < ticks; ++t) {
+      for (NodeId i = 0; i < n; i += 3) {
+        // Senders 1.5 ms apart, so 2 ms airtimes partly overlap.
+        w.at(kTick * t + core::Time::us(500) * i, [m, i, t] {
+          m->port(i).send(frame_with(static_cast<std::uint8_t>(i), static_cast<std::uint8_t>(t)));
+        });
+      }
+    }
+    auto balanced = [](const MediumCounters& c) {
+      return c.offered + c.duplicated == c.delivered + c.lost + c.collided + c.in_flight;
+    };
+    // Read between events, at arrival instants, and after the last send.
+    for (const core::Time at : {core::Time::ms(150), kTick, kTick * 7 + core::Time::ms(13),
+                                kTick * 20, kTick * (ticks - 1) + core::Time::ms(30)}) {
+      w.sim.run_until(at);
+      const MediumCounters& c = w.medium.counters();
+      EXPECT_TRUE(balanced(c)) << "at " << at.to_string() << ": offered " << c.offered
+                               << " duplicated " << c.duplicated << " delivered " << c.delivered
+                               << " lost " << c.lost << " collided " << c.collided
+                               << " in_flight " << c.in_flight;
+    }
+    const MediumCounters stop = w.medium.counters();
+    EXPECT_GT(stop.in_flight, 0u);
+    EXPECT_GT(stop.offered, 0u);
+    // No more sends: every frame in flight arrives, none collides any more.
+    w.sim.run();
+    const MediumCounters& end = w.medium.counters();
+    EXPECT_EQ(end.in_flight, 0u);
+    EXPECT_EQ(end.delivered - stop.delivered, stop.in_flight);
+    EXPECT_EQ(end.collided, stop.collided);
+    EXPECT_EQ(end.offered, stop.offered);
+    EXPECT_TRUE(balanced(end));
+    const std::string_view sv(spec);
+    if (sv.find("bernoulli") != sv.npos) {
+      EXPECT_GT(end.lost, 0u);
+    }
+    if (sv.find("duplicate") != sv.npos) {
+      EXPECT_GT(end.duplicated, 0u);
+    }
+    if (sv.find("collide") != sv.npos) {
+      EXPECT_GT(end.collided, 0u);
+    }
+    std::uint64_t inboxes = 0;
+    for (NodeId i = 0; i < n; ++i) inboxes += w.medium.port(i).inbox().size();
+    EXPECT_EQ(inboxes, end.delivered);
+  }
+}
+
+// With frames still travelling, an ideal channel has delivered every frame
+// whose fate is decided: delivered / (offered - in_flight) is exactly 1.
+TEST(MediumCounters, IdealDeliveryRatioOverDecidedFramesIsExactlyOne) {
+  for (const char* spec : {"ideal", "delay(const, 5s)", "delay(uniform, 0, 1s)"}) {
+    SCOPED_TRACE(spec);
+    World w(spec);
+    for (int i = 0; i < 10; ++i) w.node(0.15 * i, 0);
+    Medium* m = &w.medium;
+    for (int t = 0; t < 50; ++t) {
+      w.at(kTick * t, [m] {
+        for (NodeId i = 0; i < 10; ++i) m->port(i).send(frame_with(static_cast<std::uint8_t>(i)));
+      });
+    }
+    w.sim.run_until(kTick * 49);
+    const MediumCounters& c = w.medium.counters();
+    ASSERT_GT(c.in_flight, 0u);
+    EXPECT_LT(c.delivered, c.offered);
+    EXPECT_EQ(c.lost + c.collided + c.duplicated, 0u);
+    EXPECT_EQ(static_cast<double>(c.delivered) / static_cast<double>(c.offered - c.in_flight), 1.0);
+  }
 }
 
 // A frame sent just before the end of simulated time with the longest latency a
