@@ -17,7 +17,7 @@ DecayTable::DecayTable(double rho, double forget_below) : rho_(rho), forget_belo
     while (table_.size() < kCap) {
       v *= f;
       table_.push_back(v);
-      if (v < forget_below_) break;
+      if (v < forget_below_ || v == 0.0) break;
     }
   }
   forget_age_one_ = -1;
@@ -32,14 +32,20 @@ double DecayTable::slow_factor(std::int64_t age) const {
 }
 
 std::int64_t DecayTable::forget_age(double tau0) const {
-  if (!(tau0 > 0.0) || rho_ == 0.0) return tau0 > 0.0 && tau0 < forget_below_ ? 0 : kNever;
+  // forget_below 0: nothing is ever forgotten (no tau > 0 lies below it).
+  if (!(forget_below_ > 0.0)) return kNever;
+  // 1 - rho == 1 in double arithmetic: tau never decays.
+  if (!(tau0 > 0.0) || rho_ == 0.0 || 1.0 - rho_ == 1.0) return tau0 > 0.0 && tau0 < forget_below_ ? 0 : kNever;
   if (tau0 == 1.0 && forget_age_one_ >= 0) return forget_age_one_;
   if (tau0 < forget_below_) return 0;
   // Binary search for the first k with tau0 * table[k] < forget_below.
   std::int64_t lo = 0, hi = static_cast<std::int64_t>(table_.size()) - 1;
   if (tau0 * table_[static_cast<std::size_t>(hi)] >= forget_below_) {
     // Beyond the table: step on with factor() (rare; only for tiny rho).
-    std::int64_t k = static_cast<std::int64_t>(std::ceil(std::log(forget_below_ / tau0) / std::log(1.0 - rho_)));
+    const double steps = std::ceil(std::log(forget_below_ / tau0) / std::log(1.0 - rho_));
+    // Past 2^62 steps (no run is that long) the cell is never forgotten.
+    if (!(steps < 0x1p62)) return kNever;
+    std::int64_t k = static_cast<std::int64_t>(steps);
     if (k < hi) k = hi;
     while (tau0 * factor(k) >= forget_below_) ++k;
     while (k > 0 && tau0 * factor(k - 1) < forget_below_) --k;

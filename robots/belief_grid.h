@@ -67,6 +67,13 @@ class BeliefGrid {
   const world::GridGeometry& grid() const { return grid_; }
   std::int64_t now() const { return now_; }
 
+  // Bytes a grid of `cells` cells holds (for memory estimates before a run).
+  static std::size_t memory_bytes(int cells) {
+    const auto n = static_cast<std::size_t>(cells);
+    return sizeof(BeliefGrid) + n * (sizeof(Cell) + 2 * sizeof(std::uint8_t) + sizeof(int)) + 256 * sizeof(int) +
+           64 * sizeof(int);
+  }
+
   // One decay step for every cell (O(1)).
   void decay() { ++now_; }
 

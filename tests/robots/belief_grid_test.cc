@@ -90,5 +90,16 @@ TEST(BeliefGrid, ABlockIsBelievedOnOneCellOnly) {
   EXPECT_TRUE(b.has_block_cells().empty());
 }
 
+TEST(DecayTable, ForgetBelowZeroNeverForgetsAndTerminates) {
+  // forget_below = 0 once sent forget_age into an endless loop (log(0), an
+  // infinite step count cast to int64).
+  const DecayTable d(0.001, 0.0);
+  EXPECT_EQ(d.forget_age(1.0), DecayTable::kNever);
+  EXPECT_EQ(d.forget_age(0.5), DecayTable::kNever);
+  // A rho so small that 1 - rho rounds to 1: no decay, nothing forgotten.
+  const DecayTable tiny(1e-300, 1e-4);
+  EXPECT_EQ(tiny.forget_age(1.0), DecayTable::kNever);
+}
+
 }  // namespace
 }  // namespace waggle::robots
