@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string_view>
 #include <thread>
 
 namespace waggle::experiment {
@@ -136,6 +137,41 @@ TEST(Runner, GoldenRcsAndCrwSeed1) {
   const RunResult crw = run_once(short_run(Controller::kCrw, 3000, 1));
   EXPECT_EQ(crw.blocks, 28u);
   EXPECT_EQ(crw.hash, 0xa04bcf17d49fb1ddull);
+}
+
+// A run ends with frames still travelling; the medium counters still add up,
+// for channels that lose, duplicate and collide, and for a delay longer than
+// the whole run (nothing arrives, everything is in flight).
+TEST(Runner, MediumCountersAddUpWithFramesInFlightAtTheEnd) {
+  const char* specs[] = {
+      "ideal",
+      "delay(const, 5s)",
+      "delay(const, 100s)",  // the run lasts 300 ticks of 200 ms: 60 s
+      "bernoulli(0.3) | duplicate(0.2, 300ms) | delay(uniform, 0, 2s) | collide(5ms)",
+  };
+  for (const char* spec : specs) {
+    SCOPED_TRACE(spec);
+    ModelConfig m = short_run(Controller::kUtility, 300, 3);
+    m.robots.count = 16;
+    m.arena.blocks = 20;
+    m.channel.spec = spec;
+    const net::MediumCounters c = run_once(m).medium;
+    ASSERT_GT(c.offered, 0u);
+    EXPECT_GT(c.in_flight, 0u);
+    EXPECT_EQ(c.offered + c.duplicated, c.delivered + c.lost + c.collided + c.in_flight);
+    if (std::string_view(spec) == "delay(const, 100s)") {
+      EXPECT_EQ(c.delivered, 0u);
+      EXPECT_EQ(c.in_flight, c.offered);
+    }
+    if (std::string_view(spec).starts_with("bernoulli")) {
+      EXPECT_GT(c.lost, 0u);
+      EXPECT_GT(c.duplicated, 0u);
+      EXPECT_GT(c.collided, 0u);
+    } else {
+      // Nothing is lost: every frame not in flight was delivered.
+      EXPECT_EQ(c.delivered + c.in_flight, c.offered);
+    }
+  }
 }
 
 }  // namespace
