@@ -198,6 +198,7 @@ std::string medium_json(const net::MediumCounters& c, int indent) {
       .add_int("corrupted", static_cast<long long>(c.corrupted))
       .add_int("duplicated", static_cast<long long>(c.duplicated))
       .add_int("collided", static_cast<long long>(c.collided))
+      .add_int("in_flight", static_cast<long long>(c.in_flight))
       .add_raw("lost_by_stage", by_stage.str(indent + 2));
   return o.str(indent);
 }
@@ -237,9 +238,13 @@ std::string run_summary_json(const Scenario& s, const RunSpec& spec, const RunRe
       .add_int("blocks", static_cast<long long>(r.blocks))
       .add_int("inaccuracies", static_cast<long long>(r.inaccuracies))
       .add("performance", r.performance)
-      .add("delivery_ratio", r.medium.offered > 0 ? static_cast<double>(r.medium.delivered) /
-                                                        static_cast<double>(r.medium.offered)
-                                                  : std::numeric_limits<double>::quiet_NaN())
+      // Over the frames whose fate is decided: those still in flight at the
+      // end are neither delivered nor lost.
+      .add("delivery_ratio",
+           r.medium.offered + r.medium.duplicated > r.medium.in_flight
+               ? static_cast<double>(r.medium.delivered) /
+                     static_cast<double>(r.medium.offered + r.medium.duplicated - r.medium.in_flight)
+               : std::numeric_limits<double>::quiet_NaN())
       .add_raw("comm", comm_json(r.comm, 2))
       .add_raw("medium", medium_json(r.medium, 2))
       .add_int("events_executed", static_cast<long long>(r.events_executed))
