@@ -1,16 +1,98 @@
 #include "experiment/output.h"
 
+#include <atomic>
+#include <cctype>
+#include <cerrno>
+#include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <random>
 #include <sstream>
+#include <system_error>
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include "waggle/version.h"
 
 namespace waggle::experiment {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+std::string errno_text(int e) { return std::error_code(e, std::generic_category()).message(); }
+
+// This host's name, reduced to [A-Za-z0-9_-] so that it fits in file names.
+const std::string& host_part() {
+  static const std::string host = [] {
+    char buf[256] = {};
+    std::string h = ::gethostname(buf, sizeof buf - 1) == 0 ? std::string(buf) : std::string();
+    std::string out;
+    for (char c : h) {
+      if (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') out += c;
+    }
+    return out.empty() ? std::string("host") : out.substr(0, 64);
+  }();
+  return host;
+}
+
+// Syncs a folder so that renames into it are on disk. Best effort: some file
+// systems refuse fsync on folders, and the files themselves are synced.
+void sync_dir(const fs::path& dir) {
+  const int fd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return;
+  (void)::fsync(fd);
+  ::close(fd);
+}
+
+// mkdir of a fresh, uniquely named folder `<parent>/<prefix><unique>`.
+fs::path make_unique_dir(const fs::path& parent, const std::string& prefix) {
+  for (int attempt = 0;; ++attempt) {
+    const fs::path p = parent / (prefix + unique_name_part());
+    if (::mkdir(p.c_str(), 0777) == 0) return p;
+    if (errno != EEXIST || attempt >= 100) throw OutputError(errno_text(errno));
+  }
+}
+
+fs::path canonical_or_absolute(const fs::path& p) {
+  std::error_code ec;
+  fs::path abs = fs::absolute(p, ec);
+  if (ec) abs = p;
+  fs::path c = fs::weakly_canonical(abs, ec);
+  if (ec) c = abs.lexically_normal();
+  if (c.filename().empty() && c.has_parent_path() && c != c.root_path()) c = c.parent_path();
+  return c;
+}
+
+// True when `inner` is `outer` or lies inside it (both canonical).
+bool same_or_inside(const fs::path& inner, const fs::path& outer) {
+  auto i = inner.begin();
+  for (auto o = outer.begin(); o != outer.end(); ++o, ++i) {
+    if (o->empty()) continue;  // a trailing separator
+    if (i == inner.end() || *i != *o) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string unique_name_part() {
+  static std::atomic<std::uint64_t> counter{0};
+  thread_local std::mt19937_64 rng([] {
+    std::random_device rd;
+    std::seed_seq seq{rd(), rd(), rd(), rd(), static_cast<unsigned>(::getpid()),
+                      static_cast<unsigned>(std::chrono::steady_clock::now().time_since_epoch().count())};
+    return std::mt19937_64(seq);
+  }());
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%llx", static_cast<unsigned long long>(rng() ^ (counter++ * 0x9e3779b97f4a7c15ULL)));
+  return host_part() + "." + std::to_string(::getpid()) + "." + buf;
+}
 
 void write_file_atomic(const fs::path& path, std::string_view content) {
   std::error_code ec;
@@ -18,24 +100,41 @@ void write_file_atomic(const fs::path& path, std::string_view content) {
     fs::create_directories(path.parent_path(), ec);
     if (ec) throw OutputError("cannot create folder '" + path.parent_path().string() + "': " + ec.message());
   }
-  const fs::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw OutputError("cannot write '" + path.string() + "': cannot open a file in its folder");
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      out.close();
-      fs::remove(tmp, ec);
-      throw OutputError("cannot write '" + path.string() + "': write failed (disk full?)");
+  fs::path tmp;
+  int fd = -1;
+  for (int attempt = 0; fd < 0; ++attempt) {
+    tmp = path.string() + ".tmp." + unique_name_part();
+    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0 && (errno != EEXIST || attempt >= 100)) {
+      throw OutputError("cannot write '" + path.string() + "': cannot create a file in its folder: " +
+                        errno_text(errno));
     }
   }
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ignore;
-    fs::remove(tmp, ignore);
-    throw OutputError("cannot write '" + path.string() + "': " + ec.message());
+  const auto fail = [&](const std::string& what, int e) {
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw OutputError("cannot write '" + path.string() + "': " + what + ": " + errno_text(e));
+  };
+  for (std::size_t done = 0; done < content.size();) {
+    const ssize_t n = ::write(fd, content.data() + done, content.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) fail("write failed", n < 0 ? errno : ENOSPC);
+    done += static_cast<std::size_t>(n);
   }
+  // On disk before the rename makes it visible: a crash never leaves a
+  // complete-looking name (a run's summary.json) over missing data.
+  if (::fsync(fd) != 0) fail("cannot flush it to disk", errno);
+  if (::close(fd) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    throw OutputError("cannot write '" + path.string() + "': " + errno_text(e));
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    throw OutputError("cannot write '" + path.string() + "': " + errno_text(e));
+  }
+  sync_dir(path.parent_path());
 }
 
 void prepare_output_dir(const fs::path& dir, bool force) {
@@ -54,12 +153,170 @@ void prepare_output_dir(const fs::path& dir, bool force) {
   }
   fs::create_directories(dir, ec);
   if (ec) throw OutputError("cannot create output folder '" + dir.string() + "': " + ec.message());
-  const fs::path probe = dir / (".probe." + std::to_string(::getpid()));
-  {
-    std::ofstream out(probe);
-    if (!out) throw OutputError("output folder '" + dir.string() + "' is not writable");
+  write_output_marker(dir, "waggle");
+}
+
+bool has_output_marker(const fs::path& dir) {
+  std::error_code ec;
+  return fs::is_regular_file(dir / kOutputMarker, ec);
+}
+
+void write_output_marker(const fs::path& dir, std::string_view made_by) {
+  std::string line(made_by);
+  line += " output (waggle ";
+  line += kVersion;
+  line += ", commit ";
+  line += kGitCommit;
+  line += "); `--force` may replace this folder\n";
+  write_file_atomic(dir / kOutputMarker, line);
+}
+
+void check_replaceable(const fs::path& dir, const std::vector<std::string>& inputs) {
+  const std::string name = dir.string();
+  const fs::path canon = canonical_or_absolute(dir);
+  std::error_code ec;
+  const fs::path cwd = canonical_or_absolute(fs::current_path(ec));
+  if (!ec && same_or_inside(cwd, canon)) {
+    throw OutputError("--force refuses '" + name + "': it is " +
+                      (cwd == canon ? std::string("the current folder") : std::string("a folder holding the current folder")) +
+                      "; give --out a folder of its own");
   }
-  fs::remove(probe, ec);
+  for (const std::string& in : inputs) {
+    if (same_or_inside(canonical_or_absolute(in), canon)) {
+      throw OutputError("--force refuses '" + name + "': it holds '" + in +
+                        "', an input of this command; give --out a folder of its own");
+    }
+  }
+  if (!has_output_marker(dir)) {
+    throw OutputError("--force refuses '" + name + "': waggle did not make it (it has no " + kOutputMarker +
+                      " file); remove it yourself or give another --out");
+  }
+}
+
+void clear_output_dir(const fs::path& dir) {
+  std::error_code ec;
+  fs::directory_iterator it(dir, ec);
+  if (ec) throw OutputError("cannot read '" + dir.string() + "': " + ec.message());
+  for (const auto& entry : it) {
+    if (entry.path().filename() == kOutputMarker) continue;
+    fs::remove_all(entry.path(), ec);
+    if (ec) throw OutputError("cannot clear '" + entry.path().string() + "': " + ec.message());
+  }
+}
+
+OutputDir OutputDir::open(const fs::path& dir, bool force, const std::vector<std::string>& inputs,
+                          std::string_view made_by) {
+  if (dir.empty()) throw OutputError("the output folder name is empty");
+  OutputDir out;
+  out.target_ = dir;
+  std::error_code ec;
+  const fs::file_status st = fs::status(dir, ec);
+  if (fs::exists(st)) {
+    if (!fs::is_directory(st)) throw OutputError("output path '" + dir.string() + "' exists and is not a folder");
+    const bool empty = fs::is_empty(dir, ec);
+    if (ec) throw OutputError("cannot read output folder '" + dir.string() + "': " + ec.message());
+    if (!empty) {
+      if (!force) {
+        throw OutputError("output folder '" + dir.string() +
+                          "' already exists and is not empty; use --force to replace it (only a folder waggle "
+                          "made), or another --out");
+      }
+      check_replaceable(dir, inputs);
+      const fs::path abs = canonical_or_absolute(dir);
+      try {
+        out.staging_ = make_unique_dir(abs.parent_path(), "." + abs.filename().string() + ".waggle-staging.");
+      } catch (const OutputError& e) {
+        throw OutputError("cannot create a staging folder beside '" + dir.string() + "' for the new results: " +
+                          e.what());
+      }
+      try {
+        write_output_marker(out.staging_, made_by);
+      } catch (const OutputError& e) {
+        throw OutputError("staging folder beside '" + dir.string() + "' is not writable: " + e.what());
+      }
+      return out;
+    }
+  }
+  fs::create_directories(dir, ec);
+  if (ec) throw OutputError("cannot create output folder '" + dir.string() + "': " + ec.message());
+  try {
+    write_output_marker(dir, made_by);
+  } catch (const OutputError& e) {
+    throw OutputError("output folder '" + dir.string() + "' is not writable: " + e.what());
+  }
+  return out;
+}
+
+OutputDir::OutputDir(OutputDir&& other) noexcept
+    : target_(std::move(other.target_)), staging_(std::move(other.staging_)), done_(other.done_) {
+  other.staging_.clear();
+  other.done_ = true;
+}
+
+OutputDir::~OutputDir() {
+  if (done_ || staging_.empty()) return;
+  std::error_code ec;
+  fs::remove_all(staging_, ec);
+}
+
+void OutputDir::commit() {
+  if (done_) return;
+  done_ = true;
+  if (staging_.empty()) return;
+  const fs::path abs = canonical_or_absolute(target_);
+  const fs::path parent = abs.parent_path();
+  // One atomic exchange: at every instant `target` is either the whole old or
+  // the whole new folder. Afterwards the staging name holds the old results.
+  if (::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, abs.c_str(), RENAME_EXCHANGE) == 0) {
+    sync_dir(parent);
+    std::error_code ec;
+    fs::remove_all(staging_, ec);
+    staging_.clear();
+    return;
+  }
+  // File systems without the exchange (NFS, some FUSE): old aside, new in.
+  const fs::path aside = parent / ("." + abs.filename().string() + ".waggle-old." + unique_name_part());
+  if (::rename(abs.c_str(), aside.c_str()) != 0) {
+    throw OutputError("cannot move the old '" + target_.string() + "' aside (" + errno_text(errno) +
+                      "); the new results are in '" + staging_.string() + "'");
+  }
+  if (::rename(staging_.c_str(), abs.c_str()) != 0) {
+    const int e = errno;
+    const bool restored = ::rename(aside.c_str(), abs.c_str()) == 0;
+    throw OutputError("cannot move the new results into '" + target_.string() + "' (" + errno_text(e) +
+                      "); they are in '" + staging_.string() + "', the old results " +
+                      (restored ? "are back in place" : "in '" + aside.string() + "'"));
+  }
+  sync_dir(parent);
+  std::error_code ec;
+  fs::remove_all(aside, ec);
+  staging_.clear();
+}
+
+bool have_gnuplot() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+
+std::string gnuplot_output_lines(const std::string& output) {
+  return "if (!exists(\"outfile\")) outfile = " + gnuplot_quote(output) + "\nset output outfile\n";
+}
+
+std::optional<std::string> run_gnuplot(const fs::path& dir, const std::string& script, const std::string& output) {
+  const std::string tmp = output + ".tmp." + unique_name_part();
+  const std::string cmd = "cd " + shell_quote(dir.string()) + " && gnuplot -e " +
+                          shell_quote("outfile = " + gnuplot_quote(tmp)) + " " + shell_quote(script) +
+                          " >/dev/null 2>&1";
+  const int status = std::system(cmd.c_str());
+  std::error_code ec;
+  if (status != 0) {
+    fs::remove(dir / tmp, ec);
+    return "gnuplot failed on " + script;
+  }
+  fs::rename(dir / tmp, dir / output, ec);
+  if (ec) {
+    std::error_code ignore;
+    fs::remove(dir / tmp, ignore);
+    return "gnuplot drew " + script + " but '" + (dir / output).string() + "' cannot be written: " + ec.message();
+  }
+  return std::nullopt;
 }
 
 std::string csv_number(double v) {
@@ -85,24 +342,59 @@ std::string json_number(double v) {
   return csv_number(v);
 }
 
+// Valid UTF-8 is copied; every ill-formed sequence (a stray continuation
+// byte, an overlong form, a surrogate, a code point above U+10FFFF, a
+// truncated sequence, bytes C0, C1, F5..FF) becomes one U+FFFD per maximal
+// ill-formed subpart (Unicode 15, section 3.9), so the output is always valid
+// JSON whatever bytes a scenario file holds.
 std::string json_string(std::string_view s) {
   std::string out = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += c;
-        }
+  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(s[i]); };
+  for (std::size_t i = 0; i < s.size();) {
+    const unsigned char c = byte(i);
+    if (c < 0x80) {
+      switch (c) {
+        case '"': out += "\\\""; break;
+        case '\\': out += "\\\\"; break;
+        case '\n': out += "\\n"; break;
+        case '\t': out += "\\t"; break;
+        case '\r': out += "\\r"; break;
+        default:
+          if (c < 0x20 || c == 0x7f) {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
+            out += buf;
+          } else {
+            out += static_cast<char>(c);
+          }
+      }
+      ++i;
+      continue;
     }
+    // Table 3-7 of the Unicode standard: the length of the sequence a lead
+    // byte starts, and the range of its second byte (later bytes 80..BF).
+    std::size_t len = 0;
+    unsigned char lo = 0x80, hi = 0xbf;
+    if (c >= 0xc2 && c <= 0xdf) len = 2;
+    else if (c == 0xe0) len = 3, lo = 0xa0;
+    else if (c >= 0xe1 && c <= 0xec) len = 3;
+    else if (c == 0xed) len = 3, hi = 0x9f;  // not the surrogates D800..DFFF
+    else if (c >= 0xee && c <= 0xef) len = 3;
+    else if (c == 0xf0) len = 4, lo = 0x90;
+    else if (c >= 0xf1 && c <= 0xf3) len = 4;
+    else if (c == 0xf4) len = 4, hi = 0x8f;  // not above U+10FFFF
+    std::size_t k = 1;
+    while (len > 0 && k < len && i + k < s.size()) {
+      const unsigned char b = byte(i + k);
+      if (b < (k == 1 ? lo : 0x80) || b > (k == 1 ? hi : 0xbf)) break;
+      ++k;
+    }
+    if (len > 0 && k == len) {
+      out.append(s.substr(i, len));
+    } else {
+      out += "\\ufffd";
+    }
+    i += k;
   }
   return out + "\"";
 }

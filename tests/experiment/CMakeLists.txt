@@ -1,1 +1,2 @@
 waggle_add_test(runner_test runner_test.cc LIBS waggle_experiment)
+waggle_add_test(output_test output_test.cc LIBS waggle_experiment)
