@@ -1,5 +1,6 @@
 #include "experiment/collate.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -100,11 +101,12 @@ std::optional<RunValues> read_run(const fs::path& dir, const ManifestRow& row) {
 }
 
 std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
-  try {
-    return read_csv_file(p);
-  } catch (const OutputError&) {
-    throw IncompleteSweep("'" + p.string() + "' is missing: is this a sweep folder?");
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec)) {
+    throw CollateInputError("'" + p.parent_path().string() + "' is not a sweep folder (it has no " +
+                            p.filename().string() + ")");
   }
+  return read_csv_file(p);
 }
 
 }  // namespace
@@ -112,10 +114,21 @@ std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
 bool run_complete(const fs::path& sweep_dir, const ManifestRow& row) { return read_run(sweep_dir, row).has_value(); }
 
 CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    throw CollateInputError("'" + dir.string() + "' is not a sweep folder: " +
+                            (fs::exists(dir, ec) ? "it is not a folder" : "no such folder"));
+  }
   const auto manifest = read_csv(dir / "manifest.csv");
   const auto points = read_csv(dir / "points.csv");
   if (manifest.empty() || points.empty()) throw IncompleteSweep("'" + dir.string() + "': empty manifest");
   const std::vector<std::string> vars(points.front().begin() + 1, points.front().end());
+  if (!options.plot_x.empty() && std::find(vars.begin(), vars.end(), options.plot_x) == vars.end()) {
+    std::string names;
+    for (const std::string& v : vars) names += (names.empty() ? "" : ", ") + v;
+    throw CollateInputError("cannot plot against '" + options.plot_x + "': not a variable of the sweep in '" +
+                            dir.string() + "' (its variables: " + names + ")");
+  }
 
   std::map<std::string, std::vector<RunValues>> by_point;
   std::vector<std::string> missing;
@@ -201,12 +214,6 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
   CollateOutcome outcome;
   outcome.markdown = md.str();
   if (options.plot_x.empty()) return outcome;
-  bool known = false;
-  for (const std::string& v : vars) known |= v == options.plot_x;
-  if (!known) {
-    outcome.plot_error = "cannot plot against '" + options.plot_x + "': not a sweep variable";
-    return outcome;
-  }
   // One gnuplot data block per group (index i), in order of first appearance.
   std::vector<std::string> groups;
   std::map<std::string, std::string> blocks;
@@ -226,7 +233,7 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
     std::ostringstream gp;
     gp << "# B, I and P against " << options.plot_x << ", mean with 95% bands, one line per group.\n"
        << "set terminal " << (ext == "png" ? "pngcairo" : "svg") << " size 1200,420 font ',9'\n"
-       << "set output " << gnuplot_quote("summary." + ext) << "\nset multiplot layout 1,3\nset grid\n"
+       << gnuplot_output_lines("summary." + ext) << "set multiplot layout 1,3\nset grid\n"
        << "set xlabel " << gnuplot_quote(options.plot_x) << "\nset key top right font ',8'\n";
     const char* titles[] = {"blocks B", "inaccuracies I", "P = B / I"};
     for (int m = 0; m < 3; ++m) {
@@ -243,14 +250,13 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
     gp << "unset multiplot\n";
     write_file_atomic(dir / ("summary_" + ext + ".gp"), gp.str());
   }
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
+  if (!have_gnuplot()) {
     outcome.plot_error = "gnuplot not found: plots not drawn (the .gp scripts are written)";
     return outcome;
   }
-  for (const char* script : {"summary_png.gp", "summary_svg.gp"}) {
-    const std::string cmd = "cd " + shell_quote(dir.string()) + " && gnuplot " + script + " >/dev/null 2>&1";
-    if (std::system(cmd.c_str()) != 0) {
-      outcome.plot_error = std::string("gnuplot failed on ") + script;
+  for (const std::string ext : {"png", "svg"}) {
+    if (auto err = run_gnuplot(dir, "summary_" + ext + ".gp", "summary." + ext)) {
+      outcome.plot_error = std::move(err);
       return outcome;
     }
   }

@@ -41,6 +41,13 @@ struct IncompleteSweep : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Thrown by collate_sweep, before anything is written, when `dir` is not a
+// sweep folder (missing, or no manifest.csv / points.csv) or the plot
+// variable is not one of the sweep's: bad input, not an unfinished sweep.
+struct CollateInputError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 struct CollateOptions {
   std::string plot_x;  // a sweep variable to plot B, I and P against ("" = no plots)
 };
@@ -50,8 +57,10 @@ struct CollateOutcome {
 };
 
 // Reads every run of the manifest in `dir` and writes summary.csv and
-// summary.md (and plots). Throws IncompleteSweep listing missing or incomplete
-// runs (writing nothing), OutputError on I/O failure.
+// summary.md (and plots; each figure drawn to a temporary name and renamed).
+// Throws CollateInputError for a folder that is not a sweep's or an unknown
+// plot variable, IncompleteSweep listing missing or incomplete runs (both
+// writing nothing), OutputError on I/O failure.
 CollateOutcome collate_sweep(const std::filesystem::path& dir, const CollateOptions& options);
 
 }  // namespace waggle::experiment

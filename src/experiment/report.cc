@@ -259,7 +259,7 @@ std::optional<std::string> plot_paper_figures(const fs::path& dir, const std::ve
     const std::string term = std::string(ext) == "png" ? "pngcairo size 900,520 font ',10'" : "svg size 900,520 font ',10'";
     std::ostringstream gp;
     gp << "# Figure 3 of the paper: P = B / I per condition, mean of runs with 95% intervals.\n"
-       << "set terminal " << term << "\nset output " << gnuplot_quote("fig3_performance." + std::string(ext)) << "\n"
+       << "set terminal " << term << "\n" << gnuplot_output_lines("fig3_performance." + std::string(ext))
        << "set title 'Swarm performance P = B / I per condition (95% CI)'\n"
        << "set ylabel 'P (log scale)'\nset logscale y\nset yrange [1e-5:1]\nset format y '10^{%L}'\n"
        << "set grid ytics\nset key off\nset boxwidth 0.6\n"
@@ -271,7 +271,7 @@ std::optional<std::string> plot_paper_figures(const fs::path& dir, const std::ve
 
     std::ostringstream gb;
     gb << "# Blocks collected over time per condition: mean with a 95% band.\n"
-       << "set terminal " << term << "\nset output " << gnuplot_quote("blocks_over_time." + std::string(ext)) << "\n"
+       << "set terminal " << term << "\n" << gnuplot_output_lines("blocks_over_time." + std::string(ext))
        << "set title 'Blocks collected over time (mean of runs, 95% band)'\n"
        << "set xlabel 'tick'\nset ylabel 'cumulative blocks'\nset grid\nset key left top\n"
        << "plot ";
@@ -291,13 +291,15 @@ std::optional<std::string> plot_paper_figures(const fs::path& dir, const std::ve
     write_file_atomic(dir / ("blocks_over_time_" + std::string(ext) + ".gp"), gb.str());
   }
 
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0) {
+  if (!have_gnuplot()) {
     return std::string("gnuplot not found: figures not drawn (install gnuplot-nox; the .gp scripts are written)");
   }
-  for (const char* script : {"fig3_performance_png.gp", "fig3_performance_svg.gp", "blocks_over_time_png.gp",
-                             "blocks_over_time_svg.gp"}) {
-    const std::string shell = "cd " + shell_quote(dir.string()) + " && gnuplot " + script + " >/dev/null 2>&1";
-    if (std::system(shell.c_str()) != 0) return std::string("gnuplot failed on ") + script;
+  // Each figure is drawn to a temporary name and renamed when whole.
+  for (const char* figure : {"fig3_performance", "blocks_over_time"}) {
+    for (const char* ext : {"png", "svg"}) {
+      const std::string name = figure, e = ext;
+      if (auto err = run_gnuplot(dir, name + "_" + e + ".gp", name + "." + e)) return err;
+    }
   }
   return std::nullopt;
 }
