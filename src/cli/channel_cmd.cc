@@ -18,6 +18,9 @@ namespace {
 
 namespace po = boost::program_options;
 
+// Packets `channel sample` sends at most: about ten seconds for a long pipeline.
+constexpr long kMaxPackets = 100'000'000;
+
 constexpr const char* kUsage =
     "usage: waggle channel check SPEC\n"
     "       waggle channel stages\n"
@@ -56,7 +59,8 @@ int sample_command(const std::vector<std::string>& args) {
   po::options_description opts("waggle channel sample SPEC");
   opts.add_options()("help,h", "show this help")(
       "distance", po::value<double>()->default_value(1.0), "link length, m")(
-      "packets", po::value<long>()->default_value(100000), "packets to send over the link")(
+      "packets", po::value<std::string>()->default_value("100000"),
+      "packets to send over the link, 1 to 100000000")(
       "seed", po::value<std::uint64_t>()->default_value(1), "run seed")(
       "spec", po::value<std::string>(), "channel spec");
   po::positional_options_description pos;
@@ -64,15 +68,22 @@ int sample_command(const std::vector<std::string>& args) {
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).positional(pos).run(), vm);
   if (vm.count("help")) {
-    std::cout << "Sends packets over one link (node 0 -> node 1) and reports what arrived.\n\n"
+    std::cout << "Sends packets over one link (node 0 -> node 1) and reports what arrived.\n"
+                 "A collide stage is not applied: one link carries no overlapping frames\n"
+                 "(collisions need other senders; waggle run applies them).\n\n"
               << opts << "\n";
     return 0;
   }
   if (!vm.count("spec")) throw UsageError(std::string("missing SPEC\n") + kUsage);
   const double d = vm["distance"].as<double>();
-  const long n = vm["packets"].as<long>();
   if (!(d >= 0.0) || !std::isfinite(d)) throw UsageError("--distance must be >= 0 m");
-  if (n <= 0) throw UsageError("--packets must be > 0");
+  const std::string& packets = vm["packets"].as<std::string>();
+  long n = 0;
+  const auto [end, ec] = std::from_chars(packets.data(), packets.data() + packets.size(), n);
+  if (ec != std::errc() || end != packets.data() + packets.size() || n < 1 || n > kMaxPackets) {
+    throw UsageError("--packets must be an integer from 1 to " + std::to_string(kMaxPackets) +
+                     ", got \"" + packets + "\"");
+  }
   auto c = parse_or_usage(vm["spec"].as<std::string>());
   c->reset(vm["seed"].as<std::uint64_t>());
   long delivered = 0, corrupted = 0, duplicated = 0, bursts = 0;
@@ -108,6 +119,10 @@ int sample_command(const std::vector<std::string>& args) {
             << "duplicated " << duplicated << "\n";
   if (delivered > 0)
     std::cout << "mean_latency_s " << latency_sum_s / static_cast<double>(delivered) << "\n";
+  if (c->collide_airtime() > core::Time{}) {
+    std::cout << "collisions not sampled: one link carries no overlapping frames (collide("
+              << c->collide_airtime().to_string() << ") applies in waggle run)\n";
+  }
   return 0;
 }
 
@@ -120,7 +135,12 @@ int channel_command(const std::vector<std::string>& args) {
   if (args[0] == "sample") return sample_command(rest);
   if (args[0] == "--help" || args[0] == "-h") {
     std::cout << "Checks channel specs and samples channel models.\n\n"
-              << kUsage << "\n\nstages:\n";
+              << kUsage << "\n\n"
+              << "sample sends N packets (1 to " << kMaxPackets
+              << ", default 100000) over one link of M metres\n"
+                 "(default 1) and counts what arrives. A collide stage is not applied there:\n"
+                 "one link carries no overlapping frames (waggle run applies collisions).\n\n"
+                 "stages:\n";
     return stages_command();
   }
   throw UsageError("unknown action \"" + args[0] + "\" (expected check, stages or sample)");

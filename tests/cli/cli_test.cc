@@ -219,4 +219,31 @@ TEST_F(Cli, PaperReportRegeneratesIdenticallyFromItsFiles) {
   EXPECT_EQ(waggle("paper --report-only --out " + q(dir_ / "nothing")).code, 2);
 }
 
+
+// `channel sample` refuses a packet count beyond its cap before sampling, on one
+// line naming --packets and the cap, and says that it does not apply collide.
+TEST_F(Cli, ChannelSampleCapsPacketsAndSaysCollideIsNotApplied) {
+  for (const char* n : {"99999999999", "100000001", "999999999999999999999999", "0", "-3", "12x"}) {
+    const Result r = waggle(std::string("channel sample ideal --packets=") + n);
+    EXPECT_EQ(r.code, 2) << n;
+    EXPECT_THAT(r.err, HasSubstr("--packets")) << n;
+    EXPECT_THAT(r.err, HasSubstr("100000000")) << n;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.out, "") << n;
+  }
+  Result r = waggle("channel sample ideal --packets 1000");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("packets 1000\n"));
+  EXPECT_THAT(r.out, HasSubstr("delivered 1000\n"));
+  EXPECT_THAT(r.out, Not(HasSubstr("collisions")));
+  r = waggle("channel sample 'bernoulli(0.1) | collide(2ms)' --packets 100");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("collisions not sampled"));
+  EXPECT_THAT(r.out, HasSubstr("collide(2ms)"));
+  r = waggle("channel --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_THAT(r.out, HasSubstr("collide stage is not applied"));
+  EXPECT_THAT(r.out, HasSubstr("1 to 100000000"));
+}
+
 }  // namespace
