@@ -768,6 +768,11 @@ std::unique_ptr<Stage> make_gilbert(Args& a) {
                       "gilbert: loss " + fmt_num(loss) + " with burst " + fmt_num(burst) +
                           " needs P(good->bad) = " + fmt_num(p) + " > 1; raise the burst length");
     }
+    if (!(p > 0.0)) {  // loss * r underflowed: a chain that never turns bad
+      a.parser().fail(a.text().col, a.text().close_col - a.text().col + 1,
+                      "gilbert: loss " + fmt_num(loss) + " with burst " + fmt_num(burst) +
+                          " gives P(good->bad) = 0; raise the loss or lower the burst length");
+    }
     a.finish();
     return std::make_unique<GilbertStage>(p, r, 0.0, 1.0);
   }
@@ -787,6 +792,10 @@ std::unique_ptr<Stage> make_logdistance(Args& a) {
   const double sigma = a.real(2, "sigma", 4.0, 0.0, kInf, false, true, "dB", "shadowing in dB");
   const double max = a.real(3, "max", LogDistanceStage::default_max_m(d50, n, sigma), 0.0, kInf,
                             true, true, "m", "cut-off in m");
+  if (!std::isfinite(max)) {  // only the default can be: a given max must be finite
+    a.parser().fail(a.text().col, a.text().close_col - a.text().col + 1,
+                    "logdistance: sigma / n is too large for a finite default cut-off; give max");
+  }
   return std::make_unique<LogDistanceStage>(d50, n, sigma, max);
 }
 

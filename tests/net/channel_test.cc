@@ -192,6 +192,40 @@ TEST(ChannelParse, StageLimitCountsTheStagesWritten) {
   }
 }
 
+// gilbert(loss, burst) whose P(good->bad) = loss / (burst (1 - loss))
+// underflows to 0 was accepted as a chain that never loses, and its describe()
+// ("gilbert(0, ...)") did not parse back. It is refused.
+TEST(ChannelParse, GilbertLossBurstUnderflowIsRefused) {
+  try {
+    parse_channel("gilbert(loss=1e-300, burst=1e300)");
+    ADD_FAILURE() << "accepted";
+  } catch (const ChannelSpecError& e) {
+    EXPECT_THAT(e.message(), HasSubstr("P(good->bad) = 0")) << e.message();
+    EXPECT_EQ(e.column(), 1u);
+  }
+  // Tiny but representable probabilities still parse, and round-trip.
+  const std::string d = parse_channel("gilbert(loss=1e-200, burst=1e100)")->describe();
+  EXPECT_EQ(parse_channel(d)->describe(), d);
+}
+
+// logdistance without max whose default cut-off d50 10^(4.75 sigma / (10 n))
+// overflowed to infinity was accepted with max = inf, and its describe()
+// ("logdistance(2, 0.001, 30, inf)") did not parse back. It is refused unless
+// max is given.
+TEST(ChannelParse, LogDistanceInfiniteDefaultCutoffIsRefused) {
+  for (const char* spec : {"logdistance(2, 0.001, 30)", "logdistance(1e-200, 1e-300, 1e300)"}) {
+    try {
+      parse_channel(spec);
+      ADD_FAILURE() << "accepted " << spec;
+    } catch (const ChannelSpecError& e) {
+      EXPECT_THAT(e.message(), HasSubstr("give max")) << e.message();
+    }
+  }
+  auto c = parse_channel("logdistance(2, 0.001, 30, max=50)");
+  EXPECT_EQ(c->reach_m(), 50.0);
+  EXPECT_EQ(parse_channel(c->describe())->describe(), c->describe());
+}
+
 TEST(ChannelParse, KnownStagesListEveryFactory) {
   for (const StageInfo& s : known_stages()) {
     if (s.name == "ideal") continue;
