@@ -9,9 +9,21 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "experiment/scenario.h"
 #include "fuzz_files.h"
+
+namespace {
+
+// apply_overrides takes its items as a type built from "key=value" text.
+template <class T>
+void apply_all(waggle::experiment::Scenario& s, const std::vector<std::string>& assignments,
+               void (*apply)(waggle::experiment::Scenario&, const std::vector<T>&)) {
+  apply(s, std::vector<T>(assignments.begin(), assignments.end()));
+}
+
+}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace waggle;
@@ -27,7 +39,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   experiment::Scenario s;
   try {
     s = experiment::load_scenario(path);
-    experiment::apply_overrides(s, in.overrides);
+    apply_all(s, in.overrides, &experiment::apply_overrides);
     experiment::finalize(s);
   } catch (const experiment::ScenarioError&) {
     return 0;  // the expected outcome for bad input

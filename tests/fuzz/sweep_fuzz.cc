@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "experiment/output.h"
 #include "experiment/sweep.h"
@@ -30,6 +31,13 @@ void expand_line(std::string_view line) {
   for (const std::string& v : values) {
     if (waggle::experiment::trim(v).empty()) waggle::fuzz::fail("expand_values gives no blank item", std::string(line));
   }
+}
+
+// load_sweep takes its overrides as a type built from "key=value" text.
+template <class T>
+waggle::experiment::Sweep load_with(const std::string& path, const std::vector<std::string>& assignments,
+                                    waggle::experiment::Sweep (*load)(const std::string&, const std::vector<T>&)) {
+  return load(path, std::vector<T>(assignments.begin(), assignments.end()));
 }
 
 }  // namespace
@@ -54,7 +62,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string path = scratch.write("fuzz.ini", in.file);
   experiment::Sweep sw;
   try {
-    sw = experiment::load_sweep(path, in.overrides);
+    sw = load_with(path, in.overrides, &experiment::load_sweep);
   } catch (const experiment::ScenarioError&) {
     return 0;  // the expected outcome for bad input
   }
