@@ -679,7 +679,12 @@ class Args {
       bad(*a, "parameter \"" + std::string(key) + "\" = " + std::string(a->value) +
                   " is too large (at most " + kMaxLatency.to_string() + ")");
     }
-    return core::Time::ns(std::llround(ns));
+    const core::Time t = core::Time::ns(std::llround(ns));
+    // Times are whole nanoseconds: a positive time that rounds to 0 is refused like 0.
+    if (positive && !(t > core::Time{})) {
+      bad(*a, "parameter \"" + std::string(key) + "\" must be > 0 (at least 1ns once rounded)");
+    }
+    return t;
   }
 
   int integer(std::size_t pos, std::string_view key, std::optional<int> dflt, int lo, int hi) {

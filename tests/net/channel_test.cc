@@ -226,6 +226,24 @@ TEST(ChannelParse, LogDistanceInfiniteDefaultCutoffIsRefused) {
   EXPECT_EQ(parse_channel(c->describe())->describe(), c->describe());
 }
 
+// A positive time below half a nanosecond ("delay(exp, 1e-308ms)",
+// "collide(0.4ns)") passed the > 0 check and then rounded to 0 ns: an
+// exponential of mean 0, or a collide stage without airtime, whose describe()
+// ("delay(exp, 0s)") did not parse back. It is refused like 0.
+TEST(ChannelParse, PositiveTimeRoundingToZeroIsRefused) {
+  for (const char* spec : {"delay(exp, 1e-308ms)", "delay(exp,01e-308ms)", "collide(0.4ns)"}) {
+    try {
+      parse_channel(spec);
+      ADD_FAILURE() << "accepted " << spec;
+    } catch (const ChannelSpecError& e) {
+      EXPECT_THAT(e.message(), HasSubstr("must be > 0")) << e.message();
+    }
+  }
+  EXPECT_EQ(parse_channel("collide(0.6ns)")->collide_airtime(), core::Time::ns(1));
+  // Times that may be 0 still round there.
+  EXPECT_EQ(parse_channel("delay(const, 0.4ns)")->constant_latency(), core::Time{});
+}
+
 TEST(ChannelParse, KnownStagesListEveryFactory) {
   for (const StageInfo& s : known_stages()) {
     if (s.name == "ideal") continue;
