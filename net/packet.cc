@@ -38,6 +38,21 @@ std::uint8_t Packet::quantize_tau(double tau) {
   return static_cast<std::uint8_t>(std::lround(tau * 255.0));
 }
 
+std::uint8_t encode_tau(double tau, TauEncoding e) {
+  switch (e) {
+    case TauEncoding::kRound: return Packet::quantize_tau(tau);
+    case TauEncoding::kFloor:
+      if (!(tau > 0.0)) return 0;
+      if (tau >= 1.0) return 255;
+      return static_cast<std::uint8_t>(std::floor(tau * 255.0));
+    case TauEncoding::kTenths:
+      if (!(tau > 0.0)) return 0;
+      if (tau >= 1.0) return 10;
+      return static_cast<std::uint8_t>(tau * 10.0);  // uint8(10 tau): truncation
+  }
+  return 0;
+}
+
 Frame encode(const Packet& p) {
   Frame f{};
   f[kOffsetX] = p.x;

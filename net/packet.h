@@ -8,7 +8,8 @@
 //     2  | state     | 1 Unknown, 2 Empty, 3 HasBlock (0 and >3 are invalid)
 //     3  | reserved  | 0 when sent; non-zero is malformed
 //     4  | entity    | block id 1..255, 0 = none
-//     5  | pheromone | round(tau * 255); decoded as byte / 255
+//     5  | pheromone | round(tau * 255); decoded as byte / 255 (default;
+//          |           | see TauEncoding for the other readings)
 //
 // No padding, no checksum, no length field: a frame is exactly kPacketSize
 // bytes. Example: cell (17, 42), HasBlock, block 7, tau 0.5 -> 11 2a 03 00 07 80.
@@ -46,6 +47,23 @@ std::string_view to_string(CellState s);
 // Parses "unknown" / "empty" / "has_block" (also "1".."3"); false if not one of them.
 bool parse_cell_state(std::string_view text, CellState& out);
 
+// How byte 5 carries tau (scenario key comm.tau_encoding; MODEL.md "Readings"):
+//   kRound:  round(255 tau), decoded as byte / 255 (the default). A relayed
+//            claim can look as fresh as the sighting: round(255 b/255 (1 - rho))
+//            is b for rho <= 1 / 510, so a claim passed around never ages.
+//   kFloor:  floor(255 tau), decoded as byte / 255. A decayed relay encodes to
+//            a byte below the one it came from, so claims age as they travel.
+//   kTenths: FORDYCA's uint8(10 tau): truncation of 10 tau, clamped to the byte
+//            (tau <= 0 -> 0, so at most 10 for tau <= 1), decoded as byte / 10,
+//            not clamped (bytes 11..255 decode above 1, as in FORDYCA; a
+//            receiver stores at most 1).
+enum class TauEncoding : std::uint8_t { kRound, kFloor, kTenths };
+
+// tau (clamped to [0, 1]; NaN -> 0) as the pheromone byte under `e`.
+std::uint8_t encode_tau(double tau, TauEncoding e);
+// The tau a receiver reads from pheromone byte `b` under `e`.
+inline double decode_tau(std::uint8_t b, TauEncoding e) { return e == TauEncoding::kTenths ? b / 10.0 : b / 255.0; }
+
 struct Packet {
   std::uint8_t x = 0;
   std::uint8_t y = 0;
@@ -54,7 +72,7 @@ struct Packet {
   std::uint8_t pheromone = 0;  // quantised tau: tau = pheromone / 255
 
   double tau() const { return pheromone / 255.0; }
-  // round(tau * 255) with tau clamped to [0, 1].
+  // round(tau * 255) with tau clamped to [0, 1] (encode_tau under kRound).
   static std::uint8_t quantize_tau(double tau);
 
   friend bool operator==(const Packet&, const Packet&) = default;

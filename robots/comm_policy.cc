@@ -15,14 +15,13 @@ CommCounters& CommCounters::operator+=(const CommCounters& o) {
   rejected_stale += o.rejected_stale;
   rejected_malformed += o.rejected_malformed;
   rejected_min_tau += o.rejected_min_tau;
+  rejected_state += o.rejected_state;
   return *this;
 }
 
 CommPolicy::CommPolicy(const CommParams& params, const world::GridGeometry& grid) : params_(params), grid_(grid) {
   for (int b = 0; b < 256; ++b) {
-    net::Packet p;
-    p.pheromone = static_cast<std::uint8_t>(b);
-    tau_of_byte_[static_cast<std::size_t>(b)] = p.tau();
+    tau_of_byte_[static_cast<std::size_t>(b)] = net::decode_tau(static_cast<std::uint8_t>(b), params.tau_encoding);
   }
   inv_dist_.resize(static_cast<std::size_t>(grid.cells()));
   for (int i = 0; i < grid.cells(); ++i) {
@@ -89,7 +88,7 @@ net::Packet CommPolicy::describe(const BeliefGrid& belief, int i) const {
   p.y = static_cast<std::uint8_t>(c.y);
   p.state = belief.state(i);
   p.entity = belief.block(i);
-  p.pheromone = net::Packet::quantize_tau(belief.tau(i));
+  p.pheromone = net::encode_tau(belief.tau(i), params_.tau_encoding);
   return p;
 }
 
@@ -97,12 +96,17 @@ Verdict CommPolicy::accept(BeliefGrid& belief, const net::Packet& p) const {
   if (!grid_.contains(p.x, p.y)) return Verdict::kMalformed;
   if (p.state == CellState::kHasBlock && p.entity == 0) return Verdict::kMalformed;
   if (params_.selection == Selection::kFordyca && (p.x == 0 || p.y == 0)) return Verdict::kMalformed;
-  const double tau_s = tau_of_byte_[p.pheromone];  // == p.tau(), without a division per frame
+  if (params_.block_claims_only && p.state != CellState::kHasBlock) return Verdict::kState;
+  const double tau_s = tau_of_byte_[p.pheromone];  // == decode_tau(), without a division per frame
   if (tau_s < params_.min_tau) return Verdict::kMinTau;
   const int i = grid_.index(p.x, p.y);
   const double own = belief.tau(i);
-  if (params_.stale_quantized ? p.pheromone <= net::Packet::quantize_tau(own) : tau_s <= own) return Verdict::kStale;
-  belief.set(i, p.state, p.state == CellState::kHasBlock ? p.entity : 0, params_.accept_tau_reset ? 1.0 : tau_s);
+  if (params_.stale_quantized ? p.pheromone <= net::encode_tau(own, params_.tau_encoding) : tau_s <= own) {
+    return Verdict::kStale;
+  }
+  // Only tenths decodes above 1 (bytes 11..255); a belief's tau stays in [0, 1].
+  const double stored = params_.accept_tau_reset ? 1.0 : (tau_s < 1.0 ? tau_s : 1.0);
+  belief.set(i, p.state, p.state == CellState::kHasBlock ? p.entity : 0, stored);
   return Verdict::kIntegrated;
 }
 
@@ -123,6 +127,7 @@ std::optional<net::Frame> CommPolicy::step(BeliefGrid& belief, std::span<const n
         case Verdict::kStale: ++counters.rejected_stale; break;
         case Verdict::kMalformed: ++counters.rejected_malformed; break;
         case Verdict::kMinTau: ++counters.rejected_min_tau; break;
+        case Verdict::kState: ++counters.rejected_state; break;
       }
     }
   } else {

@@ -29,9 +29,12 @@
 //             validate_messages filter (X = 0 or Y = 0 is dropped, counted as
 //             malformed), so in effect nothing is integrated.
 //
-// Accept rule, for a packet about cell c with pheromone tau_s (byte / 255):
+// Accept rule, for a packet about cell c with pheromone tau_s (the byte decoded
+// by the run's tau_encoding: byte / 255, or byte / 10 for tenths):
 //   malformed: fails decode (state, reserved byte), cell outside the grid, or
 //              HasBlock with entity 0;
+//   state:     block_claims_only (FORDYCA's receive path, which keeps only
+//              state > 2) and the packet is not HasBlock;
 //   min_tau:   tau_s < min_tau;
 //   stale:     tau_s <= tau_own(c) (ties reject; Unknown has tau 0). Note the
 //              rounding: a sender's tau within two ticks of an observation
@@ -41,7 +44,7 @@
 //              (byte_s <= round(255 tau_own)), which removes that refresh;
 //
 //   else accepted as the robot's own observation: state, block id, and
-//   tau = tau_s (accept_tau = received) or 1 (reset).
+//   tau = min(tau_s, 1) (accept_tau = received) or 1 (reset).
 
 #include <array>
 #include <cstdint>
@@ -67,6 +70,11 @@ struct CommParams {
   // Compare tau_s with the receiver's tau at the packet's resolution
   // (byte_s <= round(tau_own * 255)) instead of exactly (see the accept rule).
   bool stale_quantized = false;
+  // Byte 5's encoding (net::TauEncoding): what describe() writes and how
+  // accept() reads it.
+  net::TauEncoding tau_encoding = net::TauEncoding::kRound;
+  // Integrate HasBlock packets only (comm.accept_states = has_block).
+  bool block_claims_only = false;
   double nest_x_m = 2.4;
   double nest_y_m = 6.0;
 };
@@ -82,12 +90,13 @@ struct CommCounters {
   std::uint64_t rejected_stale = 0;
   std::uint64_t rejected_malformed = 0;
   std::uint64_t rejected_min_tau = 0;
+  std::uint64_t rejected_state = 0;     // not a block claim, under block_claims_only
 
   CommCounters& operator+=(const CommCounters& o);
   friend bool operator==(const CommCounters&, const CommCounters&) = default;
 };
 
-enum class Verdict : std::uint8_t { kIntegrated, kStale, kMalformed, kMinTau };
+enum class Verdict : std::uint8_t { kIntegrated, kStale, kMalformed, kMinTau, kState };
 
 class CommPolicy {
  public:

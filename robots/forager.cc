@@ -5,6 +5,11 @@
 
 namespace waggle::robots {
 
+namespace {
+// sin(15 deg): under it the slide's remainder counts as head-on.
+constexpr double kSlideHeadOn = 0.25881904510252074;
+}  // namespace
+
 int manipulation_penalty(PenaltyKind kind, int constant_ticks, std::int64_t tick) {
   switch (kind) {
     case PenaltyKind::kNone: return 0;
@@ -29,7 +34,8 @@ Forager::Forager(int id, const ForagerParams& params, const ForagerContext& ctx,
       ctx_(ctx),
       port_(communicates(params.controller) ? port : nullptr),
       motion_rng_(run_seed, "robot.motion", static_cast<std::uint64_t>(id)),
-      comm_rng_(run_seed, "robot.comm", static_cast<std::uint64_t>(id)) {
+      comm_rng_(run_seed, "robot.comm", static_cast<std::uint64_t>(id)),
+      slide_side_((id & 1) != 0 ? -1 : 1) {
   if (uses_memory(params.controller)) {
     belief_ = std::make_unique<BeliefGrid>(ctx.arena->grid(), *ctx.decay, ctx.empty_tau_observed);
   }
@@ -50,18 +56,18 @@ void Forager::perceive() {
   const int x0 = std::max(0, me.x - half), x1 = std::min(g.width() - 1, me.x + half);
   const int y0 = std::max(0, me.y - half), y1 = std::min(g.height() - 1, me.y + half);
   if (belief_) {
-    BeliefGrid& b = *belief_;
-    for (int cy = y0; cy <= y1; ++cy) {
-      for (int cx = x0; cx <= x1; ++cx) {
-        const int i = g.index(cx, cy);
-        const world::BlockId truth = arena.block_at_index(i);
-        const CellState s = b.state(i);
-        if (s != CellState::kUnknown && (s == CellState::kHasBlock) != (truth != 0)) ++inaccuracies_;
-        if (truth != 0) b.observe_block(i, truth);
-        else b.observe_empty(i);
-      }
+    // Options are branched on here, once a tick, not per cell.
+    if (params_.deposit_after_decay) belief_->decay();
+    if (params_.inaccuracy == InaccuracyCount::kOnEntry) {
+      observe_los<true>(x0, x1, y0, y1);
+      los_x0_ = x0;
+      los_x1_ = x1;
+      los_y0_ = y0;
+      los_y1_ = y1;
+    } else {
+      observe_los<false>(x0, x1, y0, y1);
     }
-    b.decay();
+    if (!params_.deposit_after_decay) belief_->decay();
   } else {
     crw_seen_ = -1;
     double best = 1e300;
@@ -76,6 +82,26 @@ void Forager::perceive() {
           crw_seen_ = i;
         }
       }
+    }
+  }
+}
+
+template <bool kOnEntry>
+void Forager::observe_los(int x0, int x1, int y0, int y1) {
+  const world::Arena& arena = *ctx_.arena;
+  const world::GridGeometry& g = arena.grid();
+  BeliefGrid& b = *belief_;
+  for (int cy = y0; cy <= y1; ++cy) {
+    // kOnEntry: a cell entered unless it lay in the previous line of sight.
+    const bool row_seen = kOnEntry && cy >= los_y0_ && cy <= los_y1_;
+    for (int cx = x0; cx <= x1; ++cx) {
+      const int i = g.index(cx, cy);
+      const world::BlockId truth = arena.block_at_index(i);
+      const CellState s = b.state(i);
+      const bool counts = !kOnEntry || !(row_seen && cx >= los_x0_ && cx <= los_x1_);
+      if (counts && s != CellState::kUnknown && (s == CellState::kHasBlock) != (truth != 0)) ++inaccuracies_;
+      if (truth != 0) b.observe_block(i, truth);
+      else b.observe_empty(i);
     }
   }
 }
@@ -101,6 +127,7 @@ void Forager::choose_target() {
       const world::CellXY c = g.cell_of_index(i);
       const double bx = g.center_x_m(c.x), by = g.center_y_m(c.y);
       const double to_robot = std::max(std::hypot(bx - x, by - y), 1e-9);
+      if (params_.target_exclusion == TargetExclusion::kBlockWidth && to_robot <= params_.block_width_m) continue;
       const double u = std::hypot(bx - nx, by - ny) / to_robot * std::exp(belief_->tau(i));
       if (u > best || (u == best && i < target_)) {
         best = u;
@@ -142,12 +169,30 @@ void Forager::move_along_heading(double speed_mps) {
     ay -= dy / d;
     obstacle = true;
   });
+  const bool slide = obstacle && carrying_ != 0 && params_.carry_avoidance == CarryAvoidance::kSlide;
   if (obstacle) {
-    // Turn away: blend the heading with twice the unit escape direction, and
-    // jitter so that two robots facing each other do not mirror forever.
     const double an = std::hypot(ax, ay);
     double vx = hx, vy = hy;
-    if (an > 0) {
+    if (slide) {
+      // Slide: drop the goal direction's component into the obstacles.
+      if (an > 0) {
+        const double nx = ax / an, ny = ay / an;
+        const double into = hx * nx + hy * ny;
+        if (into < 0) {
+          vx -= into * nx;
+          vy -= into * ny;
+        }
+        const double cross = nx * vy - ny * vx;  // > 0: v lies to the left of n
+        if (std::hypot(vx, vy) < kSlideHeadOn) {
+          vx = -ny * slide_side_;  // along the edge, on the current side
+          vy = nx * slide_side_;
+        } else {
+          slide_side_ = cross > 0 ? 1 : -1;
+        }
+      }
+    } else if (an > 0) {
+      // Turn away: blend the heading with twice the unit escape direction, and
+      // jitter so that two robots facing each other do not mirror forever.
       vx += 2.0 * ax / an;
       vy += 2.0 * ay / an;
     }
@@ -158,7 +203,10 @@ void Forager::move_along_heading(double speed_mps) {
   // The heading is unchanged unless something was avoided: reuse its cos/sin.
   const double cx = obstacle ? std::cos(h) : hx, cy = obstacle ? std::sin(h) : hy;
   const double moved = sw.move(id_, step * cx, step * cy);
-  if (moved == 0.0) h += motion_rng_.uniform(-0.5 * std::numbers::pi, 0.5 * std::numbers::pi);
+  if (moved == 0.0) {
+    if (slide) slide_side_ = -slide_side_;
+    h += motion_rng_.uniform(-0.5 * std::numbers::pi, 0.5 * std::numbers::pi);
+  }
   if (h > std::numbers::pi) h -= 2.0 * std::numbers::pi;
   if (h < -std::numbers::pi) h += 2.0 * std::numbers::pi;
   sw.set_heading(id_, h);

@@ -27,6 +27,32 @@
 // and whose state differs from the truth counts one, before the observation
 // corrects it (a HasBlock belief with the right state but another block id does
 // not count). Unknown never counts; crw has no beliefs and counts none.
+// InaccuracyCount::kPerTick (default) counts such a cell on every tick it is in
+// view; kOnEntry only on the tick it enters the line of sight (the paper: "when
+// cell (i,j) enters robot k's line of sight"), i.e. it was not in the previous
+// tick's line of sight (every cell enters on a robot's first tick).
+//
+// Deposit and decay: by default a tick observes (tau 1) and then decays, so a
+// cell in view carries 1 - rho when the robot communicates; deposit_after_decay
+// decays first and then observes (the paper's Eq. 1, tau(t+1) = (1 - rho) tau(t)
+// + delta tau), so a cell in view is at exactly 1 when it communicates.
+//
+// Target choice: TargetExclusion::kBlockWidth skips believed blocks whose cell
+// centre is within one block width (block_width_m) of the robot, as FORDYCA's
+// block selector does; kNone (default) considers every believed block.
+//
+// Carry avoidance (a robot carrying a block, steering to the nest):
+//   kBlend (default, every robot): blend the heading with twice the unit
+//     escape direction from what is sensed ahead, plus jitter. In a crowd in
+//     front this turns the robot back, and next tick it faces the nest again:
+//     a carrier can oscillate at a crowd's edge for a long time.
+//   kSlide: remove from the goal direction its component into the obstacles
+//     (the projection onto the free half-plane), so the carrier slides along
+//     the crowd's edge towards the nest instead of turning back. Head-on (the
+//     remainder under sin 15 deg, FORDYCA's spin-in-place threshold) it moves
+//     along the edge on its current side, which it keeps while it slides and
+//     flips when a step is refused outright. Same jitter and speed cap as
+//     kBlend; no extra random draws. Robots not carrying use kBlend always.
 //
 // Random streams: "robot.motion" (index = id) for the heading walk and
 // avoidance, "robot.comm" (index = id) for Algorithm 1's draws and RCS.
@@ -46,6 +72,9 @@ namespace waggle::robots {
 
 enum class ControllerKind { kCrw, kUtility, kRcs, kSilent, kFordyca };
 enum class PenaltyKind { kSine, kConstant, kNone };
+enum class InaccuracyCount { kPerTick, kOnEntry };
+enum class TargetExclusion { kNone, kBlockWidth };
+enum class CarryAvoidance { kBlend, kSlide };
 
 struct ForagerParams {
   ControllerKind controller = ControllerKind::kUtility;
@@ -58,6 +87,11 @@ struct ForagerParams {
   PenaltyKind penalty = PenaltyKind::kSine;
   int penalty_constant_ticks = 50;
   int nest_drop_ticks = 25;
+  InaccuracyCount inaccuracy = InaccuracyCount::kPerTick;
+  bool deposit_after_decay = false;
+  TargetExclusion target_exclusion = TargetExclusion::kNone;
+  double block_width_m = 0.2;  // blocks fill one cell
+  CarryAvoidance carry_avoidance = CarryAvoidance::kBlend;
 };
 
 // The manipulation penalty (ticks) of a wait that starts at `tick`:
@@ -105,6 +139,8 @@ class Forager {
   bool has_memory() const { return belief_ != nullptr; }
 
  private:
+  template <bool kOnEntry>
+  void observe_los(int x0, int x1, int y0, int y1);
   void choose_target();
   bool target_valid() const;
   void steer_and_move(double goal_x, double goal_y, double speed_mps);
@@ -124,6 +160,9 @@ class Forager {
   int wait_left_ = 0;
   int nest_ticks_ = 0;
   int crw_seen_ = -1;      // crw: nearest block cell seen this tick
+  // kOnEntry: the previous tick's line of sight (empty before the first tick).
+  int los_x0_ = 1, los_x1_ = 0, los_y0_ = 1, los_y1_ = 0;
+  int slide_side_ = 1;     // kSlide head-on: +1 moves along the escape direction turned +90 deg, -1 along -90 deg
   std::uint64_t inaccuracies_ = 0;
   std::uint64_t delivered_ = 0;
   CommCounters comm_;

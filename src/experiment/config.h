@@ -16,6 +16,12 @@ enum class EmptyTau { kZero, kObserved };
 enum class AcceptTau { kReceived, kReset };
 enum class PenaltyKind { kSine, kConstant, kNone };
 enum class TickMode { kSync, kAsync };
+enum class InaccuracyCount { kPerTick, kOnEntry };
+enum class TauEncoding { kRound, kFloor, kTenths };
+enum class Deposit { kBeforeDecay, kAfterDecay };
+enum class TargetExclusion { kNone, kBlockWidth };
+enum class CarryAvoidance { kBlend, kSlide };
+enum class AcceptStates { kAny, kHasBlock };
 
 struct ArenaConfig {
   double width_m = 24.0;
@@ -52,12 +58,26 @@ struct RobotConfig {
   PenaltyKind penalty = PenaltyKind::kSine;
   int penalty_constant_ticks = 50;  // used when penalty == kConstant
   int nest_drop_ticks = 25;          // ticks moved inside the nest before the drop
+  // Skip believed blocks within one block width of the robot when choosing a
+  // target (FORDYCA's block selector).
+  TargetExclusion target_exclusion = TargetExclusion::kNone;
+  // How a robot carrying a block avoids what is ahead (robots/forager.h).
+  CarryAvoidance carry_avoidance = CarryAvoidance::kBlend;
 };
 
 struct MemoryConfig {
   double rho = 0.001;          // tau <- (1 - rho) tau per tick
   double forget_below = 1e-4;  // 0 < tau < forget_below reverts to Unknown
   EmptyTau empty_tau = EmptyTau::kZero;
+  // before_decay: observe, then decay (a cell in view carries 1 - rho when the
+  // robot communicates); after_decay: decay, then observe (Eq. 1: exactly 1).
+  Deposit deposit = Deposit::kBeforeDecay;
+};
+
+struct InaccuracyConfig {
+  // per_tick: every tick a wrong known cell is in view; on_entry: when the
+  // cell enters the line of sight (the paper's words).
+  InaccuracyCount count = InaccuracyCount::kPerTick;
 };
 
 struct CommConfig {
@@ -69,6 +89,12 @@ struct CommConfig {
   // Stale test at the packet's resolution: reject when round(255 tau_sent) <=
   // round(255 tau_own), instead of tau_sent <= tau_own exactly (MODEL.md).
   bool stale_quantized = false;
+  // Byte 5 of the packet: round(255 tau), floor(255 tau), or FORDYCA's
+  // uint8(10 tau) read back as byte / 10 (net/packet.h).
+  TauEncoding tau_encoding = TauEncoding::kRound;
+  // any: integrate packets of every state; has_block: block claims only
+  // (FORDYCA's receive path).
+  AcceptStates accept_states = AcceptStates::kAny;
 };
 
 struct ChannelConfig {
@@ -90,6 +116,7 @@ struct ModelConfig {
   ArenaConfig arena;
   RobotConfig robots;
   MemoryConfig memory;
+  InaccuracyConfig inaccuracy;
   CommConfig comm;
   ChannelConfig channel;
   RunConfig run;
