@@ -331,6 +331,7 @@ void load_into(Scenario& s, const std::string& path, std::set<std::string>& chai
   const std::string id = ec ? path : canon.string();
   if (!chain.insert(id).second) throw ScenarioError(path + ": scenario base files form a cycle");
   const std::vector<IniLine> entries = read_ini(path);
+  s.inputs.push_back(path);
   // The base first, so this file's values override it.
   for (const IniLine& e : entries) {
     if (e.key == "scenario.base") {

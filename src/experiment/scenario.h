@@ -36,6 +36,8 @@ struct Scenario {
   std::string seed_name;
   std::string pcap_path;    // [output] pcap: per-run pcap file name ("" = none)
   std::string trace_path;   // [output] trace: per-run link trace CSV name ("" = none)
+  // Every file read to build this scenario (the file itself and its bases).
+  std::vector<std::string> inputs;
 };
 
 struct KeySpec {
