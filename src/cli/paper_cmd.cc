@@ -3,6 +3,7 @@
 
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include <boost/program_options.hpp>
 #include <spdlog/spdlog.h>
@@ -34,7 +35,8 @@ int paper_command(const std::vector<std::string>& args) {
        "override a key in every condition (repeatable)")
       ("jobs,j", po::value<int>()->default_value(1)->value_name("N"), "runs in parallel")
       ("out,o", po::value<std::string>()->default_value("results/paper")->value_name("DIR"), "output folder")
-      ("force", "replace an existing output folder")
+      ("force", "replace an output folder waggle made (not the current folder, nor one holding an input); the "
+                "old results stay until the new ones are complete")
       ("report-only", "run nothing: rebuild report.md, the tables and the figures from --out's runs.csv and "
                       "blocks_over_time.csv")
       ("quiet,q", "no progress output and no informational log lines");
@@ -93,11 +95,17 @@ int paper_command(const std::vector<std::string>& args) {
     std::cout << report;
     return 0;
   }
+  // As for `waggle run`: --force replaces only a folder waggle made, and the
+  // runs, tables, report and figures go to a staging folder swapped in whole.
+  std::vector<std::string> inputs = {vm["suite"].as<std::string>()};
+  for (const Scenario& s : scenarios) inputs.insert(inputs.end(), s.inputs.begin(), s.inputs.end());
+  std::optional<OutputDir> output;
   try {
-    prepare_output_dir(out, vm.count("force") > 0);
+    output.emplace(OutputDir::open(out, vm.count("force") > 0, inputs, "waggle paper"));
   } catch (const OutputError& e) {
     throw UsageError(e.what());
   }
+  const fs::path dir = output->path();  // the staging folder while replacing
   // Per-run folders would be 600 small files; runs.csv keeps every run's numbers.
   const std::vector<RunSpec> specs = plan_runs(scenarios, {});
   spdlog::info("paper: {} conditions, {} runs, {} job(s), output in {}", scenarios.size(), specs.size(), jobs,
@@ -110,11 +118,12 @@ int paper_command(const std::vector<std::string>& args) {
   const std::vector<RunRecord> records = execute(scenarios, specs, eo);
 
   const std::vector<ConditionStats> stats = condition_stats(scenarios, records);
-  write_file_atomic(out / "runs.csv", runs_csv(scenarios, records));
-  write_file_atomic(out / "blocks_over_time.csv", blocks_over_time_csv(stats));
+  write_file_atomic(dir / "runs.csv", runs_csv(scenarios, records));
+  write_file_atomic(dir / "blocks_over_time.csv", blocks_over_time_csv(stats));
   // The report is built from the files just written, as --report-only does.
   std::optional<std::string> plot_error;
-  const std::string report = write_paper_report(out, command, plot_error);
+  const std::string report = write_paper_report(dir, command, plot_error);
+  output->commit();
   if (plot_error) spdlog::warn("{}", *plot_error);
   std::cout << report;
   return 0;

@@ -2,6 +2,7 @@
 // per-run outputs and per-condition statistics.
 
 #include <iostream>
+#include <optional>
 
 #include <boost/program_options.hpp>
 #include <spdlog/spdlog.h>
@@ -32,7 +33,8 @@ int run_command(const std::vector<std::string>& args) {
       ("ticks", po::value<std::int64_t>()->value_name("N"), "ticks per run (run.ticks)")
       ("jobs,j", po::value<int>()->default_value(1)->value_name("N"), "runs in parallel")
       ("out,o", po::value<std::string>()->default_value("out")->value_name("DIR"), "output folder")
-      ("force", "replace an existing output folder")
+      ("force", "replace an output folder waggle made (not the current folder, nor one holding an input); the "
+                "old results stay until the new ones are complete")
       ("pcap", po::value<std::string>()->value_name("FILE"), "write each run's transmissions to FILE in its run folder")
       ("trace", po::value<std::string>()->value_name("FILE"), "write each run's link verdicts to FILE in its run folder")
       ("quiet,q", "no progress output and no informational log lines");
@@ -48,7 +50,7 @@ int run_command(const std::vector<std::string>& args) {
   if (vm.count("quiet")) quiet_logs();
   if (vm.count("help")) {
     std::cout << "Runs replications of scenario files (or suites) and writes, under --out:\n"
-                 "  <scenario>/run_NNN/series.csv, summary.json   per run\n"
+                 "  <scenario>/run_NNN/series.csv, summary.json, timing.json   per run\n"
                  "  conditions.csv, table.md, runs.csv, blocks_over_time.csv\n\n"
               << opts << "\n";
     return 0;
@@ -73,12 +75,19 @@ int run_command(const std::vector<std::string>& args) {
   const std::vector<Scenario> scenarios = load_scenarios(vm["scenario"].as<std::vector<std::string>>(), overrides);
 
   const fs::path out = vm["out"].as<std::string>();
+  // --force replaces only a folder waggle made, never the current folder or
+  // one holding a file this command reads; the new results are written to a
+  // staging folder beside the old ones and swapped in when complete.
+  std::vector<std::string> inputs = vm["scenario"].as<std::vector<std::string>>();
+  for (const Scenario& s : scenarios) inputs.insert(inputs.end(), s.inputs.begin(), s.inputs.end());
+  std::optional<OutputDir> output;
   try {
-    prepare_output_dir(out, vm.count("force") > 0);
+    output.emplace(OutputDir::open(out, vm.count("force") > 0, inputs, "waggle run"));
   } catch (const OutputError& e) {
     throw UsageError(e.what());
   }
-  const std::vector<RunSpec> specs = plan_runs(scenarios, out);
+  const fs::path dir = output->path();  // the staging folder while replacing
+  const std::vector<RunSpec> specs = plan_runs(scenarios, dir);
   spdlog::info("{} scenario(s), {} run(s), {} job(s), output in {}", scenarios.size(), specs.size(), jobs,
                out.string());
   Progress progress("run", vm.count("quiet") > 0);
@@ -88,11 +97,12 @@ int run_command(const std::vector<std::string>& args) {
   const std::vector<RunRecord> records = execute(scenarios, specs, eo);
 
   const std::vector<ConditionStats> stats = condition_stats(scenarios, records);
-  write_file_atomic(out / "runs.csv", runs_csv(scenarios, records));
-  write_file_atomic(out / "blocks_over_time.csv", blocks_over_time_csv(stats));
-  write_file_atomic(out / "conditions.csv", conditions_csv(stats));
+  write_file_atomic(dir / "runs.csv", runs_csv(scenarios, records));
+  write_file_atomic(dir / "blocks_over_time.csv", blocks_over_time_csv(stats));
+  write_file_atomic(dir / "conditions.csv", conditions_csv(stats));
   const std::string table = conditions_markdown(stats);
-  write_file_atomic(out / "table.md", table);
+  write_file_atomic(dir / "table.md", table);
+  output->commit();
   std::cout << table;
   return 0;
 }

@@ -78,7 +78,7 @@ int sweep_command(const std::vector<std::string>& args) {
       ("set", po::value<std::vector<std::string>>(&sets)->composing()->value_name("KEY=VALUE"),
        "override a key at every point (repeatable)")
       ("plot", po::value<std::string>()->value_name("VAR"), "plot B, I, P against this sweep variable")
-      ("force", "discard a sweep folder made by a different sweep")
+      ("force", "discard the content of a folder waggle made for a different sweep (not from a shard or --run)")
       ("quiet,q", "no progress output and no informational log lines");
   po::options_description hidden;
   hidden.add_options()("file", po::value<std::string>());
@@ -120,28 +120,86 @@ int sweep_command(const std::vector<std::string>& args) {
     return 0;
   }
 
+  // Usage errors first: nothing is written or run for a bad --plot, --shard or --run.
+  const std::string plot_x = vm.count("plot") ? vm["plot"].as<std::string>() : sw.plot_x;
+  if (!plot_x.empty()) {
+    std::string names;
+    bool known = false;
+    for (const SweepVariable& v : sw.variables) {
+      known |= v.name == plot_x;
+      names += (names.empty() ? "" : ", ") + v.name;
+    }
+    if (!known) throw UsageError("--plot '" + plot_x + "': not a variable of this sweep (its variables: " + names + ")");
+  }
+  std::size_t shard_index = 0, shard_count = 1;
+  if (vm.count("shard")) parse_shard(vm["shard"].as<std::string>(), shard_index, shard_count);
+  for (const std::string& id : only) {
+    bool known = false;
+    for (const ManifestRow& r : manifest) known |= r.run_id == id;
+    if (!known) throw UsageError("--run " + id + ": no such run in this sweep (see --dry-run)");
+  }
+
   const fs::path dir = vm.count("out") ? fs::path(vm["out"].as<std::string>()) : fs::path("out") / sw.name;
   const std::string manifest_text = manifest_csv(manifest);
   const std::string points_text = points_csv(sw);
+  std::vector<std::string> inputs = {file};
+  for (const SweepPoint& p : sw.points) inputs.insert(inputs.end(), p.scenario.inputs.begin(), p.scenario.inputs.end());
+  const std::string made_by = "waggle sweep " + sw.name;
   try {
+    // A sweep folder is shared: in-process runs, GNU Parallel plan lines and
+    // Slurm shards, in separate processes and on separate hosts, all resume
+    // into it, and a run is complete when its summary.json is there. So
+    // --force does not stage a copy beside the old folder and swap it in, as
+    // `waggle run` does: each process would swap in its own copy and discard
+    // the runs the others finished. It clears the content of a folder waggle
+    // made (the marker is kept) in place, once, from one process: a shard or
+    // a plan line (--shard, --run) may not do it.
     std::error_code ec;
     const bool has_manifest = fs::exists(dir / "manifest.csv", ec);
-    if (has_manifest && read_text(dir / "manifest.csv") != manifest_text) {
-      if (!vm.count("force")) {
-        throw OutputError("'" + dir.string() + "' holds a different sweep (its manifest differs: the file, --set or "
-                          "the code changed); use --force to discard it, or another --out");
+    const bool reuse = has_manifest && read_text(dir / "manifest.csv") == manifest_text;
+    // Only the marker and other writers' temporary files: a folder another
+    // process of this sweep is just creating.
+    bool fresh = true;
+    if (fs::is_directory(dir, ec)) {
+      for (const auto& e : fs::directory_iterator(dir, ec)) {
+        const std::string n = e.path().filename().string();
+        fresh &= n == kOutputMarker || n.find(".tmp.") != std::string::npos;
       }
-      prepare_output_dir(dir, true);
-    } else if (!has_manifest && fs::exists(dir, ec) && !fs::is_empty(dir, ec)) {
+    }
+    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+      throw OutputError("output path '" + dir.string() + "' exists and is not a folder");
+    }
+    if (reuse) {
+      // This sweep's own folder: finished runs are kept and skipped.
+      if (!has_output_marker(dir)) write_output_marker(dir, made_by);
+    } else if (fs::exists(dir, ec) && !fresh) {
+      const std::string what = has_manifest ? "holds a different sweep (its manifest differs: the file, --set or "
+                                              "the code changed)"
+                                            : "is not a sweep folder";
       if (!vm.count("force")) {
-        throw OutputError("'" + dir.string() + "' exists and is not a sweep folder; use --force to replace it");
+        throw OutputError("'" + dir.string() + "' " + what + "; use --force to discard it (only a folder waggle "
+                          "made), or another --out");
       }
-      prepare_output_dir(dir, true);
-    } else if (!has_manifest) {
-      prepare_output_dir(dir, false);
-    }  // else: this sweep's own folder; finished runs are kept and skipped
-    write_file_atomic(dir / "manifest.csv", manifest_text);
-    write_file_atomic(dir / "points.csv", points_text);
+      check_replaceable(dir, inputs);
+      if (vm.count("shard") || !only.empty()) {
+        throw OutputError("'" + dir.string() + "' " + what + "; a shard or --run may not discard it (other " +
+                          "processes may be writing into it): reset it once with `waggle sweep FILE --out DIR " +
+                          "--force --plan`, then start the shards");
+      }
+      // The manifest goes first, so that a folder cleared halfway is never
+      // taken for the old sweep.
+      fs::remove(dir / "manifest.csv", ec);
+      clear_output_dir(dir);
+    } else if (fs::exists(dir, ec)) {
+      // Empty, or being created by another process of this sweep.
+      if (!has_output_marker(dir)) write_output_marker(dir, made_by);
+    } else {
+      OutputDir::open(dir, false, inputs, made_by).commit();
+    }
+    // Written once per sweep, not by every shard and plan line: a matching
+    // manifest is left as it is.
+    if (!reuse) write_file_atomic(dir / "manifest.csv", manifest_text);
+    if (!reuse || read_text(dir / "points.csv") != points_text) write_file_atomic(dir / "points.csv", points_text);
   } catch (const OutputError& e) {
     throw UsageError(e.what());
   }
@@ -165,13 +223,6 @@ int sweep_command(const std::vector<std::string>& args) {
 
   // Which runs this invocation owns.
   std::vector<std::size_t> mine;
-  std::size_t shard_index = 0, shard_count = 1;
-  if (vm.count("shard")) parse_shard(vm["shard"].as<std::string>(), shard_index, shard_count);
-  for (const std::string& id : only) {
-    bool known = false;
-    for (const ManifestRow& r : manifest) known |= r.run_id == id;
-    if (!known) throw UsageError("--run " + id + ": no such run in this sweep (see --dry-run)");
-  }
   for (std::size_t k = 0; k < manifest.size(); ++k) {
     if (k % shard_count != shard_index) continue;
     if (!only.empty() && std::find(only.begin(), only.end(), manifest[k].run_id) == only.end()) continue;
@@ -208,7 +259,7 @@ int sweep_command(const std::vector<std::string>& args) {
 
   if (vm.count("shard") || !only.empty()) return 0;  // collate when every shard is done
   CollateOptions co;
-  co.plot_x = vm.count("plot") ? vm["plot"].as<std::string>() : sw.plot_x;
+  co.plot_x = plot_x;
   const CollateOutcome out = collate_sweep(dir, co);
   if (out.plot_error) spdlog::warn("{}", *out.plot_error);
   std::cout << out.markdown;
@@ -241,6 +292,8 @@ int collate_command(const std::vector<std::string>& args) {
     const CollateOutcome out = collate_sweep(vm["dir"].as<std::string>(), co);
     if (out.plot_error) spdlog::warn("{}", *out.plot_error);
     std::cout << out.markdown;
+  } catch (const CollateInputError& e) {
+    throw UsageError(e.what());
   } catch (const IncompleteSweep& e) {
     std::cerr << "waggle collate: " << e.what() << "\n";
     return 1;

@@ -137,25 +137,6 @@ void write_file_atomic(const fs::path& path, std::string_view content) {
   sync_dir(path.parent_path());
 }
 
-void prepare_output_dir(const fs::path& dir, bool force) {
-  std::error_code ec;
-  if (fs::exists(dir, ec)) {
-    if (!fs::is_directory(dir, ec)) throw OutputError("output path '" + dir.string() + "' exists and is not a folder");
-    if (!fs::is_empty(dir, ec)) {
-      if (!force) {
-        throw OutputError("output folder '" + dir.string() + "' already exists and is not empty; use --force to replace it");
-      }
-      for (const auto& entry : fs::directory_iterator(dir)) {
-        fs::remove_all(entry.path(), ec);
-        if (ec) throw OutputError("cannot clear '" + entry.path().string() + "': " + ec.message());
-      }
-    }
-  }
-  fs::create_directories(dir, ec);
-  if (ec) throw OutputError("cannot create output folder '" + dir.string() + "': " + ec.message());
-  write_output_marker(dir, "waggle");
-}
-
 bool has_output_marker(const fs::path& dir) {
   std::error_code ec;
   return fs::is_regular_file(dir / kOutputMarker, ec);
@@ -276,7 +257,7 @@ void OutputDir::commit() {
   }
   // File systems without the exchange (NFS, some FUSE): old aside, new in.
   const fs::path aside = parent / ("." + abs.filename().string() + ".waggle-old." + unique_name_part());
-  if (::rename(abs.c_str(), aside.c_str()) != 0) {
+  if (::rename(abs.c_str(), aside.c_str()) != 0 && errno != ENOENT) {  // ENOENT: the old folder is gone already
     throw OutputError("cannot move the old '" + target_.string() + "' aside (" + errno_text(errno) +
                       "); the new results are in '" + staging_.string() + "'");
   }

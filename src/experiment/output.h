@@ -30,10 +30,6 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view conte
 // another host sharing the file system, is using.
 std::string unique_name_part();
 
-// The former folder preparation (clears a non-empty folder when `force`);
-// superseded by OutputDir, which callers move to.
-void prepare_output_dir(const std::filesystem::path& dir, bool force);
-
 // Every output folder waggle makes holds this file; `--force` replaces only
 // folders that hold it. Its one line says what made the folder.
 inline constexpr const char* kOutputMarker = ".waggle-output";

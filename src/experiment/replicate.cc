@@ -1,6 +1,7 @@
 #include "experiment/replicate.h"
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -57,9 +58,17 @@ RunResult run_spec(const Scenario& s, const RunSpec& spec, bool write_files) {
       if (ec) throw OutputError("cannot create run folder '" + spec.dir + "': " + ec.message());
     }
   }
+  // The clock covers the whole run: building the world, the robots' belief
+  // grids and the radio, and tearing them down, dominate large swarms and
+  // short runs, and run_once's own clock starts only when the run executes.
+  const auto wall0 = std::chrono::steady_clock::now();
   RunResult r = run_once(cfg, opts);
+  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (!spec.dir.empty() && write_files) {
     write_file_atomic(fs::path(spec.dir) / "series.csv", series_csv(r));
+    // Timings differ between runs of the same seed, so they have their own
+    // file and summary.json stays byte-identical at any --jobs.
+    write_file_atomic(fs::path(spec.dir) / "timing.json", run_timing_json(s, spec, r));
     // The summary is written last: its presence marks the run complete.
     write_file_atomic(fs::path(spec.dir) / "summary.json", run_summary_json(s, spec, r));
   }
@@ -219,14 +228,12 @@ std::string run_fingerprint(const Scenario& s, std::uint64_t seed) {
 }
 
 std::string run_summary_json(const Scenario& s, const RunSpec& spec, const RunResult& r) {
-  ModelConfig cfg = s.model;
-  cfg.run.seed = spec.seed;
-  Scenario resolved = s;
-  resolved.model = cfg;
+  // The configuration as resolved from the files and the command line, so
+  // run.seed is the base seed; "seed" is this run's seed derived from it.
   JsonObject config;
   for (const KeySpec& k : key_table()) {
     if (k.name == "scenario.base") continue;
-    config.add(k.name, k.get(resolved));
+    config.add(k.name, k.get(s));
   }
   JsonObject o;
   o.add("scenario", s.name)
@@ -249,11 +256,21 @@ std::string run_summary_json(const Scenario& s, const RunSpec& spec, const RunRe
       .add_raw("medium", medium_json(r.medium, 2))
       .add_int("events_executed", static_cast<long long>(r.events_executed))
       .add_int("robot_ticks", static_cast<long long>(r.robot_ticks))
-      .add("wall_seconds", r.wall_seconds)
-      .add("events_per_second", r.wall_seconds > 0 ? static_cast<double>(r.events_executed) / r.wall_seconds : 0.0)
       .add("outcome_hash", hex64(r.hash))
       .add("fingerprint", run_fingerprint(s, spec.seed))
       .add_raw("config", config.str(2));
+  return o.str() + "\n";
+}
+
+std::string run_timing_json(const Scenario& s, const RunSpec& spec, const RunResult& r) {
+  const double wall = r.wall_seconds;
+  JsonObject o;
+  o.add("scenario", s.name)
+      .add_int("run_index", spec.index)
+      .add("seed", std::to_string(spec.seed))
+      .add("wall_seconds", wall)
+      .add("events_per_second", wall > 0 ? static_cast<double>(r.events_executed) / wall : 0.0)
+      .add("robot_ticks_per_second", wall > 0 ? static_cast<double>(r.robot_ticks) / wall : 0.0);
   return o.str() + "\n";
 }
 

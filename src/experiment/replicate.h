@@ -2,7 +2,7 @@
 // Replications: many runs of one or more scenarios on a Boost.Asio thread
 // pool. Each run is pure and its seed is derived from (base seed, scenario
 // name, run index), so results are identical, byte for byte, at any --jobs.
-// Per-run outputs (series CSV, summary JSON) and per-condition statistics
+// Per-run outputs (series CSV, summary and timing JSON) and per-condition statistics
 // (mean, sd, 95% Student-t interval of B, I and P) are written here.
 
 #include <cstdint>
@@ -37,7 +37,7 @@ struct ExecuteOptions {
   // Called on the calling thread's behalf after each run, serialised (never
   // concurrently): (runs done, runs total). Used for progress lines.
   std::function<void(std::size_t, std::size_t)> on_run_done;
-  // Write per-run series.csv and summary.json into spec.dir.
+  // Write per-run series.csv, timing.json and summary.json into spec.dir.
   bool write_run_files = true;
 };
 
@@ -76,7 +76,13 @@ std::string run_fingerprint(const Scenario& s, std::uint64_t seed);
 
 // Text of the per-run files.
 std::string series_csv(const RunResult& r);
+// summary.json: what the run computed, byte-identical for equal (scenario,
+// seed) at any --jobs; its config holds the resolved keys (run.seed the base
+// seed), "seed" the run's derived seed.
 std::string run_summary_json(const Scenario& s, const RunSpec& spec, const RunResult& r);
+// timing.json: wall time (the whole run, from building the world to tearing
+// it down), events and robot ticks per second. Differs between runs.
+std::string run_timing_json(const Scenario& s, const RunSpec& spec, const RunResult& r);
 
 // Text of the per-condition files.
 std::string conditions_csv(const std::vector<ConditionStats>& stats);

@@ -4,11 +4,16 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -152,9 +157,10 @@ TEST_F(Cli, RunWritesPerRunAndPerConditionOutputs) {
   EXPECT_EQ(std::count(series.begin(), series.end(), '\n'), 7) << "header + 6 intervals of 100 ticks";
   const std::string summary = slurp(out / "small/run_000/summary.json");
   for (const char* field : {"\"blocks\"", "\"inaccuracies\"", "\"performance\"", "\"seed\"", "\"waggle_commit\"",
-                            "\"events_per_second\"", "\"comm.beta_send\""}) {
+                            "\"comm.beta_send\""}) {
     EXPECT_THAT(summary, HasSubstr(field));
   }
+  EXPECT_THAT(slurp(out / "small/run_000/timing.json"), HasSubstr("\"events_per_second\""));
   // No temporary files are left behind.
   for (const auto& e : fs::recursive_directory_iterator(out)) {
     EXPECT_THAT(e.path().string(), Not(HasSubstr(".tmp."))) << e.path();
@@ -182,9 +188,10 @@ TEST_F(Cli, ExistingOutputIsKeptWithoutForce) {
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("--force"));
   EXPECT_EQ(slurp(out / "precious.txt"), "keep me");
+  // --force replaces only a folder waggle made (ForceRefusesFolderWithoutMarker).
   r = waggle("run " + q(sc) + " --runs 1 --quiet --force --out " + q(out));
-  EXPECT_EQ(r.code, 0) << r.err;
-  EXPECT_FALSE(fs::exists(out / "precious.txt"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(slurp(out / "precious.txt"), "keep me");
 }
 
 TEST_F(Cli, UnwritableOutputIsAClearError) {
@@ -244,6 +251,225 @@ TEST_F(Cli, ChannelSampleCapsPacketsAndSaysCollideIsNotApplied) {
   EXPECT_EQ(r.code, 0);
   EXPECT_THAT(r.out, HasSubstr("collide stage is not applied"));
   EXPECT_THAT(r.out, HasSubstr("1 to 100000000"));
+}
+
+// --- Output folders: what --force may replace, and outputs that are what they claim. ---
+
+// Runs `command` (shell words, `waggle` standing for the binary) in `cwd`,
+// after `prefix` (e.g. a ulimit), with stdout and stderr captured in `scratch`.
+Result shell_in(const fs::path& cwd, const fs::path& scratch, const std::string& prefix, const std::string& command) {
+  const fs::path out = scratch / "stdout.txt", err = scratch / "stderr.txt";
+  std::string cmd = "cd '" + cwd.string() + "' && " + prefix + " '" + WAGGLE_BINARY + "' " + command;
+  cmd += " >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
+  const int status = std::system(cmd.c_str());
+  Result r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(out);
+  r.err = slurp(err);
+  return r;
+}
+
+// A failure while the runs write (not a refused scenario): the shell's file
+// size limit of 2 blocks (1 or 2 KiB) lets the marker through and stops the
+// first file that is larger (summary.json, the paper's report.md) with EFBIG.
+const char* kFailLargeWrites = "trap '' XFSZ; ulimit -f 2;";
+
+std::vector<std::string> names_in(const fs::path& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+bool valid_utf8(std::string_view s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    std::size_t len = c < 0x80 ? 1 : (c >> 5) == 6 ? 2 : (c >> 4) == 14 ? 3 : (c >> 3) == 30 ? 4 : 0;
+    if (len == 0 || i + len > s.size()) return false;
+    std::uint32_t cp = len == 1 ? c : len == 2 ? (c & 0x1f) : len == 3 ? (c & 0x0f) : (c & 0x07);
+    for (std::size_t k = 1; k < len; ++k) {
+      const auto b = static_cast<unsigned char>(s[i + k]);
+      if ((b & 0xc0) != 0x80) return false;
+      cp = (cp << 6) | (b & 0x3f);
+    }
+    const std::uint32_t min[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (cp < min[len] || (cp >= 0xd800 && cp <= 0xdfff) || cp > 0x10ffff) return false;
+    i += len;
+  }
+  return true;
+}
+
+// The text of a top-level or nested `"key": value` line of our JSON.
+std::string json_value(const std::string& text, const std::string& key) {
+  const std::string needle = "\"" + key + "\": ";
+  const auto at = text.find(needle);
+  if (at == std::string::npos) return "";
+  const auto start = at + needle.size();
+  std::string v = text.substr(start, text.find_first_of(",\n", start) - start);
+  if (v.size() >= 2 && v.front() == '"') v = v.substr(1, v.size() - 2);
+  return v;
+}
+
+TEST_F(Cli, ForceRefusesFolderWithoutMarker) {
+  const std::string sc = write("small.ini", small_scenario(std::string(WAGGLE_SOURCE_DIR) + "/scenarios/base.ini"));
+  const fs::path out = dir_ / "mine";
+  fs::create_directories(out / "sub");
+  std::ofstream(out / "precious.txt") << "keep me";
+  std::ofstream(out / "sub" / "notes.md") << "and me";
+  const Result r = waggle("run " + q(sc) + " --runs 1 --quiet --force --out " + q(out));
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(out.string()));
+  EXPECT_THAT(r.err, HasSubstr(".waggle-output"));
+  EXPECT_EQ(slurp(out / "precious.txt"), "keep me");
+  EXPECT_EQ(slurp(out / "sub" / "notes.md"), "and me");
+  EXPECT_EQ(names_in(dir_), (std::vector<std::string>{"mine", "small.ini", "stderr.txt", "stdout.txt"}));
+}
+
+TEST_F(Cli, ForceRefusesCurrentFolder) {
+  const std::string sc = write("small.ini", small_scenario(std::string(WAGGLE_SOURCE_DIR) + "/scenarios/base.ini"));
+  const fs::path here = dir_ / "here";
+  // A folder waggle made, so that only "current folder" can refuse it.
+  ASSERT_EQ(waggle("run " + q(sc) + " --runs 1 --quiet --out " + q(here)).code, 0);
+  std::ofstream(here / "notes.txt") << "written by hand";
+  Result r = shell_in(here, dir_, "", "run " + q(sc) + " --runs 1 --quiet --force --out .");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("current folder"));
+  EXPECT_EQ(slurp(here / "notes.txt"), "written by hand");
+  // Nor a folder holding the current one.
+  fs::create_directories(here / "deeper");
+  r = shell_in(here / "deeper", dir_, "", "run " + q(sc) + " --runs 1 --quiet --force --out ..");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("current folder"));
+  EXPECT_EQ(slurp(here / "notes.txt"), "written by hand");
+}
+
+TEST_F(Cli, ForceRefusesFolderHoldingInput) {
+  const std::string base = std::string(WAGGLE_SOURCE_DIR) + "/scenarios/base.ini";
+  const std::string sc = write("small.ini", small_scenario(base));
+  const fs::path out = dir_ / "o";
+  ASSERT_EQ(waggle("run " + q(sc) + " --runs 1 --quiet --out " + q(out)).code, 0);
+  // The scenario itself inside the output folder.
+  fs::copy_file(sc, out / "inside.ini");
+  Result r = waggle("run " + q(out / "inside.ini") + " --runs 1 --quiet --force --out " + q(out));
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(out.string()));
+  EXPECT_THAT(r.err, HasSubstr("inside.ini"));
+  EXPECT_TRUE(fs::exists(out / "inside.ini"));
+  // Its base inside the output folder, the scenario outside.
+  fs::remove(out / "inside.ini");
+  fs::copy_file(base, out / "mybase.ini");
+  const std::string outer = write("outer.ini", small_scenario("o/mybase.ini"));
+  r = waggle("run " + q(outer) + " --runs 1 --quiet --force --out " + q(out));
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("mybase.ini"));
+  EXPECT_TRUE(fs::exists(out / "mybase.ini"));
+  // A suite file inside the output folder.
+  fs::remove(out / "mybase.ini");
+  std::ofstream(out / "suite.ini") << "[suite]\nscenarios = ../small.ini\n";
+  r = waggle("run " + q(out / "suite.ini") + " --runs 1 --quiet --force --out " + q(dir_ / "o" / "."));
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("suite.ini"));
+  EXPECT_TRUE(fs::exists(out / "suite.ini"));
+  EXPECT_TRUE(fs::exists(out / "runs.csv")) << "the old results stay";
+}
+
+TEST_F(Cli, ForceKeepsOldResultsWhenNewRunFails) {
+  const std::string sc = write("small.ini", small_scenario(std::string(WAGGLE_SOURCE_DIR) + "/scenarios/base.ini"));
+  const fs::path out = dir_ / "o";
+  ASSERT_EQ(waggle("run " + q(sc) + " --runs 2 --quiet --out " + q(out)).code, 0);
+  const std::string runs = slurp(out / "runs.csv"), summary = slurp(out / "small/run_001/summary.json");
+  ASSERT_FALSE(runs.empty());
+  const Result r = shell_in(dir_, dir_, kFailLargeWrites, "run " + q(sc) + " --runs 2 --seed 9 --quiet --force --out o");
+  EXPECT_NE(r.code, 0) << "the new run was to fail writing its summaries";
+  EXPECT_EQ(slurp(out / "runs.csv"), runs);
+  EXPECT_EQ(slurp(out / "small/run_001/summary.json"), summary);
+  EXPECT_EQ(names_in(dir_), (std::vector<std::string>{"o", "small.ini", "stderr.txt", "stdout.txt"}))
+      << "the staging folder is removed";
+  // A run that succeeds replaces the folder whole, marker included.
+  const Result ok = waggle("run " + q(sc) + " --runs 1 --seed 9 --quiet --force --out " + q(out));
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  EXPECT_NE(slurp(out / "runs.csv"), runs);
+  EXPECT_FALSE(fs::exists(out / "small/run_001")) << "no run of the old results is left";
+  EXPECT_TRUE(fs::exists(out / ".waggle-output"));
+  EXPECT_EQ(names_in(dir_), (std::vector<std::string>{"o", "small.ini", "stderr.txt", "stdout.txt"}));
+}
+
+TEST_F(Cli, PaperForceKeepsOldResultsWhenNewRunFails) {
+  const std::string args = "paper --suite tests/cli/small_suite.ini --runs 3 --ticks 300 --set robots.count=16 --quiet";
+  const fs::path out = dir_ / "paper";
+  ASSERT_EQ(waggle(args + " --out " + q(out)).code, 0);
+  const std::string report = slurp(out / "report.md");
+  ASSERT_FALSE(report.empty());
+  const Result r = shell_in(WAGGLE_SOURCE_DIR, dir_, kFailLargeWrites, args + " --seed 5 --force --out " + q(out));
+  EXPECT_NE(r.code, 0) << "the new report was to fail";
+  EXPECT_EQ(slurp(out / "report.md"), report);
+  EXPECT_TRUE(fs::exists(out / "runs.csv"));
+  EXPECT_EQ(names_in(dir_), (std::vector<std::string>{"paper", "stderr.txt", "stdout.txt"}));
+  // The report of a successful --force run is written with its runs, into the new folder.
+  const Result ok = waggle(args + " --seed 5 --force --out " + q(out));
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  EXPECT_NE(slurp(out / "report.md"), report);
+  EXPECT_THAT(slurp(out / "report.md"), HasSubstr("--seed 5"));
+  EXPECT_EQ(names_in(dir_), (std::vector<std::string>{"paper", "stderr.txt", "stdout.txt"}));
+}
+
+TEST_F(Cli, SummaryJsonValidWithNonUtf8Description) {
+  std::string text = small_scenario(std::string(WAGGLE_SOURCE_DIR) + "/scenarios/base.ini");
+  text.insert(text.find("name = small"),
+              "description = caf\xc3\xa9 \xff\xfe latin-1 \xe9, overlong \xc0\xaf, surrogate \xed\xa0\x80 end\n");
+  const std::string sc = write("small.ini", text);
+  const fs::path out = dir_ / "o";
+  const Result r = waggle("run " + q(sc) + " --runs 1 --quiet --out " + q(out));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string summary = slurp(out / "small/run_000/summary.json");
+  EXPECT_TRUE(valid_utf8(summary)) << summary;
+  EXPECT_THAT(summary, HasSubstr("caf\xc3\xa9 \\ufffd\\ufffd latin-1 \\ufffd, overlong \\ufffd\\ufffd"));
+  EXPECT_THAT(summary, HasSubstr(" end\""));
+}
+
+TEST_F(Cli, SummaryJsonIdenticalAcrossJobs) {
+  const std::string sc = write("small.ini", small_scenario(std::string(WAGGLE_SOURCE_DIR) + "/scenarios/base.ini"));
+  ASSERT_EQ(waggle("run " + q(sc) + " --jobs 1 --quiet --out " + q(dir_ / "j1")).code, 0);
+  ASSERT_EQ(waggle("run " + q(sc) + " --jobs 2 --quiet --out " + q(dir_ / "j2")).code, 0);
+  for (const char* run : {"run_000", "run_001", "run_002", "run_003"}) {
+    const fs::path rel = fs::path("small") / run;
+    EXPECT_EQ(slurp(dir_ / "j1" / rel / "summary.json"), slurp(dir_ / "j2" / rel / "summary.json")) << run;
+    const std::string timing = slurp(dir_ / "j1" / rel / "timing.json");
+    EXPECT_THAT(timing, HasSubstr("\"wall_seconds\"")) << run;
+    EXPECT_THAT(timing, HasSubstr("\"events_per_second\"")) << run;
+  }
+  EXPECT_THAT(slurp(dir_ / "j1/small/run_000/summary.json"), Not(HasSubstr("wall_seconds")));
+}
+
+TEST_F(Cli, SummaryJsonRecordsBaseSeed) {
+  const std::string sc = write("small.ini", small_scenario(std::string(WAGGLE_SOURCE_DIR) + "/scenarios/base.ini"));
+  const fs::path out = dir_ / "o";
+  ASSERT_EQ(waggle("run " + q(sc) + " --runs 2 --seed 7 --quiet --out " + q(out)).code, 0);
+  const std::string summary = slurp(out / "small/run_001/summary.json");
+  EXPECT_EQ(json_value(summary, "run.seed"), "7") << "config.run.seed is the base seed";
+  // "seed" is the run's own seed, as runs.csv lists it (condition,run,seed,...).
+  const std::string runs = slurp(out / "runs.csv");
+  const auto line = runs.find("\nsmall,1,");
+  ASSERT_NE(line, std::string::npos) << runs;
+  const auto start = line + std::string("\nsmall,1,").size();
+  EXPECT_EQ(json_value(summary, "seed"), runs.substr(start, runs.find(',', start) - start));
+  EXPECT_NE(json_value(summary, "seed"), "7");
+}
+
+// A run whose world takes long to build (100 robots, each with a belief grid
+// of 255 x 255 cells) and one tick to execute: the wall time covers both.
+TEST_F(Cli, TimingWallSecondsCoversTheWholeRun) {
+  const std::string sc = write("small.ini", small_scenario(std::string(WAGGLE_SOURCE_DIR) + "/scenarios/base.ini"));
+  const fs::path out = dir_ / "o";
+  const auto t0 = std::chrono::steady_clock::now();
+  const Result r = waggle("run " + q(sc) + " --runs 1 --ticks 1 --set robots.count=100 --set arena.width=51 "
+                          "--set arena.height=51 --set robots.start_x0=1 --set robots.start_x1=50 "
+                          "--set robots.start_y0=1 --set robots.start_y1=50 --quiet --out " + q(out));
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_EQ(r.code, 0) << r.err;
+  const double wall = std::strtod(json_value(slurp(out / "small/run_000/timing.json"), "wall_seconds").c_str(), nullptr);
+  EXPECT_GT(wall, 0.3 * elapsed) << "wall_seconds " << wall << " for a process of " << elapsed << " s";
+  EXPECT_LE(wall, elapsed);
 }
 
 }  // namespace

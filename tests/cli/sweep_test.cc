@@ -1,5 +1,6 @@
 #include "experiment/sweep.h"
 
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -143,6 +144,111 @@ TEST_F(SweepFiles, ShardsCollateToTheInProcessResult) {
   EXPECT_EQ(slurp(dir_ / "a/summary.csv"), slurp(dir_ / "b/summary.csv"));
   // A different sweep refuses to reuse the folder.
   EXPECT_EQ(sh(w + "sweep '" + file + "' --out '" + b + "' --set run.ticks=300 -q >/dev/null 2>&1"), 2);
+}
+
+// --- Sweep folders: --force, the manifest written once, usage errors, plots. ---
+
+std::string waggle_cmd() { return std::string("'") + WAGGLE_BINARY + "' "; }
+std::string small_sweep() { return std::string(WAGGLE_SOURCE_DIR) + "/tests/cli/sweep_small.ini"; }
+
+TEST_F(SweepFiles, SweepForceRefusesFolderWithoutMarker) {
+  const fs::path out = dir_ / "mine";
+  fs::create_directories(out);
+  std::ofstream(out / "notes.txt") << "keep me";
+  const std::string err = (dir_ / "err.txt").string();
+  EXPECT_EQ(sh(waggle_cmd() + "sweep '" + small_sweep() + "' --out '" + out.string() + "' --force -q 2>'" + err + "'"),
+            2);
+  EXPECT_THAT(slurp(err), HasSubstr(".waggle-output"));
+  EXPECT_THAT(slurp(err), HasSubstr(out.string()));
+  EXPECT_EQ(slurp(out / "notes.txt"), "keep me");
+}
+
+TEST_F(SweepFiles, SweepForceFromAShardIsRefused) {
+  const std::string a = (dir_ / "a").string();
+  ASSERT_EQ(sh(waggle_cmd() + "sweep '" + small_sweep() + "' --out '" + a + "' --shard 0/2 -q"), 0);
+  EXPECT_TRUE(fs::exists(dir_ / "a" / ".waggle-output"));
+  const std::string manifest = slurp(dir_ / "a" / "manifest.csv");
+  // Another sweep: a shard may not discard the folder other processes write into.
+  EXPECT_EQ(sh(waggle_cmd() + "sweep '" + small_sweep() + "' --out '" + a +
+               "' --set run.ticks=300 --force --shard 1/2 -q 2>/dev/null"),
+            2);
+  EXPECT_EQ(sh(waggle_cmd() + "sweep '" + small_sweep() + "' --out '" + a +
+               "' --set run.ticks=300 --force --run p000_r000 -q 2>/dev/null"),
+            2);
+  EXPECT_EQ(slurp(dir_ / "a" / "manifest.csv"), manifest);
+  EXPECT_TRUE(fs::exists(dir_ / "a" / "runs" / "p000_r000" / "summary.json"));
+  // One process resets it (in place: the marker stays, the old runs go).
+  ASSERT_EQ(sh(waggle_cmd() + "sweep '" + small_sweep() + "' --out '" + a + "' --set run.ticks=300 --force --plan -q" +
+               " >/dev/null"),
+            0);
+  EXPECT_NE(slurp(dir_ / "a" / "manifest.csv"), manifest);
+  EXPECT_TRUE(fs::exists(dir_ / "a" / ".waggle-output"));
+  EXPECT_FALSE(fs::exists(dir_ / "a" / "runs"));
+  EXPECT_TRUE(fs::exists(dir_ / "a" / "plan.txt"));
+}
+
+TEST_F(SweepFiles, SweepShardsDoNotRewriteManifest) {
+  const std::string a = (dir_ / "a").string();
+  ASSERT_EQ(sh(waggle_cmd() + "sweep '" + small_sweep() + "' --out '" + a + "' --plan -q >/dev/null"), 0);
+  struct stat m0{}, p0{};
+  ASSERT_EQ(::stat((dir_ / "a" / "manifest.csv").c_str(), &m0), 0);
+  ASSERT_EQ(::stat((dir_ / "a" / "points.csv").c_str(), &p0), 0);
+  ASSERT_EQ(sh(waggle_cmd() + "sweep '" + small_sweep() + "' --out '" + a + "' --shard 1/4 -q"), 0);
+  ASSERT_EQ(sh(waggle_cmd() + "sweep '" + small_sweep() + "' --out '" + a + "' --run p001_r000 -q"), 0);
+  struct stat m1{}, p1{};
+  ASSERT_EQ(::stat((dir_ / "a" / "manifest.csv").c_str(), &m1), 0);
+  ASSERT_EQ(::stat((dir_ / "a" / "points.csv").c_str(), &p1), 0);
+  EXPECT_EQ(m0.st_ino, m1.st_ino) << "manifest.csv was written again by a shard or plan line";
+  EXPECT_EQ(p0.st_ino, p1.st_ino) << "points.csv was written again by a shard or plan line";
+  EXPECT_TRUE(fs::exists(dir_ / "a" / "runs" / "p001_r000" / "timing.json"));
+}
+
+TEST_F(SweepFiles, CollateMissingFolderExitsTwo) {
+  const std::string err = (dir_ / "err.txt").string();
+  EXPECT_EQ(sh(waggle_cmd() + "collate '" + (dir_ / "nothere").string() + "' 2>'" + err + "'"), 2);
+  EXPECT_THAT(slurp(err), HasSubstr("nothere"));
+  fs::create_directories(dir_ / "plain");
+  EXPECT_EQ(sh(waggle_cmd() + "collate '" + (dir_ / "plain").string() + "' 2>'" + err + "'"), 2);
+  EXPECT_THAT(slurp(err), HasSubstr("not a sweep folder"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir_ / "plain"), fs::directory_iterator()), 0);
+}
+
+TEST_F(SweepFiles, SweepUnknownPlotVariableRefusedBeforeRunning) {
+  const std::string a = (dir_ / "a").string(), err = (dir_ / "err.txt").string();
+  EXPECT_EQ(sh(waggle_cmd() + "sweep '" + small_sweep() + "' --out '" + a + "' --plot nonexistent -q 2>'" + err + "'"),
+            2);
+  EXPECT_THAT(slurp(err), HasSubstr("nonexistent"));
+  EXPECT_FALSE(fs::exists(dir_ / "a")) << "nothing may be written or run";
+  // collate too refuses it before writing anything.
+  ASSERT_EQ(sh(waggle_cmd() + "sweep '" + small_sweep() + "' --out '" + a + "' -q >/dev/null"), 0);
+  fs::remove(dir_ / "a" / "summary.csv");
+  EXPECT_EQ(sh(waggle_cmd() + "collate '" + a + "' --plot nonexistent >/dev/null 2>&1"), 2);
+  EXPECT_FALSE(fs::exists(dir_ / "a" / "summary.csv"));
+}
+
+// gnuplot draws to a temporary name: a gnuplot that fails (here, after
+// drawing) leaves no figure under the final name and no temporary file.
+TEST_F(SweepFiles, FailedGnuplotLeavesNoFigure) {
+  if (sh("command -v gnuplot >/dev/null 2>&1") != 0) GTEST_SKIP() << "gnuplot is not installed";
+  const std::string a = (dir_ / "a").string();
+  ASSERT_EQ(sh(waggle_cmd() + "sweep '" + small_sweep() + "' --out '" + a + "' -q >/dev/null"), 0);
+  fs::create_directories(dir_ / "bin");
+  std::ofstream(dir_ / "bin" / "gnuplot") << "#!/bin/sh\n" << "\"$REAL_GNUPLOT\" \"$@\"\nexit 1\n";
+  fs::permissions(dir_ / "bin" / "gnuplot", fs::perms::owner_all);
+  const std::string env = "REAL_GNUPLOT=\"$(command -v gnuplot)\" PATH='" + (dir_ / "bin").string() + "':\"$PATH\" ";
+  EXPECT_EQ(sh(env + waggle_cmd() + "collate '" + a + "' --plot loss >/dev/null 2>&1"), 0) << "a plot is a warning";
+  for (const auto& e : fs::directory_iterator(dir_ / "a")) {
+    const std::string n = e.path().filename().string();
+    EXPECT_NE(n, "summary.png");
+    EXPECT_NE(n, "summary.svg");
+    EXPECT_EQ(n.find(".tmp."), std::string::npos) << n;
+  }
+  // With a working gnuplot the figures appear, and the scripts still draw by hand.
+  ASSERT_EQ(sh(waggle_cmd() + "collate '" + a + "' --plot loss >/dev/null 2>&1"), 0);
+  EXPECT_GT(fs::file_size(dir_ / "a" / "summary.png"), 1000u);
+  fs::remove(dir_ / "a" / "summary.svg");
+  ASSERT_EQ(sh("cd '" + a + "' && gnuplot summary_svg.gp >/dev/null 2>&1"), 0);
+  EXPECT_TRUE(fs::exists(dir_ / "a" / "summary.svg"));
 }
 
 }  // namespace
