@@ -70,6 +70,14 @@ robots::ForagerParams forager_params(const ModelConfig& c) {
   }
   p.penalty_constant_ticks = c.robots.penalty_constant_ticks;
   p.nest_drop_ticks = c.robots.nest_drop_ticks;
+  p.inaccuracy = c.inaccuracy.count == InaccuracyCount::kOnEntry ? robots::InaccuracyCount::kOnEntry
+                                                                 : robots::InaccuracyCount::kPerTick;
+  p.deposit_after_decay = c.memory.deposit == Deposit::kAfterDecay;
+  p.target_exclusion = c.robots.target_exclusion == TargetExclusion::kBlockWidth ? robots::TargetExclusion::kBlockWidth
+                                                                                 : robots::TargetExclusion::kNone;
+  p.block_width_m = c.arena.cell_m;  // a block fills one cell
+  p.carry_avoidance =
+      c.robots.carry_avoidance == CarryAvoidance::kSlide ? robots::CarryAvoidance::kSlide : robots::CarryAvoidance::kBlend;
   return p;
 }
 
@@ -85,6 +93,12 @@ robots::CommParams comm_params(const ModelConfig& c) {
   p.accept_tau_reset = c.comm.accept_tau == AcceptTau::kReset;
   p.min_tau = c.comm.min_tau;
   p.stale_quantized = c.comm.stale_quantized;
+  switch (c.comm.tau_encoding) {
+    case TauEncoding::kRound: p.tau_encoding = net::TauEncoding::kRound; break;
+    case TauEncoding::kFloor: p.tau_encoding = net::TauEncoding::kFloor; break;
+    case TauEncoding::kTenths: p.tau_encoding = net::TauEncoding::kTenths; break;
+  }
+  p.block_claims_only = c.comm.accept_states == AcceptStates::kHasBlock;
   p.nest_x_m = c.arena.nest_center_x_m;
   p.nest_y_m = c.arena.nest_center_y_m;
   return p;
@@ -266,6 +280,9 @@ class Run {
     for (std::uint64_t v : {c.sent, c.refused_same_slot, c.nothing_to_send, c.received, c.discarded_receive,
                             c.integrated, c.rejected_stale, c.rejected_malformed, c.rejected_min_tau})
       h.add(v);
+    // Counters added after the golden hashes were fixed enter only when
+    // non-zero, so runs that never use them keep their hashes.
+    if (c.rejected_state != 0) h.add(c.rejected_state);
     const net::MediumCounters& m = result_.medium;
     for (std::uint64_t v : {m.sent, m.refused_same_slot, m.offered, m.out_of_range, m.delivered, m.lost, m.corrupted,
                             m.duplicated, m.collided})

@@ -104,6 +104,16 @@ constexpr EnumName<Controller> kControllers[] = {{Controller::kCrw, "crw"},
 constexpr EnumName<EmptyTau> kEmptyTau[] = {{EmptyTau::kZero, "zero"}, {EmptyTau::kObserved, "observed"}};
 constexpr EnumName<AcceptTau> kAcceptTau[] = {{AcceptTau::kReceived, "received"}, {AcceptTau::kReset, "reset"}};
 constexpr EnumName<TickMode> kTickModes[] = {{TickMode::kSync, "sync"}, {TickMode::kAsync, "async"}};
+constexpr EnumName<Deposit> kDeposits[] = {{Deposit::kBeforeDecay, "before_decay"}, {Deposit::kAfterDecay, "after_decay"}};
+constexpr EnumName<InaccuracyCount> kInaccuracyCounts[] = {{InaccuracyCount::kPerTick, "per_tick"},
+                                                           {InaccuracyCount::kOnEntry, "on_entry"}};
+constexpr EnumName<TauEncoding> kTauEncodings[] = {
+    {TauEncoding::kRound, "round"}, {TauEncoding::kFloor, "floor"}, {TauEncoding::kTenths, "tenths"}};
+constexpr EnumName<AcceptStates> kAcceptStates[] = {{AcceptStates::kAny, "any"}, {AcceptStates::kHasBlock, "has_block"}};
+constexpr EnumName<TargetExclusion> kTargetExclusions[] = {{TargetExclusion::kNone, "none"},
+                                                           {TargetExclusion::kBlockWidth, "block_width"}};
+constexpr EnumName<CarryAvoidance> kCarryAvoidances[] = {{CarryAvoidance::kBlend, "blend"},
+                                                         {CarryAvoidance::kSlide, "slide"}};
 
 using Setter = std::function<void(Scenario&, const std::string&)>;
 using Getter = std::function<std::string(const Scenario&)>;
@@ -215,10 +225,28 @@ std::vector<KeySpec> build_table() {
         return "?";
       }});
   t.push_back(int_key<int>("robots.nest_drop_ticks", "ticks", "ticks moved inside the nest before dropping", FIELD(model.robots.nest_drop_ticks), 0, 1'000'000));
+  t.push_back(enum_key("robots.target_exclusion",
+                       "none: any believed block can be the target; block_width: skip blocks within one block width "
+                       "of the robot, as FORDYCA's block selector does",
+                       FIELD(model.robots.target_exclusion), kTargetExclusions));
+  t.push_back(enum_key("robots.carry_avoidance",
+                       "a carrier meeting robots or walls ahead: blend (turn away, as every robot does) or slide "
+                       "(drop the goal direction's part into the obstacles and slide along a crowd's edge to the nest)",
+                       FIELD(model.robots.carry_avoidance), kCarryAvoidances));
 
   t.push_back(real_key("memory.rho", "1/tick", "pheromone decay: tau <- (1 - rho) tau per tick", FIELD(model.memory.rho), 0, 1));
   t.push_back(real_key("memory.forget_below", "", "a belief with 0 < tau below this reverts to Unknown", FIELD(model.memory.forget_below), 0, 1));
-  t.push_back(enum_key("memory.empty_tau", "tau of an observed empty cell: zero (FORDYCA) or observed (1, decays)", FIELD(model.memory.empty_tau), kEmptyTau));
+  t.push_back(enum_key("memory.empty_tau", "tau of an observed empty cell: zero (FORDYCA) or observed (1, decays; the paper: every cell's pheromone decays \"after n time steps ... in which robot k does not see the given cell\")", FIELD(model.memory.empty_tau), kEmptyTau));
+  t.push_back(enum_key("memory.deposit",
+                       "order within a tick: before_decay (observe, then decay: a cell in view carries 1 - rho when "
+                       "the robot communicates) or after_decay (the paper's Eq. 1, tau(t+1) = (1 - rho) tau(t) + "
+                       "delta tau: a cell in view is at 1)",
+                       FIELD(model.memory.deposit), kDeposits));
+
+  t.push_back(enum_key("inaccuracy.count",
+                       "per_tick: a known wrong cell counts on every tick it is in view; on_entry: once, \"when cell "
+                       "(i,j) enters robot k's line of sight\" (the paper)",
+                       FIELD(model.inaccuracy.count), kInaccuracyCounts));
 
   t.push_back(enum_key("comm.controller", "crw, utility (the paper), rcs, silent (memory, no radio), fordyca (its code's selection)",
                        FIELD(model.comm.controller), kControllers));
@@ -235,6 +263,15 @@ std::vector<KeySpec> build_table() {
                         else throw std::invalid_argument("'" + x + "' is not one of: true, false");
                       },
                       [](const Scenario& s) { return std::string(s.model.comm.stale_quantized ? "true" : "false"); }});
+
+  t.push_back(enum_key("comm.tau_encoding",
+                       "pheromone byte: round (round(255 tau); a relayed claim can stay as fresh as the sighting), "
+                       "floor (floor(255 tau); a relayed claim never looks fresher), tenths (FORDYCA's uint8(10 tau), "
+                       "read as byte / 10)",
+                       FIELD(model.comm.tau_encoding), kTauEncodings));
+  t.push_back(enum_key("comm.accept_states",
+                       "packets integrated: any state, or has_block (block claims only: FORDYCA keeps state > 2)",
+                       FIELD(model.comm.accept_states), kAcceptStates));
 
   t.push_back(text_key("channel.spec", "channel model: ideal, or stages like 'range(2) | bernoulli(0.1) | delay(const, 200ms)'", FIELD(model.channel.spec)));
   t.push_back(real_key("channel.range", "m", "radio range used by 'ideal'", FIELD(model.channel.range_m), 0, kBig, true));
