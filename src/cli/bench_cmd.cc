@@ -59,7 +59,7 @@ int bench_command(const std::vector<std::string>& args) {
       ("baseline", po::value<std::string>()->default_value("scenarios/silent.ini")->value_name("FILE"),
        "the condition it is compared with, in the same process")
       ("runs", po::value<int>()->default_value(3)->value_name("N"), "runs of each (the median is reported)")
-      ("ticks", po::value<std::int64_t>()->value_name("N"), "ticks per run (default: the file's, 50000)")
+      ("ticks", po::value<std::string>()->value_name("N"), "ticks per run (default: the file's, 50000)")
       ("set", po::value<std::vector<std::string>>(&sets)->composing()->value_name("KEY=VALUE"), "override a key");
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).run(), vm);
@@ -72,8 +72,8 @@ int bench_command(const std::vector<std::string>& args) {
   }
   const int runs = vm["runs"].as<int>();
   if (runs < 1 || runs > 1000) throw UsageError("--runs must be in 1..1000");
-  std::vector<std::string> overrides = sets;
-  if (vm.count("ticks")) overrides.push_back("run.ticks=" + std::to_string(vm["ticks"].as<std::int64_t>()));
+  std::vector<Override> overrides(sets.begin(), sets.end());
+  if (vm.count("ticks")) add_shorthand(overrides, "--ticks", "run.ticks", vm["ticks"].as<std::string>());
   const auto scenarios = load_scenarios({vm["scenario"].as<std::string>(), vm["baseline"].as<std::string>()}, overrides);
 
   const Timing main = time_runs(scenarios[0], runs);

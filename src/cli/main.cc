@@ -2,6 +2,8 @@
 // options, e.g. `waggle --log-level debug run scenarios/paper.ini --jobs 2`.
 
 #include <algorithm>
+#include <cstdio>
+#include <string_view>
 #include <exception>
 #include <iostream>
 #include <string>
@@ -12,6 +14,7 @@
 #include <spdlog/spdlog.h>
 
 #include "cli/command.h"
+#include "experiment/scenario.h"
 #include "waggle/version.h"
 
 namespace po = boost::program_options;
@@ -46,6 +49,26 @@ void print_help(std::ostream& os, const po::options_description& global) {
     os << "  " << name << "  " << c.summary << "\n";
   }
   os << "\n" << global << "\n`waggle <command> --help` describes a command's options.\n";
+}
+
+// An error message as printed: control bytes other than line breaks (which
+// multi-line messages such as a channel spec's caret use) escaped, and at most
+// 4 kB, so a message echoing binary input cannot garble the terminal.
+std::string printable(std::string_view message) {
+  constexpr std::size_t kMax = 4096;
+  std::string out;
+  for (std::size_t k = 0; k < message.size() && k < kMax; ++k) {
+    const auto c = static_cast<unsigned char>(message[k]);
+    if ((c < 0x20 && c != '\n') || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  if (message.size() > kMax) out += " ... (message cut at 4096 bytes)";
+  return out;
 }
 
 bool set_log_level(const std::string& name) {
@@ -98,7 +121,7 @@ int run_main(int argc, char** argv) {
   if (!vm.count("command")) {
     std::vector<std::string> stray = po::collect_unrecognized(parsed.options, po::exclude_positional);
     if (!stray.empty()) {
-      std::cerr << "waggle: unknown option '" << stray.front() << "' (see waggle --help)\n";
+      std::cerr << "waggle: unknown option " << experiment::excerpt(stray.front()) << " (see waggle --help)\n";
       return 2;
     }
     print_help(vm.count("help") ? std::cout : std::cerr, global);
@@ -115,17 +138,20 @@ int run_main(int argc, char** argv) {
   const auto& cmds = commands();
   const auto it = std::find_if(cmds.begin(), cmds.end(), [&](const Command& c) { return name == c.name; });
   if (it == cmds.end()) {
-    std::cerr << "waggle: unknown command '" << name << "' (see waggle --help)\n";
+    std::cerr << "waggle: unknown command " << experiment::excerpt(name) << " (see waggle --help)\n";
     return 2;
   }
   try {
     return it->run(args);
   } catch (const UsageError& e) {
-    std::cerr << "waggle " << name << ": " << e.what() << "\n";
+    std::cerr << "waggle " << name << ": " << printable(e.what()) << "\n";
     return 2;
   } catch (const po::error& e) {
-    std::cerr << "waggle " << name << ": " << e.what() << "\n";
+    std::cerr << "waggle " << name << ": " << printable(e.what()) << "\n";
     return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "waggle " << name << ": error: " << printable(e.what()) << "\n";
+    return 1;
   }
 }
 
@@ -136,10 +162,10 @@ int main(int argc, char** argv) {
   try {
     return waggle::cli::run_main(argc, argv);
   } catch (const boost::program_options::error& e) {
-    std::cerr << "waggle: " << e.what() << "\n";
+    std::cerr << "waggle: " << waggle::cli::printable(e.what()) << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "waggle: error: " << e.what() << "\n";
+    std::cerr << "waggle: error: " << waggle::cli::printable(e.what()) << "\n";
     return 1;
   }
 }

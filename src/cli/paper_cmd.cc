@@ -1,6 +1,7 @@
 // waggle paper: the paper's experiment (Table 3) reproduced side by side with
 // the published table, with figures, in results/paper/ by default.
 
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <optional>
@@ -9,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include "cli/command.h"
+#include "cli/interrupt.h"
 #include "cli/run_support.h"
 #include "experiment/output.h"
 #include "experiment/replicate.h"
@@ -28,9 +30,9 @@ int paper_command(const std::vector<std::string>& args) {
       ("help,h", "show this help")
       ("suite", po::value<std::string>()->default_value("scenarios/paper.ini")->value_name("FILE"),
        "the suite of conditions")
-      ("runs", po::value<int>()->value_name("N"), "replications per condition (default: the files', 50)")
-      ("ticks", po::value<std::int64_t>()->value_name("N"), "ticks per run (default: the files', 50000)")
-      ("seed", po::value<std::uint64_t>()->value_name("N"), "base seed (default: the files', 1)")
+      ("runs", po::value<std::string>()->value_name("N"), "replications per condition (default: the files', 50)")
+      ("ticks", po::value<std::string>()->value_name("N"), "ticks per run (default: the files', 50000)")
+      ("seed", po::value<std::string>()->value_name("N"), "base seed (default: the files', 1)")
       ("set", po::value<std::vector<std::string>>(&sets)->composing()->value_name("KEY=VALUE"),
        "override a key in every condition (repeatable)")
       ("jobs,j", po::value<int>()->default_value(1)->value_name("N"), "runs in parallel")
@@ -39,6 +41,11 @@ int paper_command(const std::vector<std::string>& args) {
                 "old results stay until the new ones are complete")
       ("report-only", "run nothing: rebuild report.md, the tables and the figures from --out's runs.csv and "
                       "blocks_over_time.csv")
+      ("max-memory", po::value<std::string>()->value_name("SIZE"),
+       "refuse runs whose estimated memory (all jobs together) exceeds SIZE, e.g. 16G (default: 80% of RAM)")
+      ("reading", po::value<std::string>()->value_name("NAME"),
+       "read the paper this way: an overlay scenarios/readings/NAME.ini (spec, text, fordyca, or a file) applied "
+       "to every scenario after its file, before --set")
       ("quiet,q", "no progress output and no informational log lines");
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).run(), vm);
@@ -52,23 +59,22 @@ int paper_command(const std::vector<std::string>& args) {
   }
   const int jobs = vm["jobs"].as<int>();
   if (jobs < 1 || jobs > 1024) throw UsageError("--jobs must be in 1..1024");
-  std::vector<std::string> overrides;
+  std::vector<Override> overrides;
   std::string command = "waggle paper";
-  if (vm.count("runs")) {
-    overrides.push_back("run.runs=" + std::to_string(vm["runs"].as<int>()));
-    command += " --runs " + std::to_string(vm["runs"].as<int>());
+  for (const auto& [option, key] : {std::pair{"runs", "run.runs"}, {"ticks", "run.ticks"}, {"seed", "run.seed"}}) {
+    if (!vm.count(option)) continue;
+    const std::string value = trim(vm[option].as<std::string>());
+    add_shorthand(overrides, std::string("--") + option, key, value);
+    command += std::string(" --") + option + " " + value;
   }
-  if (vm.count("ticks")) {
-    overrides.push_back("run.ticks=" + std::to_string(vm["ticks"].as<std::int64_t>()));
-    command += " --ticks " + std::to_string(vm["ticks"].as<std::int64_t>());
-  }
-  if (vm.count("seed")) {
-    overrides.push_back("run.seed=" + std::to_string(vm["seed"].as<std::uint64_t>()));
-    command += " --seed " + std::to_string(vm["seed"].as<std::uint64_t>());
-  }
+  const std::string reading = vm.count("reading") ? trim(vm["reading"].as<std::string>()) : "";
+  if (!reading.empty()) command += " --reading " + reading;
   for (const std::string& s : sets) command += " --set " + s;
   overrides.insert(overrides.end(), sets.begin(), sets.end());
-  const std::vector<Scenario> scenarios = load_scenarios({vm["suite"].as<std::string>()}, overrides);
+  const std::uint64_t memory_limit =
+      vm.count("max-memory") ? parse_memory_limit(vm["max-memory"].as<std::string>()) : default_memory_limit();
+  const std::vector<Scenario> scenarios = load_scenarios({vm["suite"].as<std::string>()}, overrides, reading);
+  if (!vm.count("report-only")) check_memory(scenarios, jobs, memory_limit);
 
   const fs::path out = vm["out"].as<std::string>();
   if (out != "results/paper") command += " --out " + out.string();
@@ -114,8 +120,18 @@ int paper_command(const std::vector<std::string>& args) {
   ExecuteOptions eo;
   eo.jobs = jobs;
   eo.write_run_files = false;
+  eo.stop = &install_interrupt_handler();
   eo.on_run_done = [&](std::size_t done, std::size_t total) { progress.update(done, total); };
   const std::vector<RunRecord> records = execute(scenarios, specs, eo);
+  if (eo.stop->load()) {
+    const auto complete = static_cast<std::size_t>(
+        std::count_if(records.begin(), records.end(), [](const RunRecord& r) { return r.complete; }));
+    std::cerr << "waggle paper: " << interrupted_message(complete, records.size(),
+                                                           output->staging()
+                                                               ? "the old results in " + out.string() + " are untouched"
+                                                               : "nothing was written") << "\n";
+    return kInterruptedExit;
+  }
 
   const std::vector<ConditionStats> stats = condition_stats(scenarios, records);
   write_file_atomic(dir / "runs.csv", runs_csv(scenarios, records));

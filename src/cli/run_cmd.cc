@@ -1,6 +1,7 @@
 // waggle run SCENARIO... : replications of one or more scenarios, with
 // per-run outputs and per-condition statistics.
 
+#include <algorithm>
 #include <iostream>
 #include <optional>
 
@@ -8,6 +9,7 @@
 #include <spdlog/spdlog.h>
 
 #include "cli/command.h"
+#include "cli/interrupt.h"
 #include "cli/run_support.h"
 #include "experiment/output.h"
 #include "experiment/replicate.h"
@@ -28,15 +30,20 @@ int run_command(const std::vector<std::string>& args) {
       ("set", po::value<std::vector<std::string>>(&sets)->composing()->value_name("KEY=VALUE"),
        "override a scenario key (repeatable), e.g. --set comm.beta_send=0.3")
       ("channel", po::value<std::string>()->value_name("SPEC"), "shorthand for --set channel.spec=SPEC")
-      ("seed", po::value<std::uint64_t>()->value_name("N"), "base seed (run.seed)")
-      ("runs", po::value<int>()->value_name("N"), "replications per scenario (run.runs)")
-      ("ticks", po::value<std::int64_t>()->value_name("N"), "ticks per run (run.ticks)")
+      ("seed", po::value<std::string>()->value_name("N"), "base seed (run.seed)")
+      ("runs", po::value<std::string>()->value_name("N"), "replications per scenario (run.runs)")
+      ("ticks", po::value<std::string>()->value_name("N"), "ticks per run (run.ticks)")
       ("jobs,j", po::value<int>()->default_value(1)->value_name("N"), "runs in parallel")
       ("out,o", po::value<std::string>()->default_value("out")->value_name("DIR"), "output folder")
       ("force", "replace an output folder waggle made (not the current folder, nor one holding an input); the "
                 "old results stay until the new ones are complete")
       ("pcap", po::value<std::string>()->value_name("FILE"), "write each run's transmissions to FILE in its run folder")
       ("trace", po::value<std::string>()->value_name("FILE"), "write each run's link verdicts to FILE in its run folder")
+      ("max-memory", po::value<std::string>()->value_name("SIZE"),
+       "refuse runs whose estimated memory (all jobs together) exceeds SIZE, e.g. 16G (default: 80% of RAM)")
+      ("reading", po::value<std::string>()->value_name("NAME"),
+       "read the paper this way: an overlay scenarios/readings/NAME.ini (spec, text, fordyca, or a file) applied "
+       "to every scenario after its file, before --set")
       ("quiet,q", "no progress output and no informational log lines");
   po::options_description hidden;
   hidden.add_options()("scenario", po::value<std::vector<std::string>>());
@@ -64,15 +71,17 @@ int run_command(const std::vector<std::string>& args) {
   const int jobs = vm["jobs"].as<int>();
   if (jobs < 1 || jobs > 1024) throw UsageError("--jobs must be in 1..1024");
 
-  std::vector<std::string> overrides;
-  if (vm.count("channel")) overrides.push_back("channel.spec=" + vm["channel"].as<std::string>());
-  if (vm.count("seed")) overrides.push_back("run.seed=" + std::to_string(vm["seed"].as<std::uint64_t>()));
-  if (vm.count("runs")) overrides.push_back("run.runs=" + std::to_string(vm["runs"].as<int>()));
-  if (vm.count("ticks")) overrides.push_back("run.ticks=" + std::to_string(vm["ticks"].as<std::int64_t>()));
-  if (vm.count("pcap")) overrides.push_back("output.pcap=" + vm["pcap"].as<std::string>());
-  if (vm.count("trace")) overrides.push_back("output.trace=" + vm["trace"].as<std::string>());
+  std::vector<Override> overrides;
+  for (const auto& [option, key] : {std::pair{"channel", "channel.spec"}, {"seed", "run.seed"}, {"runs", "run.runs"},
+                                    {"ticks", "run.ticks"}, {"pcap", "output.pcap"}, {"trace", "output.trace"}}) {
+    if (vm.count(option)) add_shorthand(overrides, std::string("--") + option, key, vm[option].as<std::string>());
+  }
   overrides.insert(overrides.end(), sets.begin(), sets.end());
-  const std::vector<Scenario> scenarios = load_scenarios(vm["scenario"].as<std::vector<std::string>>(), overrides);
+  const std::uint64_t memory_limit =
+      vm.count("max-memory") ? parse_memory_limit(vm["max-memory"].as<std::string>()) : default_memory_limit();
+  const std::vector<Scenario> scenarios = load_scenarios(vm["scenario"].as<std::vector<std::string>>(), overrides,
+                                                         vm.count("reading") ? vm["reading"].as<std::string>() : "");
+  check_memory(scenarios, jobs, memory_limit);
 
   const fs::path out = vm["out"].as<std::string>();
   // --force replaces only a folder waggle made, never the current folder or
@@ -93,8 +102,21 @@ int run_command(const std::vector<std::string>& args) {
   Progress progress("run", vm.count("quiet") > 0);
   ExecuteOptions eo;
   eo.jobs = jobs;
+  eo.stop = &install_interrupt_handler();
   eo.on_run_done = [&](std::size_t done, std::size_t total) { progress.update(done, total); };
   const std::vector<RunRecord> records = execute(scenarios, specs, eo);
+  if (eo.stop->load()) {
+    const auto complete = static_cast<std::size_t>(
+        std::count_if(records.begin(), records.end(), [](const RunRecord& r) { return r.complete; }));
+    std::cerr << "waggle run: "
+              << interrupted_message(complete, records.size(),
+                                     output->staging()
+                                         ? "the old results in " + out.string() + " are untouched"
+                                         : "each finished run's folder under " + out.string() +
+                                               " holds its summary.json; no tables were written")
+              << "\n";
+    return kInterruptedExit;
+  }
 
   const std::vector<ConditionStats> stats = condition_stats(scenarios, records);
   write_file_atomic(dir / "runs.csv", runs_csv(scenarios, records));

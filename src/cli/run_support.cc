@@ -1,25 +1,46 @@
 #include "cli/run_support.h"
 
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
+#include <limits>
+#include <optional>
 
 #include <unistd.h>
 
 #include <spdlog/spdlog.h>
 
 #include "cli/command.h"
+#include "experiment/output.h"
+#include "experiment/runner.h"
 
 namespace waggle::cli {
 
 std::vector<experiment::Scenario> load_scenarios(const std::vector<std::string>& paths,
-                                                 const std::vector<std::string>& overrides) {
+                                                 const std::vector<experiment::Override>& overrides,
+                                                 const std::string& reading) {
   std::vector<experiment::Scenario> out;
   try {
+    std::optional<experiment::Reading> overlay;
+    if (!reading.empty()) {
+      overlay = experiment::load_reading(experiment::resolve_reading(reading, paths.empty() ? "" : paths.front()));
+    }
     for (const std::string& p : paths) {
       std::vector<std::string> members = experiment::suite_members(p);
       if (members.empty()) members.push_back(p);
       for (const std::string& m : members) {
         experiment::Scenario s = experiment::load_scenario(m);
+        if (overlay) {
+          // The overlay's conditional sections test the controller the
+          // scenario ends with under the overrides.
+          experiment::Scenario probe = s;
+          experiment::apply_overrides(probe, overrides);
+          experiment::apply_reading(s, *overlay, probe.model.comm.controller);
+        }
         experiment::apply_overrides(s, overrides);
         experiment::finalize(s);
         for (const auto& other : out) {
@@ -35,6 +56,78 @@ std::vector<experiment::Scenario> load_scenarios(const std::vector<std::string>&
     throw UsageError(e.what());
   }
   return out;
+}
+
+void add_shorthand(std::vector<experiment::Override>& out, const std::string& option, const std::string& key,
+                   const std::string& value) {
+  out.emplace_back(key + "=" + value, option);
+}
+
+std::uint64_t parse_memory_limit(const std::string& text) {
+  const std::string t = experiment::trim(text);
+  if (t == "none") return std::numeric_limits<std::uint64_t>::max();
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(t.c_str(), &end);
+  std::string unit = experiment::trim(end == nullptr ? "" : end);
+  for (char& c : unit) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  if (unit.size() == 3 && unit.substr(1) == "IB") unit = unit.substr(0, 1);
+  if (unit.size() == 2 && unit[1] == 'B') unit = unit.substr(0, 1);
+  double scale = 0;
+  if (unit.empty() || unit == "B") scale = 1;
+  else if (unit == "K") scale = 1024.0;
+  else if (unit == "M") scale = 1024.0 * 1024;
+  else if (unit == "G") scale = 1024.0 * 1024 * 1024;
+  else if (unit == "T") scale = 1024.0 * 1024 * 1024 * 1024;
+  if (end == t.c_str() || errno == ERANGE || scale == 0 || !(v > 0) || !(v * scale < 1.8e19)) {
+    throw UsageError("--max-memory " + experiment::excerpt(t) + ": expected a size such as 8G, 512M or none");
+  }
+  return static_cast<std::uint64_t>(v * scale);
+}
+
+std::uint64_t default_memory_limit() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page <= 0) return std::uint64_t{4} << 30;
+  return static_cast<std::uint64_t>(static_cast<double>(pages) * static_cast<double>(page) * 0.8);
+}
+
+std::string format_bytes(std::uint64_t bytes) {
+  char buf[32];
+  const double b = static_cast<double>(bytes);
+  if (b >= 1024.0 * 1024 * 1024) std::snprintf(buf, sizeof buf, "%.1f GiB", b / (1024.0 * 1024 * 1024));
+  else if (b >= 1024.0 * 1024) std::snprintf(buf, sizeof buf, "%.1f MiB", b / (1024.0 * 1024));
+  else std::snprintf(buf, sizeof buf, "%.1f KiB", b / 1024.0);
+  return buf;
+}
+
+void check_memory(const std::vector<experiment::Scenario>& scenarios, int jobs, std::uint64_t limit) {
+  std::vector<std::pair<std::uint64_t, const experiment::Scenario*>> per_run;
+  std::size_t total_runs = 0;
+  for (const auto& s : scenarios) {
+    per_run.emplace_back(experiment::estimate_run_bytes(s.model), &s);
+    total_runs += static_cast<std::size_t>(s.runs);
+  }
+  std::sort(per_run.begin(), per_run.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  // The `jobs` largest runs may be in memory together.
+  std::size_t slots = std::min<std::size_t>(static_cast<std::size_t>(std::max(1, jobs)), total_runs);
+  long double need = 0;
+  for (const auto& [bytes, s] : per_run) {
+    const std::size_t take = std::min<std::size_t>(slots, static_cast<std::size_t>(s->runs));
+    need += static_cast<long double>(bytes) * static_cast<long double>(take);
+    slots -= take;
+    if (slots == 0) break;
+  }
+  if (need > static_cast<long double>(limit)) {
+    const auto& [bytes, s] = per_run.front();
+    throw UsageError((s->source.empty() ? s->name : s->source) + ": a run of '" + s->name + "' needs about " +
+                     format_bytes(bytes) + " (" + std::to_string(s->model.robots.count) + " robots" +
+                     ", a belief grid of " + std::to_string(static_cast<long long>(
+                                                 std::ceil(s->model.arena.width_m / s->model.arena.cell_m - 1e-9) *
+                                                 std::ceil(s->model.arena.height_m / s->model.arena.cell_m - 1e-9))) +
+                     " cells each); the runs in memory at once would need " +
+                     format_bytes(static_cast<std::uint64_t>(need)) + ", over the limit of " + format_bytes(limit) +
+                     " (raise it with --max-memory, or lower --jobs)");
+  }
 }
 
 std::string format_duration(double seconds) {

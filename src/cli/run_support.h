@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -13,8 +14,29 @@ namespace waggle::cli {
 
 // Expands suites, loads each scenario, applies `overrides` (key=value) and
 // finalises. Throws UsageError with the scenario error's message.
+// Every scenario is loaded and finalised before any runs, so a bad second file
+// stops the command before the first file's runs start.
+// `reading` ("" = none) names an overlay (`--reading NAME`, resolved by
+// experiment::resolve_reading near the first path), applied to every scenario
+// after its file and before `overrides`.
 std::vector<experiment::Scenario> load_scenarios(const std::vector<std::string>& paths,
-                                                 const std::vector<std::string>& overrides);
+                                                 const std::vector<experiment::Override>& overrides,
+                                                 const std::string& reading = "");
+
+// The shorthand options shared by run and paper (--seed, --runs, --ticks,
+// --channel, --pcap, --trace), as overrides labelled with the option, so a bad
+// value is reported as that option's (`--seed -1` is refused like `seed = -1`).
+void add_shorthand(std::vector<experiment::Override>& out, const std::string& option, const std::string& key,
+                   const std::string& value);
+
+// --max-memory: "8G", "512M", "64k", "1.5G" (powers of 1024), or "none". The
+// default is 80% of the machine's physical memory.
+std::uint64_t parse_memory_limit(const std::string& text);
+std::uint64_t default_memory_limit();
+std::string format_bytes(std::uint64_t bytes);
+// Refuses (UsageError) when the runs that can be in memory at once, the
+// `jobs` largest, would need more than `limit` bytes by estimate_run_bytes.
+void check_memory(const std::vector<experiment::Scenario>& scenarios, int jobs, std::uint64_t limit);
 
 // Progress on stderr: a rewritten line on a terminal, a plain log line at most
 // every 10 s (and at the end) otherwise, nothing when quiet.

@@ -17,6 +17,7 @@
 #include <spdlog/spdlog.h>
 
 #include "cli/command.h"
+#include "cli/interrupt.h"
 #include "cli/run_support.h"
 #include "experiment/collate.h"
 #include "experiment/output.h"
@@ -254,8 +255,19 @@ int sweep_command(const std::vector<std::string>& args) {
   Progress progress("sweep", vm.count("quiet") > 0);
   ExecuteOptions eo;
   eo.jobs = jobs;
+  eo.stop = &install_interrupt_handler();
   eo.on_run_done = [&](std::size_t done, std::size_t total) { progress.update(done, total); };
-  execute(scenarios, todo, eo);
+  const std::vector<RunRecord> records = execute(scenarios, todo, eo);
+  if (eo.stop->load()) {
+    const auto complete = static_cast<std::size_t>(
+        std::count_if(records.begin(), records.end(), [](const RunRecord& r) { return r.complete; }));
+    std::cerr << "waggle sweep: "
+              << interrupted_message(skipped + complete, mine.size(),
+                                     "finished runs are kept under " + (dir / "runs").string() +
+                                         "; the same command resumes the rest")
+              << "\n";
+    return kInterruptedExit;
+  }
 
   if (vm.count("shard") || !only.empty()) return 0;  // collate when every shard is done
   CollateOptions co;

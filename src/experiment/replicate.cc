@@ -45,10 +45,11 @@ std::vector<RunSpec> plan_runs(const std::vector<Scenario>& scenarios, const fs:
 
 namespace {
 
-RunResult run_spec(const Scenario& s, const RunSpec& spec, bool write_files) {
+RunResult run_spec(const Scenario& s, const RunSpec& spec, bool write_files, const std::atomic<bool>* stop) {
   ModelConfig cfg = s.model;
   cfg.run.seed = spec.seed;
   RunOptions opts;
+  opts.stop = stop;
   if (!spec.dir.empty() && write_files) {
     if (!s.pcap_path.empty()) opts.pcap_path = (fs::path(spec.dir) / s.pcap_path).string();
     if (!s.trace_path.empty()) opts.trace_path = (fs::path(spec.dir) / s.trace_path).string();
@@ -87,14 +88,18 @@ std::vector<RunRecord> execute(const std::vector<Scenario>& scenarios, const std
   {
     boost::asio::thread_pool pool(static_cast<std::size_t>(std::max(1, options.jobs)));
     for (std::size_t k = 0; k < specs.size(); ++k) {
+      records[k].spec = specs[k];
       boost::asio::post(pool, [&, k] {
         if (failed.load()) return;
+        if (options.stop != nullptr && options.stop->load()) return;
         try {
-          RunResult r = run_spec(scenarios[specs[k].scenario], specs[k], options.write_run_files);
+          RunResult r = run_spec(scenarios[specs[k].scenario], specs[k], options.write_run_files, options.stop);
           std::lock_guard<std::mutex> lock(mu);
-          records[k] = RunRecord{specs[k], std::move(r)};
+          records[k] = RunRecord{specs[k], std::move(r), true};
           ++done;
           if (options.on_run_done) options.on_run_done(done, specs.size());
+        } catch (const RunAbandoned&) {
+          // An interrupt; the record stays incomplete.
         } catch (...) {
           std::lock_guard<std::mutex> lock(mu);
           if (!first_error) first_error = std::current_exception();

@@ -5,6 +5,7 @@
 // Per-run outputs (series CSV, summary and timing JSON) and per-condition statistics
 // (mean, sd, 95% Student-t interval of B, I and P) are written here.
 
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -30,6 +31,7 @@ struct RunSpec {
 struct RunRecord {
   RunSpec spec;
   RunResult result;
+  bool complete = false;  // false: abandoned (interrupt) or never started
 };
 
 struct ExecuteOptions {
@@ -39,6 +41,11 @@ struct ExecuteOptions {
   std::function<void(std::size_t, std::size_t)> on_run_done;
   // Write per-run series.csv, timing.json and summary.json into spec.dir.
   bool write_run_files = true;
+  // An interrupt: when it turns true, runs not started are skipped and runs in
+  // flight are abandoned (their partial files removed); finished runs keep
+  // their files. execute() then returns normally with those records
+  // incomplete.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 // Every run of every scenario, in (scenario, index) order, outputs under
@@ -46,7 +53,8 @@ struct ExecuteOptions {
 std::vector<RunSpec> plan_runs(const std::vector<Scenario>& scenarios, const std::filesystem::path& out_dir);
 
 // Runs `specs` on `jobs` threads. Results come back in the order of `specs`.
-// The first exception a run throws is rethrown after the pool drains.
+// The first exception a run throws is rethrown after the pool drains. Without
+// an interrupt every record is complete.
 std::vector<RunRecord> execute(const std::vector<Scenario>& scenarios, const std::vector<RunSpec>& specs,
                                const ExecuteOptions& options);
 

@@ -1,6 +1,8 @@
 #include "experiment/runner.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -174,6 +176,7 @@ class Run {
     }
     const core::Time stop = core::Time::ticks(ticks, tick_) - core::Time::ns(1);
     if (ticks > 0) sim_.run_until(stop);
+    if (abandoned_) throw RunAbandoned("run abandoned at tick " + std::to_string(tick_index_));
     if (result_.series.empty() || result_.series.back().tick != ticks) sample(ticks);
     if (medium_) medium_->close_traces();
 
@@ -192,7 +195,16 @@ class Run {
   }
 
  private:
+  // An interrupt: stop after the current event; execute() then throws.
+  bool interrupted() {
+    if (options_.stop == nullptr || !options_.stop->load(std::memory_order_relaxed)) return false;
+    abandoned_ = true;
+    sim_.stop();
+    return true;
+  }
+
   void sync_tick() {
+    if (interrupted()) return;
     const std::int64_t k = tick_index_++;
     if (medium_) {
       for (int i = 0; i < swarm_.size(); ++i) medium_->set_position(static_cast<net::NodeId>(i), swarm_.x(i), swarm_.y(i));
@@ -213,6 +225,7 @@ class Run {
   }
 
   void async_tick(int id, std::int64_t k, std::int64_t phase_ns) {
+    if (interrupted()) return;
     robots::Forager& f = foragers_[static_cast<std::size_t>(id)];
     f.tick(k);
     ++robot_ticks_;
@@ -302,6 +315,7 @@ class Run {
   std::unique_ptr<net::Medium> medium_;
   std::vector<robots::Forager> foragers_;
   std::int64_t tick_index_ = 0;
+  bool abandoned_ = false;
   std::uint64_t robot_ticks_ = 0;
   RunResult result_;
   std::uint64_t prev_blocks_ = 0, prev_inacc_ = 0, prev_delivered_ = 0, prev_lost_ = 0;
@@ -309,6 +323,66 @@ class Run {
 };
 
 }  // namespace
+
+void check_feasible(const ModelConfig& c) {
+  const auto fail = [](const std::string& field, const std::string& why) {
+    throw std::invalid_argument(field + ": " + why);
+  };
+  std::optional<world::GridGeometry> grid;
+  try {
+    grid.emplace(c.arena.width_m, c.arena.height_m, c.arena.cell_m);
+  } catch (const std::invalid_argument& e) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, " (arena.width %g m, arena.height %g m, arena.cell %g m)", c.arena.width_m,
+                  c.arena.height_m, c.arena.cell_m);
+    fail("arena", std::string(e.what()).substr(std::string("arena: ").size()) + buf);
+  }
+  try {
+    const world::Arena arena(arena_params(c.arena), c.run.seed);
+  } catch (const std::invalid_argument& e) {
+    std::string why = e.what();
+    if (why.rfind("arena: ", 0) == 0) why = why.substr(7);
+    fail("arena", why);
+  }
+
+  const RobotConfig& r = c.robots;
+  const double rad = r.radius_m;
+  const double x0 = std::max(r.start_x0_m, rad), x1 = std::min(r.start_x1_m, grid->width_m() - rad);
+  const double y0 = std::max(r.start_y0_m, rad), y1 = std::min(r.start_y1_m, grid->height_m() - rad);
+  if (!(x0 <= x1 && y0 <= y1)) {
+    fail("robots", "robots of radius " + std::to_string(rad) +
+                       " m cannot start in the start region: their centres must be at least one radius from the "
+                       "walls");
+  }
+  const double area = (x1 - x0 + 2 * rad) * (y1 - y0 + 2 * rad);
+  const double covered = r.count * std::numbers::pi * rad * rad;
+  if (covered > kMaxStartCoverage * area) {
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "%d robots of radius %g m would cover %.0f%% of the start region's %.4g m^2; random placement "
+                  "without overlap needs at most %.0f%% (enlarge robots.start_*, or lower robots.count or "
+                  "robots.radius)",
+                  r.count, rad, 100.0 * covered / area, area, 100.0 * kMaxStartCoverage);
+    fail("robots", buf);
+  }
+  if (c.run.ticks > kMaxRunMs / c.run.tick_ms) {
+    fail("run", "run.ticks x run.tick_ms = " + std::to_string(c.run.ticks) + " x " + std::to_string(c.run.tick_ms) +
+                    " ms exceeds " + std::to_string(kMaxRunMs) + " ms (simulated time is 64-bit nanoseconds)");
+  }
+}
+
+std::uint64_t estimate_run_bytes(const ModelConfig& c) {
+  const auto cells = static_cast<std::uint64_t>(std::ceil(c.arena.width_m / c.arena.cell_m - 1e-9)) *
+                     static_cast<std::uint64_t>(std::ceil(c.arena.height_m / c.arena.cell_m - 1e-9));
+  const auto n = static_cast<std::uint64_t>(c.robots.count);
+  const bool memory = c.comm.controller != Controller::kCrw;
+  const bool radio = c.comm.controller != Controller::kCrw && c.comm.controller != Controller::kSilent;
+  std::uint64_t per_robot = sizeof(robots::Forager) + 6 * sizeof(double) + 4 * 64;  // body, index, events
+  if (memory) per_robot += robots::BeliefGrid::memory_bytes(static_cast<int>(std::min<std::uint64_t>(cells, 1u << 30)));
+  if (radio) per_robot += 256;  // node record, position, inbox
+  const std::uint64_t world = cells * 8 + 1024 * 1024;
+  return n * per_robot + world;
+}
 
 RunResult run_once(const ModelConfig& config, const RunOptions& options) {
   Run run(config, options);

@@ -15,7 +15,9 @@
 // every robot tick of that interval; a last partial interval is closed at the
 // end. Frames still in flight at the end are not counted as delivered.
 
+#include <atomic>
 #include <cstdint>
+#include <stdexcept>
 #include <functional>
 #include <string>
 #include <vector>
@@ -31,6 +33,14 @@ struct RunOptions {
   std::string trace_path;  // empty: no link-verdict CSV
   // Called after each sampled interval with (ticks done, ticks in the run).
   std::function<void(std::int64_t, std::int64_t)> progress;
+  // When set and true (an interrupt), the run stops at its next tick and
+  // run_once throws RunAbandoned; its partial trace and pcap files are removed.
+  const std::atomic<bool>* stop = nullptr;
+};
+
+// A run stopped through RunOptions::stop before its last tick.
+struct RunAbandoned : std::runtime_error {
+  using std::runtime_error::runtime_error;
 };
 
 // One row per sampled interval; cum_* are totals since the start, the rest are
@@ -66,6 +76,22 @@ struct RunResult {
   // outcomes, for determinism tests. Excludes wall time.
   std::uint64_t hash = 0;
 };
+
+// What the world and radio constructors would refuse, checked without
+// running: the arena a whole number of cells, enough candidate cells for the
+// blocks, room in the start region to place the robots at random without
+// overlap (at most kMaxStartCoverage of its area covered), and a run short
+// enough for 64-bit nanoseconds. Throws std::invalid_argument "field: why",
+// field being a key or a key prefix ("arena", "robots", "run").
+void check_feasible(const ModelConfig& config);
+inline constexpr double kMaxStartCoverage = 0.4;  // random sequential placement jams near 0.547
+inline constexpr std::int64_t kMaxRunMs = 1'000'000'000'000;  // 10^12 ms, about 31.7 years
+
+// Bytes one run of `config` holds at its peak (belief grids, world, radio,
+// event records), within about 10%; trace and pcap files go to disk and are
+// not counted. Per-link channel state (gilbert) grows with the links used and
+// is counted for every pair in range only roughly.
+std::uint64_t estimate_run_bytes(const ModelConfig& config);
 
 // Runs `config` once with seed config.run.seed. Throws std::invalid_argument
 // for a configuration the world, radio or channel refuses (e.g. a grid over

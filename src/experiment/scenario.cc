@@ -1,6 +1,8 @@
 #include "experiment/scenario.h"
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -13,6 +15,7 @@
 
 #include "core/time.h"
 #include "experiment/output.h"
+#include "experiment/runner.h"
 #include "net/channel.h"
 
 namespace waggle::experiment {
@@ -29,7 +32,7 @@ double parse_double(const std::string& text) {
   char* end = nullptr;
   const double v = std::strtod(t.c_str(), &end);
   if (end != t.c_str() + t.size() || errno == ERANGE || !std::isfinite(v)) {
-    throw std::invalid_argument("expected a number, got '" + t + "'");
+    throw std::invalid_argument("expected a number, got " + excerpt(t));
   }
   return v;
 }
@@ -41,19 +44,19 @@ std::int64_t parse_int(const std::string& text) {
   char* end = nullptr;
   const long long v = std::strtoll(t.c_str(), &end, 10);
   if (end != t.c_str() + t.size() || errno == ERANGE) {
-    throw std::invalid_argument("expected an integer, got '" + t + "'");
+    throw std::invalid_argument("expected an integer, got " + excerpt(t));
   }
   return v;
 }
 
 std::uint64_t parse_uint(const std::string& text) {
   const std::string t = trim(text);
-  if (t.empty() || t[0] == '-') throw std::invalid_argument("expected a non-negative integer, got '" + t + "'");
+  if (t.empty() || t[0] == '-') throw std::invalid_argument("expected a non-negative integer, got " + excerpt(t));
   errno = 0;
   char* end = nullptr;
   const unsigned long long v = std::strtoull(t.c_str(), &end, 10);
   if (end != t.c_str() + t.size() || errno == ERANGE) {
-    throw std::invalid_argument("expected a non-negative integer, got '" + t + "'");
+    throw std::invalid_argument("expected a non-negative integer, got " + excerpt(t));
   }
   return v;
 }
@@ -81,7 +84,7 @@ E parse_enum(const std::string& text, const std::vector<EnumName<E>>& names) {
     if (t == n.name) return n.value;
     choices += (choices.empty() ? "" : ", ") + std::string(n.name);
   }
-  throw std::invalid_argument("'" + t + "' is not one of: " + choices);
+  throw std::invalid_argument(excerpt(t) + " is not one of: " + choices);
 }
 
 template <class E>
@@ -258,9 +261,9 @@ std::vector<KeySpec> build_table() {
                       "stale test at packet resolution: reject when byte(tau_sent) <= round(255 tau_own) (true/false)",
                       [](Scenario& s, const std::string& v) {
                         const std::string x = trim(v);
-                        if (x == "true" || x == "1" || x == "yes") s.model.comm.stale_quantized = true;
-                        else if (x == "false" || x == "0" || x == "no") s.model.comm.stale_quantized = false;
-                        else throw std::invalid_argument("'" + x + "' is not one of: true, false");
+                        if (x == "true") s.model.comm.stale_quantized = true;
+                        else if (x == "false") s.model.comm.stale_quantized = false;
+                        else throw std::invalid_argument(excerpt(x) + " is not one of: true, false");
                       },
                       [](const Scenario& s) { return std::string(s.model.comm.stale_quantized ? "true" : "false"); }});
 
@@ -305,19 +308,61 @@ std::vector<IniLine> read_ini(const std::string& path) { return read_ini_entries
 
 }  // namespace
 
+std::string excerpt(std::string_view text, std::size_t max) {
+  std::string out = "'";
+  const std::size_t n = std::min(text.size(), max);
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto c = static_cast<unsigned char>(text[k]);
+    if (c < 0x20 || c >= 0x7f || c == '\\') {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  out += "'";
+  if (text.size() > max) out += " (cut; " + std::to_string(text.size()) + " bytes)";
+  return out;
+}
+
 // Reads the file through Boost.Program_Options (so the syntax is exactly its
 // INI dialect), and maps each key to the line it came from for messages.
 std::vector<IniEntry> read_ini_entries(const std::string& path) {
-  std::ifstream in(path);
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec || !fs::exists(st)) throw ScenarioError(path + ": no such scenario file");
+  if (fs::is_directory(st)) throw ScenarioError(path + ": is a folder, not a scenario file");
+  if (!fs::is_regular_file(st)) throw ScenarioError(path + ": is not a regular file");
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (!ec && size > kMaxInputBytes) {
+    throw ScenarioError(path + ": " + std::to_string(size) + " bytes is too large for a scenario file (at most " +
+                        std::to_string(kMaxInputBytes) + ")");
+  }
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(path + ": cannot open scenario file");
-  std::stringstream text;
-  text << in.rdbuf();
+  std::string raw;
+  {
+    std::stringstream text;
+    text << in.rdbuf();
+    raw = text.str();
+  }
+  if (raw.size() > kMaxInputBytes) {
+    throw ScenarioError(path + ": too large for a scenario file (at most " + std::to_string(kMaxInputBytes) +
+                        " bytes)");
+  }
+  if (raw.rfind("\xEF\xBB\xBF", 0) == 0) raw.erase(0, 3);  // a UTF-8 byte-order mark
+  if (const auto nul = raw.find('\0'); nul != std::string::npos) {
+    const auto line = 1 + std::count(raw.begin(), raw.begin() + static_cast<std::ptrdiff_t>(nul), '\n');
+    throw ScenarioError(path + ":" + std::to_string(line) + ": holds a NUL byte (a binary file, not a scenario?)");
+  }
 
   // Line numbers: po does not report them, so scan the same text.
   std::multimap<std::string, int> lines;
   {
-    std::istringstream scan(text.str());
+    std::istringstream scan(raw);
     std::string line, section;
+    std::map<std::string, int> first;
     for (int n = 1; std::getline(scan, line); ++n) {
       std::string s = trim(line);
       if (s.empty() || s[0] == '#' || s[0] == ';') continue;
@@ -327,35 +372,32 @@ std::vector<IniEntry> read_ini_entries(const std::string& path) {
       }
       const auto eq = s.find('=');
       if (eq == std::string::npos) {
-        throw ScenarioError(path + ":" + std::to_string(n) + ": expected 'key = value' or '[section]', got '" + s + "'");
+        throw ScenarioError(path + ":" + std::to_string(n) + ": expected 'key = value' or '[section]', got " +
+                            excerpt(s));
       }
       const std::string key = trim(s.substr(0, eq));
-      lines.emplace(section.empty() ? key : section + "." + key, n);
+      const std::string full = section.empty() ? key : section + "." + key;
+      if (const auto [it, fresh] = first.emplace(full, n); !fresh) {
+        throw ScenarioError(path + ":" + std::to_string(n) + ": " + excerpt(full) + " is given twice (first on line " +
+                            std::to_string(it->second) + "); give each key once");
+      }
+      lines.emplace(full, n);
     }
   }
 
   po::options_description none;
   po::parsed_options parsed(&none);
   try {
-    std::istringstream po_in(text.str());
+    std::istringstream po_in(raw);
     parsed = po::parse_config_file(po_in, none, /*allow_unregistered=*/true);
   } catch (const po::error& e) {
-    throw ScenarioError(path + ": " + e.what());
+    throw ScenarioError(path + ": " + excerpt(e.what(), 200));
   }
   std::vector<IniLine> out;
-  std::map<std::string, int> seen;
   for (const po::option& o : parsed.options) {
     const std::string value = o.value.empty() ? "" : o.value.front();
-    auto range = lines.equal_range(o.string_key);
-    int line = 0;
-    int index = seen[o.string_key]++;
-    for (auto it = range.first; it != range.second; ++it, --index) {
-      if (index == 0) {
-        line = it->second;
-        break;
-      }
-    }
-    out.push_back({o.string_key, value, line});
+    const auto it = lines.find(o.string_key);
+    out.push_back({o.string_key, value, it == lines.end() ? 0 : it->second});
   }
   return out;
 }
@@ -375,7 +417,12 @@ void load_into(Scenario& s, const std::string& path, std::set<std::string>& chai
       const fs::path base = fs::path(path).parent_path() / trim(e.value);
       if (trim(e.value).empty()) throw ScenarioError(path + ":" + std::to_string(e.line) + ": scenario.base is empty");
       if (!fs::exists(base)) {
-        throw ScenarioError(path + ":" + std::to_string(e.line) + ": scenario.base: no such file '" + base.string() + "'");
+        throw ScenarioError(path + ":" + std::to_string(e.line) + ": scenario.base: no such file " +
+                            excerpt(base.string(), 200));
+      }
+      if (!fs::is_regular_file(base)) {
+        throw ScenarioError(path + ":" + std::to_string(e.line) + ": scenario.base: " + excerpt(base.string(), 200) +
+                            " is not a regular file");
       }
       load_into(s, base.string(), chain);
     }
@@ -407,24 +454,33 @@ void apply_key(Scenario& s, const std::string& key, const std::string& value, co
     std::string hint;
     const auto dot = key.find('.');
     if (dot == std::string::npos) hint = " (keys are section.key, e.g. comm.beta_send)";
-    throw ScenarioError(where + ": unknown key '" + key + "'" + hint + "; `waggle keys` lists every key");
+    throw ScenarioError(where + ": unknown key " + excerpt(key) + hint + "; `waggle keys` lists every key");
+  }
+  if (key == "scenario.base") {
+    throw ScenarioError(where + ": scenario.base names a file and is read only from a scenario file (its base is "
+                        "loaded before its own values); name the base file in the scenario instead");
   }
   try {
     k->set(s, value);
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(where + ": " + key + ": " + e.what());
   }
+  s.origin[key] = Scenario::KeyOrigin{where, ++s.settings};
 }
 
-void apply_overrides(Scenario& s, const std::vector<std::string>& assignments) {
-  for (const std::string& a : assignments) {
+void apply_overrides(Scenario& s, const std::vector<Override>& overrides) {
+  for (const Override& o : overrides) {
+    const std::string& a = o.assignment;
     const auto eq = a.find('=');
     if (eq == std::string::npos || eq == 0) {
-      throw ScenarioError("--set '" + a + "': expected key=value (e.g. --set comm.beta_send=0.3)");
+      throw ScenarioError((o.where.empty() ? "--set" : o.where) + " " + excerpt(a) +
+                          ": expected key=value (e.g. --set comm.beta_send=0.3)");
     }
-    apply_key(s, trim(a.substr(0, eq)), a.substr(eq + 1), "--set " + trim(a.substr(0, eq)));
+    const std::string key = trim(a.substr(0, eq));
+    apply_key(s, key, a.substr(eq + 1), o.where.empty() ? "--set " + key : o.where);
   }
 }
+
 
 Scenario load_scenario(const std::string& path) {
   Scenario s;
@@ -435,19 +491,88 @@ Scenario load_scenario(const std::string& path) {
   return s;
 }
 
+namespace {
+
+// Where the value behind a validation error came from. `field` is the name
+// the check reports: a key ("arena.cell") or a group of keys ("arena.source"
+// for arena.source_x0 ...; "arena" for the whole section). The first key of
+// the group set last (the command line after the file, a file after its
+// base) names the place; otherwise the file.
+std::string where_of(const Scenario& s, const std::string& field) {
+  if (const auto it = s.origin.find(field); it != s.origin.end()) return it->second.where;
+  const Scenario::KeyOrigin* latest = nullptr;
+  std::string key;
+  if (!field.empty()) {
+    for (const auto& [name, o] : s.origin) {
+      if (name.rfind(field, 0) != 0) continue;
+      if (latest == nullptr || o.order > latest->order) {
+        latest = &o;
+        key = name;
+      }
+    }
+  }
+  if (latest != nullptr) {
+    const bool named = latest->where.size() >= key.size() &&
+                       latest->where.compare(latest->where.size() - key.size(), key.size(), key) == 0;
+    return named ? latest->where : latest->where + " (" + key + ")";
+  }
+  return s.source.empty() ? s.name : s.source;
+}
+
+// `message` is "field: why", as ModelConfig::validate and check_feasible say it.
+[[noreturn]] void fail_field(const Scenario& s, const std::string& message) {
+  const auto colon = message.find(':');
+  const std::string field = colon == std::string::npos ? std::string() : message.substr(0, colon);
+  throw ScenarioError(where_of(s, field) + ": " + message);
+}
+
+// A capture file (output.pcap, output.trace) is a plain file name: every run
+// writes its own copy inside its run folder.
+void check_capture_name(const Scenario& s, const std::string& key, const std::string& name) {
+  if (name.empty()) return;
+  const auto bad = [&](const std::string& why) {
+    throw ScenarioError(where_of(s, key) + ": " + key + ": " + excerpt(name, 100) + " " + why);
+  };
+  if (name.size() > 200) bad("is too long (at most 200 bytes)");
+  if (name.find('/') != std::string::npos || name.find('\\') != std::string::npos) {
+    bad("must be a file name without folders: each run writes it in its own run folder");
+  }
+  if (name == "." || name == ".." || name[0] == '.') bad("must not start with '.'");
+  for (char c : name) {
+    if (static_cast<unsigned char>(c) < 0x20) bad("holds a control character");
+  }
+  for (const char* reserved : {"series.csv", "summary.json", "timing.json"}) {
+    if (name == reserved) bad("is a file every run writes itself; choose another name");
+  }
+}
+
+}  // namespace
+
 void finalize(Scenario& s) {
   try {
     s.model.validate();
+    check_feasible(s.model);
   } catch (const std::invalid_argument& e) {
-    throw ScenarioError((s.source.empty() ? s.name : s.source) + ": " + e.what());
+    fail_field(s, e.what());
   }
+  const std::string name_where = where_of(s, "scenario.name");
+  if (s.name.empty()) throw ScenarioError(name_where + ": scenario.name must not be empty");
   for (char c : s.name) {
     if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.')) {
-      throw ScenarioError((s.source.empty() ? s.name : s.source) + ": scenario.name '" + s.name +
-                          "' may hold only letters, digits, '_', '-' and '.' (it names output folders)");
+      throw ScenarioError(name_where + ": scenario.name " + excerpt(s.name) +
+                          " may hold only letters, digits, '_', '-' and '.' (it names output folders)");
     }
   }
-  if (s.name.empty()) throw ScenarioError("scenario.name must not be empty");
+  if (s.name.front() == '.' || s.name.size() > 100) {
+    throw ScenarioError(name_where + ": scenario.name " + excerpt(s.name) +
+                        " must not start with '.' and must be at most 100 characters (it names an output folder)");
+  }
+  check_capture_name(s, "output.pcap", s.pcap_path);
+  check_capture_name(s, "output.trace", s.trace_path);
+  if (!s.pcap_path.empty() && s.pcap_path == s.trace_path) {
+    throw ScenarioError(where_of(s, "output.trace") + ": output.trace: " + excerpt(s.trace_path) +
+                        " is also output.pcap; give the two captures different names");
+  }
   // The channel spec is parsed now, so a typo is reported before any run starts.
   try {
     net::ChannelDefaults defaults;
@@ -455,8 +580,102 @@ void finalize(Scenario& s) {
     defaults.latency = core::Time::ms(s.model.run.tick_ms);
     (void)net::parse_channel(s.model.channel.spec, defaults);
   } catch (const std::invalid_argument& e) {
-    throw ScenarioError((s.source.empty() ? s.name : s.source) + ": channel.spec: " + e.what());
+    throw ScenarioError(where_of(s, "channel.spec") + ": channel.spec: " + e.what());
   }
+}
+
+Reading load_reading(const std::string& path) {
+  Reading r;
+  r.path = path;
+  r.name = fs::path(path).stem().string();
+  const std::vector<EnumName<Controller>> controllers(std::begin(kControllers), std::end(kControllers));
+  Scenario scratch;
+  for (const IniLine& e : read_ini(path)) {
+    const std::string where = path + ":" + std::to_string(e.line);
+    Reading::Entry entry;
+    entry.value = e.value;
+    entry.where = where;
+    const auto dot = e.key.find('.');
+    std::string section = dot == std::string::npos ? std::string() : e.key.substr(0, dot);
+    const std::string name = dot == std::string::npos ? e.key : e.key.substr(dot + 1);
+    if (const auto colon = section.find(':'); colon != std::string::npos) {
+      std::istringstream list(section.substr(colon + 1));
+      std::string c;
+      while (std::getline(list, c, ',')) {
+        try {
+          entry.only.push_back(parse_enum(c, controllers));
+        } catch (const std::invalid_argument& ex) {
+          throw ScenarioError(where + ": section [" + section + "]: controller " + ex.what());
+        }
+      }
+      if (entry.only.empty()) {
+        throw ScenarioError(where + ": section [" + section +
+                            "] names no controller (write [section:controller,...], e.g. [comm:rcs])");
+      }
+      section = trim(section.substr(0, colon));
+    }
+    entry.key = section.empty() ? name : section + "." + name;
+    if (section == "scenario" || section == "suite" || section == "sweep") {
+      throw ScenarioError(where + ": a reading cannot set " + excerpt(entry.key) +
+                          "; it holds model keys applied to every scenario");
+    }
+    if (entry.key == "comm.controller" && entry.only.empty()) {
+      throw ScenarioError(where + ": comm.controller in a reading must sit in a conditional section such as "
+                          "[comm:utility]: a reading applies to every condition of a suite");
+    }
+    apply_key(scratch, entry.key, entry.value, where);
+    r.entries.push_back(std::move(entry));
+  }
+  return r;
+}
+
+std::string resolve_reading(const std::string& name, const std::string& near) {
+  const std::string t = trim(name);
+  if (t.empty()) throw ScenarioError("--reading: empty name (e.g. --reading text)");
+  const bool is_path = t.find('/') != std::string::npos || (t.size() > 4 && t.compare(t.size() - 4, 4, ".ini") == 0);
+  if (is_path) {
+    if (!fs::is_regular_file(t)) throw ScenarioError("--reading " + excerpt(t, 200) + ": no such reading file");
+    return t;
+  }
+  std::vector<fs::path> folders;
+  std::error_code ec;
+  if (!near.empty()) {
+    fs::path dir = fs::absolute(fs::path(near), ec).parent_path();
+    for (int up = 0; !ec && !dir.empty() && up < 64; ++up) {
+      folders.push_back(dir / "readings");
+      if (dir == dir.parent_path()) break;
+      dir = dir.parent_path();
+    }
+  }
+  folders.emplace_back(fs::path("scenarios") / "readings");
+  for (const fs::path& f : folders) {
+    const fs::path p = f / (t + ".ini");
+    if (fs::is_regular_file(p, ec)) {
+      const fs::path rel = fs::relative(p, ec);  // as the user would type it, when it can be
+      return ec || rel.empty() ? p.string() : rel.string();
+    }
+  }
+  std::string found;
+  for (const fs::path& f : folders) {
+    if (!fs::is_directory(f, ec)) continue;
+    std::set<std::string> names;
+    for (const auto& d : fs::directory_iterator(f, ec)) {
+      if (d.path().extension() == ".ini") names.insert(d.path().stem().string());
+    }
+    for (const std::string& n : names) found += (found.empty() ? "" : ", ") + n;
+    break;
+  }
+  throw ScenarioError("--reading " + excerpt(t) + ": no reading of that name (a file readings/" + t +
+                      ".ini beside the scenario or above it, or scenarios/readings/" + t + ".ini)" +
+                      (found.empty() ? std::string() : "; readings: " + found));
+}
+
+void apply_reading(Scenario& s, const Reading& r, Controller controller) {
+  for (const Reading::Entry& e : r.entries) {
+    if (!e.only.empty() && std::find(e.only.begin(), e.only.end(), controller) == e.only.end()) continue;
+    apply_key(s, e.key, e.value, e.where);
+  }
+  s.inputs.push_back(r.path);
 }
 
 std::vector<std::string> suite_members(const std::string& path) {

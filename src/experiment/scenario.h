@@ -11,8 +11,10 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "experiment/config.h"
@@ -36,8 +38,27 @@ struct Scenario {
   std::string seed_name;
   std::string pcap_path;    // [output] pcap: per-run pcap file name ("" = none)
   std::string trace_path;   // [output] trace: per-run link trace CSV name ("" = none)
+  // Where each key set so far got its value: "file.ini:12", "--set comm.beta_send",
+  // "--channel". Keys left at their defaults are absent. Errors found by
+  // finalize() name this place.
+  struct KeyOrigin {
+    std::string where;
+    std::uint64_t order = 0;  // later settings have higher numbers
+  };
+  std::map<std::string, KeyOrigin> origin;
+  std::uint64_t settings = 0;  // keys set so far (orders origin)
   // Every file read to build this scenario (the file itself and its bases).
   std::vector<std::string> inputs;
+};
+
+// One command-line override: "key=value", and what the user typed it as
+// ("--channel", "--seed"); empty `where` means "--set key".
+struct Override {
+  Override(std::string a) : assignment(std::move(a)) {}  // NOLINT: implicit from "key=value"
+  Override(const char* a) : assignment(a) {}              // NOLINT
+  Override(std::string a, std::string w) : assignment(std::move(a)), where(std::move(w)) {}
+  std::string assignment;
+  std::string where;
 };
 
 struct KeySpec {
@@ -57,8 +78,16 @@ struct IniEntry {
   std::string value;
   int line = 0;
 };
-// Reads an INI file through Boost.Program_Options; throws ScenarioError.
+// Reads an INI file through Boost.Program_Options; throws ScenarioError for a
+// path that is not a regular file, a file over kMaxInputBytes, a NUL byte, a
+// line that is not `key = value` or `[section]`, or a key given twice. A UTF-8
+// byte-order mark at the start is skipped.
 std::vector<IniEntry> read_ini_entries(const std::string& path);
+inline constexpr std::size_t kMaxInputBytes = 1 << 20;
+
+// `text` for an error message: quoted, control and non-ASCII bytes escaped as
+// \xNN, cut after `max` bytes with the full length noted.
+std::string excerpt(std::string_view text, std::size_t max = 64);
 
 // Every key, in file order of sections. The defaults are those of a
 // default-constructed Scenario.
@@ -67,15 +96,20 @@ const std::vector<KeySpec>& key_table();
 // Sets one key from text; `where` ("file:line" or "--set") prefixes errors.
 void apply_key(Scenario& s, const std::string& key, const std::string& value, const std::string& where);
 
-// Applies "key=value" overrides in order.
-void apply_overrides(Scenario& s, const std::vector<std::string>& assignments);
+// Applies "key=value" overrides in order. scenario.base cannot be overridden
+// (the base is read before the file's own values; name it in the file).
+void apply_overrides(Scenario& s, const std::vector<Override>& overrides);
 
 // Reads a scenario file (following its base chain). Does not validate the
 // cross-field constraints; call finalize() after overrides.
 Scenario load_scenario(const std::string& path);
 
-// Validates the whole model (ModelConfig::validate) and the scenario fields;
-// throws ScenarioError naming the scenario's file.
+// Validates everything that can be known before a run starts: the model's
+// ranges (ModelConfig::validate), what the world and radio constructors would
+// refuse (check_feasible in runner.h: whole cells, enough source cells, room
+// to place the robots, run length), the channel spec, the scenario name and
+// the capture file names. Throws ScenarioError naming the file and line (or
+// command-line option) that set the offending key.
 void finalize(Scenario& s);
 
 // A suite file ([suite] scenarios = a.ini b.ini ...) lists scenario files,
@@ -85,5 +119,41 @@ std::vector<std::string> suite_members(const std::string& path);
 
 // The scenario written back as INI text: every key with its resolved value.
 std::string to_ini(const Scenario& s);
+
+// A reading (scenarios/readings/NAME.ini): an INI overlay of keys that says how
+// the paper is read, applied to every scenario after its file (and base chain)
+// and before command-line overrides. A section `[memory]` applies to every
+// scenario; a section `[comm:rcs]` or `[comm:utility,fordyca]` (a section, a
+// colon, comm.controller names) applies only to scenarios whose controller is
+// one of those. The controller a condition tests is the scenario's after the
+// command-line overrides and before the overlay, so `[comm:utility] controller
+// = fordyca` turns the utility conditions into fordyca ones. scenario.* keys are
+// refused, and comm.controller only in a conditional section.
+struct Reading {
+  struct Entry {
+    std::string key;    // "comm.min_tau"
+    std::string value;
+    std::string where;  // "scenarios/readings/fordyca.ini:12"
+    std::vector<Controller> only;  // empty: every scenario
+  };
+  std::string name;  // the file's stem
+  std::string path;
+  std::vector<Entry> entries;
+};
+
+// Reads and checks an overlay: every key and value is tried on a default
+// scenario, so a typo in a section that applies to no scenario of this run is
+// still reported. Throws ScenarioError naming the file and line.
+Reading load_reading(const std::string& path);
+
+// The overlay file for `--reading NAME`: NAME itself when it holds a '/' or
+// ends in ".ini"; otherwise readings/NAME.ini in the folder of `near` (a
+// scenario file) or any folder above it, then scenarios/readings/NAME.ini from
+// the current folder. Throws ScenarioError listing the readings found.
+std::string resolve_reading(const std::string& name, const std::string& near);
+
+// Applies the entries that hold for `controller` (see Reading) to `s`, with the
+// overlay's file and line as their origin, and lists the file in s.inputs.
+void apply_reading(Scenario& s, const Reading& r, Controller controller);
 
 }  // namespace waggle::experiment

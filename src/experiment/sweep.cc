@@ -256,7 +256,7 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
       used.insert(name);
       apply_key(s, name, value, path + ": sweep variable " + name);
     }
-    apply_overrides(s, overrides);
+    apply_overrides(s, std::vector<Override>(overrides.begin(), overrides.end()));
     if (p == 0) {
       sw.name = s.name;
       for (const IniEntry& e : body) {

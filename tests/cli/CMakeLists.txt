@@ -4,6 +4,8 @@ waggle_add_test(cli_test
   scenario_test.cc
   cli_test.cc
   sweep_test.cc
+  input_test.cc
+  ${CMAKE_SOURCE_DIR}/src/cli/interrupt.cc
   LIBS waggle_experiment)
 add_dependencies(cli_test waggle)
 target_compile_definitions(cli_test PRIVATE WAGGLE_BINARY="$<TARGET_FILE:waggle>")

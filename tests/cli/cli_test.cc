@@ -18,75 +18,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "cli_fixture.h"
+
 namespace {
 
-namespace fs = std::filesystem;
-using ::testing::HasSubstr;
-using ::testing::Not;
-
-struct Result {
-  int code = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("waggle_cli_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  // Runs waggle with `args` (shell words) from the source tree.
-  Result waggle(const std::string& args) {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = "cd '" + std::string(WAGGLE_SOURCE_DIR) + "' && '" + WAGGLE_BINARY + "' " + args +
-                            " >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
-  std::string write(const std::string& name, const std::string& text) {
-    const fs::path p = dir_ / name;
-    std::ofstream(p) << text;
-    return p.string();
-  }
-  // Shell-quoted path. (Appended piecewise: g++ 12 warns falsely on "'" + s + "'".)
-  static std::string q(const fs::path& p) {
-    std::string s(1, '\'');
-    s.append(p.string());
-    s.push_back('\'');
-    return s;
-  }
-
-  fs::path dir_;
-};
-
-// A scenario small enough to run in a second: few robots, few ticks.
-const char* kSmall =
-    "[scenario]\nbase = %BASE%\nname = small\n"
-    "[robots]\ncount = 16\n[arena]\nblocks = 20\n"
-    "[run]\nticks = 600\nsample_every = 100\nruns = 4\n";
-
-std::string small_scenario(const std::string& base) {
-  std::string s = kSmall;
-  s.replace(s.find("%BASE%"), 6, base);
-  return s;
-}
+using namespace waggle_cli_test;
 
 TEST_F(Cli, HelpAndVersion) {
   Result r = waggle("--help");
@@ -224,33 +160,6 @@ TEST_F(Cli, PaperReportRegeneratesIdenticallyFromItsFiles) {
   EXPECT_EQ(slurp(out / "table3.csv"), table);
   EXPECT_TRUE(fs::exists(out / "conditions.csv"));
   EXPECT_EQ(waggle("paper --report-only --out " + q(dir_ / "nothing")).code, 2);
-}
-
-
-// `channel sample` refuses a packet count beyond its cap before sampling, on one
-// line naming --packets and the cap, and says that it does not apply collide.
-TEST_F(Cli, ChannelSampleCapsPacketsAndSaysCollideIsNotApplied) {
-  for (const char* n : {"99999999999", "100000001", "999999999999999999999999", "0", "-3", "12x"}) {
-    const Result r = waggle(std::string("channel sample ideal --packets=") + n);
-    EXPECT_EQ(r.code, 2) << n;
-    EXPECT_THAT(r.err, HasSubstr("--packets")) << n;
-    EXPECT_THAT(r.err, HasSubstr("100000000")) << n;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
-    EXPECT_EQ(r.out, "") << n;
-  }
-  Result r = waggle("channel sample ideal --packets 1000");
-  ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_THAT(r.out, HasSubstr("packets 1000\n"));
-  EXPECT_THAT(r.out, HasSubstr("delivered 1000\n"));
-  EXPECT_THAT(r.out, Not(HasSubstr("collisions")));
-  r = waggle("channel sample 'bernoulli(0.1) | collide(2ms)' --packets 100");
-  ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_THAT(r.out, HasSubstr("collisions not sampled"));
-  EXPECT_THAT(r.out, HasSubstr("collide(2ms)"));
-  r = waggle("channel --help");
-  EXPECT_EQ(r.code, 0);
-  EXPECT_THAT(r.out, HasSubstr("collide stage is not applied"));
-  EXPECT_THAT(r.out, HasSubstr("1 to 100000000"));
 }
 
 // --- Output folders: what --force may replace, and outputs that are what they claim. ---
@@ -470,6 +379,33 @@ TEST_F(Cli, TimingWallSecondsCoversTheWholeRun) {
   const double wall = std::strtod(json_value(slurp(out / "small/run_000/timing.json"), "wall_seconds").c_str(), nullptr);
   EXPECT_GT(wall, 0.3 * elapsed) << "wall_seconds " << wall << " for a process of " << elapsed << " s";
   EXPECT_LE(wall, elapsed);
+}
+
+
+// `channel sample` refuses a packet count beyond its cap before sampling, on one
+// line naming --packets and the cap, and says that it does not apply collide.
+TEST_F(Cli, ChannelSampleCapsPacketsAndSaysCollideIsNotApplied) {
+  for (const char* n : {"99999999999", "100000001", "999999999999999999999999", "0", "-3", "12x"}) {
+    const Result r = waggle(std::string("channel sample ideal --packets=") + n);
+    EXPECT_EQ(r.code, 2) << n;
+    EXPECT_THAT(r.err, HasSubstr("--packets")) << n;
+    EXPECT_THAT(r.err, HasSubstr("100000000")) << n;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.out, "") << n;
+  }
+  Result r = waggle("channel sample ideal --packets 1000");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("packets 1000\n"));
+  EXPECT_THAT(r.out, HasSubstr("delivered 1000\n"));
+  EXPECT_THAT(r.out, Not(HasSubstr("collisions")));
+  r = waggle("channel sample 'bernoulli(0.1) | collide(2ms)' --packets 100");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("collisions not sampled"));
+  EXPECT_THAT(r.out, HasSubstr("collide(2ms)"));
+  r = waggle("channel --help");
+  EXPECT_EQ(r.code, 0);
+  EXPECT_THAT(r.out, HasSubstr("collide stage is not applied"));
+  EXPECT_THAT(r.out, HasSubstr("1 to 100000000"));
 }
 
 }  // namespace

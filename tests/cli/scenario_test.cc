@@ -139,7 +139,7 @@ TEST_F(ScenarioFiles, BadChannelSpecIsRefusedBeforeAnyRun) {
 }
 
 TEST_F(ScenarioFiles, MissingFileAndBaseCycleAreErrors) {
-  EXPECT_THAT(error_of((dir_ / "nope.ini").string()), HasSubstr("cannot open"));
+  EXPECT_THAT(error_of((dir_ / "nope.ini").string()), HasSubstr("no such scenario file"));
   write("x.ini", "[scenario]\nbase = y.ini\n");
   const std::string y = write("y.ini", "[scenario]\nbase = x.ini\n");
   EXPECT_THAT(error_of(y), HasSubstr("cycle"));

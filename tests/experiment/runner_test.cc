@@ -3,8 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
 #include <string_view>
 #include <thread>
+
+#include "experiment/scenario.h"
 
 namespace waggle::experiment {
 namespace {
@@ -171,6 +176,130 @@ TEST(Runner, MediumCountersAddUpWithFramesInFlightAtTheEnd) {
       // Nothing is lost: every frame not in flight was delivered.
       EXPECT_EQ(c.delivered + c.in_flight, c.offered);
     }
+  }
+}
+
+
+// Readings (scenarios/readings): overlays applied after the scenario file.
+
+std::string scenario_path(const std::string& name) { return std::string(WAGGLE_SOURCE_DIR) + "/scenarios/" + name; }
+
+Scenario read_as(const std::string& file, const std::string& reading) {
+  Scenario s = load_scenario(scenario_path(file));
+  apply_reading(s, load_reading(scenario_path("readings/" + reading + ".ini")), s.model.comm.controller);
+  return s;
+}
+
+TEST(Readings, SpecIsEmptyAndKeepsTheGoldenRun) {
+  const Reading spec = load_reading(scenario_path("readings/spec.ini"));
+  EXPECT_TRUE(spec.entries.empty());
+  const Scenario plain = load_scenario(scenario_path("set9.ini"));
+  Scenario s = read_as("set9.ini", "spec");
+  EXPECT_EQ(to_ini(s), to_ini(plain));
+  s.model.run.ticks = 3000;
+  EXPECT_EQ(run_once(s.model).hash, 0x7834d1af8bef53a6ull);  // GoldenUtilitySet9Seed1
+}
+
+TEST(Readings, TextTakesPointsOneToFourThePapersWay) {
+  for (const char* file : {"set1.ini", "rcs.ini", "crw.ini", "silent.ini"}) {
+    SCOPED_TRACE(file);
+    const Scenario plain = load_scenario(scenario_path(file));
+    const Scenario s = read_as(file, "text");
+    EXPECT_EQ(s.model.memory.empty_tau, EmptyTau::kObserved);
+    EXPECT_EQ(s.model.memory.deposit, Deposit::kAfterDecay);
+    EXPECT_EQ(s.model.inaccuracy.count, InaccuracyCount::kOnEntry);
+    EXPECT_EQ(s.model.comm.tau_encoding, TauEncoding::kFloor);
+    // Everything else is the scenario's own.
+    EXPECT_EQ(s.model.comm.controller, plain.model.comm.controller);
+    EXPECT_EQ(s.model.comm.beta_send, plain.model.comm.beta_send);
+    EXPECT_EQ(s.model.memory.rho, plain.model.memory.rho);
+    EXPECT_EQ(s.model.comm.accept_states, AcceptStates::kAny);
+    EXPECT_EQ(s.model.channel.spec, plain.model.channel.spec);
+    ASSERT_TRUE(s.origin.count("memory.deposit"));
+    EXPECT_NE(s.origin.at("memory.deposit").where.find("readings/text.ini:"), std::string::npos);
+    EXPECT_EQ(s.inputs.back(), scenario_path("readings/text.ini"));
+  }
+}
+
+TEST(Readings, FordycaRunsItsArithmeticForTheSetsAndItsReceivePathForRcs) {
+  const Scenario set1 = read_as("set1.ini", "fordyca");
+  EXPECT_EQ(set1.model.comm.controller, Controller::kFordyca);
+  EXPECT_EQ(set1.model.comm.beta_send, 0.3);  // the set's own betas
+  EXPECT_EQ(set1.model.comm.beta_receive, 0.3);
+  const Scenario rcs = read_as("rcs.ini", "fordyca");
+  EXPECT_EQ(rcs.model.comm.controller, Controller::kRcs);
+  EXPECT_EQ(rcs.model.comm.accept_states, AcceptStates::kHasBlock);
+  EXPECT_EQ(rcs.model.comm.accept_tau, AcceptTau::kReset);
+  EXPECT_EQ(rcs.model.comm.tau_encoding, TauEncoding::kTenths);
+  EXPECT_EQ(rcs.model.comm.min_tau, 0.11);
+  const Scenario crw = read_as("crw.ini", "fordyca");
+  EXPECT_EQ(crw.model.comm.controller, Controller::kCrw);
+  for (const Scenario* s : {&set1, &rcs, &crw}) {
+    EXPECT_EQ(s->model.memory.rho, 1e-5);
+    EXPECT_EQ(s->model.robots.target_exclusion, TargetExclusion::kBlockWidth);
+    EXPECT_EQ(s->model.memory.empty_tau, EmptyTau::kZero);
+    EXPECT_EQ(s->model.inaccuracy.count, InaccuracyCount::kPerTick);
+  }
+  // The conditional section tests the controller it is given (the scenario's
+  // after command-line overrides): rcs parts do not touch a utility run.
+  Scenario as_utility = load_scenario(scenario_path("rcs.ini"));
+  apply_reading(as_utility, load_reading(scenario_path("readings/fordyca.ini")), Controller::kUtility);
+  EXPECT_EQ(as_utility.model.comm.controller, Controller::kFordyca);
+}
+
+std::string overlay_error(const std::string& text) {
+  const std::string path = ::testing::TempDir() + "reading_error_test.ini";
+  std::ofstream(path) << text;
+  try {
+    (void)load_reading(path);
+  } catch (const ScenarioError& e) {
+    std::remove(path.c_str());
+    return e.what();
+  }
+  std::remove(path.c_str());
+  return "";
+}
+
+TEST(Readings, ErrorsNameTheOverlayFileAndLine) {
+  const std::string file = "reading_error_test.ini:";
+  std::string e = overlay_error("[memory]\nrho = 0.001\n[comm:rcs]\nmin_tauu = 0.1\n");
+  EXPECT_NE(e.find(file + "4: unknown key 'comm.min_tauu'"), std::string::npos) << e;
+  e = overlay_error("[comm:rsc]\nmin_tau = 0.1\n");
+  EXPECT_NE(e.find(file + "2: section [comm:rsc]: controller 'rsc' is not one of"), std::string::npos) << e;
+  e = overlay_error("# a comment\n[comm]\ncontroller = rcs\n");
+  EXPECT_NE(e.find(file + "3: comm.controller in a reading must sit in a conditional section"), std::string::npos) << e;
+  e = overlay_error("[scenario]\nname = x\n");
+  EXPECT_NE(e.find(file + "2: a reading cannot set 'scenario.name'"), std::string::npos) << e;
+  e = overlay_error("[comm:utility]\nmin_tau = 2\n");
+  EXPECT_NE(e.find(file + "2: comm.min_tau: value 2 is out of range"), std::string::npos) << e;
+  EXPECT_EQ(overlay_error("[comm:utility, rcs]\nmin_tau = 0.5\n"), "");
+}
+
+// Every new option reaches the run (runner.cc's mapping): switching it alone
+// changes a short run of the paper's swarm.
+TEST(Readings, EveryOptionChangesARun) {
+  struct Case {
+    const char* name;
+    Controller controller;
+    void (*set)(ModelConfig&);
+  };
+  const Case cases[] = {
+      {"inaccuracy.count", Controller::kUtility, [](ModelConfig& m) { m.inaccuracy.count = InaccuracyCount::kOnEntry; }},
+      {"memory.deposit", Controller::kUtility, [](ModelConfig& m) { m.memory.deposit = Deposit::kAfterDecay; }},
+      {"comm.tau_encoding floor", Controller::kUtility, [](ModelConfig& m) { m.comm.tau_encoding = TauEncoding::kFloor; }},
+      {"comm.tau_encoding tenths", Controller::kUtility, [](ModelConfig& m) { m.comm.tau_encoding = TauEncoding::kTenths; }},
+      {"comm.accept_states", Controller::kRcs, [](ModelConfig& m) { m.comm.accept_states = AcceptStates::kHasBlock; }},
+      {"robots.target_exclusion", Controller::kSilent,
+       [](ModelConfig& m) { m.robots.target_exclusion = TargetExclusion::kBlockWidth; }},
+      {"robots.carry_avoidance", Controller::kSilent,
+       [](ModelConfig& m) { m.robots.carry_avoidance = CarryAvoidance::kSlide; }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const ModelConfig base = short_run(c.controller, 1500, 2);
+    ModelConfig changed = base;
+    c.set(changed);
+    EXPECT_NE(run_once(base).hash, run_once(changed).hash);
   }
 }
 

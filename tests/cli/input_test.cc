@@ -1,0 +1,291 @@
+// Bad input is refused before anything is created, with exit 2 and a message
+// naming the file and line (or the option) of the offending key; interrupts
+// keep finished runs and remove partial files. Each test is named after the
+// defect it guards against.
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <thread>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "cli/interrupt.h"
+#include "cli_fixture.h"
+#include "experiment/runner.h"
+#include "experiment/scenario.h"
+
+namespace {
+
+using namespace waggle_cli_test;
+using waggle::experiment::ScenarioError;
+
+class Input : public Cli {
+ protected:
+  std::string base() const { return std::string(WAGGLE_SOURCE_DIR) + "/scenarios/base.ini"; }
+  // A small scenario plus `extra` lines (e.g. "[arena]\ncell = 13\n").
+  std::string scenario(const std::string& name, const std::string& extra) {
+    return write(name, small_scenario(base()) + extra);
+  }
+  // Runs `args` and checks the refusal: exit 2, one line naming `where`,
+  // and no output folder created.
+  void expect_refused(const std::string& args, const std::string& where) {
+    const fs::path out = dir_ / "out";
+    const Result r = waggle(args + " --quiet --out " + q(out));
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_THAT(r.err, HasSubstr(where));
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << "an output folder was created for a refused command";
+  }
+};
+
+// --- checks that ran after the output folder existed (exit 1, no key) ---
+
+TEST_F(Input, ArenaNotWholeCellsIsRefusedBeforeOutput) {
+  const std::string sc = scenario("c13.ini", "[arena]\ncell = 13\n");
+  expect_refused("run " + q(sc), "c13.ini:13 (arena.cell): arena: width_m and height_m must be whole multiples of cell_m");
+}
+
+TEST_F(Input, TooFewSourceCellsIsRefusedBeforeOutput) {
+  const std::string sc =
+      scenario("few.ini", "[arena]\nsource_x0 = 20\nsource_x1 = 20.4\nsource_y0 = 1\nsource_y1 = 2\n");
+  expect_refused("run " + q(sc), "few.ini:16 (arena.source_y1): arena: the block distribution has 10 candidate "
+                                 "cells, fewer than the 20 blocks");
+}
+
+TEST_F(Input, CrowdedStartRegionIsRefusedBeforeOutput) {
+  const std::string sc = scenario("s.ini", "");
+  expect_refused("run " + q(sc) + " --set robots.count=20000", "--set robots.count: robots: 20000 robots");
+}
+
+TEST_F(Input, HugeRobotRadiusIsRefusedBeforeOutput) {
+  const std::string sc = scenario("r5.ini", "[robots]\nradius = 5\n");
+  expect_refused("run " + q(sc), "r5.ini:13 (robots.radius): robots: 16 robots of radius 5 m would cover");
+}
+
+TEST_F(Input, BadSecondScenarioRunsNothing) {
+  const std::string good = scenario("good.ini", "");
+  const std::string bad = write("bad.ini", "[scenario]\nbase = " + base() + "\nname = bad\n[arena]\ncell = 13\n");
+  expect_refused("run " + q(good) + " " + q(bad), "bad.ini:5");
+}
+
+TEST_F(Input, SweepDryRunRefusesAPointTheSweepCannotRun) {
+  const std::string sw = write("sw.ini", "[scenario]\nbase = " + base() +
+                                             "\nname = crowd\n[run]\nticks = 100\nruns = 1\n"
+                                             "[sweep]\nrobots.count = 16, 20000\n");
+  const Result r = waggle("sweep " + q(sw) + " --dry-run");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.err, HasSubstr("sweep variable robots.count: robots: 20000 robots"));
+}
+
+TEST_F(Input, RunLengthOverflowIsRefused) {
+  const std::string sc = scenario("s.ini", "");
+  expect_refused("run " + q(sc) + " --ticks 100000000 --set run.tick_ms=3600000",
+                 "--set run.tick_ms: run: run.ticks x run.tick_ms");
+}
+
+TEST_F(Input, ForgetBelowZeroRunFinishes) {
+  const std::string sc = scenario("f.ini", "[memory]\nforget_below = 0\n");
+  const Result r = waggle("run " + q(sc) + " --runs 1 --ticks 300 --quiet --out " + q(dir_ / "o"));
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
+// --- memory ---
+
+TEST_F(Input, MemoryEstimateRefusesOverTheLimit) {
+  const std::string sc = scenario("big.ini",
+                                  "[arena]\nwidth = 51.2\nheight = 51.2\n[robots]\nstart_x1 = 50\nstart_y1 = 50\n");
+  expect_refused("run " + q(sc) + " --set robots.count=1152 --max-memory 1G",
+                 "a run of 'small' needs about 1.6 GiB (1152 robots, a belief grid of 65536 cells each)");
+  const Result r = waggle("run " + q(sc) + " --set robots.count=1152 --max-memory lots --out " + q(dir_ / "o2"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--max-memory 'lots'"));
+}
+
+TEST(MemoryEstimate, GrowsWithTheBeliefGrid) {
+  waggle::experiment::ModelConfig c;
+  const std::uint64_t paper = waggle::experiment::estimate_run_bytes(c);
+  c.arena.width_m = c.arena.height_m = 51.2;
+  c.robots.count = 1152;
+  const std::uint64_t big = waggle::experiment::estimate_run_bytes(c);
+  // 1,152 dense 256 x 256 grids: measured 1.6 GB at the peak of such a run.
+  EXPECT_GT(big, 1.4e9);
+  EXPECT_LT(big, 1.9e9);
+  EXPECT_LT(paper, 40e6);  // 128 grids of 7,200 cells
+  c.comm.controller = waggle::experiment::Controller::kCrw;  // no memory, no grid
+  EXPECT_LT(waggle::experiment::estimate_run_bytes(c), 10e6);
+}
+
+// --- capture paths and names ---
+
+TEST_F(Input, AbsoluteCapturePathIsRefused) {
+  const std::string sc = scenario("s.ini", "");
+  expect_refused("run " + q(sc) + " --pcap " + q(dir_ / "x.pcap"), "--pcap: output.pcap:");
+}
+
+TEST_F(Input, CapturePathEscapingTheRunFolderIsRefused) {
+  const std::string sc = scenario("s.ini", "");
+  expect_refused("run " + q(sc) + " --trace ../../x.csv", "--trace: output.trace: '../../x.csv' must be a file name");
+  expect_refused("run " + q(sc) + " --trace sub/dir/x.csv", "--trace: output.trace:");
+}
+
+TEST_F(Input, CaptureNamedLikeARunFileIsRefused) {
+  const std::string sc = scenario("s.ini", "");
+  expect_refused("run " + q(sc) + " --pcap summary.json", "is a file every run writes itself");
+  expect_refused("run " + q(sc) + " --pcap a.x --trace a.x", "give the two captures different names");
+}
+
+TEST_F(Input, ScenarioNamedDotDotIsRefused) {
+  const std::string sc = scenario("s.ini", "");
+  expect_refused("run " + q(sc) + " --set scenario.name=..", "--set scenario.name: scenario.name '..'");
+}
+
+// --- silently ignored input ---
+
+TEST_F(Input, FolderAsScenarioIsRefused) {
+  fs::create_directories(dir_ / "folder.ini");
+  expect_refused("run " + q(dir_ / "folder.ini"), "is a folder, not a scenario file");
+}
+
+TEST_F(Input, FolderAsBaseIsRefused) {
+  fs::create_directories(dir_ / "b");
+  const std::string sc = write("s.ini", "[scenario]\nbase = b\n");
+  expect_refused("run " + q(sc), "s.ini:2: scenario.base:");
+}
+
+TEST_F(Input, OverridingTheBaseIsRefused) {
+  const std::string sc = scenario("s.ini", "");
+  expect_refused("run " + q(sc) + " --set scenario.base=missing.ini", "--set scenario.base:");
+}
+
+TEST_F(Input, DuplicateKeyIsRefused) {
+  const std::string sc = scenario("dup.ini", "[comm]\nbeta_send = 0.1\nbeta_send = 0.2\n");
+  expect_refused("run " + q(sc), "dup.ini:14: 'comm.beta_send' is given twice (first on line 13)");
+}
+
+// --- smaller ---
+
+TEST_F(Input, NegativeSeedOptionIsRefusedLikeTheKey) {
+  const std::string sc = scenario("s.ini", "");
+  expect_refused("run " + q(sc) + " --seed -1", "--seed: run.seed: expected a non-negative integer, got '-1'");
+  expect_refused("run " + q(sc) + " --runs 1x", "--runs: run.runs: expected an integer");
+}
+
+TEST(ScenarioKeys, StaleQuantizedTakesOnlyTrueOrFalse) {
+  waggle::experiment::Scenario s;
+  EXPECT_THROW(waggle::experiment::apply_overrides(s, {"comm.stale_quantized=1"}), ScenarioError);
+  EXPECT_THROW(waggle::experiment::apply_overrides(s, {"comm.stale_quantized=yes"}), ScenarioError);
+  waggle::experiment::apply_overrides(s, {"comm.stale_quantized=true"});
+  EXPECT_TRUE(s.model.comm.stale_quantized);
+}
+
+TEST_F(Input, BadChannelOptionBlamesTheOption) {
+  const std::string sc = scenario("s.ini", "");
+  const Result r = waggle("run " + q(sc) + " --channel foo --quiet --out " + q(dir_ / "o"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("waggle run: --channel: channel.spec: bad channel spec: unknown stage"));
+  EXPECT_FALSE(fs::exists(dir_ / "o"));
+}
+
+TEST_F(Input, ByteOrderMarkIsSkipped) {
+  const std::string sc = write("bom.ini", "\xEF\xBB\xBF" + small_scenario(base()));
+  const Result r = waggle("run " + q(sc) + " --runs 1 --ticks 100 --quiet --out " + q(dir_ / "o"));
+  EXPECT_EQ(r.code, 0) << r.err;
+}
+
+TEST_F(Input, NulByteIsRefusedWithItsLine) {
+  std::string text = small_scenario(base()) + "[comm]\nbeta_send = 0.";
+  text.push_back('\0');
+  text += "5\n";
+  const std::string sc = write("nul.ini", text);
+  expect_refused("run " + q(sc), "nul.ini:13: holds a NUL byte");
+}
+
+TEST_F(Input, EchoedGarbageIsCutAndEscaped) {
+  const std::string sc = write("junk.ini", "[comm]\n" + std::string(100000, 'k') + "\x01\x1b[31m = 1\n");
+  const Result r = waggle("run " + q(sc) + " --quiet --out " + q(dir_ / "o"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_LT(r.err.size(), 400u) << "a 100 kB key was echoed whole";
+  EXPECT_THAT(r.err, HasSubstr(" bytes)"));
+  const std::string bin = write("bin.ini", "\x01\x02\x7f\xff\xfe garbage\n");
+  const Result b = waggle("run " + q(bin) + " --quiet --out " + q(dir_ / "o"));
+  EXPECT_EQ(b.code, 2);
+  for (char c : b.err) EXPECT_FALSE(static_cast<unsigned char>(c) < 0x20 && c != '\n') << b.err;
+  EXPECT_THAT(b.err, HasSubstr("\\x01\\x02\\x7f\\xff\\xfe"));
+}
+
+TEST_F(Input, OversizedScenarioFileIsRefused) {
+  const std::string sc = write("huge.ini", "# " + std::string(2 << 20, 'x') + "\n");
+  expect_refused("run " + q(sc), "is too large for a scenario file");
+}
+
+// --- interrupts ---
+
+// Starts waggle with `args` from the source tree; returns its pid.
+pid_t spawn(const std::string& args, const fs::path& err) {
+  const std::string cmd = "cd '" + std::string(WAGGLE_SOURCE_DIR) + "' && exec '" + WAGGLE_BINARY + "' " + args +
+                          " >/dev/null 2>'" + err.string() + "' </dev/null";
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  return pid;
+}
+
+bool wait_for(const std::function<bool()>& ready, double seconds) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (std::chrono::steady_clock::now() < end) {
+    if (ready()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return ready();
+}
+
+TEST_F(Input, InterruptAbandonsRunsInFlightAndRemovesPartialFiles) {
+  const std::string sc = scenario("long.ini", "");
+  const fs::path out = dir_ / "o";
+  const fs::path partial = out / "small/run_000/links.csv.partial";
+  const pid_t pid = spawn("run " + q(sc) + " --ticks 400000 --jobs 1 --trace links.csv --quiet --out " + q(out),
+                          dir_ / "err");
+  ASSERT_GT(pid, 0);
+  ASSERT_TRUE(wait_for([&] { return fs::exists(partial); }, 60)) << slurp(dir_ / "err");
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by the first interrupt";
+  EXPECT_EQ(WEXITSTATUS(status), waggle::cli::kInterruptedExit);
+  const std::string err = slurp(dir_ / "err");
+  EXPECT_THAT(err, HasSubstr("interrupted: 0 of 4 runs complete"));
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    EXPECT_THAT(e.path().string(), Not(HasSubstr(".partial"))) << e.path();
+    EXPECT_THAT(e.path().string(), Not(HasSubstr(".tmp"))) << e.path();
+  }
+  EXPECT_FALSE(fs::exists(out / "table.md")) << "tables of an interrupted command";
+}
+
+TEST(Interrupt, SecondSignalEndsTheProcessAtOnce) {
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::atomic<bool>& stop = waggle::cli::install_interrupt_handler();
+    ::raise(SIGINT);
+    if (!stop.load()) ::_exit(3);  // the first signal must only set the flag
+    ::raise(SIGINT);
+    ::_exit(4);  // not reached: the second is the default action
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "exit code " << WEXITSTATUS(status);
+  EXPECT_EQ(WTERMSIG(status), SIGINT);
+}
+
+}  // namespace
