@@ -308,6 +308,49 @@ class CollideStage final : public Stage {
   core::Time airtime_;
 };
 
+// Blocked when the segment S -> R passes through another node's disc: the
+// disc's centre P lies at distance < radius from the segment, with its
+// closest point strictly between S and R (0 < t < 1 for S + t (R - S)).
+// Without a division: t L^2 = (P - S) . (R - S) and distance^2 L^2 =
+// ((P - S) x (R - S))^2, with L^2 = |R - S|^2.
+class OccludeStage final : public Stage {
+ public:
+  std::string_view name() const override { return "occlude"; }
+  std::string describe() const override { return "occlude"; }
+  bool uses_layout() const override { return true; }
+  void apply(const LinkInput& in, std::size_t, std::uint8_t self, Verdict& v) override {
+    // Draws nothing: a link already dropped needs no geometry.
+    if (!v.delivered || in.layout == nullptr) return;
+    const NodeLayout& layout = *in.layout;
+    const double reach = layout.max_radius_m();
+    if (!(reach > 0.0)) return;
+    const Body s = layout.body(in.sender);
+    const Body r = layout.body(in.receiver);
+    const double dx = r.x_m - s.x_m;
+    const double dy = r.y_m - s.y_m;
+    const double len_sq = dx * dx + dy * dy;
+    if (!(len_sq > 0.0)) return;  // no segment between two nodes at one point
+    layout.bodies_in_box(std::min(s.x_m, r.x_m) - reach, std::min(s.y_m, r.y_m) - reach,
+                         std::max(s.x_m, r.x_m) + reach, std::max(s.y_m, r.y_m) + reach,
+                         near_);
+    for (const Body& b : near_) {
+      if (b.id == in.sender || b.id == in.receiver) continue;
+      const double px = b.x_m - s.x_m;
+      const double py = b.y_m - s.y_m;
+      const double along = px * dx + py * dy;  // t L^2
+      if (!(along > 0.0 && along < len_sq)) continue;
+      const double cross = px * dy - py * dx;  // distance L
+      if (cross * cross < b.radius_m * b.radius_m * len_sq) {
+        drop(v, self);
+        return;
+      }
+    }
+  }
+
+ private:
+  std::vector<Body> near_;  // reused buffer: no allocation once warmed up
+};
+
 }  // namespace
 
 // ---------------------------------------------------------------------------
@@ -375,6 +418,7 @@ Channel::Channel(std::vector<std::unique_ptr<Stage>> stages)
       deterministic_ = false;
     }
     if (auto* c = dynamic_cast<CollideStage*>(&s); c != nullptr) airtime_ = c->airtime();
+    uses_layout_ = uses_layout_ || s.uses_layout();
     if (s.stateful()) {
       int k = 0;
       for (auto& [name, n] : seen) {
@@ -844,6 +888,8 @@ std::unique_ptr<Stage> make_delay(Args& a) {
   a.bad(k, "unknown kind \"" + std::string(kind) + "\" (expected const, uniform, normal or exp)");
 }
 
+std::unique_ptr<Stage> make_occlude(Args&) { return std::make_unique<OccludeStage>(); }
+
 std::unique_ptr<Stage> make_collide(Args& a) {
   return std::make_unique<CollideStage>(a.time(0, "airtime", std::nullopt, true));
 }
@@ -856,7 +902,7 @@ struct FactoryEntry {
 constexpr FactoryEntry kFactories[] = {
     {"range", make_range},     {"bernoulli", make_bernoulli}, {"logdistance", make_logdistance},
     {"gilbert", make_gilbert}, {"corrupt", make_corrupt},     {"duplicate", make_duplicate},
-    {"delay", make_delay},     {"collide", make_collide},
+    {"delay", make_delay},     {"occlude", make_occlude},     {"collide", make_collide},
 };
 
 }  // namespace
@@ -874,6 +920,8 @@ const std::vector<StageInfo>& known_stages() {
       {"duplicate", "duplicate(p, extra=1ms): with probability p a second copy, `extra` later"},
       {"delay",
        "delay(const, d) | delay(uniform, lo, hi) | delay(normal, mean, sd) | delay(exp, mean)"},
+      {"occlude",
+       "occlude: lost when another node's body blocks the line (not applied by channel sample)"},
       {"collide", "collide(airtime): ALOHA collisions at each receiver (last stage)"},
   };
   return kInfo;

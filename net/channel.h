@@ -43,6 +43,9 @@
 //                            |                                     | (each delay's draw is cut
 //                            |                                     | at 10^6 s, and the sum
 //                            |                                     | saturates there)
+//   occlude                  | none                                | lost when another node's
+//                            |                                     | body blocks the line
+//                            |                                     | (below)
 //   collide(airtime)         | airtime > 0 (time); last stage only | ALOHA collisions (below)
 //
 // Defaults (ChannelDefaults): a spec without range or logdistance stage gets
@@ -70,6 +73,24 @@
 // overlap at one receiver are all lost (ALOHA), including frames that are
 // themselves collided and duplicate copies; frames lost by earlier stages do not
 // occupy the receiver. The medium carries this out (see medium.h).
+//
+// occlude: the link is lost when the segment from sender to receiver passes
+// through the body of a third node: a disc of that node's body radius (set on
+// the medium by whoever owns the nodes; 0, the default, is no body) whose
+// centre lies at distance < radius from the segment, with its closest point on
+// the segment strictly between the two ends. Ties do not block: a disc that
+// only touches the segment (distance exactly the radius), or whose closest
+// point is exactly an end (a body beside the sender or the receiver, or
+// behind one), leaves the link alone. Sender and receiver never block their
+// own link, nor do nodes of radius 0. The stage reads the node layout through
+// LinkInput::layout (a read-only view the medium gives, see NodeLayout); with
+// no layout (a single link evaluated on its own, as by `waggle channel
+// sample`) nothing blocks. It draws no random numbers, so its place in the
+// pipeline changes only which stage a link's loss is counted against: written
+// first, every blocked link counts as "occlude"; after range or bernoulli, a
+// link those stages drop is counted against them. Cost per link: the medium's
+// spatial hash cells under the segment's bounding box widened by the largest
+// body radius, O(nodes nearby).
 //
 // Random streams: each stochastic stage draws from its own core::Rng stream per
 // directed link, keyed by (run seed, "net.channel.<stage>.<k>", sender,
@@ -121,12 +142,40 @@ class ChannelSpecError : public std::invalid_argument {
   std::string message_;
 };
 
+// A node's body as the medium knows it: position (m) and body radius (m).
+struct Body {
+  NodeId id = 0;
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double radius_m = 0.0;
+};
+
+// A read-only view of where the nodes are, for stages whose verdict depends
+// on nodes other than the link's two ends (occlude). The medium implements it
+// over its spatial hash; it knows nodes, positions and radii, nothing more.
+class NodeLayout {
+ public:
+  virtual ~NodeLayout() = default;
+  // REQUIRES: id names a node.
+  virtual Body body(NodeId id) const = 0;
+  // At least the largest body radius of any node (0 when no node has a body).
+  virtual double max_radius_m() const = 0;
+  // Replaces `out` with the nodes of radius > 0 that may have their centre
+  // in the box [x0, x1] x [y0, y1] (m): every such node, possibly others
+  // near it (the hash cells the box touches), in a deterministic order.
+  virtual void bodies_in_box(double x0_m, double y0_m, double x1_m, double y1_m,
+                             std::vector<Body>& out) const = 0;
+};
+
 // What the medium knows of one link when it asks for a verdict.
 struct LinkInput {
   NodeId sender = 0;
   NodeId receiver = 0;
   double distance_sq_m2 = 0.0;  // squared distance between the two, m^2
   core::Time now;               // send time
+  // The node layout, or null when the link is evaluated without one (then
+  // stages that need it, like occlude, let the link through).
+  const NodeLayout* layout = nullptr;
 };
 
 // The verdict for one link. The medium presets bytes (the frame sent) and the
@@ -177,6 +226,8 @@ class Stage {
   // fixed_latency() (range, delay(const, d)): such channels skip evaluate().
   virtual bool fixed() const { return false; }
   virtual core::Time fixed_latency() const { return {}; }
+  // True if the stage reads LinkInput::layout (occlude).
+  virtual bool uses_layout() const { return false; }
   // Called once per new directed link (link = dense index 0, 1, ...) before
   // its first apply(); `rng` is this stage's stream for the link.
   virtual void add_link(std::size_t link, core::Rng rng);
@@ -208,6 +259,9 @@ class Channel {
   // may skip evaluate().
   bool deterministic() const { return deterministic_; }
   core::Time constant_latency() const { return constant_latency_; }
+  // True when some stage reads the node layout (occlude): such a channel
+  // needs the medium's node positions and body radii to decide a link.
+  bool uses_layout() const { return uses_layout_; }
   // > 0 when the last stage is collide(airtime).
   core::Time collide_airtime() const { return airtime_; }
 
@@ -230,6 +284,7 @@ class Channel {
   std::uint64_t run_seed_ = 0;
   double reach_m_;
   bool deterministic_ = false;
+  bool uses_layout_ = false;
   core::Time constant_latency_;
   core::Time airtime_;
 };

@@ -78,6 +78,24 @@ class Medium::Grid {
     place(id, x, y);
   }
 
+  // Calls f(id) for every node in the cells the box [x0, x1] x [y0, y1]
+  // touches (clamped to the grid: nodes all lie inside it), rows of cells in
+  // increasing y, cells in increasing x.
+  template <class F>
+  void for_box(double x0, double y0, double x1, double y1, F&& f) const {
+    const std::int64_t gx0 = std::max<std::int64_t>(coord(x0) - ox_, 0);
+    const std::int64_t gx1 = std::min<std::int64_t>(coord(x1) - ox_, w_ - 1);
+    const std::int64_t gy0 = std::max<std::int64_t>(coord(y0) - oy_, 0);
+    const std::int64_t gy1 = std::min<std::int64_t>(coord(y1) - oy_, h_ - 1);
+    for (std::int64_t gy = gy0; gy <= gy1; ++gy) {
+      for (std::int64_t gx = gx0; gx <= gx1; ++gx) {
+        for (std::uint32_t n = head_[static_cast<std::size_t>(gy * w_ + gx)]; n != kNone;
+             n = next_[n])
+          f(n);
+      }
+    }
+  }
+
   // Calls f(id) for every node in the 3 x 3 cells around (x, y).
   template <class F>
   void for_near(double x, double y, F&& f) const {
@@ -200,6 +218,7 @@ RadioPort& Medium::add_node() {
   RadioPort& p = port_store_.emplace_back(*this, id);
   ports_.push_back(&p);
   pos_.push_back(Pos{});
+  radius_.push_back(0.0);
   airborne_.emplace_back();
   candidates_.resize(ports_.size() + 1);  // room for every node, and one spare write
   grid_->add(id, 0.0, 0.0);
@@ -217,6 +236,31 @@ void Medium::set_position(NodeId id, double x_m, double y_m) {
   }
   pos_[id] = Pos{x_m, y_m};
   grid_->move(id, x_m, y_m);
+}
+
+void Medium::set_body_radius(NodeId id, double radius_m) {
+  if (id >= ports_.size()) {
+    throw std::invalid_argument("Medium::set_body_radius: unknown node " + std::to_string(id));
+  }
+  if (!(radius_m >= 0.0) || !(radius_m <= kMaxCoordinate_m)) {
+    throw std::invalid_argument("Medium::set_body_radius: node " + std::to_string(id) +
+                                ": radius must be in [0, 1e9] m, got " + std::to_string(radius_m));
+  }
+  radius_[id] = radius_m;
+  max_radius_m_ = std::max(max_radius_m_, radius_m);
+}
+
+Body Medium::Layout::body(NodeId id) const {
+  return Body{id, m_.pos_[id].x, m_.pos_[id].y, m_.radius_[id]};
+}
+
+void Medium::Layout::bodies_in_box(double x0_m, double y0_m, double x1_m, double y1_m,
+                                   std::vector<Body>& out) const {
+  out.clear();
+  m_.grid_->for_box(x0_m, y0_m, x1_m, y1_m, [&](NodeId n) {
+    const double r = m_.radius_[n];
+    if (r > 0.0) out.push_back(Body{n, m_.pos_[n].x, m_.pos_[n].y, r});
+  });
 }
 
 const MediumCounters& Medium::counters() const {
@@ -388,7 +432,7 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
       ++offered;
       Verdict v;
       v.bytes = frame;
-      channel_->evaluate(LinkInput{s, r, d2, now}, v);
+      channel_->evaluate(LinkInput{s, r, d2, now, &layout_}, v);
       if (!v.delivered) {
         ++lost_by_stage_[v.cause];
         ++counters_.lost;

@@ -28,6 +28,9 @@
 // - Arrival times saturate at core::Time::max(): a frame sent so late that it
 //   would arrive after the end of simulated time arrives at Time::max().
 //
+// - A channel with an occlude stage also reads the other nodes' positions and
+//   body radii (set_body_radius) at the time of the send.
+//
 // Positions are read at the time of the send. Never-placed nodes sit at the
 // origin. Pending delivery events point at the medium: it must outlive the
 // simulator's runs. Not thread-safe; one medium per run and simulator.
@@ -115,6 +118,16 @@ class Medium {
   double x_m(NodeId id) const { return pos_[id].x; }
   double y_m(NodeId id) const { return pos_[id].y; }
 
+  // A node's body radius (m), 0 (no body) until set. Only a channel that
+  // reads the node layout uses it (occlude: a body between sender and
+  // receiver blocks the link; see channel.h). O(1). Throws
+  // std::invalid_argument for an unknown id or a radius that is negative,
+  // not finite or beyond 1e9 m.
+  void set_body_radius(NodeId id, double radius_m);
+  double body_radius_m(NodeId id) const { return radius_[id]; }
+  // The read-only view of positions and radii that stages receive.
+  const NodeLayout& layout() const { return layout_; }
+
   // The counters as of now. Counting the frames in flight costs
   // O(pending arrival times + frames in batches); nothing on the delivery path.
   const MediumCounters& counters() const;
@@ -177,6 +190,18 @@ class Medium {
     std::uint32_t item;
   };
   class Grid;
+  // NodeLayout over pos_, radius_ and the spatial hash.
+  class Layout final : public NodeLayout {
+   public:
+    explicit Layout(const Medium& m) : m_(m) {}
+    Body body(NodeId id) const override;
+    double max_radius_m() const override { return m_.max_radius_m_; }
+    void bodies_in_box(double x0_m, double y0_m, double x1_m, double y1_m,
+                       std::vector<Body>& out) const override;
+
+   private:
+    const Medium& m_;
+  };
 
   // The pending batch arriving at arrival_ns among the recent ones, or none.
   std::uint32_t recent_batch(std::int64_t arrival_ns) const;
@@ -204,7 +229,10 @@ class Medium {
   std::deque<RadioPort> port_store_;
   std::vector<RadioPort*> ports_;
   std::vector<Pos> pos_;
+  std::vector<double> radius_;  // body radius per node, m
+  double max_radius_m_ = 0.0;   // >= every radius_ (the largest ever set)
   std::unique_ptr<Grid> grid_;
+  Layout layout_{*this};
   // Batch storage is touched only when a batch has more than the frame its
   // event carries: with per-link jitter nearly every arrival time is unique,
   // and hundreds of thousands of batches in flight would otherwise cost a

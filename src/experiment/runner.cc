@@ -151,6 +151,7 @@ class Run {
       if (medium_) {
         port = &medium_->add_node();
         medium_->set_position(port->id(), swarm_.x(i), swarm_.y(i));
+        medium_->set_body_radius(port->id(), c.robots.radius_m);  // what occlude sees
       }
       foragers_.emplace_back(i, fp, ctx, c.run.seed, port);
     }

@@ -303,5 +303,27 @@ TEST(Readings, EveryOptionChangesARun) {
   }
 }
 
+
+// Occlusion by robot bodies (the occlude channel stage, bodies of
+// robots.radius): in the paper's swarm of 128, crowded at the start, a robot
+// between sender and receiver takes a large share of the links. The default
+// channel has no occlusion (the golden hashes above are its runs).
+TEST(Runner, OccludeInACrowdDeliversFewerFrames) {
+  ModelConfig plain = short_run(Controller::kUtility, 200, 4);
+  EXPECT_EQ(plain.channel.spec, "ideal");
+  ModelConfig occluded = plain;
+  occluded.channel.spec = "occlude | ideal";
+  const RunResult a = run_once(plain);
+  const RunResult b = run_once(occluded);
+  EXPECT_EQ(a.medium.lost_by("occlude"), 0u);
+  EXPECT_EQ(a.medium.lost, 0u);
+  ASSERT_GT(b.medium.offered, 0u);
+  EXPECT_GT(b.medium.lost_by("occlude"), b.medium.offered / 5);
+  EXPECT_EQ(b.medium.lost, b.medium.lost_by("occlude"));
+  EXPECT_LT(b.medium.delivered, a.medium.delivered * 17 / 20);
+  EXPECT_NE(a.hash, b.hash);
+  expect_same(run_once(occluded), b);  // deterministic
+}
+
 }  // namespace
 }  // namespace waggle::experiment

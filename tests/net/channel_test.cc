@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <numbers>
@@ -673,6 +674,208 @@ TEST(ChannelOverflow, HeavyTailsAreCutAtTheMaximum) {
     }
     EXPECT_NEAR(cut, p_cut * n, binomial_tol(n, p_cut)) << spec;
   }
+}
+
+
+// ---------------------------------------------------------------------------
+// Occlude (the stage alone, over a hand-made layout; tests/net/medium_test.cc
+// checks it over the medium's spatial hash)
+
+// Bodies by id; bodies_in_box returns every body with radius > 0 (a superset
+// of the box, as the interface allows).
+class HandLayout final : public NodeLayout {
+ public:
+  NodeId add(double x, double y, double r) {
+    const auto id = static_cast<NodeId>(bodies_.size());
+    bodies_.push_back(Body{id, x, y, r});
+    return id;
+  }
+  Body body(NodeId id) const override { return bodies_.at(id); }
+  double max_radius_m() const override {
+    double m = 0;
+    for (const Body& b : bodies_) m = std::max(m, b.radius_m);
+    return m;
+  }
+  void bodies_in_box(double, double, double, double, std::vector<Body>& out) const override {
+    out.clear();
+    for (const Body& b : bodies_) {
+      if (b.radius_m > 0) out.push_back(b);
+    }
+  }
+  std::vector<Body> bodies_;
+};
+
+Verdict eval_in(Channel& c, const HandLayout& layout, NodeId s, NodeId r) {
+  const Body a = layout.body(s);
+  const Body b = layout.body(r);
+  const double dx = b.x_m - a.x_m;
+  const double dy = b.y_m - a.y_m;
+  Verdict v;
+  v.bytes = kFrame;
+  c.evaluate(LinkInput{s, r, dx * dx + dy * dy, core::Time{}, &layout}, v);
+  return v;
+}
+
+TEST(ChannelOcclude, ParsesWithoutParametersAndReadsTheLayout) {
+  auto c = make("occlude | ideal");
+  EXPECT_EQ(c->describe(), "occlude | range(2) | delay(const, 200ms)");
+  EXPECT_EQ(parse_channel(c->describe())->describe(), c->describe());
+  EXPECT_EQ(make("occlude() | ideal")->describe(), c->describe());
+  // On its own it gets the default range in front, like any stage without reach.
+  EXPECT_EQ(make("occlude")->describe(), "range(2) | occlude | delay(const, 200ms)");
+  EXPECT_TRUE(c->uses_layout());
+  EXPECT_FALSE(c->deterministic());  // the medium must ask per link
+  EXPECT_EQ(c->reach_m(), 2.0);
+  EXPECT_EQ(c->link_count(), 0u);
+  EXPECT_FALSE(make("ideal")->uses_layout());
+  EXPECT_FALSE(make("range(2) | bernoulli(0.1)")->uses_layout());
+  EXPECT_EQ(make("range(2) | occlude | bernoulli(0.1) | delay(uniform, 0, 1ms)")->describe(),
+            "range(2) | occlude | bernoulli(0.1) | delay(uniform, 0s, 1ms)");
+  try {
+    parse_channel("occlude(0.1) | ideal");
+    ADD_FAILURE() << "occlude takes no parameters";
+  } catch (const ChannelSpecError& e) {
+    EXPECT_THAT(e.message(), HasSubstr("occlude: too many parameters"));
+    EXPECT_EQ(e.column(), 9u);
+  }
+}
+
+TEST(ChannelOcclude, BlockerOnTheLineBlocksOffTheLineDoesNot) {
+  auto c = make("occlude | ideal");
+  HandLayout l;
+  const NodeId s = l.add(0, 0, 0.085);
+  const NodeId r = l.add(1.5, 0, 0.085);
+  const NodeId on = l.add(0.75, 0, 0.085);
+  Verdict v = eval_in(*c, l, s, r);
+  EXPECT_FALSE(v.delivered);
+  EXPECT_EQ(v.cause, 0);  // the occlude stage
+  EXPECT_TRUE(eval_in(*c, l, s, on).delivered);  // the blocker itself hears the sender
+  EXPECT_FALSE(eval_in(*c, l, r, s).delivered);  // both directions
+  l.bodies_[on].y_m = 0.085 + 0.001;             // off the line by more than its radius
+  EXPECT_TRUE(eval_in(*c, l, s, r).delivered);
+  l.bodies_[on].y_m = -0.084;  // within its radius, below the line
+  EXPECT_FALSE(eval_in(*c, l, s, r).delivered);
+  // A diagonal link: the blocker's centre on the segment.
+  l.bodies_[r] = Body{r, 1.0, 1.0, 0.085};
+  l.bodies_[on] = Body{on, 0.3, 0.3, 0.085};
+  EXPECT_FALSE(eval_in(*c, l, s, r).delivered);
+  l.bodies_[on] = Body{on, 0.3 + 0.1, 0.3 - 0.1, 0.085};  // 0.141 m off the diagonal
+  EXPECT_TRUE(eval_in(*c, l, s, r).delivered);
+}
+
+TEST(ChannelOcclude, BodiesBehindEitherEndDoNotBlock) {
+  auto c = make("occlude | ideal");
+  HandLayout l;
+  const NodeId s = l.add(0, 0, 0.085);
+  const NodeId r = l.add(1, 0, 0.085);
+  const NodeId behind_r = l.add(1.2, 0, 0.085);
+  const NodeId behind_s = l.add(-0.2, 0, 0.085);
+  EXPECT_TRUE(eval_in(*c, l, s, r).delivered);
+  EXPECT_TRUE(eval_in(*c, l, r, s).delivered);
+  // But the bodies in front of them block their own links.
+  EXPECT_FALSE(eval_in(*c, l, s, behind_r).delivered);  // r is in the way
+  EXPECT_FALSE(eval_in(*c, l, r, behind_s).delivered);  // s is in the way
+  EXPECT_TRUE(eval_in(*c, l, behind_s, s).delivered);   // adjacent: nothing between
+}
+
+// Ties: touching the segment does not block, nor does a closest point exactly
+// at an end. Dyadic coordinates keep the arithmetic exact.
+TEST(ChannelOcclude, TiesDoNotBlock) {
+  auto c = make("occlude | ideal");
+  HandLayout l;
+  const NodeId s = l.add(0, 0, 0.0);
+  const NodeId r = l.add(1, 0, 0.0);
+  const NodeId b = l.add(0.5, 0.125, 0.125);  // touches the segment at (0.5, 0)
+  EXPECT_TRUE(eval_in(*c, l, s, r).delivered);
+  l.bodies_[b].radius_m = std::nextafter(0.125, 1.0);  // overlaps it by an ulp
+  EXPECT_FALSE(eval_in(*c, l, s, r).delivered);
+  l.bodies_[b].y_m = std::nextafter(0.125, 0.0);  // back to the original radius, moved in
+  l.bodies_[b].radius_m = 0.125;
+  EXPECT_FALSE(eval_in(*c, l, s, r).delivered);
+  // Beside the sender and beside the receiver: the closest point is an end.
+  l.bodies_[b] = Body{b, 0.0, 0.0625, 0.125};
+  EXPECT_TRUE(eval_in(*c, l, s, r).delivered);
+  l.bodies_[b] = Body{b, 1.0, -0.0625, 0.125};
+  EXPECT_TRUE(eval_in(*c, l, s, r).delivered);
+  l.bodies_[b] = Body{b, 0.0078125, 0.0625, 0.125};  // just inside the ends
+  EXPECT_FALSE(eval_in(*c, l, s, r).delivered);
+  l.bodies_[b] = Body{b, 1.0 - 0.0078125, 0.0625, 0.125};
+  EXPECT_FALSE(eval_in(*c, l, s, r).delivered);
+}
+
+TEST(ChannelOcclude, RadiusZeroAndNoLayoutBlockNothing) {
+  auto c = make("occlude | ideal");
+  HandLayout l;
+  const NodeId s = l.add(0, 0, 0.0);
+  const NodeId r = l.add(1.5, 0, 0.0);
+  const NodeId on = l.add(0.75, 0, 0.0);
+  EXPECT_TRUE(eval_in(*c, l, s, r).delivered);  // every radius 0
+  l.bodies_[s].radius_m = l.bodies_[r].radius_m = 0.3;
+  EXPECT_TRUE(eval_in(*c, l, s, r).delivered);  // the ends' bodies never block
+  l.bodies_[on].radius_m = 0.01;
+  EXPECT_FALSE(eval_in(*c, l, s, r).delivered);
+  // Without a layout (one link on its own, as `waggle channel sample` runs it).
+  EXPECT_TRUE(eval(*c, s, r, 1.5).delivered);
+  // Sender and receiver at one point: no segment, nothing between.
+  l.bodies_[r].x_m = 0;
+  EXPECT_TRUE(eval_in(*c, l, s, r).delivered);
+}
+
+TEST(ChannelOcclude, CountsAgainstTheFirstStageThatDrops) {
+  HandLayout l;
+  const NodeId s = l.add(0, 0, 0.085);
+  const NodeId far = l.add(3, 0, 0.085);
+  const NodeId r = l.add(1.5, 0, 0.085);
+  l.add(0.75, 0, 0.085);
+  auto first = make("occlude | range(2)");
+  auto after = make("range(2) | occlude");
+  EXPECT_EQ(eval_in(*first, l, s, r).cause, 0);
+  EXPECT_EQ(eval_in(*after, l, s, r).cause, 1);
+  // A link out of range that is also blocked counts where the pipeline drops it first.
+  EXPECT_EQ(eval_in(*first, l, s, far).cause, 0);
+  EXPECT_EQ(eval_in(*after, l, s, far).cause, 0);
+}
+
+TEST(ChannelOcclude, DrawsNothingSoOtherStagesKeepTheirStreams) {
+  HandLayout l;
+  const NodeId s = l.add(0, 0, 0.085);
+  const NodeId open = l.add(0, 1.5, 0.085);
+  const NodeId shadowed = l.add(1.5, 0, 0.085);
+  l.add(0.75, 0, 0.085);
+  auto plain = make("range(2) | bernoulli(0.3) | delay(uniform, 0, 10ms)");
+  auto occl = make("range(2) | occlude | bernoulli(0.3) | delay(uniform, 0, 10ms)");
+  auto occl_late = make("range(2) | bernoulli(0.3) | delay(uniform, 0, 10ms) | occlude");
+  int lost = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const Verdict a = eval_in(*plain, l, s, open);
+    const Verdict b = eval_in(*occl, l, s, open);
+    const Verdict c = eval_in(*occl_late, l, s, open);
+    ASSERT_EQ(a.delivered, b.delivered) << i;
+    ASSERT_EQ(a.delivered, c.delivered) << i;
+    ASSERT_EQ(a.latency, b.latency) << i;
+    lost += !a.delivered;
+    // The shadowed link is always lost, and its other stages still draw: its
+    // plain twin's draws are consumed alike, so the streams stay in step.
+    const Verdict sa = eval_in(*plain, l, s, shadowed);
+    const Verdict sb = eval_in(*occl, l, s, shadowed);
+    ASSERT_FALSE(sb.delivered);
+    ASSERT_EQ(sb.cause, 1);  // occlude, before bernoulli in `occl`
+    ASSERT_EQ(sb.latency, sa.latency) << i;
+  }
+  EXPECT_NEAR(lost, 900, binomial_tol(3000, 0.3));
+  // The stage keeps no per-link state: only the stochastic stages' links exist.
+  EXPECT_EQ(occl->link_count(), plain->link_count());
+}
+
+TEST(ChannelOcclude, KnownStagesSaysSampleDoesNotApplyIt) {
+  bool found = false;
+  for (const StageInfo& s : known_stages()) {
+    if (s.name == "occlude") {
+      found = true;
+      EXPECT_THAT(std::string(s.synopsis), HasSubstr("not applied by channel sample"));
+    }
+  }
+  EXPECT_TRUE(found);
 }
 
 }  // namespace

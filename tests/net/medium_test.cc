@@ -511,5 +511,227 @@ TEST(Medium, GoldenArrivalHash) {
       << std::hex << "0x" << h << std::dec << " over " << n << " arrivals";
 }
 
+
+// ---------------------------------------------------------------------------
+// Occlusion by bodies, over the medium's layout and spatial hash
+
+struct BodyWorld : World {
+  using World::World;
+  RadioPort& body(double x, double y, double r = 0.085) {
+    RadioPort& p = node(x, y);
+    medium.set_body_radius(p.id(), r);
+    return p;
+  }
+  // Senders of the frames a node received (frame_with(sender)).
+  std::set<int> heard(const RadioPort& p) const {
+    std::set<int> out;
+    for (const Received& r : p.inbox()) out.insert(r.bytes[0]);
+    return out;
+  }
+};
+
+TEST(MediumOcclude, ABodyOnTheLineShadowsOneOfTwoReceivers) {
+  BodyWorld w("occlude | ideal");
+  RadioPort& s = w.body(0, 0);
+  RadioPort& shadowed = w.body(1.5, 0);
+  RadioPort& open = w.body(0, 1.5);
+  RadioPort& blocker = w.body(0.75, 0);
+  ASSERT_EQ(s.send(frame_with(0)), SendStatus::kSent);
+  w.sim.run();
+  EXPECT_TRUE(shadowed.inbox().empty());
+  ASSERT_EQ(open.inbox().size(), 1u);
+  EXPECT_EQ(open.inbox()[0].arrived, kTick);  // the rest of the channel is ideal
+  EXPECT_EQ(blocker.inbox().size(), 1u);      // the blocker hears the sender
+  const MediumCounters& c = w.medium.counters();
+  EXPECT_EQ(c.offered, 3u);
+  EXPECT_EQ(c.delivered, 2u);
+  EXPECT_EQ(c.lost, 1u);
+  EXPECT_EQ(c.lost_by("occlude"), 1u);
+  ASSERT_EQ(c.lost_by_stage.size(), 3u);
+  EXPECT_EQ(c.lost_by_stage[0], (std::pair<std::string, std::uint64_t>("occlude", 1)));
+  // Moved off the line by more than its radius, it no longer blocks.
+  w.medium.set_position(blocker.id(), 0.75, 0.2);
+  w.at(kTick * 3, [&] { s.send(frame_with(0)); });
+  w.sim.run();
+  EXPECT_EQ(shadowed.inbox().size(), 1u);
+  EXPECT_EQ(w.medium.counters().lost_by("occlude"), 1u);
+}
+
+TEST(MediumOcclude, BodiesBehindTheReceiverOrTheSenderDoNotBlock) {
+  BodyWorld w("occlude | ideal");
+  RadioPort& a = w.body(0, 0);
+  RadioPort& b = w.body(1, 0);
+  RadioPort& behind_b = w.body(1.3, 0);
+  RadioPort& behind_a = w.body(-0.3, 0);
+  ASSERT_EQ(a.send(frame_with(0)), SendStatus::kSent);
+  ASSERT_EQ(b.send(frame_with(1)), SendStatus::kSent);
+  w.sim.run();
+  EXPECT_EQ(w.heard(b), (std::set<int>{0}));         // behind_a is behind the sender a
+  EXPECT_EQ(w.heard(a), (std::set<int>{1}));         // behind_b is behind the sender b
+  EXPECT_EQ(w.heard(behind_b), (std::set<int>{1}));  // a's frame is blocked by b
+  EXPECT_EQ(w.heard(behind_a), (std::set<int>{0}));  // b's frame is blocked by a
+  EXPECT_EQ(w.medium.counters().lost_by("occlude"), 2u);
+}
+
+TEST(MediumOcclude, RadiusZeroBlocksNothing) {
+  BodyWorld w("occlude | ideal");
+  RadioPort& s = w.node(0, 0);  // no body radius set: 0
+  RadioPort& r = w.node(1.5, 0);
+  RadioPort& on = w.node(0.75, 0);
+  w.medium.set_body_radius(on.id(), 0.0);
+  EXPECT_EQ(w.medium.body_radius_m(s.id()), 0.0);
+  s.send(frame_with(0));
+  w.sim.run();
+  EXPECT_EQ(r.inbox().size(), 1u);
+  EXPECT_EQ(w.medium.counters().lost_by("occlude"), 0u);
+  // The ends' own bodies never block their link.
+  w.medium.set_body_radius(s.id(), 0.5);
+  w.medium.set_body_radius(r.id(), 0.5);
+  w.at(kTick * 3, [&] { s.send(frame_with(0)); });
+  w.sim.run();
+  EXPECT_EQ(r.inbox().size(), 2u);
+  // Without occlude in the channel, bodies change nothing.
+  BodyWorld ideal("ideal");
+  RadioPort& s2 = ideal.body(0, 0);
+  RadioPort& r2 = ideal.body(1.5, 0);
+  ideal.body(0.75, 0);
+  s2.send(frame_with(0));
+  ideal.sim.run();
+  EXPECT_EQ(r2.inbox().size(), 1u);
+}
+
+TEST(MediumOcclude, SetBodyRadiusRefusesBadValues) {
+  BodyWorld w("occlude | ideal");
+  w.node(0, 0);
+  EXPECT_THROW(w.medium.set_body_radius(1, 0.1), std::invalid_argument);
+  EXPECT_THROW(w.medium.set_body_radius(0, -0.1), std::invalid_argument);
+  EXPECT_THROW(w.medium.set_body_radius(0, std::nan("")), std::invalid_argument);
+  EXPECT_THROW(w.medium.set_body_radius(0, HUGE_VAL), std::invalid_argument);
+  w.medium.set_body_radius(0, 0.085);
+  EXPECT_EQ(w.medium.body_radius_m(0), 0.085);
+  EXPECT_EQ(w.medium.layout().max_radius_m(), 0.085);
+  EXPECT_EQ(w.medium.layout().body(0).radius_m, 0.085);
+}
+
+TEST(MediumOcclude, CountersAddUpInAMixedPipeline) {
+  BodyWorld w("range(2) | occlude | bernoulli(0.1) | delay(uniform, 0, 50ms)", 3);
+  core::Rng rng(5, "test.occlude.mixed");
+  const int n = 60;
+  for (int i = 0; i < n; ++i) w.body(rng.uniform(0, 4), rng.uniform(0, 4));
+  for (int t = 0; t < 5; ++t) {
+    w.at(kTick * t, [&w, n] {
+      for (NodeId i = 0; i < static_cast<NodeId>(n); ++i) w.medium.port(i).send(frame_with(1));
+    });
+  }
+  w.sim.run();
+  const MediumCounters& c = w.medium.counters();
+  EXPECT_EQ(c.offered + c.duplicated, c.delivered + c.lost + c.collided + c.in_flight);
+  EXPECT_EQ(c.in_flight, 0u);
+  ASSERT_EQ(c.lost_by_stage.size(), 4u);
+  EXPECT_EQ(c.lost_by_stage[1].first, "occlude");
+  EXPECT_GT(c.lost_by("occlude"), c.offered / 4);  // a crowd of 3.75 bodies / m^2
+  EXPECT_GT(c.lost_by("bernoulli"), 0u);
+  EXPECT_EQ(c.lost_by("range"), 0u);  // the medium offers only links in range
+  EXPECT_EQ(c.lost, c.lost_by("occlude") + c.lost_by("bernoulli"));
+}
+
+// The spatial hash finds every blocker: over several cells, with varied radii
+// (up to 0.6 m, wider than most), and after moves across cell borders, the
+// medium delivers exactly the links a scan over all nodes finds unblocked.
+TEST(MediumOcclude, MatchesAScanOverAllNodes) {
+  BodyWorld w("occlude | ideal");
+  core::Rng rng(11, "test.occlude.scan");
+  const int n = 250;
+  const double side = 18;
+  std::vector<double> x(n), y(n), rad(n);
+  for (int i = 0; i < n; ++i) {
+    x[i] = rng.uniform(-side / 2, side / 2);
+    y[i] = rng.uniform(-side / 2, side / 2);
+    rad[i] = i % 10 == 0 ? 0.0 : (i % 17 == 0 ? 0.6 : rng.uniform(0.02, 0.15));
+    w.body(x[i], y[i], rad[i]);
+  }
+  std::uint64_t total_blocked = 0;
+  std::uint64_t total_delivered = 0;
+  for (int round = 0; round < 3; ++round) {
+    if (round > 0) {
+      for (int i = 0; i < n; ++i) {
+        x[i] += rng.uniform(-1.5, 1.5);
+        y[i] += rng.uniform(-1.5, 1.5);
+        w.medium.set_position(static_cast<NodeId>(i), x[i], y[i]);
+      }
+    }
+    const std::uint64_t lost0 = w.medium.counters().lost_by("occlude");
+    for (int i = 0; i < n; ++i) {
+      w.medium.port(static_cast<NodeId>(i)).clear_inbox();
+    }
+    w.at(w.sim.now() + kTick, [&w, n] {
+      for (int i = 0; i < n; ++i) {
+        w.medium.port(static_cast<NodeId>(i))
+            .send(frame_with(static_cast<std::uint8_t>(i & 0xff), static_cast<std::uint8_t>(i >> 8)));
+      }
+    });
+    w.sim.run();
+    std::uint64_t blocked = 0;
+    for (int r = 0; r < n; ++r) {
+      std::set<int> expected;
+      for (int s = 0; s < n; ++s) {
+        if (s == r) continue;
+        const double dx = x[r] - x[s], dy = y[r] - y[s];
+        const double len_sq = dx * dx + dy * dy;
+        if (!(len_sq < 4.0)) continue;
+        bool hit = false;
+        for (int k = 0; k < n && !hit; ++k) {
+          if (k == s || k == r || rad[k] == 0.0) continue;
+          const double t = ((x[k] - x[s]) * dx + (y[k] - y[s]) * dy) / len_sq;
+          if (!(t > 0.0 && t < 1.0)) continue;
+          const double cx = x[s] + t * dx - x[k], cy = y[s] + t * dy - y[k];
+          hit = cx * cx + cy * cy < rad[k] * rad[k];
+        }
+        if (hit) {
+          ++blocked;
+        } else {
+          expected.insert(s);
+        }
+      }
+      std::set<int> got;
+      for (const Received& m : w.medium.port(static_cast<NodeId>(r)).inbox())
+        got.insert(m.bytes[0] | (m.bytes[1] << 8));
+      ASSERT_EQ(got, expected) << "round " << round << ", receiver " << r;
+      total_delivered += got.size();
+    }
+    EXPECT_EQ(w.medium.counters().lost_by("occlude") - lost0, blocked) << "round " << round;
+    total_blocked += blocked;
+  }
+  EXPECT_GT(total_blocked, 100u);  // the test sees blocked links and open ones
+  EXPECT_GT(total_delivered, 500u);
+}
+
+TEST(MediumOcclude, SameSeedSameRun) {
+  auto run = [](const char* spec) {
+    BodyWorld w(spec, 9);
+    core::Rng rng(4, "test.occlude.determinism");
+    for (int i = 0; i < 80; ++i) w.body(rng.uniform(0, 5), rng.uniform(0, 5));
+    for (NodeId i = 0; i < 80; ++i) w.medium.port(i).send(frame_with(static_cast<std::uint8_t>(i)));
+    w.sim.run();
+    std::vector<std::pair<int, std::int64_t>> out;
+    for (NodeId i = 0; i < 80; ++i) {
+      for (const Received& r : w.medium.port(i).inbox())
+        out.emplace_back(r.bytes[0], r.arrived.count_ns());
+    }
+    return std::make_pair(out, w.medium.counters().lost_by("occlude"));
+  };
+  const char* spec = "occlude | bernoulli(0.2) | delay(uniform, 0, 50ms)";
+  const auto a = run(spec);
+  EXPECT_EQ(a, run(spec));
+  EXPECT_GT(a.second, 0u);
+  // The frames that get through arrive at the times the same channel without
+  // occlude gives them: the stage shifts no other stage's draws.
+  const auto plain = run("bernoulli(0.2) | delay(uniform, 0, 50ms)");
+  EXPECT_LT(a.first.size(), plain.first.size());
+  for (const auto& frame : a.first) {
+    EXPECT_NE(std::find(plain.first.begin(), plain.first.end(), frame), plain.first.end());
+  }
+}
+
 }  // namespace
 }  // namespace waggle::net
