@@ -28,7 +28,11 @@ using waggle::net::NodeId;
 constexpr double kDensity_per_m2 = 0.44;
 const Time kSlot = Time::ms(200);
 
-void run_ticks(benchmark::State& state, const char* spec, double density_per_m2 = kDensity_per_m2) {
+// The robots' body radius (robots.radius), for the occlude stage.
+constexpr double kBodyRadius_m = 0.085;
+
+void run_ticks(benchmark::State& state, const char* spec, double density_per_m2 = kDensity_per_m2,
+               double body_radius_m = 0.0) {
   const auto n = static_cast<std::size_t>(state.range(0));
   const double side_m = std::sqrt(static_cast<double>(n) / density_per_m2);
   Simulator sim;
@@ -40,6 +44,7 @@ void run_ticks(benchmark::State& state, const char* spec, double density_per_m2 
     x[i] = rng.uniform(0, side_m);
     y[i] = rng.uniform(0, side_m);
     medium.set_position(static_cast<NodeId>(i), x[i], y[i]);
+    medium.set_body_radius(static_cast<NodeId>(i), body_radius_m);
   }
   const Frame frame{0x11, 0x2a, 0x03, 0x00, 0x07, 0x80};
   std::uint64_t broadcasts = 0;
@@ -84,5 +89,19 @@ BENCHMARK(BM_MediumPipeline)->Arg(128)->Arg(10'000)->Unit(benchmark::kMicrosecon
 // Jitter: every link its own arrival time, so one kernel event per link.
 void BM_MediumJitter(benchmark::State& state) { run_ticks(state, "delay(uniform, 100ms, 200ms)"); }
 BENCHMARK(BM_MediumJitter)->Arg(128)->Arg(10'000)->Unit(benchmark::kMicrosecond);
+
+// Occlusion by bodies of the robots' radius: per link, the blockers in the
+// hash cells under the link's box (compare BM_MediumPipeline, the same per-link
+// path without the geometry). neighbours is what survives occlusion.
+void BM_MediumOcclude(benchmark::State& state) {
+  run_ticks(state, "occlude | ideal", kDensity_per_m2, kBodyRadius_m);
+}
+BENCHMARK(BM_MediumOcclude)->Arg(128)->Arg(10'000)->Unit(benchmark::kMicrosecond);
+
+// The crowd (2.3 nodes/m^2), where most links are blocked.
+void BM_MediumOccludeCrowd(benchmark::State& state) {
+  run_ticks(state, "occlude | ideal", 2.3, kBodyRadius_m);
+}
+BENCHMARK(BM_MediumOccludeCrowd)->Arg(128)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -28,4 +28,12 @@ if(TARGET waggle)
   add_test(NAME net_cli.channel_check COMMAND waggle channel check "range(2) | bernoulli(0.1)")
   set_tests_properties(net_cli.channel_check PROPERTIES PASS_REGULAR_EXPRESSION
     "channel range\\(2\\) \\| bernoulli\\(0.1\\) \\| delay\\(const, 200ms\\)")
+  # The occlude stage is listed, and says where it does not apply.
+  add_test(NAME net_cli.channel_stages_occlude COMMAND waggle channel stages)
+  set_tests_properties(net_cli.channel_stages_occlude PROPERTIES PASS_REGULAR_EXPRESSION
+    "\nocclude +occlude: lost when another node's body blocks the line \\(not applied by channel sample\\)\n")
+  add_test(NAME net_cli.channel_check_occlude
+    COMMAND waggle channel check "range(2) | occlude | bernoulli(0.1) | delay(const, 200ms)")
+  set_tests_properties(net_cli.channel_check_occlude PROPERTIES PASS_REGULAR_EXPRESSION
+    "^channel range\\(2\\) \\| occlude \\| bernoulli\\(0.1\\) \\| delay\\(const, 200ms\\)\n")
 endif()
