@@ -214,7 +214,7 @@ TEST(Readings, TextTakesPointsOneToFourThePapersWay) {
     EXPECT_EQ(s.model.comm.beta_send, plain.model.comm.beta_send);
     EXPECT_EQ(s.model.memory.rho, plain.model.memory.rho);
     EXPECT_EQ(s.model.comm.accept_states, AcceptStates::kAny);
-    EXPECT_EQ(s.model.channel.spec, plain.model.channel.spec);
+    EXPECT_EQ(s.model.channel.spec, "occlude | ideal");  // see Readings.TextAndFordycaOcclude
     ASSERT_TRUE(s.origin.count("memory.deposit"));
     EXPECT_NE(s.origin.at("memory.deposit").where.find("readings/text.ini:"), std::string::npos);
     EXPECT_EQ(s.inputs.back(), scenario_path("readings/text.ini"));
@@ -323,6 +323,23 @@ TEST(Runner, OccludeInACrowdDeliversFewerFrames) {
   EXPECT_LT(b.medium.delivered, a.medium.delivered * 17 / 20);
   EXPECT_NE(a.hash, b.hash);
   expect_same(run_once(occluded), b);  // deterministic
+}
+
+
+// Both readings of the paper's runs turn on occlusion by robot bodies
+// (ARGoS's range-and-bearing default); the spec reading leaves the ideal channel.
+TEST(Readings, TextAndFordycaOcclude) {
+  for (const char* reading : {"text", "fordyca"}) {
+    SCOPED_TRACE(reading);
+    for (const char* file : {"set9.ini", "rcs.ini"}) {
+      const Scenario s = read_as(file, reading);
+      EXPECT_EQ(s.model.channel.spec, "occlude | ideal");
+      ASSERT_TRUE(s.origin.count("channel.spec"));
+      EXPECT_NE(s.origin.at("channel.spec").where.find("readings/" + std::string(reading) + ".ini:"),
+                std::string::npos);
+    }
+  }
+  EXPECT_EQ(read_as("set9.ini", "spec").model.channel.spec, "ideal");
 }
 
 }  // namespace
