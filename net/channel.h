@@ -89,8 +89,10 @@
 // pipeline changes only which stage a link's loss is counted against: written
 // first, every blocked link counts as "occlude"; after range or bernoulli, a
 // link those stages drop is counted against them. Cost per link: the medium's
-// spatial hash cells under the segment's bounding box widened by the largest
-// body radius, O(nodes nearby).
+// bodies within reach + radius of the sender are gathered once per broadcast
+// from the spatial hash (sorted by distance), and each link tests those nearer
+// than its receiver, nearest first, stopping at the first that blocks:
+// O(neighbours) per link at a bounded density, much less in a crowd.
 //
 // Random streams: each stochastic stage draws from its own core::Rng stream per
 // directed link, keyed by (run seed, "net.channel.<stage>.<k>", sender,
@@ -160,11 +162,17 @@ class NodeLayout {
   virtual Body body(NodeId id) const = 0;
   // At least the largest body radius of any node (0 when no node has a body).
   virtual double max_radius_m() const = 0;
-  // Replaces `out` with the nodes of radius > 0 that may have their centre
-  // in the box [x0, x1] x [y0, y1] (m): every such node, possibly others
-  // near it (the hash cells the box touches), in a deterministic order.
+  // Replaces `out` with the nodes of radius > 0 whose centre lies in the box
+  // [x0, x1] x [y0, y1] (m), in a deterministic order (a layout may return
+  // others too; callers test each body they get). Infinite bounds are allowed.
   virtual void bodies_in_box(double x0_m, double y0_m, double x1_m, double y1_m,
                              std::vector<Body>& out) const = 0;
+  // The longest link the layout's owner offers (m; +inf if unbounded): a
+  // body that blocks a link from a sender lies within reach + radius of it.
+  virtual double reach_m() const = 0;
+  // Changes whenever a position or a radius changes (or a node is added), so
+  // a stage may keep what it found for one sender while it stays the same.
+  virtual std::uint64_t version() const = 0;
 };
 
 // What the medium knows of one link when it asks for a verdict.

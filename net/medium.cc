@@ -219,6 +219,7 @@ RadioPort& Medium::add_node() {
   ports_.push_back(&p);
   pos_.push_back(Pos{});
   radius_.push_back(0.0);
+  ++layout_version_;
   airborne_.emplace_back();
   candidates_.resize(ports_.size() + 1);  // room for every node, and one spare write
   grid_->add(id, 0.0, 0.0);
@@ -235,6 +236,7 @@ void Medium::set_position(NodeId id, double x_m, double y_m) {
                                 " has a non-finite or absurd position");
   }
   pos_[id] = Pos{x_m, y_m};
+  ++layout_version_;
   grid_->move(id, x_m, y_m);
 }
 
@@ -247,6 +249,7 @@ void Medium::set_body_radius(NodeId id, double radius_m) {
                                 ": radius must be in [0, 1e9] m, got " + std::to_string(radius_m));
   }
   radius_[id] = radius_m;
+  ++layout_version_;
   max_radius_m_ = std::max(max_radius_m_, radius_m);
 }
 
@@ -257,9 +260,19 @@ Body Medium::Layout::body(NodeId id) const {
 void Medium::Layout::bodies_in_box(double x0_m, double y0_m, double x1_m, double y1_m,
                                    std::vector<Body>& out) const {
   out.clear();
+  // Bounds beyond every position (infinite ones too) clamp to the grid.
+  constexpr double kFar = 4 * kMaxCoordinate_m;
+  x0_m = std::max(x0_m, -kFar);
+  y0_m = std::max(y0_m, -kFar);
+  x1_m = std::min(x1_m, kFar);
+  y1_m = std::min(y1_m, kFar);
+  // The cells are the reach wide, most of their nodes outside a short link's
+  // box: only those inside are returned.
   m_.grid_->for_box(x0_m, y0_m, x1_m, y1_m, [&](NodeId n) {
     const double r = m_.radius_[n];
-    if (r > 0.0) out.push_back(Body{n, m_.pos_[n].x, m_.pos_[n].y, r});
+    const Pos p = m_.pos_[n];
+    if (r > 0.0 && p.x >= x0_m && p.x <= x1_m && p.y >= y0_m && p.y <= y1_m)
+      out.push_back(Body{n, p.x, p.y, r});
   });
 }
 

@@ -198,6 +198,8 @@ class Medium {
     double max_radius_m() const override { return m_.max_radius_m_; }
     void bodies_in_box(double x0_m, double y0_m, double x1_m, double y1_m,
                        std::vector<Body>& out) const override;
+    double reach_m() const override { return m_.reach_m_; }
+    std::uint64_t version() const override { return m_.layout_version_; }
 
    private:
     const Medium& m_;
@@ -231,6 +233,7 @@ class Medium {
   std::vector<Pos> pos_;
   std::vector<double> radius_;  // body radius per node, m
   double max_radius_m_ = 0.0;   // >= every radius_ (the largest ever set)
+  std::uint64_t layout_version_ = 0;  // bumped by every change of a position or radius
   std::unique_ptr<Grid> grid_;
   Layout layout_{*this};
   // Batch storage is touched only when a batch has more than the frame its

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -701,6 +702,15 @@ class HandLayout final : public NodeLayout {
     for (const Body& b : bodies_) {
       if (b.radius_m > 0) out.push_back(b);
     }
+  }
+  double reach_m() const override { return std::numeric_limits<double>::infinity(); }
+  // The tests edit bodies_ in place: the version follows the contents.
+  std::uint64_t version() const override {
+    std::uint64_t h = bodies_.size();
+    for (const Body& b : bodies_) {
+      for (double d : {b.x_m, b.y_m, b.radius_m}) h = core::mix64(h ^ std::bit_cast<std::uint64_t>(d));
+    }
+    return h;
   }
   std::vector<Body> bodies_;
 };
