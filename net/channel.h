@@ -88,11 +88,12 @@
 // sample`) nothing blocks. It draws no random numbers, so its place in the
 // pipeline changes only which stage a link's loss is counted against: written
 // first, every blocked link counts as "occlude"; after range or bernoulli, a
-// link those stages drop is counted against them. Cost per link: the medium's
-// bodies within reach + radius of the sender are gathered once per broadcast
-// from the spatial hash (sorted by distance), and each link tests those nearer
-// than its receiver, nearest first, stopping at the first that blocks:
-// O(neighbours) per link at a bounded density, much less in a crowd.
+// link those stages drop is counted against them. Cost: the bodies within
+// reach + largest radius of the sender are gathered from the medium's spatial
+// hash once per broadcast and sorted by distance; each link tests those
+// closer than its receiver (plus the largest radius), nearest first, and
+// stops at the first that blocks. O(neighbours) per link at a bounded
+// density; in a crowd a near body usually ends the search early.
 //
 // Random streams: each stochastic stage draws from its own core::Rng stream per
 // directed link, keyed by (run seed, "net.channel.<stage>.<k>", sender,
