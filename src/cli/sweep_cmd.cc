@@ -80,6 +80,10 @@ int sweep_command(const std::vector<std::string>& args) {
        "override a key at every point (repeatable)")
       ("plot", po::value<std::string>()->value_name("VAR"), "plot B, I, P against this sweep variable")
       ("force", "discard the content of a folder waggle made for a different sweep (not from a shard or --run)")
+      ("reading", po::value<std::string>()->value_name("NAME"),
+       "apply a reading overlay (scenarios/readings/NAME.ini) to every point, before --set")
+      ("max-memory", po::value<std::string>()->value_name("SIZE"),
+       "refuse runs whose estimated memory (all jobs together) exceeds SIZE, e.g. 16G (default: 80% of RAM)")
       ("quiet,q", "no progress output and no informational log lines");
   po::options_description hidden;
   hidden.add_options()("file", po::value<std::string>());
@@ -102,11 +106,19 @@ int sweep_command(const std::vector<std::string>& args) {
   if (jobs < 1 || jobs > 1024) throw UsageError("--jobs must be in 1..1024");
   const std::string file = vm["file"].as<std::string>();
 
+  const std::string reading = vm.count("reading") ? trim(vm["reading"].as<std::string>()) : "";
+  const std::uint64_t memory_limit =
+      vm.count("max-memory") ? parse_memory_limit(vm["max-memory"].as<std::string>()) : default_memory_limit();
   Sweep sw;
   try {
-    sw = load_sweep(file, sets);
+    sw = load_sweep(file, sets, reading);
   } catch (const ScenarioError& e) {
     throw UsageError(e.what());
+  }
+  {
+    std::vector<Scenario> points;
+    for (const SweepPoint& p : sw.points) points.push_back(p.scenario);
+    check_memory(points, jobs, memory_limit);
   }
   const std::vector<ManifestRow> manifest = sweep_manifest(sw);
 
@@ -211,6 +223,7 @@ int sweep_command(const std::vector<std::string>& args) {
     const std::string abs_file = fs::absolute(file, ec).string();
     const std::string abs_dir = fs::absolute(dir, ec).string();
     std::string extra;
+    if (!reading.empty()) extra += " --reading " + shell_quote(reading);
     for (const std::string& s : sets) extra += " --set " + shell_quote(s);
     std::ostringstream plan;
     for (const ManifestRow& r : manifest) {

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
@@ -141,7 +143,7 @@ bool is_sweep_file(const std::string& path) {
   return false;
 }
 
-Sweep load_sweep(const std::string& path, const std::vector<std::string>& overrides) {
+Sweep load_sweep(const std::string& path, const std::vector<std::string>& overrides, const std::string& reading) {
   const std::vector<IniEntry> entries = read_ini_entries(path);
   Sweep sw;
   sw.source = path;
@@ -225,6 +227,10 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
     }
   }
 
+  std::optional<Reading> fixed_reading;
+  if (!reading.empty()) fixed_reading = load_reading(resolve_reading(reading, path));
+  std::map<std::string, Reading> point_readings;  // by the variable's value
+
   std::set<std::string> used;
   for (std::size_t p = 0; p < combos.size(); ++p) {
     SweepPoint pt;
@@ -240,9 +246,30 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
         used.insert("base");
       }
     }
+    const Reading* overlay = fixed_reading ? &*fixed_reading : nullptr;
+    for (std::size_t j = 0; j < sw.variables.size(); ++j) {
+      const SweepVariable& v = sw.variables[j];
+      if (v.name != "reading") continue;
+      if (fixed_reading) {
+        throw ScenarioError(path + ":" + std::to_string(v.line) +
+                            ": the sweep variable 'reading' and --reading both choose a reading; give one");
+      }
+      used.insert("reading");
+      const std::string& name = v.values[combos[p][j]];
+      auto it = point_readings.find(name);
+      if (it == point_readings.end()) {
+        try {
+          it = point_readings.emplace(name, load_reading(resolve_reading(name, path))).first;
+        } catch (const ScenarioError& e) {
+          throw ScenarioError(path + ":" + std::to_string(v.line) + ": sweep variable reading: " + e.what());
+        }
+      }
+      overlay = &it->second;
+    }
     Scenario s;
     if (!point_base.empty()) {
-      if (!fs::exists(point_base)) {
+      std::error_code ec;
+      if (!fs::exists(point_base, ec)) {
         throw ScenarioError(path + ":" + std::to_string(base_line) + ": no such base file '" + point_base + "'");
       }
       s = load_scenario(point_base);
@@ -256,7 +283,15 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
       used.insert(name);
       apply_key(s, name, value, path + ": sweep variable " + name);
     }
-    apply_overrides(s, std::vector<Override>(overrides.begin(), overrides.end()));
+    const std::vector<Override> point_overrides(overrides.begin(), overrides.end());
+    if (overlay != nullptr) {
+      // The overlay's conditional sections test the controller the point ends
+      // with under the overrides.
+      Scenario probe = s;
+      apply_overrides(probe, point_overrides);
+      apply_reading(s, *overlay, probe.model.comm.controller);
+    }
+    apply_overrides(s, point_overrides);
     if (p == 0) {
       sw.name = s.name;
       for (const IniEntry& e : body) {

@@ -9,6 +9,7 @@
 //   [sweep]
 //   loss = 0..0.9 step 0.1                     # a range: lo..hi step s (hi included)
 //   base = ../set1.ini, ../set9.ini, ../rcs.ini # `base`: per-point base scenario file
+//   reading = spec, text                       # `reading`: per-point reading overlay
 //   comm.beta_send = 0.3, 0.9                  # a key name: sets that key directly
 //   mode = grid                                # grid (full product, default) or lockstep
 //   plot = loss                                # the variable plots put on the x axis (optional)
@@ -56,8 +57,13 @@ struct Sweep {
 };
 
 // Reads and expands a sweep file; `overrides` (key=value) apply to every point
-// after the sweep's own assignments.
-Sweep load_sweep(const std::string& path, const std::vector<std::string>& overrides = {});
+// after the sweep's own assignments. `reading` ("" = none) names a reading
+// overlay (resolve_reading near the sweep file) applied to every point after
+// its file and assignments, before the overrides. A sweep variable named
+// `reading` (e.g. `reading = spec, text`) chooses the overlay per point
+// instead; giving both is an error.
+Sweep load_sweep(const std::string& path, const std::vector<std::string>& overrides = {},
+                 const std::string& reading = "");
 
 // True when the file has a [sweep] section.
 bool is_sweep_file(const std::string& path);

@@ -69,6 +69,27 @@ class SweepFiles : public ::testing::Test {
   fs::path dir_;
 };
 
+TEST_F(SweepFiles, ReadingIsASweepVariableOrAnOptionNotBoth) {
+  const std::string readings = std::string(WAGGLE_SOURCE_DIR) + "/scenarios/readings/";
+  const std::string file =
+      write("[sweep]\nreading = " + readings + "spec.ini, " + readings + "text.ini\ncomm.beta_send = 0.3, 0.9\n");
+  const Sweep sw = load_sweep(file);
+  ASSERT_EQ(sw.points.size(), 4u);
+  EXPECT_EQ(sw.points[0].scenario.model.memory.empty_tau, EmptyTau::kZero);
+  EXPECT_EQ(sw.points[2].scenario.model.memory.empty_tau, EmptyTau::kObserved);
+  EXPECT_EQ(sw.points[2].scenario.model.comm.beta_send, 0.3);
+  // --reading applies to every point; with the variable too it is refused.
+  const Sweep all = load_sweep(write("[sweep]\ncomm.beta_send = 0.3, 0.9\n"), {}, readings + "text.ini");
+  EXPECT_EQ(all.points[1].scenario.model.memory.empty_tau, EmptyTau::kObserved);
+  const std::string both =
+      write("[sweep]\nreading = " + readings + "spec.ini, " + readings + "text.ini\ncomm.beta_send = 0.3, 0.9\n");
+  EXPECT_THROW(load_sweep(both, {}, readings + "text.ini"), ScenarioError);
+  // The overrides still come last.
+  const Sweep over = load_sweep(write("[sweep]\ncomm.beta_send = 0.3, 0.9\n"), {"memory.empty_tau=zero"},
+                                readings + "text.ini");
+  EXPECT_EQ(over.points[0].scenario.model.memory.empty_tau, EmptyTau::kZero);
+}
+
 TEST_F(SweepFiles, GridIsTheProductLastVaryingFastest) {
   const Sweep sw = load_sweep(write("[channel]\nspec = bernoulli(${loss})\n[sweep]\nloss = 0, 0.5\n"
                                     "comm.controller = utility, rcs, silent\n"));
