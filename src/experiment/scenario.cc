@@ -416,11 +416,12 @@ void load_into(Scenario& s, const std::string& path, std::set<std::string>& chai
     if (e.key == "scenario.base") {
       const fs::path base = fs::path(path).parent_path() / trim(e.value);
       if (trim(e.value).empty()) throw ScenarioError(path + ":" + std::to_string(e.line) + ": scenario.base is empty");
-      if (!fs::exists(base)) {
+      std::error_code base_ec;  // a name too long for the file system is "no such file", not a throw
+      if (!fs::exists(base, base_ec)) {
         throw ScenarioError(path + ":" + std::to_string(e.line) + ": scenario.base: no such file " +
                             excerpt(base.string(), 200));
       }
-      if (!fs::is_regular_file(base)) {
+      if (!fs::is_regular_file(base, base_ec)) {
         throw ScenarioError(path + ":" + std::to_string(e.line) + ": scenario.base: " + excerpt(base.string(), 200) +
                             " is not a regular file");
       }
@@ -634,7 +635,8 @@ std::string resolve_reading(const std::string& name, const std::string& near) {
   if (t.empty()) throw ScenarioError("--reading: empty name (e.g. --reading text)");
   const bool is_path = t.find('/') != std::string::npos || (t.size() > 4 && t.compare(t.size() - 4, 4, ".ini") == 0);
   if (is_path) {
-    if (!fs::is_regular_file(t)) throw ScenarioError("--reading " + excerpt(t, 200) + ": no such reading file");
+    std::error_code ec;
+    if (!fs::is_regular_file(t, ec)) throw ScenarioError("--reading " + excerpt(t, 200) + ": no such reading file");
     return t;
   }
   std::vector<fs::path> folders;
@@ -689,7 +691,8 @@ std::vector<std::string> suite_members(const std::string& path) {
     std::string w;
     while (words >> w) {
       const fs::path member = fs::path(path).parent_path() / w;
-      if (!fs::exists(member)) {
+      std::error_code ec;
+      if (!fs::exists(member, ec)) {
         throw ScenarioError(path + ":" + std::to_string(e.line) + ": suite.scenarios: no such file '" + member.string() + "'");
       }
       out.push_back(member.string());

@@ -161,6 +161,19 @@ TEST_F(Input, FolderAsBaseIsRefused) {
   expect_refused("run " + q(sc), "s.ini:2: scenario.base:");
 }
 
+TEST_F(Input, BaseNameTooLongForTheFileSystemIsAnInputError) {
+  // fs::exists threw filesystem_error ("File name too long") out of the loader.
+  const std::string sc = write("s.ini", "[scenario]\nbase = " + std::string(300, 'x') + ".ini\n");
+  expect_refused("run " + q(sc), "s.ini:2: scenario.base: no such file");
+  const std::string suite = write("suite.ini", "[suite]\nscenarios = " + std::string(300, 'y') + ".ini\n");
+  expect_refused("run " + q(suite), "suite.scenarios: no such file");
+  const std::string sw = write("sw.ini", "[scenario]\nbase = " + std::string(300, 'z') +
+                                             ".ini\n[sweep]\ncomm.beta_send = 0.1, 0.2\n");
+  const Result r = waggle("sweep " + q(sw) + " --dry-run");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("no such base file"));
+}
+
 TEST_F(Input, OverridingTheBaseIsRefused) {
   const std::string sc = scenario("s.ini", "");
   expect_refused("run " + q(sc) + " --set scenario.base=missing.ini", "--set scenario.base:");
