@@ -123,6 +123,10 @@ int sample_command(const std::vector<std::string>& args) {
     std::cout << "collisions not sampled: one link carries no overlapping frames (collide("
               << c->collide_airtime().to_string() << ") applies in waggle run)\n";
   }
+  if (c->uses_layout()) {
+    std::cout << "occlusion not sampled: one link has no other bodies between its ends (occlude applies in "
+                 "waggle run)\n";
+  }
   return 0;
 }
 

@@ -402,6 +402,10 @@ TEST_F(Cli, ChannelSampleCapsPacketsAndSaysCollideIsNotApplied) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("collisions not sampled"));
   EXPECT_THAT(r.out, HasSubstr("collide(2ms)"));
+  EXPECT_THAT(r.out, Not(HasSubstr("occlusion")));
+  r = waggle("channel sample 'occlude | ideal' --packets 100");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("occlusion not sampled"));
   r = waggle("channel --help");
   EXPECT_EQ(r.code, 0);
   EXPECT_THAT(r.out, HasSubstr("collide stage is not applied"));
