@@ -74,7 +74,8 @@ fuzz() {
     local dict=()
     [ -f "tests/fuzz/$t.dict" ] && dict=(-dict="tests/fuzz/$t.dict")
     echo "== fuzz $t (${seconds}s) =="
-    if ! "$dir/tests/fuzz/fuzz_$t" "${dict[@]}" -max_total_time="$seconds" -timeout=25 -rss_limit_mb=2048 \
+    # A fixed seed (FUZZ_SEED, default 1) makes a run's inputs reproducible.
+    if ! "$dir/tests/fuzz/fuzz_$t" "${dict[@]}" -seed="${FUZZ_SEED:-1}" -max_total_time="$seconds" -timeout=25 -rss_limit_mb=2048 \
         -max_len=4096 -print_final_stats=1 -artifact_prefix="$scratch/$t/artifacts/" \
         "$scratch/$t/corpus" > "$scratch/$t/log" 2>&1 || [ -n "$(ls -A "$scratch/$t/artifacts")" ]; then
       failed+=("$t")
