@@ -1,7 +1,6 @@
 #include "experiment/replicate.h"
 
 #include <atomic>
-#include <chrono>
 #include <cmath>
 #include <exception>
 #include <limits>
@@ -59,12 +58,7 @@ RunResult run_spec(const Scenario& s, const RunSpec& spec, bool write_files, con
       if (ec) throw OutputError("cannot create run folder '" + spec.dir + "': " + ec.message());
     }
   }
-  // The clock covers the whole run: building the world, the robots' belief
-  // grids and the radio, and tearing them down, dominate large swarms and
-  // short runs, and run_once's own clock starts only when the run executes.
-  const auto wall0 = std::chrono::steady_clock::now();
-  RunResult r = run_once(cfg, opts);
-  r.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  RunResult r = run_once(cfg, opts);  // r.wall_seconds covers building the world too
   if (!spec.dir.empty() && write_files) {
     write_file_atomic(fs::path(spec.dir) / "series.csv", series_csv(r));
     // Timings differ between runs of the same seed, so they have their own

@@ -158,7 +158,6 @@ class Run {
   }
 
   RunResult execute() {
-    const auto wall0 = std::chrono::steady_clock::now();
     const std::int64_t ticks = config_.run.ticks;
     const std::int64_t every = config_.run.sample_every_ticks > 0 ? config_.run.sample_every_ticks : ticks;
     sim_.reserve(static_cast<std::size_t>(config_.robots.count) * 4 + 64);
@@ -191,7 +190,6 @@ class Run {
     result_.events_executed = sim_.executed();
     result_.robot_ticks = robot_ticks_;
     result_.hash = hash();
-    result_.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     return result_;
   }
 
@@ -386,8 +384,16 @@ std::uint64_t estimate_run_bytes(const ModelConfig& c) {
 }
 
 RunResult run_once(const ModelConfig& config, const RunOptions& options) {
-  Run run(config, options);
-  return run.execute();
+  // The clock covers the whole run: building the world, the belief grids and
+  // the radio, and tearing them down dominate large swarms and short runs.
+  const auto wall0 = std::chrono::steady_clock::now();
+  RunResult result;
+  {
+    Run run(config, options);
+    result = run.execute();
+  }
+  result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  return result;
 }
 
 }  // namespace waggle::experiment

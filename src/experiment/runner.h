@@ -71,7 +71,7 @@ struct RunResult {
   net::MediumCounters medium;      // radio side, whole run (all zero without communication)
   std::uint64_t events_executed = 0;
   std::uint64_t robot_ticks = 0;
-  double wall_seconds = 0.0;
+  double wall_seconds = 0.0;      // the whole run_once call: building, running, tearing down
   // FNV-1a over B, I, every series row and the counters: equal for equal
   // outcomes, for determinism tests. Excludes wall time.
   std::uint64_t hash = 0;
