@@ -14,3 +14,9 @@ foreach(dir core net world robots experiment cli)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# The fuzz targets' corpora, replayed in every test build (tests/fuzz/replay.cmake);
+# the libFuzzer build itself is WAGGLE_FUZZ (bash waggle.sh fuzz).
+if(NOT WAGGLE_FUZZ)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/fuzz/replay.cmake)
+endif()

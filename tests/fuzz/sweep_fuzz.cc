@@ -33,11 +33,13 @@ void expand_line(std::string_view line) {
   }
 }
 
-// load_sweep takes its overrides as a type built from "key=value" text.
+// load_sweep takes its overrides as a type built from "key=value" text, and
+// a reading name ("" = none).
 template <class T>
 waggle::experiment::Sweep load_with(const std::string& path, const std::vector<std::string>& assignments,
-                                    waggle::experiment::Sweep (*load)(const std::string&, const std::vector<T>&)) {
-  return load(path, std::vector<T>(assignments.begin(), assignments.end()));
+                                    waggle::experiment::Sweep (*load)(const std::string&, const std::vector<T>&,
+                                                                      const std::string&)) {
+  return load(path, std::vector<T>(assignments.begin(), assignments.end()), "");
 }
 
 }  // namespace
