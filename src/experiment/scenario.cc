@@ -155,10 +155,21 @@ KeySpec enum_key(std::string name, std::string help, F field, const EnumName<E> 
                  [=](const Scenario& s) { return enum_name(field(const_cast<Scenario&>(s)), table); }};
 }
 
+// A text value must survive being written back to a scenario file (to_ini,
+// run fingerprints): the INI reader ends a value at '#' and at a line break.
+std::string text_value(const std::string& v) {
+  const std::string t = trim(v);
+  for (char c : t) {
+    if (c == '#') throw std::invalid_argument("cannot hold '#' (scenario files read it as the start of a comment)");
+    if (static_cast<unsigned char>(c) < 0x20) throw std::invalid_argument("cannot hold a control character");
+  }
+  return t;
+}
+
 template <class F>
 KeySpec text_key(std::string name, std::string help, F field) {
   return KeySpec{std::move(name), "", std::move(help),
-                 [=](Scenario& s, const std::string& v) { field(s) = trim(v); },
+                 [=](Scenario& s, const std::string& v) { field(s) = text_value(v); },
                  [=](const Scenario& s) { return field(const_cast<Scenario&>(s)); }};
 }
 

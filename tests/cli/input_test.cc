@@ -200,6 +200,17 @@ TEST(ScenarioKeys, StaleQuantizedTakesOnlyTrueOrFalse) {
   EXPECT_TRUE(s.model.comm.stale_quantized);
 }
 
+TEST(ScenarioKeys, TextValuesThatAFileCannotHoldAreRefused) {
+  // Found by the scenario fuzz target: --set output.pcap='# x' was accepted,
+  // and the scenario written back (to_ini) read as an empty capture name.
+  waggle::experiment::Scenario s;
+  EXPECT_THROW(waggle::experiment::apply_overrides(s, {"output.pcap=# Study"}), ScenarioError);
+  EXPECT_THROW(waggle::experiment::apply_overrides(s, {"scenario.description=a # b"}), ScenarioError);
+  EXPECT_THROW(waggle::experiment::apply_overrides(s, {"scenario.description=a\tb"}), ScenarioError);
+  waggle::experiment::apply_overrides(s, {"scenario.description=fine, with spaces"});
+  EXPECT_EQ(s.description, "fine, with spaces");
+}
+
 TEST_F(Input, BadChannelOptionBlamesTheOption) {
   const std::string sc = scenario("s.ini", "");
   const Result r = waggle("run " + q(sc) + " --channel foo --quiet --out " + q(dir_ / "o"));
