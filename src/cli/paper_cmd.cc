@@ -12,6 +12,7 @@
 #include "cli/command.h"
 #include "cli/interrupt.h"
 #include "cli/run_support.h"
+#include "experiment/journal.h"
 #include "experiment/output.h"
 #include "experiment/replicate.h"
 #include "experiment/report.h"
@@ -22,6 +23,16 @@ namespace {
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
 using namespace experiment;
+
+// Where `waggle paper` journals finished runs until runs.csv is written.
+constexpr const char* kPaperJournal = ".runs";
+
+// A folder an interrupted `waggle paper` left: waggle's marker, a journal of
+// finished runs, and no runs.csv yet.
+bool is_unfinished_paper(const fs::path& out) {
+  std::error_code ec;
+  return has_output_marker(out) && fs::is_directory(out / kPaperJournal, ec) && !fs::exists(out / "runs.csv", ec);
+}
 
 int paper_command(const std::vector<std::string>& args) {
   po::options_description opts("waggle paper [options]");
@@ -38,7 +49,8 @@ int paper_command(const std::vector<std::string>& args) {
       ("jobs,j", po::value<int>()->default_value(1)->value_name("N"), "runs in parallel")
       ("out,o", po::value<std::string>()->default_value("results/paper")->value_name("DIR"), "output folder")
       ("force", "replace an output folder waggle made (not the current folder, nor one holding an input); the "
-                "old results stay until the new ones are complete")
+                "old results stay until the new ones are complete. Without it, a folder an interrupted "
+                "`waggle paper` left is resumed: its finished runs are kept")
       ("report-only", "run nothing: rebuild report.md, the tables and the figures from --out's runs.csv and "
                       "blocks_over_time.csv")
       ("max-memory", po::value<std::string>()->value_name("SIZE"),
@@ -103,17 +115,44 @@ int paper_command(const std::vector<std::string>& args) {
   }
   // As for `waggle run`: --force replaces only a folder waggle made, and the
   // runs, tables, report and figures go to a staging folder swapped in whole.
+  // A folder an interrupted `waggle paper` left (the marker and a journal of
+  // finished runs, no tables yet) is resumed in place: the runs it holds for
+  // the same scenarios and seeds are not made again.
   std::vector<std::string> inputs = {vm["suite"].as<std::string>()};
   for (const Scenario& s : scenarios) inputs.insert(inputs.end(), s.inputs.begin(), s.inputs.end());
+  const bool resume = !vm.count("force") && is_unfinished_paper(out);
   std::optional<OutputDir> output;
-  try {
-    output.emplace(OutputDir::open(out, vm.count("force") > 0, inputs, "waggle paper"));
-  } catch (const OutputError& e) {
-    throw UsageError(e.what());
+  if (!resume) {
+    try {
+      output.emplace(OutputDir::open(out, vm.count("force") > 0, inputs, "waggle paper"));
+    } catch (const OutputError& e) {
+      throw UsageError(e.what());
+    }
   }
-  const fs::path dir = output->path();  // the staging folder while replacing
+  const fs::path dir = output ? output->path() : out;  // the staging folder while replacing
+  const RunJournal journal(dir / kPaperJournal);
   // Per-run folders would be 600 small files; runs.csv keeps every run's numbers.
   const std::vector<RunSpec> specs = plan_runs(scenarios, {});
+  std::vector<RunRecord> records(specs.size());
+  std::vector<RunSpec> todo;
+  std::vector<std::size_t> todo_at;  // where each of `todo` goes in `records`
+  std::vector<std::string> fingerprints(specs.size());
+  for (std::size_t k = 0; k < specs.size(); ++k) {
+    const Scenario& sc = scenarios[specs[k].scenario];
+    fingerprints[k] = run_fingerprint(sc, specs[k].seed);
+    records[k].spec = specs[k];
+    if (auto kept = journal.load(sc.name, specs[k].index, fingerprints[k])) {
+      records[k].result = std::move(*kept);
+      records[k].complete = true;
+    } else {
+      todo.push_back(specs[k]);
+      todo_at.push_back(k);
+    }
+  }
+  const std::size_t kept = specs.size() - todo.size();
+  if (resume) {
+    spdlog::info("paper: resuming in {}: {} of {} runs already complete", out.string(), kept, specs.size());
+  }
   spdlog::info("paper: {} conditions, {} runs, {} job(s), output in {}", scenarios.size(), specs.size(), jobs,
                out.string());
   Progress progress("paper", vm.count("quiet") > 0);
@@ -121,15 +160,22 @@ int paper_command(const std::vector<std::string>& args) {
   eo.jobs = jobs;
   eo.write_run_files = false;
   eo.stop = &install_interrupt_handler();
-  eo.on_run_done = [&](std::size_t done, std::size_t total) { progress.update(done, total); };
-  const std::vector<RunRecord> records = execute(scenarios, specs, eo);
+  eo.on_record = [&](const RunRecord& r) {
+    journal.save(scenarios[r.spec.scenario].name, r.spec.index,
+                 run_fingerprint(scenarios[r.spec.scenario], r.spec.seed), r.result);
+  };
+  eo.on_run_done = [&](std::size_t done, std::size_t) { progress.update(kept + done, specs.size()); };
+  std::vector<RunRecord> fresh = execute(scenarios, todo, eo);
+  for (std::size_t j = 0; j < fresh.size(); ++j) records[todo_at[j]] = std::move(fresh[j]);
   if (eo.stop->load()) {
     const auto complete = static_cast<std::size_t>(
         std::count_if(records.begin(), records.end(), [](const RunRecord& r) { return r.complete; }));
-    std::cerr << "waggle paper: " << interrupted_message(complete, records.size(),
-                                                           output->staging()
-                                                               ? "the old results in " + out.string() + " are untouched"
-                                                               : "nothing was written") << "\n";
+    std::cerr << "waggle paper: "
+              << interrupted_message(complete, records.size(),
+                                     output && output->staging()
+                                         ? "the old results in " + out.string() + " are untouched"
+                                         : "the same command resumes the rest")
+              << "\n";
     return kInterruptedExit;
   }
 
@@ -139,7 +185,10 @@ int paper_command(const std::vector<std::string>& args) {
   // The report is built from the files just written, as --report-only does.
   std::optional<std::string> plot_error;
   const std::string report = write_paper_report(dir, command, plot_error);
-  output->commit();
+  // runs.csv holds every run's numbers now; the journal has served.
+  std::error_code ec;
+  fs::remove_all(journal.dir(), ec);
+  if (output) output->commit();
   if (plot_error) spdlog::warn("{}", *plot_error);
   std::cout << report;
   return 0;

@@ -90,6 +90,7 @@ std::vector<RunRecord> execute(const std::vector<Scenario>& scenarios, const std
           RunResult r = run_spec(scenarios[specs[k].scenario], specs[k], options.write_run_files, options.stop);
           std::lock_guard<std::mutex> lock(mu);
           records[k] = RunRecord{specs[k], std::move(r), true};
+          if (options.on_record) options.on_record(records[k]);
           ++done;
           if (options.on_run_done) options.on_run_done(done, specs.size());
         } catch (const RunAbandoned&) {

@@ -39,6 +39,9 @@ struct ExecuteOptions {
   // Called on the calling thread's behalf after each run, serialised (never
   // concurrently): (runs done, runs total). Used for progress lines.
   std::function<void(std::size_t, std::size_t)> on_run_done;
+  // Called the same way, before on_run_done, with each finished run's record
+  // (for a journal of finished runs). An exception it throws fails execute().
+  std::function<void(const RunRecord&)> on_record;
   // Write per-run series.csv, timing.json and summary.json into spec.dir.
   bool write_run_files = true;
   // An interrupt: when it turns true, runs not started are skipped and runs in

@@ -296,6 +296,49 @@ TEST_F(Input, InterruptAbandonsRunsInFlightAndRemovesPartialFiles) {
   EXPECT_FALSE(fs::exists(out / "table.md")) << "tables of an interrupted command";
 }
 
+// An interrupted `waggle paper` keeps a journal of its finished runs; the same
+// command run again makes only the rest, and its tables equal those of a run
+// that was never interrupted.
+TEST_F(Input, InterruptedPaperResumesToTheSameTables) {
+  const std::string args =
+      "paper --suite tests/cli/small_suite.ini --runs 40 --ticks 300 --set robots.count=16 --jobs 1 --quiet";
+  const fs::path whole = dir_ / "whole", part = dir_ / "part";
+  ASSERT_EQ(waggle(args + " --out " + q(whole)).code, 0);
+
+  const pid_t pid = spawn(args + " --out " + q(part), dir_ / "err");
+  ASSERT_GT(pid, 0);
+  const auto journalled = [&] {
+    std::error_code ec;
+    if (!fs::is_directory(part / ".runs", ec)) return std::size_t{0};
+    std::size_t n = 0;
+    for (const auto& e : fs::directory_iterator(part / ".runs", ec)) n += e.path().extension() == ".run";
+    return n;
+  };
+  ASSERT_TRUE(wait_for([&] { return journalled() >= 3; }, 60)) << slurp(dir_ / "err");
+  ASSERT_EQ(::kill(pid, SIGINT), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), waggle::cli::kInterruptedExit) << "the 80 runs ended before the interrupt";
+  EXPECT_THAT(slurp(dir_ / "err"), HasSubstr("the same command resumes the rest"));
+  EXPECT_FALSE(fs::exists(part / "runs.csv"));
+  const std::size_t kept = journalled();
+  ASSERT_GE(kept, 3u);
+  ASSERT_LT(kept, 80u);
+
+  const Result again = waggle("paper --suite tests/cli/small_suite.ini --runs 40 --ticks 300 --set robots.count=16 "
+                              "--jobs 2 --out " + q(part));
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_THAT(again.err, HasSubstr("resuming in"));
+  EXPECT_THAT(again.err, HasSubstr(std::to_string(kept) + " of 80 runs already complete"));
+  for (const char* f : {"runs.csv", "blocks_over_time.csv", "table3.csv", "conditions.csv"}) {
+    EXPECT_EQ(slurp(part / f), slurp(whole / f)) << f;
+  }
+  EXPECT_FALSE(fs::exists(part / ".runs")) << "the journal is removed once the tables are written";
+  // A finished folder is not resumed: a second run needs --force.
+  EXPECT_EQ(waggle(args + " --out " + q(part)).code, 2);
+}
+
 TEST(Interrupt, SecondSignalEndsTheProcessAtOnce) {
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);
