@@ -230,6 +230,9 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
   std::optional<Reading> fixed_reading;
   if (!reading.empty()) fixed_reading = load_reading(resolve_reading(reading, path));
   std::map<std::string, Reading> point_readings;  // by the variable's value
+  // Each base file (and its chain) is read once: every point of a sweep
+  // usually shares one, and the files do not change while the sweep loads.
+  std::map<std::string, Scenario> bases;  // by path
 
   std::set<std::string> used;
   for (std::size_t p = 0; p < combos.size(); ++p) {
@@ -272,7 +275,9 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
       if (!fs::exists(point_base, ec)) {
         throw ScenarioError(path + ":" + std::to_string(base_line) + ": no such base file '" + point_base + "'");
       }
-      s = load_scenario(point_base);
+      auto it = bases.find(point_base);
+      if (it == bases.end()) it = bases.emplace(point_base, load_scenario(point_base)).first;
+      s = it->second;
     }
     for (const IniEntry& e : body) {
       const std::string where = path + ":" + std::to_string(e.line);
