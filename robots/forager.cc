@@ -42,6 +42,7 @@ Forager::Forager(int id, const ForagerParams& params, const ForagerContext& ctx,
 }
 
 void Forager::tick(std::int64_t tick) {
+  avoided_ = false;
   perceive();
   communicate();
   act(tick);
@@ -169,6 +170,7 @@ void Forager::move_along_heading(double speed_mps) {
     ay -= dy / d;
     obstacle = true;
   });
+  avoided_ = obstacle;
   const bool slide = obstacle && carrying_ != 0 && params_.carry_avoidance == CarryAvoidance::kSlide;
   if (obstacle) {
     const double an = std::hypot(ax, ay);

@@ -130,6 +130,9 @@ class Forager {
   ForagerState state() const { return state_; }
   std::uint8_t carrying() const { return carrying_; }
   int target_cell() const { return target_; }
+  // True when this tick's move met an obstacle (a wall or a robot ahead within
+  // sensing range) and avoidance changed the heading. Read by probes only.
+  bool avoided() const { return avoided_; }
   std::uint64_t inaccuracies() const { return inaccuracies_; }
   std::uint64_t delivered() const { return delivered_; }
   const CommCounters& comm() const { return comm_; }
@@ -162,6 +165,7 @@ class Forager {
   int crw_seen_ = -1;      // crw: nearest block cell seen this tick
   // kOnEntry: the previous tick's line of sight (empty before the first tick).
   int los_x0_ = 1, los_x1_ = 0, los_y0_ = 1, los_y1_ = 0;
+  bool avoided_ = false;   // this tick's move avoided something (avoided())
   int slide_side_ = 1;     // kSlide head-on: +1 moves along the escape direction turned +90 deg, -1 along -90 deg
   std::uint64_t inaccuracies_ = 0;
   std::uint64_t delivered_ = 0;

@@ -44,11 +44,13 @@ std::vector<RunSpec> plan_runs(const std::vector<Scenario>& scenarios, const fs:
 
 namespace {
 
-RunResult run_spec(const Scenario& s, const RunSpec& spec, bool write_files, const std::atomic<bool>* stop) {
+RunResult run_spec(const Scenario& s, const RunSpec& spec, bool write_files, const std::atomic<bool>* stop,
+                   double crowd_radius_m) {
   ModelConfig cfg = s.model;
   cfg.run.seed = spec.seed;
   RunOptions opts;
   opts.stop = stop;
+  opts.crowd_radius_m = crowd_radius_m;
   if (!spec.dir.empty() && write_files) {
     if (!s.pcap_path.empty()) opts.pcap_path = (fs::path(spec.dir) / s.pcap_path).string();
     if (!s.trace_path.empty()) opts.trace_path = (fs::path(spec.dir) / s.trace_path).string();
@@ -87,7 +89,8 @@ std::vector<RunRecord> execute(const std::vector<Scenario>& scenarios, const std
         if (failed.load()) return;
         if (options.stop != nullptr && options.stop->load()) return;
         try {
-          RunResult r = run_spec(scenarios[specs[k].scenario], specs[k], options.write_run_files, options.stop);
+          RunResult r = run_spec(scenarios[specs[k].scenario], specs[k], options.write_run_files, options.stop,
+                                 options.crowd_radius_m);
           std::lock_guard<std::mutex> lock(mu);
           records[k] = RunRecord{specs[k], std::move(r), true};
           if (options.on_record) options.on_record(records[k]);

@@ -49,6 +49,8 @@ struct ExecuteOptions {
   // their files. execute() then returns normally with those records
   // incomplete.
   const std::atomic<bool>* stop = nullptr;
+  // > 0: every run carries the crowd probe with this radius (RunResult::crowd).
+  double crowd_radius_m = 0.0;
 };
 
 // Every run of every scenario, in (scenario, index) order, outputs under

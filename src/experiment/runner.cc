@@ -137,6 +137,10 @@ class Run {
       if (!o.pcap_path.empty()) medium_->open_pcap(o.pcap_path);
       if (!o.trace_path.empty()) medium_->open_trace(o.trace_path);
     }
+    if (o.crowd_radius_m > 0.0) {
+      if (c.run.mode != TickMode::kSync) throw std::invalid_argument("run.mode: the crowd probe needs sync mode");
+      crowd_.emplace(o.crowd_radius_m, arena_.grid());
+    }
     core::Rng start(c.run.seed, "world.robots");
     swarm_.place_random(start, c.robots.start_x0_m, c.robots.start_x1_m, c.robots.start_y0_m, c.robots.start_y1_m);
     robots::ForagerContext ctx;
@@ -190,6 +194,7 @@ class Run {
     result_.events_executed = sim_.executed();
     result_.robot_ticks = robot_ticks_;
     result_.hash = hash();
+    if (crowd_) result_.crowd = crowd_->rows();
     return result_;
   }
 
@@ -210,6 +215,7 @@ class Run {
     }
     for (robots::Forager& f : foragers_) f.tick(k);
     robot_ticks_ += foragers_.size();
+    if (crowd_) crowd_->on_tick(foragers_, swarm_);
     if (tick_index_ < config_.run.ticks) {
       Run* self = this;
       sim_.schedule_at(core::Time::ticks(tick_index_, tick_), core::EventClass::kTick, [self] { self->sync_tick(); });
@@ -275,6 +281,7 @@ class Run {
     prev_delivered_ = delivered;
     prev_lost_ = lost;
     result_.series.push_back(row);
+    if (crowd_) crowd_->on_sample(end_tick, medium_ ? &medium_->counters() : nullptr);
     if (options_.progress) options_.progress(end_tick, config_.run.ticks);
   }
 
@@ -313,6 +320,7 @@ class Run {
   std::optional<robots::CommPolicy> policy_;
   std::unique_ptr<net::Medium> medium_;
   std::vector<robots::Forager> foragers_;
+  std::optional<CrowdProbe> crowd_;
   std::int64_t tick_index_ = 0;
   bool abandoned_ = false;
   std::uint64_t robot_ticks_ = 0;

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "experiment/config.h"
+#include "experiment/crowd.h"
 #include "net/medium.h"
 #include "robots/comm_policy.h"
 
@@ -36,6 +37,9 @@ struct RunOptions {
   // When set and true (an interrupt), the run stops at its next tick and
   // run_once throws RunAbandoned; its partial trace and pcap files are removed.
   const std::atomic<bool>* stop = nullptr;
+  // > 0: run the crowd probe (experiment/crowd.h) with this radius (m) and
+  // fill RunResult::crowd. Sync mode only. Results are unchanged by it.
+  double crowd_radius_m = 0.0;
 };
 
 // A run stopped through RunOptions::stop before its last tick.
@@ -75,6 +79,9 @@ struct RunResult {
   // FNV-1a over B, I, every series row and the counters: equal for equal
   // outcomes, for determinism tests. Excludes wall time.
   std::uint64_t hash = 0;
+  // One row per sampled interval when RunOptions::crowd_radius_m > 0 (not
+  // part of the hash).
+  std::vector<CrowdRow> crowd;
 };
 
 // What the world and radio constructors would refuse, checked without

@@ -141,6 +141,31 @@ TEST_F(Cli, UnwritableOutputIsAClearError) {
   EXPECT_THAT(r.err, HasSubstr("afile"));
 }
 
+TEST_F(Cli, CrowdWritesItsTablesAndRefusesBadInput) {
+  const std::string sc = write("small.ini", small_scenario(std::string(WAGGLE_SOURCE_DIR) + "/scenarios/base.ini"));
+  const fs::path out = dir_ / "crowd";
+  const Result r = waggle("crowd " + q(sc) + " scenarios/silent.ini --runs 2 --ticks 600 --set robots.count=16 "
+                          "--every 200 --quiet --out " + q(out));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("| small | 2 |"));
+  EXPECT_THAT(r.out, HasSubstr("| silent | 2 |"));
+  EXPECT_EQ(slurp(out / "crowd.md"), r.out);
+  const std::string csv = slurp(out / "crowd.csv");
+  EXPECT_THAT(csv, HasSubstr("condition,tick,runs,target_crowd_mean,"));
+  EXPECT_THAT(csv, HasSubstr("\nsmall,all,2,"));
+  EXPECT_THAT(csv, HasSubstr("\nsmall,600,2,"));
+  EXPECT_TRUE(fs::exists(out / ".waggle-output"));
+  for (const char* bad : {"--radius 0", "--radius -1", "--radius nan", "--every 0"}) {
+    const Result b = waggle("crowd " + q(sc) + " " + bad + " --out " + q(dir_ / "bad"));
+    EXPECT_EQ(b.code, 2) << bad;
+    EXPECT_FALSE(fs::exists(dir_ / "bad")) << bad;
+  }
+  const Result async = waggle("crowd " + q(sc) + " --set run.mode=async --out " + q(dir_ / "bad"));
+  EXPECT_EQ(async.code, 2);
+  EXPECT_THAT(async.err, HasSubstr("sync mode"));
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
+}
+
 TEST_F(Cli, PaperReportRegeneratesIdenticallyFromItsFiles) {
   const fs::path out = dir_ / "paper";
   const Result r = waggle("paper --suite tests/cli/small_suite.ini --runs 3 --ticks 300 --set robots.count=16 "
