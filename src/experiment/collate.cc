@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -57,14 +56,6 @@ std::string points_csv(const Sweep& sw) {
 
 namespace {
 
-std::string slurp(const fs::path& p, bool& ok) {
-  std::ifstream in(p, std::ios::binary);
-  ok = static_cast<bool>(in);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // The text of a top-level field `"key": value` of our own summary.json.
 std::optional<std::string> json_field(const std::string& text, const std::string& key) {
   const std::string needle = "\n  \"" + key + "\": ";
@@ -85,9 +76,10 @@ struct RunValues {
 };
 
 std::optional<RunValues> read_run(const fs::path& dir, const ManifestRow& row) {
-  bool ok = false;
-  const std::string text = slurp(dir / "runs" / row.run_id / "summary.json", ok);
-  if (!ok || text.size() < 3 || text.compare(text.size() - 2, 2, "}\n") != 0) return std::nullopt;
+  const std::optional<std::string> file = read_file(dir / "runs" / row.run_id / "summary.json");
+  if (!file) return std::nullopt;
+  const std::string& text = *file;
+  if (text.size() < 3 || text.compare(text.size() - 2, 2, "}\n") != 0) return std::nullopt;
   const auto fp = json_field(text, "fingerprint");
   const auto b = json_field(text, "blocks");
   const auto i = json_field(text, "inaccuracies");

@@ -1,8 +1,8 @@
 #include "experiment/journal.h"
 
+#include <array>
 #include <charconv>
 #include <cstdint>
-#include <fstream>
 #include <sstream>
 #include <system_error>
 #include <vector>
@@ -28,23 +28,27 @@ std::string hex(std::uint64_t v) {
   return std::string(buf, end);
 }
 
-// The fields of each counter struct, in declaration order.
-std::vector<std::uint64_t*> fields(robots::CommCounters& c) {
-  return {&c.sent,     &c.refused_same_slot, &c.nothing_to_send, &c.received,           &c.discarded_receive,
-          &c.integrated, &c.rejected_stale,  &c.rejected_malformed, &c.rejected_min_tau, &c.rejected_state};
+// The fields of each counter struct, in declaration order (pointers to const
+// fields for a const struct, so encoding reads in place).
+template <class C>  // robots::CommCounters, const or not
+auto comm_fields(C& c) -> std::array<decltype(&c.sent), 10> {
+  return {&c.sent,       &c.refused_same_slot, &c.nothing_to_send,    &c.received,         &c.discarded_receive,
+          &c.integrated, &c.rejected_stale,    &c.rejected_malformed, &c.rejected_min_tau, &c.rejected_state};
 }
-std::vector<std::uint64_t*> fields(net::MediumCounters& c) {
+template <class M>  // net::MediumCounters
+auto medium_fields(M& c) -> std::array<decltype(&c.sent), 10> {
   return {&c.sent, &c.refused_same_slot, &c.offered,    &c.out_of_range, &c.delivered,
           &c.lost, &c.corrupted,         &c.duplicated, &c.collided,     &c.in_flight};
 }
-std::vector<std::uint64_t*> fields(IntervalRow& r) {
+template <class R>  // IntervalRow
+auto row_fields(R& r) -> std::array<decltype(&r.cum_blocks), 13> {
   return {&r.cum_blocks, &r.int_blocks, &r.cum_inaccuracies, &r.int_inaccuracies, &r.sent,
           &r.nothing_to_send, &r.delivered, &r.lost, &r.discarded_receive, &r.integrated,
           &r.rejected_stale, &r.rejected_malformed, &r.rejected_min_tau};
 }
-template <class T>
-void put(std::ostringstream& os, T& counters) {
-  for (const std::uint64_t* f : fields(counters)) os << ' ' << *f;
+template <class Fields>
+void put(std::ostringstream& os, const Fields& fs) {
+  for (const std::uint64_t* f : fs) os << ' ' << *f;
 }
 
 // Reads whitespace-separated tokens of one line at a time; any failure marks
@@ -113,23 +117,22 @@ bool plain_label(std::string_view s) {
 
 }  // namespace
 
-std::string encode_run(const RunResult& r0, std::string_view fingerprint) {
-  RunResult r = r0;  // fields() hands out pointers
+std::string encode_run(const RunResult& r, std::string_view fingerprint) {
   std::ostringstream os;
   os << kMagic << '\n';
   os << "fingerprint " << fingerprint << '\n';
   os << "result " << r.blocks << ' ' << r.inaccuracies << ' ' << number(r.performance) << ' ' << r.events_executed
      << ' ' << r.robot_ticks << ' ' << number(r.wall_seconds) << ' ' << hex(r.hash) << '\n';
   os << "comm";
-  put(os, r.comm);
+  put(os, comm_fields(r.comm));
   os << "\nmedium";
-  put(os, r.medium);
+  put(os, medium_fields(r.medium));
   os << ' ' << r.medium.lost_by_stage.size() << '\n';
   for (const auto& [label, lost] : r.medium.lost_by_stage) os << "stage " << label << ' ' << lost << '\n';
   os << "series " << r.series.size() << '\n';
-  for (IntervalRow& row : r.series) {
+  for (const IntervalRow& row : r.series) {
     os << "row " << row.tick;
-    put(os, row);
+    put(os, row_fields(row));
     os << '\n';
   }
   os << "end\n";
@@ -153,10 +156,10 @@ std::optional<RunResult> decode_run(std::string_view text, std::string_view fing
   r.hash = in.integer<std::uint64_t>(16);
   in.end_of_line();
   if (!in.line("comm")) return std::nullopt;
-  for (std::uint64_t* f : fields(r.comm)) *f = in.integer<std::uint64_t>();
+  for (std::uint64_t* f : comm_fields(r.comm)) *f = in.integer<std::uint64_t>();
   in.end_of_line();
   if (!in.line("medium")) return std::nullopt;
-  for (std::uint64_t* f : fields(r.medium)) *f = in.integer<std::uint64_t>();
+  for (std::uint64_t* f : medium_fields(r.medium)) *f = in.integer<std::uint64_t>();
   const auto stages = in.integer<std::uint32_t>();
   in.end_of_line();
   if (!in.ok() || stages > 256) return std::nullopt;
@@ -176,7 +179,7 @@ std::optional<RunResult> decode_run(std::string_view text, std::string_view fing
   for (IntervalRow& row : r.series) {
     if (!in.line("row")) return std::nullopt;
     row.tick = in.integer<std::int64_t>();
-    for (std::uint64_t* f : fields(row)) *f = in.integer<std::uint64_t>();
+    for (std::uint64_t* f : row_fields(row)) *f = in.integer<std::uint64_t>();
     in.end_of_line();
     if (!in.ok()) return std::nullopt;
   }
@@ -203,11 +206,9 @@ void RunJournal::save(const std::string& condition, int index, std::string_view 
 
 std::optional<RunResult> RunJournal::load(const std::string& condition, int index,
                                           std::string_view fingerprint) const {
-  std::ifstream in(file(condition, index), std::ios::binary);
-  if (!in) return std::nullopt;
-  std::ostringstream text;
-  text << in.rdbuf();
-  return decode_run(text.str(), fingerprint);
+  const std::optional<std::string> text = read_file(file(condition, index));
+  if (!text) return std::nullopt;
+  return decode_run(*text, fingerprint);
 }
 
 }  // namespace waggle::experiment

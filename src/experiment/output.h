@@ -26,6 +26,9 @@ struct OutputError : std::runtime_error {
 // Creates parent folders.
 void write_file_atomic(const std::filesystem::path& path, std::string_view content);
 
+// The whole content of the file at `path`, or nullopt when it cannot be opened.
+std::optional<std::string> read_file(const std::filesystem::path& path);
+
 // "<host>.<pid>.<random hex>": a name part no other process, here or on
 // another host sharing the file system, is using.
 std::string unique_name_part();
