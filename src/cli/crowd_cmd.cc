@@ -3,7 +3,6 @@
 // most-targeted cell, blocked robots, the time a loaded robot takes to get out,
 // and what the radio carries.
 
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -62,14 +61,12 @@ std::string cell(const core::Summary& s, int digits) {
   return buf;
 }
 
-int digits_of(int k) { return k >= 2 && k <= 4 ? 3 : (k == 5 ? 1 : 2); }
-
 std::string crowd_csv(const std::vector<ConditionCrowd>& conds) {
   std::ostringstream os;
   os << "condition,tick,runs";
   for (int k = 0; k < kCrowdMeasures; ++k) {
-    os << ',' << kCrowdMeasureNames[k] << "_mean," << kCrowdMeasureNames[k] << "_ci_low," << kCrowdMeasureNames[k]
-       << "_ci_high";
+    const char* name = kCrowdMeasureTable[k].name;
+    os << ',' << name << "_mean," << name << "_ci_low," << name << "_ci_high";
   }
   os << '\n';
   const auto row = [&](const std::string& name, const std::string& tick, const std::vector<CrowdRow>& per_run) {
@@ -104,7 +101,7 @@ std::string crowd_markdown(const std::vector<ConditionCrowd>& conds, const std::
   md << "# Crowding\n\nMade by `" << command << "` (this file and crowd.csv beside it). Means over runs with 95% "
      << "Student-t intervals; r = " << r << ". See `waggle crowd --help` for what each measure counts.\n\n";
   md << "## Whole runs\n\n| condition | runs";
-  for (int k = 0; k < kCrowdMeasures; ++k) md << " | " << kCrowdMeasureHeadings[k];
+  for (int k = 0; k < kCrowdMeasures; ++k) md << " | " << kCrowdMeasureTable[k].heading;
   md << " |\n|---|---";
   for (int k = 0; k < kCrowdMeasures; ++k) md << "|---";
   md << "|\n";
@@ -112,12 +109,13 @@ std::string crowd_markdown(const std::vector<ConditionCrowd>& conds, const std::
     std::vector<CrowdRow> sums;
     for (const auto& rows : c.runs) sums.push_back(whole(rows));
     md << "| " << c.name << " | " << sums.size();
-    for (int k = 0; k < kCrowdMeasures; ++k) md << " | " << cell(over_runs(sums, k), digits_of(k));
+    for (int k = 0; k < kCrowdMeasures; ++k) md << " | " << cell(over_runs(sums, k), kCrowdMeasureTable[k].digits);
     md << " |\n";
   }
   md << "\n## Over time\n\nOne row per " << every << " ticks: the interval ending at that tick.\n";
-  for (const int k : {0, 3, 5, 6}) {
-    md << "\n### " << kCrowdMeasureHeadings[k] << "\n\n| tick";
+  for (int k = 0; k < kCrowdMeasures; ++k) {
+    if (!kCrowdMeasureTable[k].over_time) continue;
+    md << "\n### " << kCrowdMeasureTable[k].heading << "\n\n| tick";
     for (const ConditionCrowd& c : conds) md << " | " << c.name;
     md << " |\n|---";
     for (std::size_t j = 0; j < conds.size(); ++j) md << "|---";
@@ -132,7 +130,7 @@ std::string crowd_markdown(const std::vector<ConditionCrowd>& conds, const std::
         for (const auto& rows : c.runs) {
           if (i < rows.size()) at.push_back(rows[i]);
         }
-        md << " | " << cell(over_runs(at, k), digits_of(k));
+        md << " | " << cell(over_runs(at, k), kCrowdMeasureTable[k].digits);
       }
       md << " |\n";
     }
@@ -205,19 +203,10 @@ int crowd_command(const std::vector<std::string>& args) {
   std::vector<Override> overrides;
   std::string command = "waggle crowd";
   for (const std::string& f : vm["scenario"].as<std::vector<std::string>>()) command += " " + f;
-  for (const auto& [option, key] : {std::pair{"seed", "run.seed"}, {"runs", "run.runs"}, {"ticks", "run.ticks"}}) {
-    if (!vm.count(option)) continue;
-    const std::string value = trim(vm[option].as<std::string>());
-    add_shorthand(overrides, std::string("--") + option, key, value);
-    command += std::string(" --") + option + " " + value;
-  }
-  const std::string reading = vm.count("reading") ? trim(vm["reading"].as<std::string>()) : "";
-  if (!reading.empty()) command += " --reading " + reading;
-  for (const std::string& s : sets) command += " --set " + s;
+  const std::string reading = take_run_options(vm, {"seed", "runs", "ticks"}, sets, overrides, command);
   if (!vm["radius"].defaulted()) command += " --radius " + csv_number(radius);
   if (!vm["every"].defaulted()) command += " --every " + std::to_string(every);
   command += " --out " + vm["out"].as<std::string>();
-  overrides.insert(overrides.end(), sets.begin(), sets.end());
   const std::uint64_t memory_limit =
       vm.count("max-memory") ? parse_memory_limit(vm["max-memory"].as<std::string>()) : default_memory_limit();
   const std::vector<Scenario> scenarios =
@@ -250,8 +239,7 @@ int crowd_command(const std::vector<std::string>& args) {
   eo.on_run_done = [&](std::size_t done, std::size_t total) { progress.update(done, total); };
   const std::vector<RunRecord> records = execute(scenarios, specs, eo);
   if (eo.stop->load()) {
-    const auto complete = static_cast<std::size_t>(
-        std::count_if(records.begin(), records.end(), [](const RunRecord& r) { return r.complete; }));
+    const std::size_t complete = complete_runs(records);
     std::cerr << "waggle crowd: "
               << interrupted_message(complete, records.size(),
                                      output->staging() ? "the old results in " + out.string() + " are untouched"

@@ -1,7 +1,6 @@
 // waggle paper: the paper's experiment (Table 3) reproduced side by side with
 // the published table, with figures, in results/paper/ by default.
 
-#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <optional>
@@ -73,16 +72,7 @@ int paper_command(const std::vector<std::string>& args) {
   if (jobs < 1 || jobs > 1024) throw UsageError("--jobs must be in 1..1024");
   std::vector<Override> overrides;
   std::string command = "waggle paper";
-  for (const auto& [option, key] : {std::pair{"runs", "run.runs"}, {"ticks", "run.ticks"}, {"seed", "run.seed"}}) {
-    if (!vm.count(option)) continue;
-    const std::string value = trim(vm[option].as<std::string>());
-    add_shorthand(overrides, std::string("--") + option, key, value);
-    command += std::string(" --") + option + " " + value;
-  }
-  const std::string reading = vm.count("reading") ? trim(vm["reading"].as<std::string>()) : "";
-  if (!reading.empty()) command += " --reading " + reading;
-  for (const std::string& s : sets) command += " --set " + s;
-  overrides.insert(overrides.end(), sets.begin(), sets.end());
+  const std::string reading = take_run_options(vm, {"runs", "ticks", "seed"}, sets, overrides, command);
   const std::uint64_t memory_limit =
       vm.count("max-memory") ? parse_memory_limit(vm["max-memory"].as<std::string>()) : default_memory_limit();
   const std::vector<Scenario> scenarios = load_scenarios({vm["suite"].as<std::string>()}, overrides, reading);
@@ -136,12 +126,10 @@ int paper_command(const std::vector<std::string>& args) {
   std::vector<RunRecord> records(specs.size());
   std::vector<RunSpec> todo;
   std::vector<std::size_t> todo_at;  // where each of `todo` goes in `records`
-  std::vector<std::string> fingerprints(specs.size());
   for (std::size_t k = 0; k < specs.size(); ++k) {
     const Scenario& sc = scenarios[specs[k].scenario];
-    fingerprints[k] = run_fingerprint(sc, specs[k].seed);
     records[k].spec = specs[k];
-    if (auto kept = journal.load(sc.name, specs[k].index, fingerprints[k])) {
+    if (auto kept = journal.load(sc.name, specs[k].index, run_fingerprint(sc, specs[k].seed))) {
       records[k].result = std::move(*kept);
       records[k].complete = true;
     } else {
@@ -168,8 +156,7 @@ int paper_command(const std::vector<std::string>& args) {
   std::vector<RunRecord> fresh = execute(scenarios, todo, eo);
   for (std::size_t j = 0; j < fresh.size(); ++j) records[todo_at[j]] = std::move(fresh[j]);
   if (eo.stop->load()) {
-    const auto complete = static_cast<std::size_t>(
-        std::count_if(records.begin(), records.end(), [](const RunRecord& r) { return r.complete; }));
+    const std::size_t complete = complete_runs(records);
     std::cerr << "waggle paper: "
               << interrupted_message(complete, records.size(),
                                      output && output->staging()

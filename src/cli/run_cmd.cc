@@ -1,7 +1,6 @@
 // waggle run SCENARIO... : replications of one or more scenarios, with
 // per-run outputs and per-condition statistics.
 
-#include <algorithm>
 #include <iostream>
 #include <optional>
 
@@ -106,8 +105,7 @@ int run_command(const std::vector<std::string>& args) {
   eo.on_run_done = [&](std::size_t done, std::size_t total) { progress.update(done, total); };
   const std::vector<RunRecord> records = execute(scenarios, specs, eo);
   if (eo.stop->load()) {
-    const auto complete = static_cast<std::size_t>(
-        std::count_if(records.begin(), records.end(), [](const RunRecord& r) { return r.complete; }));
+    const std::size_t complete = complete_runs(records);
     std::cerr << "waggle run: "
               << interrupted_message(complete, records.size(),
                                      output->staging()

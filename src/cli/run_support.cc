@@ -63,6 +63,22 @@ void add_shorthand(std::vector<experiment::Override>& out, const std::string& op
   out.emplace_back(key + "=" + value, option);
 }
 
+std::string take_run_options(const boost::program_options::variables_map& vm,
+                             std::initializer_list<const char*> options, const std::vector<std::string>& sets,
+                             std::vector<experiment::Override>& overrides, std::string& command) {
+  for (const std::string option : options) {
+    if (!vm.count(option)) continue;
+    const std::string value = experiment::trim(vm[option].as<std::string>());
+    add_shorthand(overrides, "--" + option, "run." + option, value);
+    command += " --" + option + " " + value;
+  }
+  const std::string reading = vm.count("reading") ? experiment::trim(vm["reading"].as<std::string>()) : "";
+  if (!reading.empty()) command += " --reading " + reading;
+  for (const std::string& s : sets) command += " --set " + s;
+  overrides.insert(overrides.end(), sets.begin(), sets.end());
+  return reading;
+}
+
 std::uint64_t parse_memory_limit(const std::string& text) {
   const std::string t = experiment::trim(text);
   if (t == "none") return std::numeric_limits<std::uint64_t>::max();

@@ -5,8 +5,11 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <initializer_list>
 #include <string>
 #include <vector>
+
+#include <boost/program_options/variables_map.hpp>
 
 #include "experiment/scenario.h"
 
@@ -28,6 +31,15 @@ std::vector<experiment::Scenario> load_scenarios(const std::vector<std::string>&
 // value is reported as that option's (`--seed -1` is refused like `seed = -1`).
 void add_shorthand(std::vector<experiment::Override>& out, const std::string& option, const std::string& key,
                    const std::string& value);
+
+// For a command that records its own command line (paper, crowd): the
+// shorthands in `options` that were given (each of "runs", "ticks", "seed",
+// for run.runs, run.ticks, run.seed), then --reading, then every --set, each
+// added to `overrides` and, as typed, to `command`. Returns the reading ("" =
+// none).
+std::string take_run_options(const boost::program_options::variables_map& vm,
+                             std::initializer_list<const char*> options, const std::vector<std::string>& sets,
+                             std::vector<experiment::Override>& overrides, std::string& command);
 
 // --max-memory: "8G", "512M", "64k", "1.5G" (powers of 1024), or "none". The
 // default is 80% of the machine's physical memory.

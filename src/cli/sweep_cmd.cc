@@ -272,8 +272,7 @@ int sweep_command(const std::vector<std::string>& args) {
   eo.on_run_done = [&](std::size_t done, std::size_t total) { progress.update(done, total); };
   const std::vector<RunRecord> records = execute(scenarios, todo, eo);
   if (eo.stop->load()) {
-    const auto complete = static_cast<std::size_t>(
-        std::count_if(records.begin(), records.end(), [](const RunRecord& r) { return r.complete; }));
+    const std::size_t complete = complete_runs(records);
     std::cerr << "waggle sweep: "
               << interrupted_message(skipped + complete, mine.size(),
                                      "finished runs are kept under " + (dir / "runs").string() +

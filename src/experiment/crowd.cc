@@ -135,26 +135,15 @@ CrowdMeasures crowd_measures(const CrowdRow& r) {
                        ratio(r.offered, r.broadcasts)};
 }
 
-const char* const kCrowdMeasureNames[kCrowdMeasures] = {
-    "target_crowd", "target_robots", "blocked_share", "avoiding_share", "crowded_pickup_share",
-    "escape_ticks", "delivered_per_packet", "offered_per_packet"};
-const char* const kCrowdMeasureHeadings[kCrowdMeasures] = {
-    "robots within r of the most-targeted cell", "robots heading for it", "blocked share of moving ticks",
-    "avoiding share of moving ticks",
-    "pickups in a crowd", "ticks a loaded robot takes to leave r", "frames delivered per broadcast",
-    "receivers in range per broadcast"};
-
-double crowd_measure(const CrowdMeasures& m, int k) {
-  switch (k) {
-    case 0: return m.target_crowd;
-    case 1: return m.target_robots;
-    case 2: return m.blocked_share;
-    case 3: return m.avoiding_share;
-    case 4: return m.crowded_pickup_share;
-    case 5: return m.escape_ticks;
-    case 6: return m.delivered_per_packet;
-    default: return m.offered_per_packet;
-  }
-}
+const CrowdMeasureInfo kCrowdMeasureTable[kCrowdMeasures] = {
+    {"target_crowd", "robots within r of the most-targeted cell", 2, true, &CrowdMeasures::target_crowd},
+    {"target_robots", "robots heading for it", 2, false, &CrowdMeasures::target_robots},
+    {"blocked_share", "blocked share of moving ticks", 3, false, &CrowdMeasures::blocked_share},
+    {"avoiding_share", "avoiding share of moving ticks", 3, true, &CrowdMeasures::avoiding_share},
+    {"crowded_pickup_share", "pickups in a crowd", 3, false, &CrowdMeasures::crowded_pickup_share},
+    {"escape_ticks", "ticks a loaded robot takes to leave r", 1, true, &CrowdMeasures::escape_ticks},
+    {"delivered_per_packet", "frames delivered per broadcast", 2, true, &CrowdMeasures::delivered_per_packet},
+    {"offered_per_packet", "receivers in range per broadcast", 2, false, &CrowdMeasures::offered_per_packet},
+};
 
 }  // namespace waggle::experiment

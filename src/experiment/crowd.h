@@ -65,11 +65,19 @@ struct CrowdMeasures {
   double offered_per_packet;    // offered / broadcasts
 };
 CrowdMeasures crowd_measures(const CrowdRow& r);
+
+// Each measure once: its CSV column, its Markdown heading, the decimals it is
+// printed with, whether `waggle crowd` tabulates it over time, and its field.
+struct CrowdMeasureInfo {
+  const char* name;
+  const char* heading;
+  int digits;
+  bool over_time;
+  double CrowdMeasures::*field;
+};
 inline constexpr int kCrowdMeasures = 8;
-// Names (CSV columns) and Markdown headings of the measures, in struct order.
-extern const char* const kCrowdMeasureNames[kCrowdMeasures];
-extern const char* const kCrowdMeasureHeadings[kCrowdMeasures];
-double crowd_measure(const CrowdMeasures& m, int k);
+extern const CrowdMeasureInfo kCrowdMeasureTable[kCrowdMeasures];
+inline double crowd_measure(const CrowdMeasures& m, int k) { return m.*kCrowdMeasureTable[k].field; }
 
 inline constexpr int kCrowdOthers = 3;
 

@@ -1,5 +1,6 @@
 #include "experiment/replicate.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <exception>
@@ -109,6 +110,11 @@ std::vector<RunRecord> execute(const std::vector<Scenario>& scenarios, const std
   }
   if (first_error) std::rethrow_exception(first_error);
   return records;
+}
+
+std::size_t complete_runs(const std::vector<RunRecord>& records) {
+  return static_cast<std::size_t>(
+      std::count_if(records.begin(), records.end(), [](const RunRecord& r) { return r.complete; }));
 }
 
 ConditionStats condition_stats(const Scenario& s, const std::vector<const RunResult*>& runs) {

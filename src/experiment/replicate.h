@@ -63,6 +63,9 @@ std::vector<RunSpec> plan_runs(const std::vector<Scenario>& scenarios, const std
 std::vector<RunRecord> execute(const std::vector<Scenario>& scenarios, const std::vector<RunSpec>& specs,
                                const ExecuteOptions& options);
 
+// How many of `records` are complete (after an interrupt, fewer than all).
+std::size_t complete_runs(const std::vector<RunRecord>& records);
+
 struct ConditionStats {
   std::string name;
   std::string description;

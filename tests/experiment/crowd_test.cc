@@ -95,7 +95,7 @@ TEST(Crowd, MeasuresAreTheRatiosOfTheCounts) {
   EXPECT_DOUBLE_EQ(m.escape_ticks, 12.0);
   EXPECT_DOUBLE_EQ(m.delivered_per_packet, 3.5);
   EXPECT_DOUBLE_EQ(m.offered_per_packet, 4.0);
-  for (int k = 0; k < kCrowdMeasures; ++k) EXPECT_FALSE(std::isnan(crowd_measure(m, k))) << kCrowdMeasureNames[k];
+  for (int k = 0; k < kCrowdMeasures; ++k) EXPECT_FALSE(std::isnan(crowd_measure(m, k))) << kCrowdMeasureTable[k].name;
   EXPECT_TRUE(std::isnan(crowd_measures(CrowdRow{}).escape_ticks));
 }
 
