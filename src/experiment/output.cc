@@ -180,6 +180,15 @@ void check_replaceable(const fs::path& dir, const std::vector<std::string>& inpu
     throw OutputError("--force refuses '" + name + "': waggle did not make it (it has no " + kOutputMarker +
                       " file); remove it yourself or give another --out");
   }
+  // Results of another command put inside this folder (results/paper/spec
+  // inside results/paper) are not this command's to delete.
+  fs::recursive_directory_iterator it(dir, fs::directory_options::none, ec);
+  for (; !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+    if (it.depth() == 0 || it->path().filename() != kOutputMarker) continue;
+    throw OutputError("--force refuses '" + name + "': it holds other results, '" + it->path().parent_path().string() +
+                      "' (made by another waggle command); move them out or give another --out");
+  }
+  if (ec) throw OutputError("cannot read '" + name + "': " + ec.message());
 }
 
 void clear_output_dir(const fs::path& dir) {

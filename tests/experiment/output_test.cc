@@ -186,6 +186,27 @@ TEST_F(OutputFiles, OutputDirForceRefusesFolderWithoutMarker) {
   EXPECT_EQ(entries(), std::vector<std::string>{"out"}) << "no staging folder may be left";
 }
 
+TEST_F(OutputFiles, OutputDirForceRefusesFolderHoldingOtherResults) {
+  const fs::path out = dir_ / "paper";
+  OutputDir::open(out, false, {}).commit();
+  put(out / "runs.csv", "old");
+  OutputDir::open(out / "readings" / "spec", false, {}).commit();  // another command's output inside
+  put(out / "readings" / "spec" / "runs.csv", "spec");
+  try {
+    OutputDir::open(out, true, {});
+    FAIL() << "--force accepted a folder holding another command's results";
+  } catch (const OutputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("holds other results"));
+    EXPECT_THAT(e.what(), HasSubstr((out / "readings" / "spec").string()));
+  }
+  EXPECT_EQ(slurp(out / "readings" / "spec" / "runs.csv"), "spec");
+  EXPECT_EQ(entries(), std::vector<std::string>{"paper"}) << "no staging folder may be left";
+  // Without the inner results, the same folder is replaceable.
+  fs::remove_all(out / "readings");
+  OutputDir::open(out, true, {}).commit();
+  EXPECT_FALSE(fs::exists(out / "runs.csv"));
+}
+
 TEST_F(OutputFiles, OutputDirForceRefusesFolderHoldingInput) {
   const fs::path out = dir_ / "out";
   OutputDir::open(out, false, {}).commit();
