@@ -1,6 +1,7 @@
 # Blocks collected over time per condition: mean with a 95% band.
 set terminal pngcairo size 900,520 font ',10'
-set output 'blocks_over_time.png'
+if (!exists("outfile")) outfile = 'blocks_over_time.png'
+set output outfile
 set title 'Blocks collected over time (mean of runs, 95% band)'
 set xlabel 'tick'
 set ylabel 'cumulative blocks'

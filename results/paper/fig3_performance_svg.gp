@@ -1,6 +1,7 @@
 # Figure 3 of the paper: P = B / I per condition, mean of runs with 95% intervals.
 set terminal svg size 900,520 font ',10'
-set output 'fig3_performance.svg'
+if (!exists("outfile")) outfile = 'fig3_performance.svg'
+set output outfile
 set title 'Swarm performance P = B / I per condition (95% CI)'
 set ylabel 'P (log scale)'
 set logscale y

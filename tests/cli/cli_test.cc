@@ -187,6 +187,39 @@ TEST_F(Cli, PaperReportRegeneratesIdenticallyFromItsFiles) {
   EXPECT_EQ(waggle("paper --report-only --out " + q(dir_ / "nothing")).code, 2);
 }
 
+TEST_F(Cli, ClaimsTabulatesPaperFoldersAndRefusesWhatItCannotRead) {
+  const fs::path out = dir_ / "paper";
+  ASSERT_EQ(waggle("paper --suite tests/cli/small_suite.ini --runs 3 --ticks 300 --set robots.count=16 --quiet --out " +
+                   q(out))
+                .code,
+            0);
+  const Result r = waggle("claims " + q(out) + " again=" + q(out));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("# The paper's claims under each reading\n", 0), 0u);
+  EXPECT_THAT(r.out, HasSubstr("| paper (Table 3) | 50 per condition | holds (9/9) |"));
+  EXPECT_THAT(r.out, HasSubstr("| paper | 3 per condition |"));
+  EXPECT_THAT(r.out, HasSubstr("| again | 3 per condition |"));
+  // --out writes the same text; it replaces a file it wrote, never another.
+  const fs::path md = dir_ / "claims.md";
+  ASSERT_EQ(waggle("claims " + q(out) + " --out " + q(md)).code, 0);
+  EXPECT_THAT(slurp(md), HasSubstr("| paper | 3 per condition |"));
+  ASSERT_EQ(waggle("claims x=" + q(out) + " --out " + q(md)).code, 0);
+  EXPECT_THAT(slurp(md), HasSubstr("| x | 3 per condition |"));
+  const std::string mine = write("notes.md", "my notes\n");
+  const Result refused = waggle("claims " + q(out) + " --out " + q(mine));
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_THAT(refused.err, HasSubstr("not written by `waggle claims`"));
+  EXPECT_EQ(slurp(mine), "my notes\n");
+  // Folders it cannot read: missing, without runs.csv, an unfinished paper, twice the same name.
+  EXPECT_EQ(waggle("claims").code, 2);
+  EXPECT_THAT(waggle("claims " + q(dir_ / "none")).err, HasSubstr("is not a folder"));
+  fs::create_directories(dir_ / "empty");
+  EXPECT_THAT(waggle("claims " + q(dir_ / "empty")).err, HasSubstr("not a `waggle paper` result folder"));
+  fs::create_directories(dir_ / "running" / ".runs");
+  EXPECT_THAT(waggle("claims " + q(dir_ / "running")).err, HasSubstr("is not finished"));
+  EXPECT_THAT(waggle("claims " + q(out) + " " + q(out)).err, HasSubstr("two folders named 'paper'"));
+}
+
 // --- Output folders: what --force may replace, and outputs that are what they claim. ---
 
 // Runs `command` (shell words, `waggle` standing for the binary) in `cwd`,
