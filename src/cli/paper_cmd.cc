@@ -143,7 +143,7 @@ int paper_command(const std::vector<std::string>& args) {
   }
   spdlog::info("paper: {} conditions, {} runs, {} job(s), output in {}", scenarios.size(), specs.size(), jobs,
                out.string());
-  Progress progress("paper", vm.count("quiet") > 0);
+  Progress progress("paper", vm.count("quiet") > 0, kept);
   ExecuteOptions eo;
   eo.jobs = jobs;
   eo.write_run_files = false;

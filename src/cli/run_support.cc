@@ -164,10 +164,11 @@ void quiet_logs() {
   if (spdlog::get_level() < spdlog::level::warn) spdlog::set_level(spdlog::level::warn);
 }
 
-Progress::Progress(std::string what, bool quiet)
+Progress::Progress(std::string what, bool quiet, std::size_t already)
     : what_(std::move(what)),
       quiet_(quiet),
       tty_(::isatty(STDERR_FILENO) == 1),
+      already_(already),
       start_(std::chrono::steady_clock::now()),
       last_print_(start_) {}
 
@@ -175,7 +176,8 @@ void Progress::update(std::size_t done, std::size_t total) {
   if (quiet_) return;
   const auto now = std::chrono::steady_clock::now();
   const double elapsed = std::chrono::duration<double>(now - start_).count();
-  const double eta = done > 0 ? elapsed * static_cast<double>(total - done) / static_cast<double>(done) : 0.0;
+  const std::size_t made = done > already_ ? done - already_ : 0;  // by this process
+  const double eta = made > 0 ? elapsed * static_cast<double>(total - done) / static_cast<double>(made) : 0.0;
   const bool last = done == total;
   if (!tty_ && !last && now - last_print_ < std::chrono::seconds(10)) return;
   last_print_ = now;

@@ -54,13 +54,16 @@ void check_memory(const std::vector<experiment::Scenario>& scenarios, int jobs, 
 // every 10 s (and at the end) otherwise, nothing when quiet.
 class Progress {
  public:
-  Progress(std::string what, bool quiet);
+  // `already`: runs complete before this process started (a resumed paper),
+  // counted in `done` but not in the rate the ETA is estimated from.
+  Progress(std::string what, bool quiet, std::size_t already = 0);
   void update(std::size_t done, std::size_t total);
 
  private:
   std::string what_;
   bool quiet_;
   bool tty_;
+  std::size_t already_;
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_print_;
 };
