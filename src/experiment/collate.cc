@@ -84,11 +84,18 @@ std::optional<RunValues> read_run(const fs::path& dir, const ManifestRow& row) {
   const auto b = json_field(text, "blocks");
   const auto i = json_field(text, "inaccuracies");
   if (!fp || *fp != row.fingerprint || !b || !i) return std::nullopt;
+  // A summary whose numbers do not parse is damaged: incomplete, like a
+  // truncated one, so the sweep makes that run again.
   RunValues v;
-  v.blocks = std::strtoull(b->c_str(), nullptr, 10);
-  v.inaccuracies = std::strtoull(i->c_str(), nullptr, 10);
-  const auto dr = json_field(text, "delivery_ratio");
-  v.delivery_ratio = (!dr || *dr == "null") ? std::numeric_limits<double>::quiet_NaN() : std::strtod(dr->c_str(), nullptr);
+  try {
+    const std::string where = (dir / "runs" / row.run_id / "summary.json").string();
+    v.blocks = parse_uint_field(*b, where);
+    v.inaccuracies = parse_uint_field(*i, where);
+    const auto dr = json_field(text, "delivery_ratio");
+    v.delivery_ratio = (!dr || *dr == "null") ? std::numeric_limits<double>::quiet_NaN() : parse_double_field(*dr, where);
+  } catch (const OutputError&) {
+    return std::nullopt;
+  }
   return v;
 }
 
@@ -127,7 +134,15 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
   for (std::size_t k = 1; k < manifest.size(); ++k) {
     const auto& f = manifest[k];
     if (f.size() != 5) throw IncompleteSweep("manifest.csv line " + std::to_string(k + 1) + " is malformed");
-    ManifestRow row{f[0], f[1], std::atoi(f[2].c_str()), std::strtoull(f[3].c_str(), nullptr, 10), f[4]};
+    const std::string where = (dir / "manifest.csv").string() + " line " + std::to_string(k + 1);
+    ManifestRow row;
+    try {
+      const std::int64_t run = parse_int_field(f[2], where);
+      if (run < 0 || run > std::numeric_limits<int>::max()) throw OutputError(where + ": run index '" + f[2] + "' is out of range");
+      row = ManifestRow{f[0], f[1], static_cast<int>(run), parse_uint_field(f[3], where), f[4]};
+    } catch (const OutputError& e) {
+      throw CollateInputError(std::string(e.what()) + " (the manifest is damaged; rerun the sweep with --force)");
+    }
     const auto v = read_run(dir, row);
     if (!v) {
       missing.push_back(row.run_id);

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cerrno>
 #include <chrono>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -315,6 +316,39 @@ std::optional<std::string> run_gnuplot(const fs::path& dir, const std::string& s
     return "gnuplot drew " + script + " but '" + (dir / output).string() + "' cannot be written: " + ec.message();
   }
   return std::nullopt;
+}
+
+namespace {
+
+[[noreturn]] void not_a_number(std::string_view field, const std::string& where, const char* kind) {
+  throw OutputError(where + ": '" + std::string(field) + "' is not " + kind);
+}
+
+template <typename T>
+T parse_integer_field(std::string_view field, const std::string& where, const char* kind) {
+  T v{};
+  const char* end = field.data() + field.size();
+  const auto [ptr, ec] = std::from_chars(field.data(), end, v);
+  if (field.empty() || ec != std::errc() || ptr != end) not_a_number(field, where, kind);
+  return v;
+}
+
+}  // namespace
+
+double parse_double_field(std::string_view field, const std::string& where) {
+  double v = 0.0;
+  const char* end = field.data() + field.size();
+  const auto [ptr, ec] = std::from_chars(field.data(), end, v);
+  if (field.empty() || ec != std::errc() || ptr != end) not_a_number(field, where, "a number");
+  return v;
+}
+
+std::int64_t parse_int_field(std::string_view field, const std::string& where) {
+  return parse_integer_field<std::int64_t>(field, where, "an integer");
+}
+
+std::uint64_t parse_uint_field(std::string_view field, const std::string& where) {
+  return parse_integer_field<std::uint64_t>(field, where, "a non-negative integer");
 }
 
 std::string csv_number(double v) {

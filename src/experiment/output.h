@@ -119,6 +119,15 @@ std::string gnuplot_quote(std::string_view s);
 // Leading and trailing white space removed.
 std::string trim(std::string_view s);
 
+// A whole field of a file waggle wrote, read back as a number: decimal, as
+// csv_number writes it ("nan", "inf" and "-inf" too, for the double). Throws
+// OutputError "<where>: '<field>' is not a number" for anything else (an
+// empty field, trailing text, out of range), so a damaged file is an error,
+// never a zero. `where` names the file and line.
+double parse_double_field(std::string_view field, const std::string& where);
+std::int64_t parse_int_field(std::string_view field, const std::string& where);
+std::uint64_t parse_uint_field(std::string_view field, const std::string& where);
+
 // CSV field quoting (RFC 4180), line splitting, and a whole file read into
 // rows of fields (empty lines skipped; OutputError if it cannot be read).
 std::string csv_quote(const std::string& field);

@@ -387,9 +387,10 @@ std::vector<ConditionStats> stats_from_outputs(const fs::path& dir) {
     const auto& f = runs[r];
     if (f.size() < 6) throw OutputError("runs.csv line " + std::to_string(r + 1) + " is malformed");
     const std::size_t k = slot(f[0]);
-    b[k].push_back(std::strtod(f[3].c_str(), nullptr));
-    i[k].push_back(std::strtod(f[4].c_str(), nullptr));
-    p[k].push_back(f[5] == "nan" ? kNaN : std::strtod(f[5].c_str(), nullptr));
+    const std::string where = (dir / "runs.csv").string() + " line " + std::to_string(r + 1);
+    b[k].push_back(parse_double_field(f[3], where));
+    i[k].push_back(parse_double_field(f[4], where));
+    p[k].push_back(parse_double_field(f[5], where));
   }
   std::vector<ConditionStats> stats;
   for (std::size_t k = 0; k < order.size(); ++k) {
@@ -405,11 +406,12 @@ std::vector<ConditionStats> stats_from_outputs(const fs::path& dir) {
       if (f.size() != 5 || f[0] != c.name) continue;
       core::Summary s;
       s.n = c.runs;
-      s.mean = std::strtod(f[2].c_str(), nullptr);
-      s.ci_low = f[3] == "nan" ? kNaN : std::strtod(f[3].c_str(), nullptr);
-      s.ci_high = f[4] == "nan" ? kNaN : std::strtod(f[4].c_str(), nullptr);
+      const std::string where = (dir / "blocks_over_time.csv").string() + " line " + std::to_string(r + 1);
+      s.mean = parse_double_field(f[2], where);
+      s.ci_low = parse_double_field(f[3], where);
+      s.ci_high = parse_double_field(f[4], where);
       s.half_width = (s.ci_high - s.ci_low) / 2;
-      c.ticks.push_back(std::strtoll(f[1].c_str(), nullptr, 10));
+      c.ticks.push_back(parse_int_field(f[1], where));
       c.cum_blocks.push_back(s);
     }
     stats.push_back(std::move(c));

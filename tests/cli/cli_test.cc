@@ -218,6 +218,16 @@ TEST_F(Cli, ClaimsTabulatesPaperFoldersAndRefusesWhatItCannotRead) {
   fs::create_directories(dir_ / "running" / ".runs");
   EXPECT_THAT(waggle("claims " + q(dir_ / "running")).err, HasSubstr("is not finished"));
   EXPECT_THAT(waggle("claims " + q(out) + " " + q(out)).err, HasSubstr("two folders named 'paper'"));
+  // A damaged number in runs.csv is an error naming the file and line, never a zero.
+  std::string runs = slurp(out / "runs.csv");
+  const auto line2 = runs.find('\n') + 1;
+  std::size_t field = line2;
+  for (int k = 0; k < 3; ++k) field = runs.find(',', field) + 1;  // B, the fourth field
+  runs.insert(field, "?");
+  { std::ofstream(out / "runs.csv") << runs; }
+  const Result damaged = waggle("claims " + q(out));
+  EXPECT_EQ(damaged.code, 2);
+  EXPECT_THAT(damaged.err, HasSubstr("runs.csv line 2: '?"));
 }
 
 // --- Output folders: what --force may replace, and outputs that are what they claim. ---

@@ -234,6 +234,31 @@ TEST_F(SweepFiles, CollateMissingFolderExitsTwo) {
   EXPECT_EQ(std::distance(fs::directory_iterator(dir_ / "plain"), fs::directory_iterator()), 0);
 }
 
+TEST_F(SweepFiles, DamagedNumbersAreNeverReadAsZeros) {
+  const std::string out = (dir_ / "s").string(), err = (dir_ / "err.txt").string();
+  ASSERT_EQ(sh(waggle_cmd() + "sweep '" + small_sweep() + "' --out '" + out + "' -q >/dev/null 2>&1"), 0);
+  const std::string summary = slurp(fs::path(out) / "summary.csv");
+  // A run's summary whose block count does not parse is incomplete, not zero.
+  const fs::path run = fs::path(out) / "runs" / "p000_r000" / "summary.json";
+  std::string text = slurp(run);
+  const auto at = text.find("\"blocks\": ");
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at + 10, "x");
+  { std::ofstream(run) << text; }
+  EXPECT_EQ(sh(waggle_cmd() + "collate '" + out + "' >/dev/null 2>'" + err + "'"), 1);
+  EXPECT_THAT(slurp(err), HasSubstr("p000_r000"));
+  // A manifest whose run index does not parse names its file and line.
+  ASSERT_EQ(sh(waggle_cmd() + "sweep '" + small_sweep() + "' --out '" + out + "' -q >/dev/null 2>&1"), 0);
+  EXPECT_EQ(slurp(fs::path(out) / "summary.csv"), summary);
+  std::string manifest = slurp(fs::path(out) / "manifest.csv");
+  const auto line2 = manifest.find('\n') + 1;
+  const auto third = manifest.find(',', manifest.find(',', line2) + 1) + 1;
+  manifest.replace(third, manifest.find(',', third) - third, "1O");
+  { std::ofstream(fs::path(out) / "manifest.csv") << manifest; }
+  EXPECT_EQ(sh(waggle_cmd() + "collate '" + out + "' >/dev/null 2>'" + err + "'"), 2);
+  EXPECT_THAT(slurp(err), HasSubstr("manifest.csv line 2: '1O' is not an integer"));
+}
+
 TEST_F(SweepFiles, SweepUnknownPlotVariableRefusedBeforeRunning) {
   const std::string a = (dir_ / "a").string(), err = (dir_ / "err.txt").string();
   EXPECT_EQ(sh(waggle_cmd() + "sweep '" + small_sweep() + "' --out '" + a + "' --plot nonexistent -q 2>'" + err + "'"),

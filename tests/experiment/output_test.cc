@@ -15,6 +15,9 @@
 #include <sstream>
 #include <string>
 
+#include <cmath>
+#include <cstdint>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -64,6 +67,31 @@ bool valid_json_string(const std::string& j) {
     }
   }
   return true;
+}
+
+TEST(NumberFields, ReadBackWhatCsvNumberWritesAndRefuseTheRest) {
+  for (double v : {0.0, 1.0, -2.5, 0.1, 1e-300, 12345678.9, 3.0e15}) {
+    EXPECT_EQ(parse_double_field(csv_number(v), "f"), v) << csv_number(v);
+  }
+  EXPECT_TRUE(std::isnan(parse_double_field("nan", "f")));
+  EXPECT_EQ(parse_double_field("inf", "f"), HUGE_VAL);
+  EXPECT_EQ(parse_double_field("-inf", "f"), -HUGE_VAL);
+  EXPECT_EQ(parse_int_field("-42", "f"), -42);
+  EXPECT_EQ(parse_uint_field("18446744073709551615", "f"), UINT64_MAX);
+  for (const char* bad : {"", " 1", "1 ", "12x", "1,5", "0x10", "+1", "one"}) {
+    EXPECT_THROW(parse_double_field(bad, "f"), OutputError) << "'" << bad << "'";
+    EXPECT_THROW(parse_int_field(bad, "f"), OutputError) << "'" << bad << "'";
+  }
+  EXPECT_THROW(parse_int_field("1.5", "f"), OutputError);
+  EXPECT_THROW(parse_uint_field("-1", "f"), OutputError);
+  EXPECT_THROW(parse_uint_field("18446744073709551616", "f"), OutputError);
+  EXPECT_THROW(parse_double_field("1e999", "f"), OutputError);
+  try {
+    parse_int_field("7;", "runs.csv line 3");
+    FAIL();
+  } catch (const OutputError& e) {
+    EXPECT_STREQ(e.what(), "runs.csv line 3: '7;' is not an integer");
+  }
 }
 
 TEST(JsonString, KeepsValidUtf8AndEscapes) {
