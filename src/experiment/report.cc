@@ -314,13 +314,30 @@ std::string paper_report_markdown(const std::vector<ConditionStats>& stats, cons
   os << "# Table 3, reproduced\n\n"
      << "Made by `" << command << "` (this file, the CSVs and the figures beside it).\n"
      << "Ours: mean ± half-width of the 95% Student-t interval over " << (stats.empty() ? 0 : stats.front().runs)
-     << " runs. The paper's P is mean B / mean I (its Table 3 values satisfy that), so both forms are shown.\n\n"
-     << "| condition | B ours | B paper | I ours | I paper | P ours (mean of runs) | mean B / mean I | P paper |\n"
-     << "|---|---|---|---|---|---|---|---|\n";
+     << " runs. The paper's P is mean B / mean I (its Table 3 values satisfy that), so both forms are shown.\n"
+     << "I ours is the run total over all robots; I per 1,000 ticks is that total over the run's 1,000-tick "
+        "intervals, the unit FORDYCA's collector most plausibly gave the paper's I in "
+        "(results/paper/inaccuracy_units.md).\n\n"
+     << "| condition | B ours | B paper | I ours | I ours per 1,000 ticks | I paper | P ours (mean of runs) | "
+        "mean B / mean I | P paper |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
   for (const ConditionStats& c : stats) {
     const PaperRow* p = paper_row(c.name);
+    // The run's length is the last sampled tick.
+    const std::int64_t ticks = c.ticks.empty() ? 0 : c.ticks.back();
+    std::string per_interval = "–";
+    if (ticks > 0) {
+      core::Summary s = c.inaccuracies;
+      const double k = 1000.0 / static_cast<double>(ticks);
+      s.mean *= k;
+      s.ci_low *= k;
+      s.ci_high *= k;
+      s.half_width *= k;
+      per_interval = mean_ci(s, 1);
+    }
     os << "| " << c.name << " | " << mean_ci(c.blocks, 1) << " | " << (p ? fixed(p->blocks, 2) : "–") << " | "
-       << mean_ci(c.inaccuracies, 1) << " | " << (p ? fixed(p->inaccuracies, 1) : "–") << " | "
+       << mean_ci(c.inaccuracies, 1) << " | " << per_interval << " | " << (p ? fixed(p->inaccuracies, 1) : "–")
+       << " | "
        << mean_ci(c.performance, 4) << " | " << fixed(c.ratio_of_means, 4) << " | "
        << (p ? fixed(p->performance, 4) : "–") << " |\n";
   }
