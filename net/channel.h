@@ -217,8 +217,8 @@ struct ChannelDefaults {
   core::Time latency = core::Time::ms(200);  // one tick
 };
 
-// One step of the pipeline. New stages derive from this and are added to the
-// factory table in channel.cc under their spec name.
+// One step of the pipeline. A new stage is one file in net/stages/ and one
+// line in net/stages/list.h (see net/stages/stage_kit.h).
 class Stage {
  public:
   virtual ~Stage() = default;
@@ -237,6 +237,10 @@ class Stage {
   virtual core::Time fixed_latency() const { return {}; }
   // True if the stage reads LinkInput::layout (occlude).
   virtual bool uses_layout() const { return false; }
+  // > 0: frames are subject to collisions at the receiver during this
+  // airtime, which the medium carries out (collide). Such a stage must be
+  // the last (it needs the final arrival time).
+  virtual core::Time airtime() const { return {}; }
   // Called once per new directed link (link = dense index 0, 1, ...) before
   // its first apply(); `rng` is this stage's stream for the link.
   virtual void add_link(std::size_t link, core::Rng rng);

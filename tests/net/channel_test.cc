@@ -1,4 +1,8 @@
 #include "net/channel.h"
+#include "net/stages/stage_kit.h"
+
+#include <fstream>
+#include <iterator>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -256,6 +260,34 @@ TEST(ChannelParse, KnownStagesListEveryFactory) {
       EXPECT_THAT(e.message(), ::testing::Not(HasSubstr("unknown stage"))) << s.name;
     }
   }
+}
+
+// Every registered stage: its example parses and round-trips through
+// describe(), it is listed by known_stages() in registry order, and
+// net/channel.h's grammar table documents it.
+TEST(ChannelRegistry, EveryStageIsDocumentedAndItsExampleRoundTrips) {
+  std::ifstream header(std::string(WAGGLE_SOURCE_DIR) + "/net/channel.h");
+  const std::string doc((std::istreambuf_iterator<char>(header)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(doc.empty());
+  const auto& entries = stage_registry();
+  ASSERT_EQ(entries.size(), known_stages().size());
+  for (std::size_t i = 0; i < entries.size(); ++i) {
+    const StageEntry& e = *entries[i];
+    SCOPED_TRACE(std::string(e.name));
+    EXPECT_EQ(known_stages()[i].name, e.name);
+    EXPECT_FALSE(e.synopsis.empty());
+    EXPECT_EQ(find_stage(e.name), &e);
+    EXPECT_NE(doc.find("//   " + std::string(e.name)), std::string::npos) << "not in channel.h's table";
+    const auto channel = parse_channel(e.example);
+    const std::string canonical = channel->describe();
+    EXPECT_EQ(parse_channel(canonical)->describe(), canonical);
+    // The stage itself is in the pipeline (ideal becomes range).
+    bool found = false;
+    for (std::size_t k = 0; k < channel->stage_count(); ++k)
+      found = found || channel->stage(k).name() == (e.name == "ideal" ? "range" : e.name);
+    EXPECT_TRUE(found);
+  }
+  EXPECT_EQ(find_stage("nosuch"), nullptr);
 }
 
 // ---------------------------------------------------------------------------
