@@ -1,0 +1,1 @@
+waggle_add_test(layers_test layers_test.cc)
