@@ -18,14 +18,24 @@
 
 namespace waggle::core {
 
-// 64-bit FNV-1a of the bytes of `s`. Stable across platforms and releases.
-constexpr std::uint64_t fnv1a64(std::string_view s) {
+// 64-bit FNV-1a, fed byte by byte. Stable across platforms and releases.
+struct Fnv1a64 {
   std::uint64_t h = 0xcbf29ce484222325ULL;
-  for (char c : s) {
-    h ^= static_cast<unsigned char>(c);
+  constexpr void add_byte(std::uint8_t b) {
+    h ^= b;
     h *= 0x100000001b3ULL;
   }
-  return h;
+  // The 8 bytes of v, least significant first.
+  constexpr void add_u64(std::uint64_t v) {
+    for (int k = 0; k < 8; ++k) add_byte(static_cast<std::uint8_t>(v >> (8 * k)));
+  }
+};
+
+// FNV-1a of the bytes of `s`.
+constexpr std::uint64_t fnv1a64(std::string_view s) {
+  Fnv1a64 f;
+  for (char c : s) f.add_byte(static_cast<std::uint8_t>(c));
+  return f.h;
 }
 
 // SplitMix64's finaliser: a bijective 64-bit mix.

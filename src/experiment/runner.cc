@@ -106,16 +106,6 @@ robots::CommParams comm_params(const ModelConfig& c) {
   return p;
 }
 
-struct Hasher {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  void add(std::uint64_t v) {
-    for (int k = 0; k < 8; ++k) {
-      h ^= (v >> (8 * k)) & 0xff;
-      h *= 0x100000001b3ULL;
-    }
-  }
-};
-
 // Everything one run owns. Events capture a pointer to it.
 class Run {
  public:
@@ -286,27 +276,27 @@ class Run {
   }
 
   std::uint64_t hash() const {
-    Hasher h;
-    h.add(result_.blocks);
-    h.add(result_.inaccuracies);
+    core::Fnv1a64 h;
+    h.add_u64(result_.blocks);
+    h.add_u64(result_.inaccuracies);
     for (const IntervalRow& r : result_.series) {
       for (std::uint64_t v : {static_cast<std::uint64_t>(r.tick), r.cum_blocks, r.int_blocks, r.cum_inaccuracies,
                               r.int_inaccuracies, r.sent, r.nothing_to_send, r.delivered, r.lost, r.discarded_receive,
                               r.integrated, r.rejected_stale, r.rejected_malformed, r.rejected_min_tau})
-        h.add(v);
+        h.add_u64(v);
     }
     const robots::CommCounters& c = result_.comm;
     for (std::uint64_t v : {c.sent, c.refused_same_slot, c.nothing_to_send, c.received, c.discarded_receive,
                             c.integrated, c.rejected_stale, c.rejected_malformed, c.rejected_min_tau})
-      h.add(v);
+      h.add_u64(v);
     // Counters added after the golden hashes were fixed enter only when
     // non-zero, so runs that never use them keep their hashes.
-    if (c.rejected_state != 0) h.add(c.rejected_state);
+    if (c.rejected_state != 0) h.add_u64(c.rejected_state);
     const net::MediumCounters& m = result_.medium;
     for (std::uint64_t v : {m.sent, m.refused_same_slot, m.offered, m.out_of_range, m.delivered, m.lost, m.corrupted,
                             m.duplicated, m.collided})
-      h.add(v);
-    h.add(result_.robot_ticks);
+      h.add_u64(v);
+    h.add_u64(result_.robot_ticks);
     return h.h;
   }
 
