@@ -470,7 +470,7 @@ std::string trim(std::string_view s) {
 }
 
 std::string csv_quote(const std::string& f) {
-  if (f.find_first_of(",\"\n") == std::string::npos) return f;
+  if (f.find_first_of(",\"\n\r") == std::string::npos) return f;
   std::string out = "\"";
   for (char c : f) {
     if (c == '"') out += "\"\"";
@@ -479,43 +479,56 @@ std::string csv_quote(const std::string& f) {
   return out + "\"";
 }
 
-std::vector<std::string> csv_split(const std::string& line) {
-  std::vector<std::string> out;
+std::vector<std::vector<std::string>> csv_parse(std::string_view text) {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> row;
   std::string cur;
   bool quoted = false;
-  for (std::size_t i = 0; i < line.size(); ++i) {
-    const char c = line[i];
+  bool any = false;  // the current row has a field or a character
+  auto end_row = [&] {
+    if (any) {
+      row.push_back(std::move(cur));
+      rows.push_back(std::move(row));
+    }
+    row.clear();
+    cur.clear();
+    any = false;
+  };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
     if (quoted) {
-      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') {
         cur += '"';
         ++i;
       } else if (c == '"') {
         quoted = false;
       } else {
-        cur += c;
+        cur += c;  // a newline inside quotes is part of the field
       }
-    } else if (c == '"') {
+      continue;
+    }
+    if (c == '"') {
       quoted = true;
+      any = true;
     } else if (c == ',') {
-      out.push_back(cur);
+      row.push_back(std::move(cur));
       cur.clear();
+      any = true;
+    } else if (c == '\n') {
+      end_row();
     } else if (c != '\r') {
       cur += c;
+      any = true;
     }
   }
-  out.push_back(cur);
-  return out;
+  end_row();
+  return rows;
 }
 
 std::vector<std::vector<std::string>> read_csv_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw OutputError("cannot read '" + path.string() + "'");
-  std::vector<std::vector<std::string>> rows;
-  std::string line;
-  while (std::getline(in, line)) {
-    if (!line.empty()) rows.push_back(csv_split(line));
-  }
-  return rows;
+  const std::optional<std::string> text = read_file(path);
+  if (!text) throw OutputError("cannot read '" + path.string() + "'");
+  return csv_parse(*text);
 }
 
 JsonObject& JsonObject::add(std::string_view key, double v) {

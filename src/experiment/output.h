@@ -128,10 +128,12 @@ double parse_double_field(std::string_view field, const std::string& where);
 std::int64_t parse_int_field(std::string_view field, const std::string& where);
 std::uint64_t parse_uint_field(std::string_view field, const std::string& where);
 
-// CSV field quoting (RFC 4180), line splitting, and a whole file read into
-// rows of fields (empty lines skipped; OutputError if it cannot be read).
+// CSV (RFC 4180): a field quoted when it holds a comma, quote or line break;
+// a text parsed into rows of fields (quoted line breaks kept, CRLF read as
+// LF, empty lines skipped), so csv_parse reads back whatever csv_quote
+// wrote; a whole file read the same way (OutputError if it cannot be read).
 std::string csv_quote(const std::string& field);
-std::vector<std::string> csv_split(const std::string& line);
+std::vector<std::vector<std::string>> csv_parse(std::string_view text);
 std::vector<std::vector<std::string>> read_csv_file(const std::filesystem::path& path);
 
 // Minimal JSON object builder (keys kept in insertion order).

@@ -69,6 +69,28 @@ bool valid_json_string(const std::string& j) {
   return true;
 }
 
+TEST(Csv, ParseReadsBackWhatQuoteWrites) {
+  const std::vector<std::vector<std::string>> rows = {
+      {"plain", "with, comma", "with \"quotes\""},
+      {"two\nlines", "cr\rhere", ""},
+      {"", "x", "last"},
+  };
+  std::string text;
+  for (const auto& row : rows) {
+    for (std::size_t k = 0; k < row.size(); ++k) {
+      if (k > 0) text += ',';
+      text += csv_quote(row[k]);
+    }
+    text += "\r\n";
+  }
+  EXPECT_EQ(csv_parse(text), rows);
+  EXPECT_EQ(csv_parse(text + "\n\n"), rows) << "empty lines are skipped";
+  text.resize(text.size() - 2);
+  EXPECT_EQ(csv_parse(text), rows) << "no line break after the last row";
+  EXPECT_EQ(csv_parse("\"\"\n"), (std::vector<std::vector<std::string>>{{""}}));
+  EXPECT_EQ(csv_parse("a,\n"), (std::vector<std::vector<std::string>>{{"a", ""}}));
+}
+
 TEST(NumberFields, ReadBackWhatCsvNumberWritesAndRefuseTheRest) {
   for (double v : {0.0, 1.0, -2.5, 0.1, 1e-300, 12345678.9, 3.0e15}) {
     EXPECT_EQ(parse_double_field(csv_number(v), "f"), v) << csv_number(v);
