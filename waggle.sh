@@ -19,7 +19,7 @@ jobs=${JOBS:-$(nproc)}
 packages=(
   build-essential cmake pkg-config git
   libboost-dev libboost-program-options-dev libboost-math-dev
-  libeigen3-dev libspdlog-dev libfmt-dev
+  libeigen3-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libpcg-cpp-dev libpcap-dev
   gnuplot-nox parallel

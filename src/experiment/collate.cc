@@ -8,6 +8,8 @@
 #include <map>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "core/stats.h"
 #include "experiment/output.h"
 #include "experiment/replicate.h"
@@ -57,18 +59,6 @@ std::string points_csv(const Sweep& sw) {
 namespace {
 
 // The text of a top-level field `"key": value` of our own summary.json.
-std::optional<std::string> json_field(const std::string& text, const std::string& key) {
-  const std::string needle = "\n  \"" + key + "\": ";
-  const std::size_t at = text.find(needle);
-  if (at == std::string::npos) return std::nullopt;
-  const std::size_t start = at + needle.size();
-  std::size_t end = text.find_first_of(",\n", start);
-  if (end == std::string::npos) return std::nullopt;
-  std::string v = text.substr(start, end - start);
-  if (v.size() >= 2 && v.front() == '"' && v.back() == '"') v = v.substr(1, v.size() - 2);
-  return v;
-}
-
 struct RunValues {
   std::uint64_t blocks = 0;
   std::uint64_t inaccuracies = 0;
@@ -78,23 +68,23 @@ struct RunValues {
 std::optional<RunValues> read_run(const fs::path& dir, const ManifestRow& row) {
   const std::optional<std::string> file = read_file(dir / "runs" / row.run_id / "summary.json");
   if (!file) return std::nullopt;
-  const std::string& text = *file;
-  if (text.size() < 3 || text.compare(text.size() - 2, 2, "}\n") != 0) return std::nullopt;
-  const auto fp = json_field(text, "fingerprint");
-  const auto b = json_field(text, "blocks");
-  const auto i = json_field(text, "inaccuracies");
-  if (!fp || *fp != row.fingerprint || !b || !i) return std::nullopt;
-  // A summary whose numbers do not parse is damaged: incomplete, like a
-  // truncated one, so the sweep makes that run again.
+  // A summary that does not parse as JSON (a truncated or damaged file), or
+  // lacks the fields below with their types, is incomplete: the sweep makes
+  // that run again.
+  const nlohmann::json j = nlohmann::json::parse(*file, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) return std::nullopt;
+  const auto fp = j.find("fingerprint");
+  const auto b = j.find("blocks");
+  const auto i = j.find("inaccuracies");
+  if (fp == j.end() || !fp->is_string() || fp->get<std::string>() != row.fingerprint) return std::nullopt;
+  if (b == j.end() || !b->is_number_unsigned() || i == j.end() || !i->is_number_unsigned()) return std::nullopt;
   RunValues v;
-  try {
-    const std::string where = (dir / "runs" / row.run_id / "summary.json").string();
-    v.blocks = parse_uint_field(*b, where);
-    v.inaccuracies = parse_uint_field(*i, where);
-    const auto dr = json_field(text, "delivery_ratio");
-    v.delivery_ratio = (!dr || *dr == "null") ? std::numeric_limits<double>::quiet_NaN() : parse_double_field(*dr, where);
-  } catch (const OutputError&) {
-    return std::nullopt;
+  v.blocks = b->get<std::uint64_t>();
+  v.inaccuracies = i->get<std::uint64_t>();
+  v.delivery_ratio = std::numeric_limits<double>::quiet_NaN();  // null: no radio traffic
+  if (const auto dr = j.find("delivery_ratio"); dr != j.end() && !dr->is_null()) {
+    if (!dr->is_number()) return std::nullopt;
+    v.delivery_ratio = dr->get<double>();
   }
   return v;
 }
