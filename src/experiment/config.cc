@@ -1,5 +1,7 @@
 #include "experiment/config.h"
 
+#include "net/channel.h"
+
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -95,6 +97,19 @@ void ModelConfig::validate() const {
   if (run.ticks < 1) fail("run.ticks", "must be >= 1");
   if (run.tick_ms < 1) fail("run.tick_ms", "must be >= 1 ms");
   if (run.sample_every_ticks < 1) fail("run.sample_every", "must be >= 1");
+}
+
+std::string ChannelConfig::effective_spec() const {
+  if (occlusion == Occlusion::kNone) return spec;
+  try {
+    const auto channel = net::parse_channel(spec);
+    for (std::size_t k = 0; k < channel->stage_count(); ++k) {
+      if (channel->stage(k).name() == "occlude") return spec;
+    }
+  } catch (const std::invalid_argument&) {
+    return spec;
+  }
+  return "occlude | " + spec;
 }
 
 }  // namespace waggle::experiment

@@ -97,11 +97,21 @@ struct CommConfig {
   AcceptStates accept_states = AcceptStates::kAny;
 };
 
+// Whether robot bodies block links, whatever the channel model.
+enum class Occlusion { kNone, kBodies };
+
 struct ChannelConfig {
   // A channel spec (see net/channel.h), e.g. "ideal" or
   // "range(2) | bernoulli(0.1) | delay(const, 200ms)".
   std::string spec = "ideal";
   double range_m = 2.0;  // the range `ideal` uses
+  // kBodies puts an occlude stage in front of `spec` unless it has one, so a
+  // reading's occlusion survives a study that sets its own channel.spec.
+  Occlusion occlusion = Occlusion::kNone;
+  // The spec the run builds: `spec`, with "occlude | " in front when
+  // occlusion is kBodies and `spec` (as parsed) has no occlude stage. A spec
+  // that does not parse is returned unchanged (its error is reported as is).
+  std::string effective_spec() const;
 };
 
 struct RunConfig {

@@ -233,7 +233,7 @@ std::string run_fingerprint(const Scenario& s, std::uint64_t seed) {
   Scenario copy = s;
   copy.model.run.seed = seed;
   copy.source.clear();
-  return hex64(core::stream_key(seed, to_ini(copy)));
+  return hex64(core::stream_key(seed, to_ini(copy, IniPurpose::kFingerprint)));
 }
 
 std::string run_summary_json(const Scenario& s, const RunSpec& spec, const RunResult& r) {

@@ -115,6 +115,7 @@ constexpr EnumName<TauEncoding> kTauEncodings[] = {
 constexpr EnumName<AcceptStates> kAcceptStates[] = {{AcceptStates::kAny, "any"}, {AcceptStates::kHasBlock, "has_block"}};
 constexpr EnumName<TargetExclusion> kTargetExclusions[] = {{TargetExclusion::kNone, "none"},
                                                            {TargetExclusion::kBlockWidth, "block_width"}};
+constexpr EnumName<Occlusion> kOcclusions[] = {{Occlusion::kNone, "none"}, {Occlusion::kBodies, "bodies"}};
 constexpr EnumName<CarryAvoidance> kCarryAvoidances[] = {{CarryAvoidance::kBlend, "blend"},
                                                          {CarryAvoidance::kSlide, "slide"}};
 
@@ -289,6 +290,12 @@ std::vector<KeySpec> build_table() {
 
   t.push_back(text_key("channel.spec", "channel model: ideal, or stages like 'range(2) | bernoulli(0.1) | delay(const, 200ms)'", FIELD(model.channel.spec)));
   t.push_back(real_key("channel.range", "m", "radio range used by 'ideal'", FIELD(model.channel.range_m), 0, kBig, true));
+  t.push_back(enum_key("channel.occlusion",
+                       "bodies: robot bodies block links (ARGoS's range-and-bearing default), an occlude stage put "
+                       "in front of channel.spec unless it has one, so a study that sets channel.spec keeps a "
+                       "reading's occlusion; none: only channel.spec decides",
+                       FIELD(model.channel.occlusion), kOcclusions));
+  t.back().in_fingerprint_at_default = false;
 
   t.push_back(int_key<std::int64_t>("run.ticks", "ticks", "length of a run", FIELD(model.run.ticks), 1, 100'000'000));
   t.push_back(int_key<std::int64_t>("run.tick_ms", "ms", "tick length", FIELD(model.run.tick_ms), 1, 3'600'000));
@@ -590,7 +597,7 @@ void finalize(Scenario& s) {
     net::ChannelDefaults defaults;
     defaults.range_m = s.model.channel.range_m;
     defaults.latency = core::Time::ms(s.model.run.tick_ms);
-    (void)net::parse_channel(s.model.channel.spec, defaults);
+    (void)net::parse_channel(s.model.channel.effective_spec(), defaults);
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(where_of(s, "channel.spec") + ": channel.spec: " + e.what());
   }
@@ -721,11 +728,13 @@ std::vector<std::string> suite_members(const std::string& path) {
   return out;
 }
 
-std::string to_ini(const Scenario& s) {
+std::string to_ini(const Scenario& s, IniPurpose purpose) {
+  static const Scenario defaults;
   std::ostringstream os;
   std::string section;
   for (const KeySpec& k : key_table()) {
     if (k.name == "scenario.base") continue;
+    if (purpose == IniPurpose::kFingerprint && !k.in_fingerprint_at_default && k.get(s) == k.get(defaults)) continue;
     const auto dot = k.name.find('.');
     const std::string sec = k.name.substr(0, dot);
     if (sec != section) {

@@ -69,6 +69,10 @@ struct KeySpec {
   std::function<void(Scenario&, const std::string& value)> set;
   // The current value, printed as a scenario file would hold it.
   std::function<std::string(const Scenario&)> get;
+  // False for keys added after run fingerprints were fixed: at their default
+  // value they are left out of the fingerprint (to_ini's kFingerprint), so
+  // adding such a key keeps every journalled run and sweep manifest valid.
+  bool in_fingerprint_at_default = true;
 };
 
 // One "key = value" line of an INI file, section-qualified ("comm.beta_send"),
@@ -118,7 +122,10 @@ void finalize(Scenario& s);
 std::vector<std::string> suite_members(const std::string& path);
 
 // The scenario written back as INI text: every key with its resolved value.
-std::string to_ini(const Scenario& s);
+// kFingerprint leaves out the keys that are not in_fingerprint_at_default
+// while they hold their default value.
+enum class IniPurpose { kFile, kFingerprint };
+std::string to_ini(const Scenario& s, IniPurpose purpose = IniPurpose::kFile);
 
 // A reading (scenarios/readings/NAME.ini): an INI overlay of keys that says how
 // the paper is read, applied to every scenario after its file (and base chain)

@@ -326,6 +326,49 @@ TEST(Runner, OccludeInACrowdDeliversFewerFrames) {
 }
 
 
+// channel.occlusion = bodies puts occlude in front of whatever channel.spec
+// says, once: the same run as writing the stage into the spec.
+TEST(Runner, OcclusionBodiesIsTheOccludeStageInFrontOfAnySpec) {
+  ChannelConfig c;
+  EXPECT_EQ(c.effective_spec(), "ideal");
+  c.occlusion = Occlusion::kBodies;
+  EXPECT_EQ(c.effective_spec(), "occlude | ideal");
+  c.spec = "range(2) | bernoulli(0.3)";
+  EXPECT_EQ(c.effective_spec(), "occlude | range(2) | bernoulli(0.3)");
+  c.spec = "range(2) | occlude | bernoulli(0.3)";
+  EXPECT_EQ(c.effective_spec(), c.spec) << "a spec with occlude is kept as written";
+  c.spec = "bernoulli(";
+  EXPECT_EQ(c.effective_spec(), c.spec) << "a bad spec is reported as written";
+
+  ModelConfig written = short_run(Controller::kUtility, 200, 4);
+  written.channel.spec = "occlude | range(2) | bernoulli(0.2)";
+  ModelConfig keyed = short_run(Controller::kUtility, 200, 4);
+  keyed.channel.spec = "range(2) | bernoulli(0.2)";
+  keyed.channel.occlusion = Occlusion::kBodies;
+  const RunResult a = run_once(written);
+  expect_same(run_once(keyed), a);
+  EXPECT_GT(a.medium.lost_by("occlude"), 0u);
+  keyed.channel.occlusion = Occlusion::kNone;
+  EXPECT_EQ(run_once(keyed).medium.lost_by("occlude"), 0u);
+}
+
+// A key added after the fingerprints were fixed leaves them alone at its
+// default (so journalled paper runs and sweep manifests stay valid), and
+// enters them when set.
+TEST(Readings, NewKeysAtTheirDefaultLeaveFingerprintsAlone) {
+  Scenario s = read_as("set9.ini", "spec");
+  const std::string file = to_ini(s), print = to_ini(s, IniPurpose::kFingerprint);
+  EXPECT_NE(file.find("occlusion = none"), std::string::npos);
+  EXPECT_EQ(print.find("occlusion"), std::string::npos);
+  EXPECT_EQ(print, [&] {  // the file form without the new key's line
+    std::string f = file;
+    f.erase(f.find("occlusion = none\n"), std::string("occlusion = none\n").size());
+    return f;
+  }());
+  s.model.channel.occlusion = Occlusion::kBodies;
+  EXPECT_NE(to_ini(s, IniPurpose::kFingerprint).find("occlusion = bodies"), std::string::npos);
+}
+
 // Both readings of the paper's runs turn on occlusion by robot bodies
 // (ARGoS's range-and-bearing default); the spec reading leaves the ideal channel.
 TEST(Readings, TextAndFordycaOcclude) {
