@@ -13,7 +13,7 @@
 
 #include "cli/command.h"
 #include "experiment/output.h"
-#include "experiment/report.h"
+#include "experiment/claims.h"
 
 namespace waggle::cli {
 namespace {

@@ -1,4 +1,4 @@
-// The paper's claim checks (experiment/report.h): each verdict on made-up
+// The paper's claim checks (experiment/claims.h): each verdict on made-up
 // statistics whose intervals sit above, below or across a claim's bound.
 
 #include <string>
@@ -7,7 +7,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "experiment/report.h"
+#include "experiment/claims.h"
 
 namespace waggle::experiment {
 namespace {
