@@ -92,27 +92,27 @@ net::Packet CommPolicy::describe(const BeliefGrid& belief, int i) const {
   return p;
 }
 
-Verdict CommPolicy::accept(BeliefGrid& belief, const net::Packet& p) const {
-  if (!grid_.contains(p.x, p.y)) return Verdict::kMalformed;
-  if (p.state == CellState::kHasBlock && p.entity == 0) return Verdict::kMalformed;
-  if (params_.selection == Selection::kFordyca && (p.x == 0 || p.y == 0)) return Verdict::kMalformed;
-  if (params_.block_claims_only && p.state != CellState::kHasBlock) return Verdict::kState;
+Acceptance CommPolicy::accept(BeliefGrid& belief, const net::Packet& p) const {
+  if (!grid_.contains(p.x, p.y)) return Acceptance::kMalformed;
+  if (p.state == CellState::kHasBlock && p.entity == 0) return Acceptance::kMalformed;
+  if (params_.selection == Selection::kFordyca && (p.x == 0 || p.y == 0)) return Acceptance::kMalformed;
+  if (params_.block_claims_only && p.state != CellState::kHasBlock) return Acceptance::kState;
   const double tau_s = tau_of_byte_[p.pheromone];  // == decode_tau(), without a division per frame
-  if (tau_s < params_.min_tau) return Verdict::kMinTau;
+  if (tau_s < params_.min_tau) return Acceptance::kMinTau;
   const int i = grid_.index(p.x, p.y);
   const double own = belief.tau(i);
   if (params_.stale_quantized ? p.pheromone <= net::encode_tau(own, params_.tau_encoding) : tau_s <= own) {
-    return Verdict::kStale;
+    return Acceptance::kStale;
   }
   // Only tenths decodes above 1 (bytes 11..255); a belief's tau stays in [0, 1].
   const double stored = params_.accept_tau_reset ? 1.0 : (tau_s < 1.0 ? tau_s : 1.0);
   belief.set(i, p.state, p.state == CellState::kHasBlock ? p.entity : 0, stored);
-  return Verdict::kIntegrated;
+  return Acceptance::kIntegrated;
 }
 
-Verdict CommPolicy::receive(BeliefGrid& belief, std::span<const std::uint8_t> bytes) const {
+Acceptance CommPolicy::receive(BeliefGrid& belief, std::span<const std::uint8_t> bytes) const {
   const net::DecodeResult r = net::decode(bytes);
-  if (!r.ok()) return Verdict::kMalformed;
+  if (!r.ok()) return Acceptance::kMalformed;
   return accept(belief, r.packet());
 }
 
@@ -123,11 +123,11 @@ std::optional<net::Frame> CommPolicy::step(BeliefGrid& belief, std::span<const n
   if (p_receive < params_.beta_receive) {
     for (const net::Received& r : inbox) {
       switch (receive(belief, r.bytes)) {
-        case Verdict::kIntegrated: ++counters.integrated; break;
-        case Verdict::kStale: ++counters.rejected_stale; break;
-        case Verdict::kMalformed: ++counters.rejected_malformed; break;
-        case Verdict::kMinTau: ++counters.rejected_min_tau; break;
-        case Verdict::kState: ++counters.rejected_state; break;
+        case Acceptance::kIntegrated: ++counters.integrated; break;
+        case Acceptance::kStale: ++counters.rejected_stale; break;
+        case Acceptance::kMalformed: ++counters.rejected_malformed; break;
+        case Acceptance::kMinTau: ++counters.rejected_min_tau; break;
+        case Acceptance::kState: ++counters.rejected_state; break;
       }
     }
   } else {

@@ -96,7 +96,7 @@ struct CommCounters {
   friend bool operator==(const CommCounters&, const CommCounters&) = default;
 };
 
-enum class Verdict : std::uint8_t { kIntegrated, kStale, kMalformed, kMinTau, kState };
+enum class Acceptance : std::uint8_t { kIntegrated, kStale, kMalformed, kMinTau, kState };
 
 class CommPolicy {
  public:
@@ -112,9 +112,9 @@ class CommPolicy {
   net::Packet describe(const BeliefGrid& belief, int i) const;
 
   // Decodes, validates and applies one received frame.
-  Verdict receive(BeliefGrid& belief, std::span<const std::uint8_t> bytes) const;
+  Acceptance receive(BeliefGrid& belief, std::span<const std::uint8_t> bytes) const;
   // Applies the accept rule to a decoded packet.
-  Verdict accept(BeliefGrid& belief, const net::Packet& p) const;
+  Acceptance accept(BeliefGrid& belief, const net::Packet& p) const;
 
   // One tick of Algorithm 1: one receive draw for the whole inbox (integrate
   // every frame, or discard them all), then one send draw. Returns the frame to

@@ -31,18 +31,18 @@ TEST_F(AcceptRule, StaleWhenNotStrictlyFresherTiesReject) {
   const CommPolicy policy(CommParams{}, kGrid);
   const int c = kGrid.index(30, 20);
   belief.set(c, CellState::kHasBlock, 3, 100.0 / 255.0);
-  EXPECT_EQ(policy.accept(belief, packet(30, 20, CellState::kEmpty, 0, 100)), Verdict::kStale);  // tie
-  EXPECT_EQ(policy.accept(belief, packet(30, 20, CellState::kEmpty, 0, 99)), Verdict::kStale);
+  EXPECT_EQ(policy.accept(belief, packet(30, 20, CellState::kEmpty, 0, 100)), Acceptance::kStale);  // tie
+  EXPECT_EQ(policy.accept(belief, packet(30, 20, CellState::kEmpty, 0, 99)), Acceptance::kStale);
   EXPECT_EQ(belief.state(c), CellState::kHasBlock);
-  EXPECT_EQ(policy.accept(belief, packet(30, 20, CellState::kEmpty, 0, 101)), Verdict::kIntegrated);
+  EXPECT_EQ(policy.accept(belief, packet(30, 20, CellState::kEmpty, 0, 101)), Acceptance::kIntegrated);
   EXPECT_EQ(belief.state(c), CellState::kEmpty);
   EXPECT_DOUBLE_EQ(belief.tau(c), 101.0 / 255.0);  // accept_tau = received
 }
 
 TEST_F(AcceptRule, UnknownReceiverTakesAnyPositiveTauAndZeroIsStale) {
   const CommPolicy policy(CommParams{}, kGrid);
-  EXPECT_EQ(policy.accept(belief, packet(5, 6, CellState::kHasBlock, 9, 0)), Verdict::kStale);
-  EXPECT_EQ(policy.accept(belief, packet(5, 6, CellState::kHasBlock, 9, 1)), Verdict::kIntegrated);
+  EXPECT_EQ(policy.accept(belief, packet(5, 6, CellState::kHasBlock, 9, 0)), Acceptance::kStale);
+  EXPECT_EQ(policy.accept(belief, packet(5, 6, CellState::kHasBlock, 9, 1)), Acceptance::kIntegrated);
   EXPECT_EQ(belief.block(kGrid.index(5, 6)), 9);
   EXPECT_EQ(belief.has_block_cells().size(), 1u);
 }
@@ -52,16 +52,16 @@ TEST_F(AcceptRule, ResetMinTauAndMalformed) {
   p.accept_tau_reset = true;
   p.min_tau = 0.1;
   const CommPolicy policy(p, kGrid);
-  EXPECT_EQ(policy.accept(belief, packet(5, 6, CellState::kHasBlock, 9, 25)), Verdict::kMinTau);  // 0.098
-  EXPECT_EQ(policy.accept(belief, packet(5, 6, CellState::kHasBlock, 9, 26)), Verdict::kIntegrated);
+  EXPECT_EQ(policy.accept(belief, packet(5, 6, CellState::kHasBlock, 9, 25)), Acceptance::kMinTau);  // 0.098
+  EXPECT_EQ(policy.accept(belief, packet(5, 6, CellState::kHasBlock, 9, 26)), Acceptance::kIntegrated);
   EXPECT_EQ(belief.tau(kGrid.index(5, 6)), 1.0);  // reset
-  EXPECT_EQ(policy.accept(belief, packet(120, 6, CellState::kHasBlock, 9, 200)), Verdict::kMalformed);
-  EXPECT_EQ(policy.accept(belief, packet(5, 60, CellState::kHasBlock, 9, 200)), Verdict::kMalformed);
-  EXPECT_EQ(policy.accept(belief, packet(5, 7, CellState::kHasBlock, 0, 200)), Verdict::kMalformed);
+  EXPECT_EQ(policy.accept(belief, packet(120, 6, CellState::kHasBlock, 9, 200)), Acceptance::kMalformed);
+  EXPECT_EQ(policy.accept(belief, packet(5, 60, CellState::kHasBlock, 9, 200)), Acceptance::kMalformed);
+  EXPECT_EQ(policy.accept(belief, packet(5, 7, CellState::kHasBlock, 0, 200)), Acceptance::kMalformed);
   const std::vector<std::uint8_t> bad_state{5, 6, 0, 0, 9, 200}, bad_reserved{5, 6, 3, 1, 9, 200}, short_frame{5, 6, 3};
-  EXPECT_EQ(policy.receive(belief, bad_state), Verdict::kMalformed);
-  EXPECT_EQ(policy.receive(belief, bad_reserved), Verdict::kMalformed);
-  EXPECT_EQ(policy.receive(belief, short_frame), Verdict::kMalformed);
+  EXPECT_EQ(policy.receive(belief, bad_state), Acceptance::kMalformed);
+  EXPECT_EQ(policy.receive(belief, bad_reserved), Acceptance::kMalformed);
+  EXPECT_EQ(policy.receive(belief, short_frame), Acceptance::kMalformed);
 }
 
 TEST_F(AcceptRule, QuantizedStaleTestStopsTheRoundingRefresh) {
@@ -71,8 +71,8 @@ TEST_F(AcceptRule, QuantizedStaleTestStopsTheRoundingRefresh) {
   const CommPolicy quantized(p, kGrid);
   const int c = kGrid.index(8, 8);
   belief.set(c, CellState::kEmpty, 0, 0.999);  // round(254.745) = 255
-  EXPECT_EQ(quantized.accept(belief, packet(8, 8, CellState::kHasBlock, 2, 255)), Verdict::kStale);
-  EXPECT_EQ(exact.accept(belief, packet(8, 8, CellState::kHasBlock, 2, 255)), Verdict::kIntegrated);
+  EXPECT_EQ(quantized.accept(belief, packet(8, 8, CellState::kHasBlock, 2, 255)), Acceptance::kStale);
+  EXPECT_EQ(exact.accept(belief, packet(8, 8, CellState::kHasBlock, 2, 255)), Acceptance::kIntegrated);
 }
 
 using Selection_ = Fixture;
@@ -133,7 +133,7 @@ TEST_F(Selection_, FordycaArithmeticLeavesCellZeroZero) {
   belief.set(kGrid.index(3, 5), CellState::kHasBlock, 3, 1.0);
   EXPECT_EQ(policy.select(belief, rng), kGrid.index(0, 0));
   // Receivers drop X = 0 or Y = 0, as FORDYCA's validate_messages does.
-  EXPECT_EQ(policy.accept(belief, packet(0, 0, CellState::kEmpty, 0, 255)), Verdict::kMalformed);
+  EXPECT_EQ(policy.accept(belief, packet(0, 0, CellState::kEmpty, 0, 255)), Acceptance::kMalformed);
 }
 
 TEST_F(Selection_, StepDrawsOnceForTheWholeBatchThenOnceToSend) {

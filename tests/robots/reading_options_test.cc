@@ -104,15 +104,15 @@ TEST(TauEncoding, TenthsReceiverReadsTenthsAndStoresAtMostOne) {
   p.tau_encoding = TauEncoding::kTenths;
   p.min_tau = 0.11;  // the fordyca reading: FORDYCA rejects tau <= 0.1
   const CommPolicy policy(p, kGrid);
-  EXPECT_EQ(policy.accept(b, claim(5, 6, CellState::kHasBlock, 9, 1)), Verdict::kMinTau);  // 0.1
-  EXPECT_EQ(policy.accept(b, claim(5, 6, CellState::kHasBlock, 9, 2)), Verdict::kIntegrated);
+  EXPECT_EQ(policy.accept(b, claim(5, 6, CellState::kHasBlock, 9, 1)), Acceptance::kMinTau);  // 0.1
+  EXPECT_EQ(policy.accept(b, claim(5, 6, CellState::kHasBlock, 9, 2)), Acceptance::kIntegrated);
   EXPECT_DOUBLE_EQ(b.tau(kGrid.index(5, 6)), 0.2);
-  EXPECT_EQ(policy.accept(b, claim(5, 6, CellState::kHasBlock, 9, 2)), Verdict::kStale);
-  EXPECT_EQ(policy.accept(b, claim(5, 7, CellState::kHasBlock, 8, 200)), Verdict::kIntegrated);  // reads 20
+  EXPECT_EQ(policy.accept(b, claim(5, 6, CellState::kHasBlock, 9, 2)), Acceptance::kStale);
+  EXPECT_EQ(policy.accept(b, claim(5, 7, CellState::kHasBlock, 8, 200)), Acceptance::kIntegrated);  // reads 20
   EXPECT_EQ(b.tau(kGrid.index(5, 7)), 1.0);
   // The same byte under the default encoding is 2 / 255, below min_tau.
   p.tau_encoding = TauEncoding::kRound;
-  EXPECT_EQ(CommPolicy(p, kGrid).accept(b, claim(9, 9, CellState::kHasBlock, 4, 2)), Verdict::kMinTau);
+  EXPECT_EQ(CommPolicy(p, kGrid).accept(b, claim(9, 9, CellState::kHasBlock, 4, 2)), Acceptance::kMinTau);
 }
 
 TEST(AcceptStates, HasBlockIntegratesBlockClaimsOnly) {
@@ -122,11 +122,11 @@ TEST(AcceptStates, HasBlockIntegratesBlockClaimsOnly) {
   p.block_claims_only = true;
   const CommPolicy blocks_only(p, kGrid);
   const CommPolicy any(CommParams{}, kGrid);
-  EXPECT_EQ(blocks_only.accept(b, claim(5, 6, CellState::kEmpty, 0, 200)), Verdict::kState);
-  EXPECT_EQ(blocks_only.accept(b, claim(5, 6, CellState::kUnknown, 0, 200)), Verdict::kState);
+  EXPECT_EQ(blocks_only.accept(b, claim(5, 6, CellState::kEmpty, 0, 200)), Acceptance::kState);
+  EXPECT_EQ(blocks_only.accept(b, claim(5, 6, CellState::kUnknown, 0, 200)), Acceptance::kState);
   EXPECT_EQ(b.state(kGrid.index(5, 6)), CellState::kUnknown);
-  EXPECT_EQ(any.accept(b, claim(5, 6, CellState::kEmpty, 0, 200)), Verdict::kIntegrated);
-  EXPECT_EQ(blocks_only.accept(b, claim(5, 7, CellState::kHasBlock, 3, 200)), Verdict::kIntegrated);
+  EXPECT_EQ(any.accept(b, claim(5, 6, CellState::kEmpty, 0, 200)), Acceptance::kIntegrated);
+  EXPECT_EQ(blocks_only.accept(b, claim(5, 7, CellState::kHasBlock, 3, 200)), Acceptance::kIntegrated);
 
   // step() counts the state rejections, and every frame adds up.
   const std::vector<net::Received> inbox = {
@@ -229,7 +229,7 @@ TEST(CarryAvoidance, SlideLeavesACrowdThatBlendKeepsTheCarrierBehind) {
 // cell at tau 0 and rounds the relay up to 255: accepted. text keeps the
 // sighting at 1 - rho (observed, deposited after the decay) and floors the
 // relay to 254: rejected as stale.
-Verdict relay_verdict(bool text) {
+Acceptance relay_verdict(bool text) {
   Scene s(1);
   s.params.deposit_after_decay = text;
   s.ctx.empty_tau_observed = text;
@@ -253,8 +253,8 @@ Verdict relay_verdict(bool text) {
 }
 
 TEST(Readings, ARecentEmptySightingRejectsARelayedClaimUnderTextNotSpec) {
-  EXPECT_EQ(relay_verdict(false), Verdict::kIntegrated);
-  EXPECT_EQ(relay_verdict(true), Verdict::kStale);
+  EXPECT_EQ(relay_verdict(false), Acceptance::kIntegrated);
+  EXPECT_EQ(relay_verdict(true), Acceptance::kStale);
 }
 
 }  // namespace
