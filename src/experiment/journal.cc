@@ -43,7 +43,7 @@ auto medium_fields(M& c) -> std::array<decltype(&c.sent), 10> {
 template <class R>  // IntervalRow
 auto row_fields(R& r) -> std::array<decltype(&r.cum_blocks), 13> {
   return {&r.cum_blocks, &r.int_blocks, &r.cum_inaccuracies, &r.int_inaccuracies, &r.sent,
-          &r.nothing_to_send, &r.delivered, &r.lost, &r.discarded_receive, &r.integrated,
+          &r.nothing_to_send, &r.delivered, &r.lost_or_collided, &r.discarded_receive, &r.integrated,
           &r.rejected_stale, &r.rejected_malformed, &r.rejected_min_tau};
 }
 template <class Fields>

@@ -181,7 +181,7 @@ std::string series_csv(const RunResult& r) {
   for (const IntervalRow& row : r.series) {
     os << row.tick << ',' << row.cum_blocks << ',' << row.int_blocks << ',' << row.cum_inaccuracies << ','
        << row.int_inaccuracies << ',' << row.sent << ',' << row.nothing_to_send << ',' << row.delivered << ','
-       << row.lost << ',' << row.discarded_receive << ',' << row.integrated << ',' << row.rejected_stale << ','
+       << row.lost_or_collided << ',' << row.discarded_receive << ',' << row.integrated << ',' << row.rejected_stale << ','
        << row.rejected_malformed << ',' << row.rejected_min_tau << '\n';
   }
   return os.str();

@@ -259,7 +259,7 @@ class Run {
     row.sent = c.sent - prev_comm_.sent;
     row.nothing_to_send = c.nothing_to_send - prev_comm_.nothing_to_send;
     row.delivered = delivered - prev_delivered_;
-    row.lost = lost - prev_lost_;
+    row.lost_or_collided = lost - prev_lost_;
     row.discarded_receive = c.discarded_receive - prev_comm_.discarded_receive;
     row.integrated = c.integrated - prev_comm_.integrated;
     row.rejected_stale = c.rejected_stale - prev_comm_.rejected_stale;
@@ -281,7 +281,7 @@ class Run {
     h.add_u64(result_.inaccuracies);
     for (const IntervalRow& r : result_.series) {
       for (std::uint64_t v : {static_cast<std::uint64_t>(r.tick), r.cum_blocks, r.int_blocks, r.cum_inaccuracies,
-                              r.int_inaccuracies, r.sent, r.nothing_to_send, r.delivered, r.lost, r.discarded_receive,
+                              r.int_inaccuracies, r.sent, r.nothing_to_send, r.delivered, r.lost_or_collided, r.discarded_receive,
                               r.integrated, r.rejected_stale, r.rejected_malformed, r.rejected_min_tau})
         h.add_u64(v);
     }

@@ -58,7 +58,7 @@ struct IntervalRow {
   std::uint64_t sent = 0;               // robots' packets handed to the radio
   std::uint64_t nothing_to_send = 0;
   std::uint64_t delivered = 0;          // frames the medium appended to inboxes
-  std::uint64_t lost = 0;               // frames lost in the channel (stages and collisions)
+  std::uint64_t lost_or_collided = 0;   // frames lost by stages or collisions (CSV column "lost")
   std::uint64_t discarded_receive = 0;  // frames dropped by a failed receive draw
   std::uint64_t integrated = 0;
   std::uint64_t rejected_stale = 0;

@@ -49,7 +49,7 @@ void expect_identical(const RunResult& a, const RunResult& b) {
     EXPECT_EQ(a.series[k].tick, b.series[k].tick);
     EXPECT_EQ(a.series[k].cum_blocks, b.series[k].cum_blocks);
     EXPECT_EQ(a.series[k].int_inaccuracies, b.series[k].int_inaccuracies);
-    EXPECT_EQ(a.series[k].lost, b.series[k].lost);
+    EXPECT_EQ(a.series[k].lost_or_collided, b.series[k].lost_or_collided);
     EXPECT_EQ(a.series[k].rejected_min_tau, b.series[k].rejected_min_tau);
   }
 }
