@@ -12,8 +12,8 @@
 #include <boost/program_options.hpp>
 
 #include "cli/command.h"
-#include "experiment/output.h"
 #include "experiment/claims.h"
+#include "experiment/output.h"
 
 namespace waggle::cli {
 namespace {
@@ -79,28 +79,25 @@ int claims_command(const std::vector<std::string>& args) {
     command += " " + arg;
     results.push_back(std::move(r));
   }
-  std::string text;
-  if (vm.count("out")) {
-    const fs::path out = vm["out"].as<std::string>();
-    command += " --out " + out.string();
-    text = claims_matrix_markdown(results, command);
-    std::error_code ec;
-    if (fs::exists(out, ec)) {
-      std::ifstream in(out);
-      std::string first;
-      std::getline(in, first);
-      if (first != kClaimsTitle) {  // not ours: not replaced
-        throw UsageError("'" + out.string() + "' exists and was not written by `waggle claims`; not replaced");
-      }
+  if (!vm.count("out")) {
+    std::cout << claims_matrix_markdown(results, command);
+    return 0;
+  }
+  const fs::path out = vm["out"].as<std::string>();
+  command += " --out " + out.string();
+  std::error_code ec;
+  if (fs::exists(out, ec)) {
+    std::ifstream in(out);
+    std::string first;
+    std::getline(in, first);
+    if (first != kClaimsTitle) {  // not ours: not replaced
+      throw UsageError("'" + out.string() + "' exists and was not written by `waggle claims`; not replaced");
     }
-    try {
-      write_file_atomic(out, text);
-    } catch (const OutputError& e) {
-      throw UsageError(e.what());
-    }
-  } else {
-    text = claims_matrix_markdown(results, command);
-    std::cout << text;
+  }
+  try {
+    write_file_atomic(out, claims_matrix_markdown(results, command));
+  } catch (const OutputError& e) {
+    throw UsageError(e.what());
   }
   return 0;
 }

@@ -33,7 +33,9 @@ enum class Side { kAbove, kAtLeast, kAtMost };
 
 // The verdict of one ratio's interval against `bound`: holds when the whole
 // interval satisfies the claim, fails when the whole interval contradicts it.
-ClaimVerdict ratio_verdict(const Ratio& r, double bound, Side side) {
+// With `points`, the value alone decides (the paper's table has no intervals).
+ClaimVerdict ratio_verdict(Ratio r, double bound, Side side, bool points) {
+  if (points) r.ci_low = r.ci_high = r.value;
   if (std::isnan(r.value) || std::isnan(r.ci_low) || std::isnan(r.ci_high))
     return ClaimVerdict::kUndecided;
   bool holds = false, fails = false;
@@ -58,7 +60,7 @@ ClaimVerdict ratio_verdict(const Ratio& r, double bound, Side side) {
 template <typename RatioOf>
 ClaimCheck per_set_claim(std::string key, std::string claim,
                          const std::vector<const ConditionStats*>& sets, RatioOf ratio,
-                         double bound, Side side) {
+                         double bound, Side side, bool points) {
   ClaimCheck c;
   c.key = std::move(key);
   c.claim = std::move(claim);
@@ -68,7 +70,7 @@ ClaimCheck per_set_claim(std::string key, std::string claim,
   Ratio lo{}, hi{};
   for (const ConditionStats* s : sets) {
     const Ratio r = ratio(*s);
-    const ClaimVerdict v = ratio_verdict(r, bound, side);
+    const ClaimVerdict v = ratio_verdict(r, bound, side, points);
     c.sets_hold += v == ClaimVerdict::kHolds ? 1 : 0;
     c.sets_fail += v == ClaimVerdict::kFails ? 1 : 0;
     if (lo_set == nullptr || r.value < lo.value) lo_set = s, lo = r;
@@ -97,7 +99,9 @@ const char* const kClaimAlike =
 
 }  // namespace
 
-std::vector<ClaimCheck> check_claims(const std::vector<ConditionStats>& stats) {
+namespace {
+
+std::vector<ClaimCheck> check(const std::vector<ConditionStats>& stats, bool points) {
   const ConditionStats* rcs = find_condition(stats, "rcs");
   const ConditionStats* crw = find_condition(stats, "crw");
   const auto sets = utility_sets(stats);
@@ -107,21 +111,21 @@ std::vector<ClaimCheck> check_claims(const std::vector<ConditionStats>& stats) {
   out.push_back(per_set_claim(
       "utility_b", kClaimUtilityB, with_rcs,
       [&](const ConditionStats& s) { return ratio_of_means(s.blocks, rcs->blocks); }, 1.0,
-      Side::kAbove));
+      Side::kAbove, points));
   out.push_back(per_set_claim(
       "rcs_i", kClaimRcsI, with_rcs,
       [&](const ConditionStats& s) { return ratio_of_means(rcs->inaccuracies, s.inaccuracies); },
-      2.0, Side::kAtLeast));
+      2.0, Side::kAtLeast, points));
   out.push_back(per_set_claim(
       "utility_p", kClaimUtilityP, with_rcs,
       [&](const ConditionStats& s) { return ratio_of_means(s.performance, rcs->performance); }, 1.0,
-      Side::kAbove));
+      Side::kAbove, points));
   ClaimCheck rc;
   rc.key = "rcs_crw";
   rc.claim = kClaimRcsCrw;
   if (rcs != nullptr && crw != nullptr) {
     const Ratio r = ratio_of_means(rcs->blocks, crw->blocks);
-    rc.verdict = ratio_verdict(r, 1.0, Side::kAbove);
+    rc.verdict = ratio_verdict(r, 1.0, Side::kAbove, points);
     rc.evidence = ratio_text(r);
   }
   out.push_back(rc);
@@ -136,7 +140,7 @@ std::vector<ClaimCheck> check_claims(const std::vector<ConditionStats>& stats) {
       if (s->blocks.mean < worst->blocks.mean) worst = s;
     }
     const Ratio r = ratio_of_means(best->blocks, worst->blocks);
-    al.verdict = ratio_verdict(r, 1.1, Side::kAtMost);
+    al.verdict = ratio_verdict(r, 1.1, Side::kAtMost, points);
     al.evidence = best->name + " / " + worst->name + " " + ratio_text(r) + " (B " +
                   fixed(worst->blocks.mean, 1) + " to " + fixed(best->blocks.mean, 1) + ")";
   }
@@ -144,9 +148,15 @@ std::vector<ClaimCheck> check_claims(const std::vector<ConditionStats>& stats) {
   return out;
 }
 
+}  // namespace
+
+std::vector<ClaimCheck> check_claims(const std::vector<ConditionStats>& stats) {
+  return check(stats, false);
+}
+
 std::vector<ClaimCheck> paper_claims() {
   // Table 3 as ConditionStats of one "run" each: the ratios are the paper's
-  // point values and have no interval.
+  // point values, judged without an interval.
   std::vector<ConditionStats> stats;
   for (const PaperRow& p : paper_table3()) {
     ConditionStats c;
@@ -158,34 +168,7 @@ std::vector<ClaimCheck> paper_claims() {
     c.performance.mean = p.performance;
     stats.push_back(std::move(c));
   }
-  std::vector<ClaimCheck> out = check_claims(stats);
-  // Without intervals, a claim is judged on the point values.
-  const auto sets = utility_sets(stats);
-  const ConditionStats* rcs = find_condition(stats, "rcs");
-  const ConditionStats* crw = find_condition(stats, "crw");
-  auto point = [](std::size_t holding, std::size_t n) {
-    return holding == n ? ClaimVerdict::kHolds
-                        : (holding == 0 ? ClaimVerdict::kFails : ClaimVerdict::kMixed);
-  };
-  std::size_t b = 0, i = 0, p = 0;
-  for (const ConditionStats* s : sets) {
-    b += s->blocks.mean > rcs->blocks.mean ? 1 : 0;
-    i += rcs->inaccuracies.mean >= 2.0 * s->inaccuracies.mean ? 1 : 0;
-    p += s->performance.mean > rcs->performance.mean ? 1 : 0;
-  }
-  const std::size_t counts[] = {b, i, p};
-  for (int k = 0; k < 3; ++k) {
-    out[k].verdict = point(counts[k], sets.size());
-    out[k].sets_hold = counts[k];
-    out[k].sets_fail = sets.size() - counts[k];
-  }
-  out[3].verdict =
-      rcs->blocks.mean > crw->blocks.mean ? ClaimVerdict::kHolds : ClaimVerdict::kFails;
-  double lo = 1e300, hi = 0;
-  for (const ConditionStats* s : sets)
-    lo = std::fmin(lo, s->blocks.mean), hi = std::fmax(hi, s->blocks.mean);
-  out[4].verdict = hi / lo <= 1.1 ? ClaimVerdict::kHolds : ClaimVerdict::kFails;
-  return out;
+  return check(stats, true);
 }
 
 std::string claims_matrix_markdown(const std::vector<NamedResults>& results,

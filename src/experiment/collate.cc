@@ -58,7 +58,6 @@ std::string points_csv(const Sweep& sw) {
 
 namespace {
 
-// The text of a top-level field `"key": value` of our own summary.json.
 struct RunValues {
   std::uint64_t blocks = 0;
   std::uint64_t inaccuracies = 0;

@@ -1,11 +1,11 @@
 #include "experiment/config.h"
 
-#include "net/channel.h"
-
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "net/channel.h"
 
 namespace waggle::experiment {
 

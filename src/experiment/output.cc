@@ -325,7 +325,7 @@ namespace {
 }
 
 template <typename T>
-T parse_integer_field(std::string_view field, const std::string& where, const char* kind) {
+T parse_field(std::string_view field, const std::string& where, const char* kind) {
   T v{};
   const char* end = field.data() + field.size();
   const auto [ptr, ec] = std::from_chars(field.data(), end, v);
@@ -336,19 +336,15 @@ T parse_integer_field(std::string_view field, const std::string& where, const ch
 }  // namespace
 
 double parse_double_field(std::string_view field, const std::string& where) {
-  double v = 0.0;
-  const char* end = field.data() + field.size();
-  const auto [ptr, ec] = std::from_chars(field.data(), end, v);
-  if (field.empty() || ec != std::errc() || ptr != end) not_a_number(field, where, "a number");
-  return v;
+  return parse_field<double>(field, where, "a number");
 }
 
 std::int64_t parse_int_field(std::string_view field, const std::string& where) {
-  return parse_integer_field<std::int64_t>(field, where, "an integer");
+  return parse_field<std::int64_t>(field, where, "an integer");
 }
 
 std::uint64_t parse_uint_field(std::string_view field, const std::string& where) {
-  return parse_integer_field<std::uint64_t>(field, where, "a non-negative integer");
+  return parse_field<std::uint64_t>(field, where, "a non-negative integer");
 }
 
 std::string csv_number(double v) {
