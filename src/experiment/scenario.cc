@@ -728,8 +728,20 @@ std::vector<std::string> suite_members(const std::string& path) {
   return out;
 }
 
-std::string to_ini(const Scenario& s, IniPurpose purpose) {
+std::string to_ini(const Scenario& in, IniPurpose purpose) {
   static const Scenario defaults;
+  // A fingerprint names the channel that is simulated, not how it was
+  // spelled: channel.occlusion = bodies over 'ideal' prints as the spec
+  // 'occlude | ideal' (so runs journalled under either spelling resume).
+  Scenario canonical;
+  const Scenario* src = &in;
+  if (purpose == IniPurpose::kFingerprint && in.model.channel.occlusion != Occlusion::kNone) {
+    canonical = in;
+    canonical.model.channel.spec = in.model.channel.effective_spec();
+    canonical.model.channel.occlusion = Occlusion::kNone;
+    src = &canonical;
+  }
+  const Scenario& s = *src;
   std::ostringstream os;
   std::string section;
   for (const KeySpec& k : key_table()) {

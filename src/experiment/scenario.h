@@ -123,7 +123,8 @@ std::vector<std::string> suite_members(const std::string& path);
 
 // The scenario written back as INI text: every key with its resolved value.
 // kFingerprint leaves out the keys that are not in_fingerprint_at_default
-// while they hold their default value.
+// while they hold their default value, and writes the channel as simulated:
+// channel.occlusion folded into channel.spec (ChannelConfig::effective_spec).
 enum class IniPurpose { kFile, kFingerprint };
 std::string to_ini(const Scenario& s, IniPurpose purpose = IniPurpose::kFile);
 

@@ -9,6 +9,7 @@
 #include <string_view>
 #include <thread>
 
+#include "experiment/replicate.h"
 #include "experiment/scenario.h"
 
 namespace waggle::experiment {
@@ -214,7 +215,7 @@ TEST(Readings, TextTakesPointsOneToFourThePapersWay) {
     EXPECT_EQ(s.model.comm.beta_send, plain.model.comm.beta_send);
     EXPECT_EQ(s.model.memory.rho, plain.model.memory.rho);
     EXPECT_EQ(s.model.comm.accept_states, AcceptStates::kAny);
-    EXPECT_EQ(s.model.channel.spec, "occlude | ideal");  // see Readings.TextAndFordycaOcclude
+    EXPECT_EQ(s.model.channel.effective_spec(), "occlude | ideal");  // see Readings.TextAndFordycaOcclude
     ASSERT_TRUE(s.origin.count("memory.deposit"));
     EXPECT_NE(s.origin.at("memory.deposit").where.find("readings/text.ini:"), std::string::npos);
     EXPECT_EQ(s.inputs.back(), scenario_path("readings/text.ini"));
@@ -366,7 +367,27 @@ TEST(Readings, NewKeysAtTheirDefaultLeaveFingerprintsAlone) {
     return f;
   }());
   s.model.channel.occlusion = Occlusion::kBodies;
-  EXPECT_NE(to_ini(s, IniPurpose::kFingerprint).find("occlusion = bodies"), std::string::npos);
+  EXPECT_NE(to_ini(s).find("occlusion = bodies"), std::string::npos);
+  EXPECT_NE(to_ini(s, IniPurpose::kFingerprint), print);
+}
+
+// A fingerprint names the channel simulated, not its spelling: the occlude
+// stage written into channel.spec and channel.occlusion = bodies give one
+// fingerprint (journalled runs resume under either), and a different
+// channel gives another.
+TEST(Readings, OcclusionKeyAndWrittenStageShareAFingerprint) {
+  Scenario keyed = read_as("set9.ini", "spec");
+  keyed.model.channel.occlusion = Occlusion::kBodies;
+  Scenario written = read_as("set9.ini", "spec");
+  written.model.channel.spec = "occlude | ideal";
+  EXPECT_EQ(to_ini(keyed, IniPurpose::kFingerprint), to_ini(written, IniPurpose::kFingerprint));
+  EXPECT_EQ(run_fingerprint(keyed, 7), run_fingerprint(written, 7));
+  EXPECT_EQ(to_ini(keyed, IniPurpose::kFingerprint).find("occlusion"), std::string::npos);
+  EXPECT_NE(to_ini(keyed), to_ini(written)) << "the file form keeps what was written";
+  written.model.channel.spec = "occlude | bernoulli(0.1)";
+  EXPECT_NE(run_fingerprint(keyed, 7), run_fingerprint(written, 7));
+  keyed.model.channel.spec = "bernoulli(0.1)";
+  EXPECT_EQ(run_fingerprint(keyed, 7), run_fingerprint(written, 7));
 }
 
 // Both readings of the paper's runs turn on occlusion by robot bodies
@@ -375,14 +396,17 @@ TEST(Readings, TextAndFordycaOcclude) {
   for (const char* reading : {"text", "fordyca"}) {
     SCOPED_TRACE(reading);
     for (const char* file : {"set9.ini", "rcs.ini"}) {
-      const Scenario s = read_as(file, reading);
-      EXPECT_EQ(s.model.channel.spec, "occlude | ideal");
-      ASSERT_TRUE(s.origin.count("channel.spec"));
-      EXPECT_NE(s.origin.at("channel.spec").where.find("readings/" + std::string(reading) + ".ini:"),
+      Scenario s = read_as(file, reading);
+      EXPECT_EQ(s.model.channel.occlusion, Occlusion::kBodies);
+      EXPECT_EQ(s.model.channel.effective_spec(), "occlude | ideal");
+      ASSERT_TRUE(s.origin.count("channel.occlusion"));
+      EXPECT_NE(s.origin.at("channel.occlusion").where.find("readings/" + std::string(reading) + ".ini:"),
                 std::string::npos);
+      s.model.channel.spec = "bernoulli(0.3)";  // as a study's sweep would
+      EXPECT_EQ(s.model.channel.effective_spec(), "occlude | bernoulli(0.3)");
     }
   }
-  EXPECT_EQ(read_as("set9.ini", "spec").model.channel.spec, "ideal");
+  EXPECT_EQ(read_as("set9.ini", "spec").model.channel.effective_spec(), "ideal");
 }
 
 }  // namespace
