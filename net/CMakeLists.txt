@@ -1,17 +1,10 @@
+# A channel stage is one file in stages/ (and a line in stages/list.h).
+file(GLOB waggle_stages CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stages/*.cc)
 add_library(waggle_net
   packet.cc
   channel.cc
   channel_parser.cc
-  stages/registry.cc
-  stages/range.cc
-  stages/bernoulli.cc
-  stages/gilbert.cc
-  stages/logdistance.cc
-  stages/corrupt.cc
-  stages/duplicate.cc
-  stages/delay.cc
-  stages/occlude.cc
-  stages/collide.cc
+  ${waggle_stages}
   medium.cc
   trace.cc
 )

@@ -19,7 +19,8 @@ CommCounters& CommCounters::operator+=(const CommCounters& o) {
   return *this;
 }
 
-CommPolicy::CommPolicy(const CommParams& params, const world::GridGeometry& grid) : params_(params), grid_(grid) {
+CommPolicy::CommPolicy(const CommParams& params, const world::GridGeometry& grid, const Controller& controller)
+    : params_(params), grid_(grid), controller_(&controller) {
   for (int b = 0; b < 256; ++b) {
     tau_of_byte_[static_cast<std::size_t>(b)] = net::decode_tau(static_cast<std::uint8_t>(b), params.tau_encoding);
   }
@@ -29,56 +30,6 @@ CommPolicy::CommPolicy(const CommParams& params, const world::GridGeometry& grid
     const double d = std::hypot(grid.center_x_m(c.x) - params.nest_x_m, grid.center_y_m(c.y) - params.nest_y_m);
     inv_dist_[static_cast<std::size_t>(i)] = 1.0 / std::max(d, 1e-9);
   }
-}
-
-std::optional<int> CommPolicy::select(BeliefGrid& belief, core::Rng& rng) const {
-  switch (params_.selection) {
-    case Selection::kRandom:
-      return static_cast<int>(rng.below(static_cast<std::uint64_t>(grid_.cells())));
-    case Selection::kFordyca:
-      return select_fordyca(belief);
-    case Selection::kUtility:
-      break;
-  }
-  int best = -1;
-  double best_value = -1.0;
-  for (int i : belief.has_block_cells()) {
-    const double v = inv_dist_[static_cast<std::size_t>(i)] * belief.tau(i);  // num = 1
-    if (v > best_value || (v == best_value && i < best)) {
-      best_value = v;
-      best = i;
-    }
-  }
-  if (best < 0) return std::nullopt;
-  return best;
-}
-
-std::optional<int> CommPolicy::select_fordyca(BeliefGrid& belief) const {
-  const int nx = static_cast<int>(params_.nest_x_m);
-  const int ny = static_cast<int>(params_.nest_y_m);
-  // FORDYCA scans i (column) outer, j (row) inner, keeping the first strict
-  // maximum above 0. Only HasBlock cells are valued, so visiting the believed
-  // blocks in any order and breaking ties towards the smaller (i, j) in that
-  // column-major order gives the same cell, without a scan of the grid.
-  int best_value = 0, best_x = 0, best_y = 0;
-  bool found = false;
-  for (int idx : belief.has_block_cells()) {
-    const world::CellXY c = grid_.cell_of_index(idx);
-    const int i = c.x, j = c.y;
-    const int d = (((i - nx) ^ 2) + ((j - ny) ^ 2)) ^ (1 / 2);
-    const int inv = d == 0 ? 0 : 1 / d;
-    const int block_count = 1;
-    const int value = static_cast<int>(inv * block_count * belief.tau(idx));
-    if (value <= 0) continue;
-    const bool earlier = i < best_x || (i == best_x && j < best_y);
-    if (!found || value > best_value || (value == best_value && earlier)) {
-      found = true;
-      best_value = value;
-      best_x = i;
-      best_y = j;
-    }
-  }
-  return grid_.index(best_x, best_y);
 }
 
 net::Packet CommPolicy::describe(const BeliefGrid& belief, int i) const {
@@ -95,7 +46,7 @@ net::Packet CommPolicy::describe(const BeliefGrid& belief, int i) const {
 Acceptance CommPolicy::accept(BeliefGrid& belief, const net::Packet& p) const {
   if (!grid_.contains(p.x, p.y)) return Acceptance::kMalformed;
   if (p.state == CellState::kHasBlock && p.entity == 0) return Acceptance::kMalformed;
-  if (params_.selection == Selection::kFordyca && (p.x == 0 || p.y == 0)) return Acceptance::kMalformed;
+  if (!controller_->admits(*this, p)) return Acceptance::kMalformed;
   if (params_.block_claims_only && p.state != CellState::kHasBlock) return Acceptance::kState;
   const double tau_s = tau_of_byte_[p.pheromone];  // == decode_tau(), without a division per frame
   if (tau_s < params_.min_tau) return Acceptance::kMinTau;

@@ -7,32 +7,14 @@
 // each robot passes its own belief grid, random stream and counters. Immutable
 // after construction, so it may be shared read-only.
 //
-// Selections (which cell a robot describes when it sends):
-//   kUtility: among cells believed HasBlock, the one maximising
-//             num / dist * tau (num = 1, one block per cell; dist in metres from
-//             the cell centre to the nest centre); ties go to the lower cell
-//             index. No believed block: nothing to send.
-//   kRandom:  a uniformly random cell of the whole grid, whatever its state
-//             (the paper's RCS); an Unknown cell goes out as state 1, tau 0.
-//   kFordyca: the selection exactly as FORDYCA's communication_subsystem
-//             computes it, for testing whether it explains the paper's
-//             near-identical utility sets. Its cell value is
-//               int((1 / ((((i - nx) ^ 2) + ((j - ny) ^ 2)) ^ (1 / 2))) * count * tau)
-//             in C++ int arithmetic: `^` is XOR, 1 / 2 == 0, so the "square
-//             root" is XOR 0, and 1 / d is integer division, non-zero only for
-//             d = +-1; (nx, ny) is the nest centre in metres truncated to int
-//             and used as a cell index, as there. A cell wins only with value
-//             > 0, i.e. d = 1 and tau >= 1, which never holds after a tick's
-//             decay, so the choice stays at the initial cell (0, 0). Where
-//             FORDYCA divides by zero (d = 0, undefined behaviour there) the
-//             value is taken as 0. Receivers in this mode also apply FORDYCA's
-//             validate_messages filter (X = 0 or Y = 0 is dropped, counted as
-//             malformed), so in effect nothing is integrated.
+// Which cell a robot describes when it sends, and which packets it refuses
+// before the accept rule, are its Controller's (robots/controller.h; the
+// controllers are robots/controllers/*.cc).
 //
 // Accept rule, for a packet about cell c with pheromone tau_s (the byte decoded
 // by the run's tau_encoding: byte / 255, or byte / 10 for tenths):
-//   malformed: fails decode (state, reserved byte), cell outside the grid, or
-//              HasBlock with entity 0;
+//   malformed: fails decode (state, reserved byte), cell outside the grid,
+//              HasBlock with entity 0, or refused by the controller's admits();
 //   state:     block_claims_only (FORDYCA's receive path, which keeps only
 //              state > 2) and the packet is not HasBlock;
 //   min_tau:   tau_s < min_tau;
@@ -56,13 +38,11 @@
 #include "net/packet.h"
 #include "net/radio_port.h"
 #include "robots/belief_grid.h"
+#include "robots/controller.h"
 
 namespace waggle::robots {
 
-enum class Selection { kUtility, kRandom, kFordyca };
-
 struct CommParams {
-  Selection selection = Selection::kUtility;
   double beta_send = 0.9;
   double beta_receive = 0.9;
   bool accept_tau_reset = false;
@@ -100,13 +80,17 @@ enum class Acceptance : std::uint8_t { kIntegrated, kStale, kMalformed, kMinTau,
 
 class CommPolicy {
  public:
-  CommPolicy(const CommParams& params, const world::GridGeometry& grid);
+  // `controller` (the paper's utility unless given) must outlive the policy.
+  CommPolicy(const CommParams& params, const world::GridGeometry& grid,
+             const Controller& controller = controller_named("utility"));
 
   const CommParams& params() const { return params_; }
+  const world::GridGeometry& grid() const { return grid_; }
+  const Controller& controller() const { return *controller_; }
 
-  // The cell (index) to describe, or nullopt if there is nothing to send.
-  // Draws from `rng` only for kRandom.
-  std::optional<int> select(BeliefGrid& belief, core::Rng& rng) const;
+  // The cell (index) to describe, or nullopt if there is nothing to send: the
+  // controller's select().
+  std::optional<int> select(BeliefGrid& belief, core::Rng& rng) const { return controller_->select(*this, belief, rng); }
 
   // The packet describing the robot's belief about cell `i`.
   net::Packet describe(const BeliefGrid& belief, int i) const;
@@ -118,8 +102,8 @@ class CommPolicy {
 
   // One tick of Algorithm 1: one receive draw for the whole inbox (integrate
   // every frame, or discard them all), then one send draw. Returns the frame to
-  // broadcast, if any. Exactly two draws from `rng` per call (plus one for a
-  // kRandom selection).
+  // broadcast, if any. Exactly two draws from `rng` per call, plus what the
+  // controller's select() draws.
   std::optional<net::Frame> step(BeliefGrid& belief, std::span<const net::Received> inbox, core::Rng& rng,
                                  CommCounters& counters) const;
 
@@ -127,10 +111,9 @@ class CommPolicy {
   double inv_nest_distance(int i) const { return inv_dist_[static_cast<std::size_t>(i)]; }
 
  private:
-  std::optional<int> select_fordyca(BeliefGrid& belief) const;
-
   CommParams params_;
   world::GridGeometry grid_;
+  const Controller* controller_;
   std::vector<double> inv_dist_;
   std::array<double, 256> tau_of_byte_{};
 };

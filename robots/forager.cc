@@ -22,21 +22,16 @@ int manipulation_penalty(PenaltyKind kind, int constant_ticks, std::int64_t tick
   return 0;
 }
 
-bool uses_memory(ControllerKind k) { return k != ControllerKind::kCrw; }
-bool communicates(ControllerKind k) {
-  return k == ControllerKind::kUtility || k == ControllerKind::kRcs || k == ControllerKind::kFordyca;
-}
-
 Forager::Forager(int id, const ForagerParams& params, const ForagerContext& ctx, std::uint64_t run_seed,
                  net::RadioPort* port)
     : id_(id),
       params_(params),
       ctx_(ctx),
-      port_(communicates(params.controller) ? port : nullptr),
+      port_(params.controller->talks() ? port : nullptr),
       motion_rng_(run_seed, "robot.motion", static_cast<std::uint64_t>(id)),
       comm_rng_(run_seed, "robot.comm", static_cast<std::uint64_t>(id)),
       slide_side_((id & 1) != 0 ? -1 : 1) {
-  if (uses_memory(params.controller)) {
+  if (params.controller->remembers()) {
     belief_ = std::make_unique<BeliefGrid>(ctx.arena->grid(), *ctx.decay, ctx.empty_tau_observed);
   }
 }

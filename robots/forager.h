@@ -1,5 +1,5 @@
 #pragma once
-// Forager: one robot's controller: perception of its line of sight, the
+// Forager: one robot around its Controller: perception of its line of sight, the
 // foraging state machine, motion with avoidance, and (for communicating
 // controllers) one step of its CommPolicy per tick through its radio port.
 //
@@ -16,12 +16,13 @@
 // is stuck in a crowd on its way to a believed block from ignoring the blocks
 // under it.
 //
-// Controllers: crw (no memory: a block seen becomes the target), utility / rcs
-// / fordyca (memory and communication, selection by CommPolicy), silent (memory
-// only). A memory robot that is idle (exploring or just dropped) and believes
-// in a block heads for the best one by FORDYCA's block utility
-// (|b - nest| / |b - robot|) * exp(tau_b); arriving where the block is gone, its
-// line of sight has already corrected the belief and it picks the next target.
+// Controllers (robots/controller.h): one that remembers keeps a belief grid;
+// one that talks also runs its CommPolicy each tick. A robot that remembers
+// and is idle (exploring or just dropped) and believes in a block heads for
+// the best one by FORDYCA's block utility (|b - nest| / |b - robot|) *
+// exp(tau_b); arriving where the block is gone, its line of sight has already
+// corrected the belief and it picks the next target. One that does not
+// remember (crw) heads for the nearest block in its line of sight.
 //
 // Inaccuracies: a line-of-sight cell whose belief is known (Empty or HasBlock)
 // and whose state differs from the truth counts one, before the observation
@@ -65,19 +66,20 @@
 #include "net/radio_port.h"
 #include "robots/belief_grid.h"
 #include "robots/comm_policy.h"
+#include "robots/controller.h"
 #include "world/arena.h"
 #include "world/swarm.h"
 
 namespace waggle::robots {
 
-enum class ControllerKind { kCrw, kUtility, kRcs, kSilent, kFordyca };
 enum class PenaltyKind { kSine, kConstant, kNone };
 enum class InaccuracyCount { kPerTick, kOnEntry };
 enum class TargetExclusion { kNone, kBlockWidth };
 enum class CarryAvoidance { kBlend, kSlide };
 
 struct ForagerParams {
-  ControllerKind controller = ControllerKind::kUtility;
+  // REQUIRES: non-null, outliving the forager (see controller_named()).
+  const Controller* controller = nullptr;
   double tick_s = 0.2;
   double max_speed_mps = 0.1;
   double explore_speed_mps = 0.063;
@@ -98,17 +100,14 @@ struct ForagerParams {
 // sine: max(1, floor(50 sin(2 pi 0.01 tick) + 50)); constant: max(1, n); none: 0.
 int manipulation_penalty(PenaltyKind kind, int constant_ticks, std::int64_t tick);
 
-bool uses_memory(ControllerKind k);
-bool communicates(ControllerKind k);
-
 enum class ForagerState : std::uint8_t { kExplore, kToBlock, kPickupWait, kToNest, kInNest, kDropWait };
 
 // What a run shares among its foragers. Everything must outlive them.
 struct ForagerContext {
   world::Arena* arena = nullptr;
   world::Swarm* swarm = nullptr;
-  const DecayTable* decay = nullptr;     // memory controllers
-  const CommPolicy* policy = nullptr;    // communicating controllers
+  const DecayTable* decay = nullptr;     // controllers that remember
+  const CommPolicy* policy = nullptr;    // controllers that talk
   bool empty_tau_observed = false;
 };
 
@@ -136,7 +135,7 @@ class Forager {
   std::uint64_t inaccuracies() const { return inaccuracies_; }
   std::uint64_t delivered() const { return delivered_; }
   const CommCounters& comm() const { return comm_; }
-  // REQUIRES: a memory controller.
+  // REQUIRES: a controller that remembers.
   BeliefGrid& belief() { return *belief_; }
   const BeliefGrid& belief() const { return *belief_; }
   bool has_memory() const { return belief_ != nullptr; }

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "net/channel.h"
+#include "robots/controller.h"
 
 namespace waggle::experiment {
 
@@ -44,6 +45,9 @@ void ModelConfig::validate() const {
   if (cols > 256 || rows > 256) {
     fail("arena", "grid of " + str(cols) + " x " + str(rows) +
                       " cells exceeds 256 cells a side (packet coordinates are one byte each)");
+  }
+  if (robots::find_controller(comm.controller) == nullptr) {
+    fail("comm.controller", "'" + comm.controller + "' is not one of: " + robots::controller_names());
   }
   positive("arena.nest_width", a.nest_width_m);
   positive("arena.nest_height", a.nest_height_m);

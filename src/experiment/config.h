@@ -11,7 +11,6 @@
 namespace waggle::experiment {
 
 enum class BlockDistribution { kSingleSource, kUniform, kTwoSources, kPowerLaw };
-enum class Controller { kCrw, kUtility, kRcs, kSilent, kFordyca };
 enum class EmptyTau { kZero, kObserved };
 enum class AcceptTau { kReceived, kReset };
 enum class PenaltyKind { kSine, kConstant, kNone };
@@ -81,7 +80,8 @@ struct InaccuracyConfig {
 };
 
 struct CommConfig {
-  Controller controller = Controller::kUtility;
+  // A name in the controller registry (robots/controllers/list.h).
+  std::string controller = "utility";
   double beta_send = 0.9;
   double beta_receive = 0.9;
   AcceptTau accept_tau = AcceptTau::kReceived;

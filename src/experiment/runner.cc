@@ -45,20 +45,9 @@ world::ArenaParams arena_params(const ArenaConfig& a) {
   return p;
 }
 
-robots::ControllerKind controller_kind(Controller c) {
-  switch (c) {
-    case Controller::kCrw: return robots::ControllerKind::kCrw;
-    case Controller::kUtility: return robots::ControllerKind::kUtility;
-    case Controller::kRcs: return robots::ControllerKind::kRcs;
-    case Controller::kSilent: return robots::ControllerKind::kSilent;
-    case Controller::kFordyca: return robots::ControllerKind::kFordyca;
-  }
-  return robots::ControllerKind::kCrw;
-}
-
 robots::ForagerParams forager_params(const ModelConfig& c) {
   robots::ForagerParams p;
-  p.controller = controller_kind(c.comm.controller);
+  p.controller = &robots::controller_named(c.comm.controller);
   p.tick_s = static_cast<double>(c.run.tick_ms) / 1000.0;
   p.max_speed_mps = c.robots.max_speed_mps;
   p.explore_speed_mps = c.robots.explore_speed_mps;
@@ -85,11 +74,6 @@ robots::ForagerParams forager_params(const ModelConfig& c) {
 
 robots::CommParams comm_params(const ModelConfig& c) {
   robots::CommParams p;
-  switch (c.comm.controller) {
-    case Controller::kRcs: p.selection = robots::Selection::kRandom; break;
-    case Controller::kFordyca: p.selection = robots::Selection::kFordyca; break;
-    default: p.selection = robots::Selection::kUtility; break;
-  }
   p.beta_send = c.comm.beta_send;
   p.beta_receive = c.comm.beta_receive;
   p.accept_tau_reset = c.comm.accept_tau == AcceptTau::kReset;
@@ -117,9 +101,9 @@ class Run {
         swarm_(c.robots.count, c.robots.radius_m, arena_.grid().width_m(), arena_.grid().height_m(),
                std::max(0.5, 2.0 * c.robots.radius_m + c.robots.sense_m)) {
     const robots::ForagerParams fp = forager_params(c);
-    if (robots::uses_memory(fp.controller)) decay_.emplace(c.memory.rho, c.memory.forget_below);
-    if (robots::communicates(fp.controller)) {
-      policy_.emplace(comm_params(c), arena_.grid());
+    if (fp.controller->remembers()) decay_.emplace(c.memory.rho, c.memory.forget_below);
+    if (fp.controller->talks()) {
+      policy_.emplace(comm_params(c), arena_.grid(), *fp.controller);
       net::ChannelDefaults defaults;
       defaults.range_m = c.channel.range_m;
       defaults.latency = tick_;
@@ -372,8 +356,9 @@ std::uint64_t estimate_run_bytes(const ModelConfig& c) {
   const auto cells = static_cast<std::uint64_t>(std::ceil(c.arena.width_m / c.arena.cell_m - 1e-9)) *
                      static_cast<std::uint64_t>(std::ceil(c.arena.height_m / c.arena.cell_m - 1e-9));
   const auto n = static_cast<std::uint64_t>(c.robots.count);
-  const bool memory = c.comm.controller != Controller::kCrw;
-  const bool radio = c.comm.controller != Controller::kCrw && c.comm.controller != Controller::kSilent;
+  const robots::Controller& controller = robots::controller_named(c.comm.controller);
+  const bool memory = controller.remembers();
+  const bool radio = controller.talks();
   std::uint64_t per_robot = sizeof(robots::Forager) + 6 * sizeof(double) + 4 * 64;  // body, index, events
   if (memory) per_robot += robots::BeliefGrid::memory_bytes(static_cast<int>(std::min<std::uint64_t>(cells, 1u << 30)));
   if (radio) per_robot += 256;  // node record, position, inbox

@@ -17,6 +17,7 @@
 #include "experiment/output.h"
 #include "experiment/runner.h"
 #include "net/channel.h"
+#include "robots/controller.h"
 
 namespace waggle::experiment {
 
@@ -87,6 +88,24 @@ E parse_enum(const std::string& text, const std::vector<EnumName<E>>& names) {
   throw std::invalid_argument(excerpt(t) + " is not one of: " + choices);
 }
 
+// A name of the controller registry (robots/controller.h).
+std::string parse_controller(const std::string& text) {
+  const std::string t = trim(text);
+  if (robots::find_controller(t) == nullptr) {
+    throw std::invalid_argument(excerpt(t) + " is not one of: " + robots::controller_names());
+  }
+  return t;
+}
+
+std::string controller_help() {
+  std::string h = "the robots' controller, one of";
+  for (const robots::ControllerEntry* e : robots::controller_registry()) {
+    h += " " + std::string(e->name) + ": " + std::string(e->synopsis) + ";";
+  }
+  h.back() = '.';
+  return h;
+}
+
 template <class E>
 std::string enum_name(E v, const std::vector<EnumName<E>>& names) {
   for (const auto& n : names) {
@@ -99,11 +118,6 @@ constexpr EnumName<BlockDistribution> kDistributions[] = {{BlockDistribution::kS
                                                           {BlockDistribution::kUniform, "uniform"},
                                                           {BlockDistribution::kTwoSources, "two_sources"},
                                                           {BlockDistribution::kPowerLaw, "powerlaw"}};
-constexpr EnumName<Controller> kControllers[] = {{Controller::kCrw, "crw"},
-                                                 {Controller::kUtility, "utility"},
-                                                 {Controller::kRcs, "rcs"},
-                                                 {Controller::kSilent, "silent"},
-                                                 {Controller::kFordyca, "fordyca"}};
 constexpr EnumName<EmptyTau> kEmptyTau[] = {{EmptyTau::kZero, "zero"}, {EmptyTau::kObserved, "observed"}};
 constexpr EnumName<AcceptTau> kAcceptTau[] = {{AcceptTau::kReceived, "received"}, {AcceptTau::kReset, "reset"}};
 constexpr EnumName<TickMode> kTickModes[] = {{TickMode::kSync, "sync"}, {TickMode::kAsync, "async"}};
@@ -263,8 +277,9 @@ std::vector<KeySpec> build_table() {
                        "(i,j) enters robot k's line of sight\" (the paper)",
                        FIELD(model.inaccuracy.count), kInaccuracyCounts));
 
-  t.push_back(enum_key("comm.controller", "crw, utility (the paper), rcs, silent (memory, no radio), fordyca (its code's selection)",
-                       FIELD(model.comm.controller), kControllers));
+  t.push_back(KeySpec{"comm.controller", "", controller_help(),
+                      [](Scenario& s, const std::string& v) { s.model.comm.controller = parse_controller(v); },
+                      [](const Scenario& s) { return s.model.comm.controller; }});
   t.push_back(real_key("comm.beta_send", "", "probability of sending a packet in a tick", FIELD(model.comm.beta_send), 0, 1));
   t.push_back(real_key("comm.beta_receive", "", "probability of integrating the tick's received batch", FIELD(model.comm.beta_receive), 0, 1));
   t.push_back(enum_key("comm.accept_tau", "tau given to an accepted cell: received (tau_s) or reset (1.0, FORDYCA)", FIELD(model.comm.accept_tau), kAcceptTau));
@@ -607,7 +622,6 @@ Reading load_reading(const std::string& path) {
   Reading r;
   r.path = path;
   r.name = fs::path(path).stem().string();
-  const std::vector<EnumName<Controller>> controllers(std::begin(kControllers), std::end(kControllers));
   Scenario scratch;
   for (const IniLine& e : read_ini(path)) {
     const std::string where = path + ":" + std::to_string(e.line);
@@ -622,7 +636,7 @@ Reading load_reading(const std::string& path) {
       std::string c;
       while (std::getline(list, c, ',')) {
         try {
-          entry.only.push_back(parse_enum(c, controllers));
+          entry.only.push_back(parse_controller(c));
         } catch (const std::invalid_argument& ex) {
           throw ScenarioError(where + ": section [" + section + "]: controller " + ex.what());
         }
@@ -690,7 +704,7 @@ std::string resolve_reading(const std::string& name, const std::string& near) {
                       (found.empty() ? std::string() : "; readings: " + found));
 }
 
-void apply_reading(Scenario& s, const Reading& r, Controller controller) {
+void apply_reading(Scenario& s, const Reading& r, const std::string& controller) {
   for (const Reading::Entry& e : r.entries) {
     if (!e.only.empty() && std::find(e.only.begin(), e.only.end(), controller) == e.only.end()) continue;
     apply_key(s, e.key, e.value, e.where);

@@ -142,7 +142,7 @@ struct Reading {
     std::string key;    // "comm.min_tau"
     std::string value;
     std::string where;  // "scenarios/readings/fordyca.ini:12"
-    std::vector<Controller> only;  // empty: every scenario
+    std::vector<std::string> only;  // controller names; empty: every scenario
   };
   std::string name;  // the file's stem
   std::string path;
@@ -162,6 +162,6 @@ std::string resolve_reading(const std::string& name, const std::string& near);
 
 // Applies the entries that hold for `controller` (see Reading) to `s`, with the
 // overlay's file and line as their origin, and lists the file in s.inputs.
-void apply_reading(Scenario& s, const Reading& r, Controller controller);
+void apply_reading(Scenario& s, const Reading& r, const std::string& controller);
 
 }  // namespace waggle::experiment

@@ -10,11 +10,9 @@
 
 namespace {
 
-using waggle::experiment::Controller;
-
 void BM_RunOnce(benchmark::State& state) {
   waggle::experiment::ModelConfig c;
-  const Controller kinds[] = {Controller::kCrw, Controller::kUtility, Controller::kRcs, Controller::kSilent};
+  const char* const kinds[] = {"crw", "utility", "rcs", "silent"};
   c.comm.controller = kinds[state.range(0)];
   c.comm.beta_send = 0.9;
   c.comm.beta_receive = 0.9;

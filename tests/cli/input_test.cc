@@ -120,7 +120,7 @@ TEST(MemoryEstimate, GrowsWithTheBeliefGrid) {
   EXPECT_GT(big, 1.4e9);
   EXPECT_LT(big, 1.9e9);
   EXPECT_LT(paper, 40e6);  // 128 grids of 7,200 cells
-  c.comm.controller = waggle::experiment::Controller::kCrw;  // no memory, no grid
+  c.comm.controller = "crw";  // no memory, no grid
   EXPECT_LT(waggle::experiment::estimate_run_bytes(c), 10e6);
 }
 

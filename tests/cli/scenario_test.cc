@@ -78,16 +78,16 @@ TEST(Scenario, PaperSuiteNamesTwelveConditionsWithThePapersBetas) {
     Scenario s = load_scenario(members[static_cast<std::size_t>(k)]);
     finalize(s);
     EXPECT_EQ(s.name, "set" + std::to_string(k + 1));
-    EXPECT_EQ(s.model.comm.controller, Controller::kUtility);
+    EXPECT_EQ(s.model.comm.controller, "utility");
     EXPECT_DOUBLE_EQ(s.model.comm.beta_send, betas[k][0]) << s.name;
     EXPECT_DOUBLE_EQ(s.model.comm.beta_receive, betas[k][1]) << s.name;
     EXPECT_EQ(s.model.robots.count, 128);
   }
   Scenario rcs = load_scenario(members[9]);
-  EXPECT_EQ(rcs.model.comm.controller, Controller::kRcs);
+  EXPECT_EQ(rcs.model.comm.controller, "rcs");
   EXPECT_DOUBLE_EQ(rcs.model.comm.beta_send, 0.9);
-  EXPECT_EQ(load_scenario(members[10]).model.comm.controller, Controller::kCrw);
-  EXPECT_EQ(load_scenario(members[11]).model.comm.controller, Controller::kSilent);
+  EXPECT_EQ(load_scenario(members[10]).model.comm.controller, "crw");
+  EXPECT_EQ(load_scenario(members[11]).model.comm.controller, "silent");
 }
 
 TEST_F(ScenarioFiles, FileOverridesBaseAndCommandLineOverridesFile) {

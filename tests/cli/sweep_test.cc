@@ -94,10 +94,10 @@ TEST_F(SweepFiles, GridIsTheProductLastVaryingFastest) {
   const Sweep sw = load_sweep(write("[channel]\nspec = bernoulli(${loss})\n[sweep]\nloss = 0, 0.5\n"
                                     "comm.controller = utility, rcs, silent\n"));
   ASSERT_EQ(sw.points.size(), 6u);
-  EXPECT_EQ(sw.points[1].scenario.model.comm.controller, Controller::kRcs);
+  EXPECT_EQ(sw.points[1].scenario.model.comm.controller, "rcs");
   EXPECT_EQ(sw.points[1].scenario.model.channel.spec, "bernoulli(0)");
   EXPECT_EQ(sw.points[3].scenario.model.channel.spec, "bernoulli(0.5)");
-  EXPECT_EQ(sw.points[3].scenario.model.comm.controller, Controller::kUtility);
+  EXPECT_EQ(sw.points[3].scenario.model.comm.controller, "utility");
   // Common random numbers: every point shares the sweep's seeds.
   const auto manifest = sweep_manifest(sw);
   EXPECT_EQ(manifest[0].seed, manifest[sw.runs].seed);

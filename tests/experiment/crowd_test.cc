@@ -10,7 +10,7 @@
 namespace waggle::experiment {
 namespace {
 
-ModelConfig small(Controller c) {
+ModelConfig small(const char* c) {
   ModelConfig m;
   m.comm.controller = c;
   m.run.ticks = 3000;
@@ -25,7 +25,7 @@ RunOptions probed() {
 }
 
 TEST(Crowd, ProbeChangesNoResult) {
-  for (const Controller c : {Controller::kUtility, Controller::kRcs, Controller::kSilent}) {
+  for (const char* c : {"utility", "rcs", "silent"}) {
     const ModelConfig m = small(c);
     const RunResult plain = run_once(m);
     const RunResult with = run_once(m, probed());
@@ -39,7 +39,7 @@ TEST(Crowd, ProbeChangesNoResult) {
 }
 
 TEST(Crowd, CountsAreConsistentWithTheRun) {
-  const ModelConfig m = small(Controller::kUtility);
+  const ModelConfig m = small("utility");
   const RunResult r = run_once(m, probed());
   CrowdRow sum;
   for (const CrowdRow& row : r.crowd) sum += row;
@@ -64,7 +64,7 @@ TEST(Crowd, CountsAreConsistentWithTheRun) {
 }
 
 TEST(Crowd, SilentRunHasNoPacketsAndNoTargetsFromTheRadio) {
-  const RunResult r = run_once(small(Controller::kSilent), probed());
+  const RunResult r = run_once(small("silent"), probed());
   CrowdRow sum;
   for (const CrowdRow& row : r.crowd) sum += row;
   EXPECT_EQ(sum.broadcasts, 0u);
@@ -100,7 +100,7 @@ TEST(Crowd, MeasuresAreTheRatiosOfTheCounts) {
 }
 
 TEST(Crowd, AsyncModeIsRefused) {
-  ModelConfig m = small(Controller::kUtility);
+  ModelConfig m = small("utility");
   m.run.mode = TickMode::kAsync;
   EXPECT_THROW(run_once(m, probed()), std::invalid_argument);
 }

@@ -11,11 +11,12 @@
 
 #include "experiment/replicate.h"
 #include "experiment/scenario.h"
+#include "robots/controller.h"
 
 namespace waggle::experiment {
 namespace {
 
-ModelConfig short_run(Controller c, std::int64_t ticks, std::uint64_t seed) {
+ModelConfig short_run(const char* c, std::int64_t ticks, std::uint64_t seed) {
   ModelConfig m;
   m.comm.controller = c;
   m.run.ticks = ticks;
@@ -34,7 +35,7 @@ void expect_same(const RunResult& a, const RunResult& b) {
 }
 
 TEST(Runner, SeriesAddsUpToTheTotals) {
-  const RunResult r = run_once(short_run(Controller::kUtility, 2500, 4));
+  const RunResult r = run_once(short_run("utility", 2500, 4));
   ASSERT_EQ(r.series.size(), 3u);  // 1000, 2000, and the partial 2500
   EXPECT_EQ(r.series[0].tick, 1000);
   EXPECT_EQ(r.series[2].tick, 2500);
@@ -65,7 +66,7 @@ TEST(Runner, SeriesAddsUpToTheTotals) {
 }
 
 TEST(Runner, CrwHasNoInaccuraciesAndPIsNaN) {
-  const RunResult r = run_once(short_run(Controller::kCrw, 3000, 2));
+  const RunResult r = run_once(short_run("crw", 3000, 2));
   EXPECT_EQ(r.inaccuracies, 0u);
   EXPECT_TRUE(std::isnan(r.performance));
   EXPECT_GT(r.blocks, 0u);
@@ -74,9 +75,9 @@ TEST(Runner, CrwHasNoInaccuraciesAndPIsNaN) {
 }
 
 TEST(Runner, SilentNeverTalksFordycaIntegratesNothing) {
-  const RunResult s = run_once(short_run(Controller::kSilent, 2000, 3));
+  const RunResult s = run_once(short_run("silent", 2000, 3));
   EXPECT_EQ(s.comm.sent, 0u);
-  const RunResult f = run_once(short_run(Controller::kFordyca, 2000, 3));
+  const RunResult f = run_once(short_run("fordyca", 2000, 3));
   EXPECT_GT(f.comm.sent, 0u);
   EXPECT_EQ(f.comm.integrated, 0u);
   // Nothing integrated and the same streams: the same foraging as silent.
@@ -84,16 +85,58 @@ TEST(Runner, SilentNeverTalksFordycaIntegratesNothing) {
   EXPECT_EQ(f.inaccuracies, s.inaccuracies);
 }
 
+// Every registered controller is a value of comm.controller (documented by
+// `waggle keys`, written back by to_ini) and runs; one that does not talk
+// sends nothing, one that does not remember counts no inaccuracy. A name
+// outside the registry is refused with the registered ones.
+TEST(Controllers, EveryRegisteredOneIsAKeyValueAndRuns) {
+  const KeySpec* key = nullptr;
+  for (const KeySpec& k : key_table()) {
+    if (k.name == "comm.controller") key = &k;
+  }
+  ASSERT_NE(key, nullptr);
+  for (const robots::ControllerEntry* e : robots::controller_registry()) {
+    const std::string name(e->name);
+    SCOPED_TRACE(name);
+    EXPECT_NE(key->help.find(name + ": " + std::string(e->synopsis)), std::string::npos) << key->help;
+    Scenario s;
+    apply_key(s, "comm.controller", " " + name + " ", "--set");
+    EXPECT_EQ(s.model.comm.controller, name);
+    EXPECT_NE(to_ini(s).find("controller = " + name + "\n"), std::string::npos);
+    EXPECT_NO_THROW(s.model.validate());
+    const RunResult r = run_once(short_run(name.c_str(), 300, 2));
+    if (e->instance().talks()) {
+      EXPECT_GT(r.comm.sent + r.comm.nothing_to_send, 0u);
+    } else {
+      EXPECT_EQ(r.comm.sent, 0u);
+    }
+    if (!e->instance().remembers()) {
+      EXPECT_EQ(r.inaccuracies, 0u);
+    }
+  }
+  Scenario s;
+  try {
+    apply_key(s, "comm.controller", "ants", "x.ini:3");
+    FAIL() << "no throw";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("x.ini:3"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("crw, utility, rcs, silent, fordyca"), std::string::npos) << e.what();
+  }
+  ModelConfig m;
+  m.comm.controller = "ants";
+  EXPECT_THROW(m.validate(), std::invalid_argument);
+}
+
 TEST(Runner, SameSeedSameRunOtherSeedOtherRun) {
-  const RunResult a = run_once(short_run(Controller::kRcs, 2000, 8));
-  const RunResult b = run_once(short_run(Controller::kRcs, 2000, 8));
+  const RunResult a = run_once(short_run("rcs", 2000, 8));
+  const RunResult b = run_once(short_run("rcs", 2000, 8));
   expect_same(a, b);
-  const RunResult c = run_once(short_run(Controller::kRcs, 2000, 9));
+  const RunResult c = run_once(short_run("rcs", 2000, 9));
   EXPECT_NE(a.hash, c.hash);
 }
 
 TEST(Runner, PureAcrossThreads) {
-  const ModelConfig m = short_run(Controller::kUtility, 1500, 5);
+  const ModelConfig m = short_run("utility", 1500, 5);
   const RunResult seq = run_once(m);
   RunResult t1, t2;
   std::thread a([&] { t1 = run_once(m); });
@@ -105,7 +148,7 @@ TEST(Runner, PureAcrossThreads) {
 }
 
 TEST(Runner, AsyncModeRunsEveryRobotEveryTick) {
-  ModelConfig m = short_run(Controller::kUtility, 1500, 6);
+  ModelConfig m = short_run("utility", 1500, 6);
   m.run.mode = TickMode::kAsync;
   const RunResult a = run_once(m);
   EXPECT_EQ(a.robot_ticks, 128u * 1500u);
@@ -116,7 +159,7 @@ TEST(Runner, AsyncModeRunsEveryRobotEveryTick) {
 }
 
 TEST(Runner, RefusesAGridOver256Cells) {
-  ModelConfig m = short_run(Controller::kCrw, 10, 1);
+  ModelConfig m = short_run("crw", 10, 1);
   m.arena.width_m = 60.0;  // 300 cells
   EXPECT_THROW(run_once(m), std::invalid_argument);
 }
@@ -124,7 +167,7 @@ TEST(Runner, RefusesAGridOver256Cells) {
 // Golden values: a fixed scenario and seed. Change them only in a commit that
 // means to change the simulation's outcome, and say why there.
 TEST(Runner, GoldenUtilitySet9Seed1) {
-  const RunResult r = run_once(short_run(Controller::kUtility, 3000, 1));
+  const RunResult r = run_once(short_run("utility", 3000, 1));
   EXPECT_EQ(r.blocks, 28u);
   EXPECT_EQ(r.inaccuracies, 14070u);
   EXPECT_EQ(r.comm.sent, 345177u);
@@ -135,12 +178,12 @@ TEST(Runner, GoldenUtilitySet9Seed1) {
 }
 
 TEST(Runner, GoldenRcsAndCrwSeed1) {
-  const RunResult rcs = run_once(short_run(Controller::kRcs, 3000, 1));
+  const RunResult rcs = run_once(short_run("rcs", 3000, 1));
   EXPECT_EQ(rcs.blocks, 55u);
   EXPECT_EQ(rcs.inaccuracies, 610u);
   EXPECT_EQ(rcs.comm.integrated, 1673u);
   EXPECT_EQ(rcs.hash, 0xd3534d8674e93dabull);
-  const RunResult crw = run_once(short_run(Controller::kCrw, 3000, 1));
+  const RunResult crw = run_once(short_run("crw", 3000, 1));
   EXPECT_EQ(crw.blocks, 28u);
   EXPECT_EQ(crw.hash, 0xa04bcf17d49fb1ddull);
 }
@@ -157,7 +200,7 @@ TEST(Runner, MediumCountersAddUpWithFramesInFlightAtTheEnd) {
   };
   for (const char* spec : specs) {
     SCOPED_TRACE(spec);
-    ModelConfig m = short_run(Controller::kUtility, 300, 3);
+    ModelConfig m = short_run("utility", 300, 3);
     m.robots.count = 16;
     m.arena.blocks = 20;
     m.channel.spec = spec;
@@ -224,17 +267,17 @@ TEST(Readings, TextTakesPointsOneToFourThePapersWay) {
 
 TEST(Readings, FordycaRunsItsArithmeticForTheSetsAndItsReceivePathForRcs) {
   const Scenario set1 = read_as("set1.ini", "fordyca");
-  EXPECT_EQ(set1.model.comm.controller, Controller::kFordyca);
+  EXPECT_EQ(set1.model.comm.controller, "fordyca");
   EXPECT_EQ(set1.model.comm.beta_send, 0.3);  // the set's own betas
   EXPECT_EQ(set1.model.comm.beta_receive, 0.3);
   const Scenario rcs = read_as("rcs.ini", "fordyca");
-  EXPECT_EQ(rcs.model.comm.controller, Controller::kRcs);
+  EXPECT_EQ(rcs.model.comm.controller, "rcs");
   EXPECT_EQ(rcs.model.comm.accept_states, AcceptStates::kHasBlock);
   EXPECT_EQ(rcs.model.comm.accept_tau, AcceptTau::kReset);
   EXPECT_EQ(rcs.model.comm.tau_encoding, TauEncoding::kTenths);
   EXPECT_EQ(rcs.model.comm.min_tau, 0.11);
   const Scenario crw = read_as("crw.ini", "fordyca");
-  EXPECT_EQ(crw.model.comm.controller, Controller::kCrw);
+  EXPECT_EQ(crw.model.comm.controller, "crw");
   for (const Scenario* s : {&set1, &rcs, &crw}) {
     EXPECT_EQ(s->model.memory.rho, 1e-5);
     EXPECT_EQ(s->model.robots.target_exclusion, TargetExclusion::kBlockWidth);
@@ -244,8 +287,8 @@ TEST(Readings, FordycaRunsItsArithmeticForTheSetsAndItsReceivePathForRcs) {
   // The conditional section tests the controller it is given (the scenario's
   // after command-line overrides): rcs parts do not touch a utility run.
   Scenario as_utility = load_scenario(scenario_path("rcs.ini"));
-  apply_reading(as_utility, load_reading(scenario_path("readings/fordyca.ini")), Controller::kUtility);
-  EXPECT_EQ(as_utility.model.comm.controller, Controller::kFordyca);
+  apply_reading(as_utility, load_reading(scenario_path("readings/fordyca.ini")), "utility");
+  EXPECT_EQ(as_utility.model.comm.controller, "fordyca");
 }
 
 std::string overlay_error(const std::string& text) {
@@ -281,18 +324,18 @@ TEST(Readings, ErrorsNameTheOverlayFileAndLine) {
 TEST(Readings, EveryOptionChangesARun) {
   struct Case {
     const char* name;
-    Controller controller;
+    const char* controller;
     void (*set)(ModelConfig&);
   };
   const Case cases[] = {
-      {"inaccuracy.count", Controller::kUtility, [](ModelConfig& m) { m.inaccuracy.count = InaccuracyCount::kOnEntry; }},
-      {"memory.deposit", Controller::kUtility, [](ModelConfig& m) { m.memory.deposit = Deposit::kAfterDecay; }},
-      {"comm.tau_encoding floor", Controller::kUtility, [](ModelConfig& m) { m.comm.tau_encoding = TauEncoding::kFloor; }},
-      {"comm.tau_encoding tenths", Controller::kUtility, [](ModelConfig& m) { m.comm.tau_encoding = TauEncoding::kTenths; }},
-      {"comm.accept_states", Controller::kRcs, [](ModelConfig& m) { m.comm.accept_states = AcceptStates::kHasBlock; }},
-      {"robots.target_exclusion", Controller::kSilent,
+      {"inaccuracy.count", "utility", [](ModelConfig& m) { m.inaccuracy.count = InaccuracyCount::kOnEntry; }},
+      {"memory.deposit", "utility", [](ModelConfig& m) { m.memory.deposit = Deposit::kAfterDecay; }},
+      {"comm.tau_encoding floor", "utility", [](ModelConfig& m) { m.comm.tau_encoding = TauEncoding::kFloor; }},
+      {"comm.tau_encoding tenths", "utility", [](ModelConfig& m) { m.comm.tau_encoding = TauEncoding::kTenths; }},
+      {"comm.accept_states", "rcs", [](ModelConfig& m) { m.comm.accept_states = AcceptStates::kHasBlock; }},
+      {"robots.target_exclusion", "silent",
        [](ModelConfig& m) { m.robots.target_exclusion = TargetExclusion::kBlockWidth; }},
-      {"robots.carry_avoidance", Controller::kSilent,
+      {"robots.carry_avoidance", "silent",
        [](ModelConfig& m) { m.robots.carry_avoidance = CarryAvoidance::kSlide; }},
   };
   for (const Case& c : cases) {
@@ -310,7 +353,7 @@ TEST(Readings, EveryOptionChangesARun) {
 // between sender and receiver takes a large share of the links. The default
 // channel has no occlusion (the golden hashes above are its runs).
 TEST(Runner, OccludeInACrowdDeliversFewerFrames) {
-  ModelConfig plain = short_run(Controller::kUtility, 200, 4);
+  ModelConfig plain = short_run("utility", 200, 4);
   EXPECT_EQ(plain.channel.spec, "ideal");
   ModelConfig occluded = plain;
   occluded.channel.spec = "occlude | ideal";
@@ -341,9 +384,9 @@ TEST(Runner, OcclusionBodiesIsTheOccludeStageInFrontOfAnySpec) {
   c.spec = "bernoulli(";
   EXPECT_EQ(c.effective_spec(), c.spec) << "a bad spec is reported as written";
 
-  ModelConfig written = short_run(Controller::kUtility, 200, 4);
+  ModelConfig written = short_run("utility", 200, 4);
   written.channel.spec = "occlude | range(2) | bernoulli(0.2)";
-  ModelConfig keyed = short_run(Controller::kUtility, 200, 4);
+  ModelConfig keyed = short_run("utility", 200, 4);
   keyed.channel.spec = "range(2) | bernoulli(0.2)";
   keyed.channel.occlusion = Occlusion::kBodies;
   const RunResult a = run_once(written);

@@ -100,8 +100,7 @@ TEST_F(Selection_, UtilityMaximisesTauOverNestDistance) {
 TEST_F(Selection_, RandomIsUniformOverTheWholeGrid) {
   const world::GridGeometry small(2.0, 2.0, 0.2);  // 10 x 10 = 100 cells
   CommParams params;
-  params.selection = Selection::kRandom;
-  const CommPolicy policy(params, small);
+  const CommPolicy policy(params, small, controller_named("rcs"));
   BeliefGrid b(small, decay, false);
   constexpr int kDraws = 100000;
   std::vector<int> count(100, 0);
@@ -120,8 +119,7 @@ TEST_F(Selection_, RandomIsUniformOverTheWholeGrid) {
 
 TEST_F(Selection_, FordycaArithmeticLeavesCellZeroZero) {
   CommParams params;
-  params.selection = Selection::kFordyca;
-  const CommPolicy policy(params, kGrid);
+  const CommPolicy policy(params, kGrid, controller_named("fordyca"));
   // Nest (2.4, 6.0) -> (nx, ny) = (2, 6). Cell (5, 8): (3 ^ 2) + (2 ^ 2) = 1 + 0 = 1,
   // so its value is int(1 * 1 * tau): 1 only at tau = 1.
   belief.set(kGrid.index(5, 8), CellState::kHasBlock, 1, 1.0);

@@ -22,12 +22,12 @@ TEST(Penalty, SineConstantNoneByHand) {
 // A hand-built scene: the paper's arena with `blocks` blocks, `robots` robots
 // not yet placed, and foragers made on demand.
 struct Scene {
-  explicit Scene(int blocks, int robots = 1, ControllerKind kind = ControllerKind::kSilent) {
+  explicit Scene(int blocks, int robots = 1, const char* kind = "silent") {
     world::ArenaParams ap;
     ap.blocks = blocks;
     arena = std::make_unique<world::Arena>(ap, 5);
     swarm = std::make_unique<world::Swarm>(robots, 0.085, 24.0, 12.0, 0.5);
-    params.controller = kind;
+    params.controller = &controller_named(kind);
     params.penalty = PenaltyKind::kNone;
     ctx = ForagerContext{arena.get(), swarm.get(), &decay, nullptr, false};
   }
@@ -134,7 +134,7 @@ TEST(Forager, PicksUpABlockItReachesOnTheWayToAnother) {
 }
 
 TEST(Forager, CrwTargetsWhatItSeesAndNeverCountsInaccuracies) {
-  Scene s(75, 16, ControllerKind::kCrw);
+  Scene s(75, 16, "crw");
   for (int i = 0; i < 16; ++i) s.add(i, 19.0 + 0.3 * (i % 4), 3.0 + 1.5 * (i / 4));
   for (std::int64_t t = 0; t < 5000; ++t)
     for (auto& f : s.foragers) f->tick(t);
@@ -156,7 +156,7 @@ int overlap_ticks() {
 }
 
 TEST(Forager, NoOverlapEver128RobotsFullRun) {
-  Scene s(75, 128, ControllerKind::kSilent);
+  Scene s(75, 128, "silent");
   s.params.penalty = PenaltyKind::kSine;
   s.foragers.clear();
   core::Rng rng(3, "test.start");

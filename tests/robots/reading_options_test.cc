@@ -23,7 +23,7 @@ struct Scene {
     ap.blocks = blocks;
     arena = std::make_unique<world::Arena>(ap, 5);
     swarm = std::make_unique<world::Swarm>(robots, 0.085, 24.0, 12.0, 0.5);
-    params.controller = ControllerKind::kSilent;
+    params.controller = &controller_named("silent");
     params.penalty = PenaltyKind::kNone;
     ctx = ForagerContext{arena.get(), swarm.get(), &decay, nullptr, false};
   }
