@@ -7,6 +7,7 @@
 
 #include "net/channel.h"
 #include "robots/controller.h"
+#include "world/distribution.h"
 
 namespace waggle::experiment {
 
@@ -36,7 +37,7 @@ void probability(const char* field, double v) {
 }  // namespace
 
 void ModelConfig::validate() const {
-  const ArenaConfig& a = arena;
+  const world::ArenaParams& a = arena;
   positive("arena.width", a.width_m);
   positive("arena.height", a.height_m);
   positive("arena.cell", a.cell_m);
@@ -55,7 +56,11 @@ void ModelConfig::validate() const {
       a.nest_center_y_m - a.nest_height_m / 2 < 0 || a.nest_center_y_m + a.nest_height_m / 2 > a.height_m) {
     fail("arena.nest", "the nest rectangle must lie inside the arena");
   }
-  if (a.distribution == BlockDistribution::kSingleSource) {
+  const world::DistributionEntry* distribution = world::find_distribution(a.distribution);
+  if (distribution == nullptr) {
+    fail("arena.distribution", "'" + a.distribution + "' is not one of: " + world::distribution_names());
+  }
+  if (distribution->uses_source) {
     if (!(a.source_x0_m < a.source_x1_m) || !(a.source_y0_m < a.source_y1_m)) {
       fail("arena.source", "source rectangle is empty (need x0 < x1 and y0 < y1)");
     }

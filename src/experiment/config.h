@@ -8,9 +8,10 @@
 #include <cstdint>
 #include <string>
 
+#include "world/arena.h"
+
 namespace waggle::experiment {
 
-enum class BlockDistribution { kSingleSource, kUniform, kTwoSources, kPowerLaw };
 enum class EmptyTau { kZero, kObserved };
 enum class AcceptTau { kReceived, kReset };
 enum class PenaltyKind { kSine, kConstant, kNone };
@@ -21,26 +22,6 @@ enum class Deposit { kBeforeDecay, kAfterDecay };
 enum class TargetExclusion { kNone, kBlockWidth };
 enum class CarryAvoidance { kBlend, kSlide };
 enum class AcceptStates { kAny, kHasBlock };
-
-struct ArenaConfig {
-  double width_m = 24.0;
-  double height_m = 12.0;
-  double cell_m = 0.2;
-  double nest_center_x_m = 2.4;
-  double nest_center_y_m = 6.0;
-  double nest_width_m = 2.4;
-  double nest_height_m = 9.6;
-  BlockDistribution distribution = BlockDistribution::kSingleSource;
-  // Single source: cells whose centres lie in [x0, x1) x [y0, y1).
-  double source_x0_m = 20.0;
-  double source_x1_m = 22.4;
-  double source_y0_m = 0.4;
-  double source_y1_m = 11.6;
-  int blocks = 75;  // 1..255 (block ids are one byte)
-  // Power-law clusters: number of clusters and exponent of their size law.
-  int powerlaw_clusters = 8;
-  double powerlaw_exponent = 2.0;
-};
 
 struct RobotConfig {
   int count = 128;
@@ -123,7 +104,7 @@ struct RunConfig {
 };
 
 struct ModelConfig {
-  ArenaConfig arena;
+  world::ArenaParams arena;  // the world's own settings (world/arena.h)
   RobotConfig robots;
   MemoryConfig memory;
   InaccuracyConfig inaccuracy;

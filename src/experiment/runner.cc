@@ -20,31 +20,6 @@
 namespace waggle::experiment {
 namespace {
 
-world::ArenaParams arena_params(const ArenaConfig& a) {
-  world::ArenaParams p;
-  p.width_m = a.width_m;
-  p.height_m = a.height_m;
-  p.cell_m = a.cell_m;
-  p.nest_center_x_m = a.nest_center_x_m;
-  p.nest_center_y_m = a.nest_center_y_m;
-  p.nest_width_m = a.nest_width_m;
-  p.nest_height_m = a.nest_height_m;
-  switch (a.distribution) {
-    case BlockDistribution::kSingleSource: p.distribution = world::Distribution::kSingleSource; break;
-    case BlockDistribution::kUniform: p.distribution = world::Distribution::kUniform; break;
-    case BlockDistribution::kTwoSources: p.distribution = world::Distribution::kTwoSources; break;
-    case BlockDistribution::kPowerLaw: p.distribution = world::Distribution::kPowerLaw; break;
-  }
-  p.source_x0_m = a.source_x0_m;
-  p.source_x1_m = a.source_x1_m;
-  p.source_y0_m = a.source_y0_m;
-  p.source_y1_m = a.source_y1_m;
-  p.blocks = a.blocks;
-  p.powerlaw_clusters = a.powerlaw_clusters;
-  p.powerlaw_exponent = a.powerlaw_exponent;
-  return p;
-}
-
 robots::ForagerParams forager_params(const ModelConfig& c) {
   robots::ForagerParams p;
   p.controller = &robots::controller_named(c.comm.controller);
@@ -97,7 +72,7 @@ class Run {
       : config_(c),
         options_(o),
         tick_(core::Time::ms(c.run.tick_ms)),
-        arena_(arena_params(c.arena), c.run.seed),
+        arena_(c.arena, c.run.seed),
         swarm_(c.robots.count, c.robots.radius_m, arena_.grid().width_m(), arena_.grid().height_m(),
                std::max(0.5, 2.0 * c.robots.radius_m + c.robots.sense_m)) {
     const robots::ForagerParams fp = forager_params(c);
@@ -319,7 +294,7 @@ void check_feasible(const ModelConfig& c) {
     fail("arena", std::string(e.what()).substr(std::string("arena: ").size()) + buf);
   }
   try {
-    const world::Arena arena(arena_params(c.arena), c.run.seed);
+    const world::Arena arena(c.arena, c.run.seed);
   } catch (const std::invalid_argument& e) {
     std::string why = e.what();
     if (why.rfind("arena: ", 0) == 0) why = why.substr(7);

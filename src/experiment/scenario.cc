@@ -18,6 +18,7 @@
 #include "experiment/runner.h"
 #include "net/channel.h"
 #include "robots/controller.h"
+#include "world/distribution.h"
 
 namespace waggle::experiment {
 
@@ -106,6 +107,24 @@ std::string controller_help() {
   return h;
 }
 
+// A name of the block distribution registry (world/distribution.h).
+std::string parse_distribution(const std::string& text) {
+  const std::string t = trim(text);
+  if (world::find_distribution(t) == nullptr) {
+    throw std::invalid_argument(excerpt(t) + " is not one of: " + world::distribution_names());
+  }
+  return t;
+}
+
+std::string distribution_help() {
+  std::string h = "block distribution, one of";
+  for (const world::DistributionEntry* e : world::distribution_registry()) {
+    h += " " + std::string(e->name) + ": " + std::string(e->synopsis) + ";";
+  }
+  h.back() = '.';
+  return h;
+}
+
 template <class E>
 std::string enum_name(E v, const std::vector<EnumName<E>>& names) {
   for (const auto& n : names) {
@@ -114,10 +133,6 @@ std::string enum_name(E v, const std::vector<EnumName<E>>& names) {
   return "?";
 }
 
-constexpr EnumName<BlockDistribution> kDistributions[] = {{BlockDistribution::kSingleSource, "single_source"},
-                                                          {BlockDistribution::kUniform, "uniform"},
-                                                          {BlockDistribution::kTwoSources, "two_sources"},
-                                                          {BlockDistribution::kPowerLaw, "powerlaw"}};
 constexpr EnumName<EmptyTau> kEmptyTau[] = {{EmptyTau::kZero, "zero"}, {EmptyTau::kObserved, "observed"}};
 constexpr EnumName<AcceptTau> kAcceptTau[] = {{AcceptTau::kReceived, "received"}, {AcceptTau::kReset, "reset"}};
 constexpr EnumName<TickMode> kTickModes[] = {{TickMode::kSync, "sync"}, {TickMode::kAsync, "async"}};
@@ -206,8 +221,9 @@ std::vector<KeySpec> build_table() {
   t.push_back(real_key("arena.nest_center_y", "m", "nest centre y", FIELD(model.arena.nest_center_y_m), 0, kBig));
   t.push_back(real_key("arena.nest_width", "m", "nest rectangle width", FIELD(model.arena.nest_width_m), 0, kBig, true));
   t.push_back(real_key("arena.nest_height", "m", "nest rectangle height", FIELD(model.arena.nest_height_m), 0, kBig, true));
-  t.push_back(enum_key("arena.distribution", "block distribution: single_source, uniform (outside the nest), two_sources, powerlaw",
-                       FIELD(model.arena.distribution), kDistributions));
+  t.push_back(KeySpec{"arena.distribution", "", distribution_help(),
+                      [](Scenario& s, const std::string& v) { s.model.arena.distribution = parse_distribution(v); },
+                      [](const Scenario& s) { return s.model.arena.distribution; }});
   t.push_back(real_key("arena.source_x0", "m", "single source: cells with centre x in [x0, x1)", FIELD(model.arena.source_x0_m), 0, kBig));
   t.push_back(real_key("arena.source_x1", "m", "single source: upper x bound (exclusive)", FIELD(model.arena.source_x1_m), 0, kBig));
   t.push_back(real_key("arena.source_y0", "m", "single source: cells with centre y in [y0, y1)", FIELD(model.arena.source_y0_m), 0, kBig));

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "world/distribution.h"
+
 namespace waggle::world {
 
 Arena::Arena(const ArenaParams& params, std::uint64_t run_seed)
@@ -33,63 +35,12 @@ Arena::Arena(const ArenaParams& params, std::uint64_t run_seed)
 }
 
 void Arena::build_candidates(core::Rng& rng) {
-  const auto in_rect = [&](int i, double x0, double x1, double y0, double y1) {
-    const CellXY c = grid_.cell_of_index(i);
-    const double x = grid_.center_x_m(c.x), y = grid_.center_y_m(c.y);
-    return x >= x0 && x < x1 && y >= y0 && y < y1 && !in_nest(x, y);
-  };
-  const int n = grid_.cells();
-  const ArenaParams& p = params_;
-  switch (p.distribution) {
-    case Distribution::kSingleSource:
-      for (int i = 0; i < n; ++i)
-        if (in_rect(i, p.source_x0_m, p.source_x1_m, p.source_y0_m, p.source_y1_m)) candidates_.push_back(i);
-      break;
-    case Distribution::kUniform:
-      for (int i = 0; i < n; ++i)
-        if (in_rect(i, 0.0, grid_.width_m(), 0.0, grid_.height_m())) candidates_.push_back(i);
-      break;
-    case Distribution::kTwoSources: {
-      const double span = p.source_y1_m - p.source_y0_m;
-      for (int i = 0; i < n; ++i) {
-        if (in_rect(i, p.source_x0_m, p.source_x1_m, p.source_y0_m, p.source_y0_m + 0.4 * span) ||
-            in_rect(i, p.source_x0_m, p.source_x1_m, p.source_y1_m - 0.4 * span, p.source_y1_m))
-          candidates_.push_back(i);
-      }
-      break;
-    }
-    case Distribution::kPowerLaw: {
-      if (p.powerlaw_clusters < 1) throw std::invalid_argument("arena: powerlaw_clusters must be >= 1");
-      std::vector<double> w(static_cast<std::size_t>(p.powerlaw_clusters));
-      double total = 0.0;
-      for (std::size_t k = 0; k < w.size(); ++k) total += (w[k] = std::pow(static_cast<double>(k + 1), -p.powerlaw_exponent));
-      std::vector<char> taken(static_cast<std::size_t>(n), 0);
-      std::vector<std::pair<double, int>> by_distance;
-      for (std::size_t k = 0; k < w.size(); ++k) {
-        double cx, cy;
-        do {
-          cx = rng.uniform(0.0, grid_.width_m());
-          cy = rng.uniform(0.0, grid_.height_m());
-        } while (in_nest(cx, cy));
-        const int want = 2 * static_cast<int>(std::ceil(p.blocks * w[k] / total));
-        by_distance.clear();
-        for (int i = 0; i < n; ++i) {
-          const CellXY c = grid_.cell_of_index(i);
-          const double x = grid_.center_x_m(c.x), y = grid_.center_y_m(c.y);
-          if (taken[static_cast<std::size_t>(i)] || in_nest(x, y)) continue;
-          by_distance.emplace_back((x - cx) * (x - cx) + (y - cy) * (y - cy), i);
-        }
-        const std::size_t m = std::min(by_distance.size(), static_cast<std::size_t>(want));
-        std::partial_sort(by_distance.begin(), by_distance.begin() + static_cast<std::ptrdiff_t>(m), by_distance.end());
-        for (std::size_t j = 0; j < m; ++j) {
-          taken[static_cast<std::size_t>(by_distance[j].second)] = 1;
-          candidates_.push_back(by_distance[j].second);
-        }
-      }
-      std::sort(candidates_.begin(), candidates_.end());
-      break;
-    }
+  const DistributionEntry* d = find_distribution(params_.distribution);
+  if (d == nullptr) {
+    throw std::invalid_argument("arena: unknown block distribution '" + params_.distribution +
+                                "' (known: " + distribution_names() + ")");
   }
+  d->candidates(*this, rng, candidates_);
 }
 
 void Arena::place(BlockId id, core::Rng& rng) {

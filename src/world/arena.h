@@ -8,29 +8,21 @@
 // uniformly random free candidate cell of the distribution, so the number of
 // blocks (on cells plus carried) never changes.
 //
-// Candidate cells by distribution (a cell is a candidate when its centre lies in
-// the region; the nest's cells are never candidates):
-//   single source: [source_x0, source_x1) x [source_y0, source_y1).
-//   uniform:       the whole arena outside the nest.
-//   two sources:   the lower and upper 40% of the single source's y range
-//                  (same x range), leaving a gap in the middle.
-//   power law:     `powerlaw_clusters` clusters whose centres are drawn
-//                  uniformly outside the nest; cluster k (1-based) gets a share
-//                  of the blocks proportional to k^-exponent (a Zipf law) and
-//                  twice that many cells, the cells nearest its centre.
+// Candidate cells: those of the block distribution named by
+// params.distribution, an entry of the registry (world/distribution.h;
+// single_source, uniform, two_sources, powerlaw: src/world/distributions/).
 // Placement uses the stream "world.placement", respawn "world.respawn".
 //
 // Not thread-safe; one Arena per run.
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/rng.h"
 #include "world/grid.h"
 
 namespace waggle::world {
-
-enum class Distribution { kSingleSource, kUniform, kTwoSources, kPowerLaw };
 
 struct ArenaParams {
   double width_m = 24.0;
@@ -40,12 +32,16 @@ struct ArenaParams {
   double nest_center_y_m = 6.0;
   double nest_width_m = 2.4;
   double nest_height_m = 9.6;
-  Distribution distribution = Distribution::kSingleSource;
+  // A name in the distribution registry (world/distribution.h).
+  std::string distribution = "single_source";
+  // The source rectangle (single_source, two_sources): cells whose centres
+  // lie in [x0, x1) x [y0, y1).
   double source_x0_m = 20.0;
   double source_x1_m = 22.4;
   double source_y0_m = 0.4;
   double source_y1_m = 11.6;
-  int blocks = 75;
+  int blocks = 75;  // 1..255 (block ids are one byte)
+  // powerlaw: number of clusters and exponent of their size law.
   int powerlaw_clusters = 8;
   double powerlaw_exponent = 2.0;
 };
@@ -56,7 +52,8 @@ inline constexpr int kMaxBlocks = 255;
 class Arena {
  public:
   // Throws std::invalid_argument for a bad grid (see GridGeometry), a block
-  // count outside 1..255, or fewer candidate cells than blocks.
+  // count outside 1..255, an unknown distribution, or fewer candidate cells
+  // than blocks.
   Arena(const ArenaParams& params, std::uint64_t run_seed);
 
   const GridGeometry& grid() const { return grid_; }

@@ -12,6 +12,7 @@
 #include "experiment/replicate.h"
 #include "experiment/scenario.h"
 #include "robots/controller.h"
+#include "world/distribution.h"
 
 namespace waggle::experiment {
 namespace {
@@ -124,6 +125,33 @@ TEST(Controllers, EveryRegisteredOneIsAKeyValueAndRuns) {
   }
   ModelConfig m;
   m.comm.controller = "ants";
+  EXPECT_THROW(m.validate(), std::invalid_argument);
+}
+
+// Every registered block distribution is a value of arena.distribution,
+// documented by `waggle keys`; a name outside the registry is refused.
+TEST(Distributions, EveryRegisteredOneIsAKeyValue) {
+  const KeySpec* key = nullptr;
+  for (const KeySpec& k : key_table()) {
+    if (k.name == "arena.distribution") key = &k;
+  }
+  ASSERT_NE(key, nullptr);
+  for (const world::DistributionEntry* e : world::distribution_registry()) {
+    const std::string name(e->name);
+    SCOPED_TRACE(name);
+    EXPECT_NE(key->help.find(name + ": " + std::string(e->synopsis)), std::string::npos) << key->help;
+    Scenario s;
+    apply_key(s, "arena.distribution", name, "--set");
+    EXPECT_EQ(to_ini(s).find("distribution = " + name + "\n") != std::string::npos, true);
+    EXPECT_NO_THROW(s.model.validate());
+  }
+  Scenario s;
+  EXPECT_THROW(apply_key(s, "arena.distribution", "ring", "--set"), ScenarioError);
+  ModelConfig m;
+  m.arena.distribution = "ring";
+  EXPECT_THROW(m.validate(), std::invalid_argument);
+  m.arena.distribution = "two_sources";
+  m.arena.source_y1_m = m.arena.source_y0_m;  // an empty source rectangle
   EXPECT_THROW(m.validate(), std::invalid_argument);
 }
 

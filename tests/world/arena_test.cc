@@ -2,7 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
+#include <stdexcept>
+#include <string>
+
+#include "world/distribution.h"
 
 namespace waggle::world {
 namespace {
@@ -68,25 +73,60 @@ TEST(Arena, SameSeedSamePlacementOtherSeedOther) {
 
 TEST(Arena, OtherDistributions) {
   ArenaParams p;
-  p.distribution = Distribution::kUniform;
+  p.distribution = "uniform";
   const Arena u(p, 1);
   EXPECT_EQ(u.candidates().size(), 7200u - 12u * 48u);  // nest: 12 x 48 cells
   for (int c : u.candidates()) {
     const CellXY xy = u.grid().cell_of_index(c);
     EXPECT_FALSE(u.in_nest(u.grid().center_x_m(xy.x), u.grid().center_y_m(xy.y)));
   }
-  p.distribution = Distribution::kTwoSources;
+  p.distribution = "two_sources";
   const Arena t(p, 1);
   // 12 columns x (22 lower + 22 upper rows): y centres 0.5..4.7 and 7.3..11.5.
   EXPECT_EQ(t.candidates().size(), 12u * 44u);
   EXPECT_EQ(t.blocks_on_cells(), 75);
-  p.distribution = Distribution::kPowerLaw;
+  p.distribution = "powerlaw";
   const Arena w(p, 1);
   EXPECT_GE(w.candidates().size(), 150u);
   EXPECT_EQ(w.blocks_on_cells(), 75);
   for (int id = 1; id <= 75; ++id) {
     const int c = w.block_cell(static_cast<BlockId>(id));
     EXPECT_TRUE(std::binary_search(w.candidates().begin(), w.candidates().end(), c));
+  }
+}
+
+// Every registered distribution builds an arena whose candidates are
+// ascending, outside the nest and hold every block; an unknown name is
+// refused with the registered ones.
+TEST(DistributionRegistry, EveryEntryBuildsAnArena) {
+  std::set<std::string> names;
+  for (const DistributionEntry* e : distribution_registry()) {
+    const std::string name(e->name);
+    SCOPED_TRACE(name);
+    EXPECT_TRUE(names.insert(name).second) << "registered twice";
+    EXPECT_FALSE(e->synopsis.empty());
+    EXPECT_EQ(find_distribution(name), e);
+    ArenaParams p;
+    p.distribution = name;
+    const Arena a(p, 3);
+    EXPECT_TRUE(std::is_sorted(a.candidates().begin(), a.candidates().end()));
+    EXPECT_EQ(std::adjacent_find(a.candidates().begin(), a.candidates().end()), a.candidates().end());
+    EXPECT_GE(a.candidates().size(), 75u);
+    EXPECT_EQ(a.blocks_on_cells(), 75);
+    for (int c : a.candidates()) {
+      const CellXY xy = a.grid().cell_of_index(c);
+      EXPECT_FALSE(a.in_nest(a.grid().center_x_m(xy.x), a.grid().center_y_m(xy.y)));
+    }
+  }
+  EXPECT_EQ(distribution_names(), "single_source, uniform, two_sources, powerlaw");
+  ArenaParams p;
+  p.distribution = "ring";
+  try {
+    const Arena a(p, 1);
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("'ring'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(distribution_names()), std::string::npos) << e.what();
   }
 }
 
