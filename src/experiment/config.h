@@ -8,19 +8,22 @@
 #include <cstdint>
 #include <string>
 
+#include "net/packet.h"
+#include "robots/forager.h"
 #include "world/arena.h"
 
 namespace waggle::experiment {
 
 enum class EmptyTau { kZero, kObserved };
 enum class AcceptTau { kReceived, kReset };
-enum class PenaltyKind { kSine, kConstant, kNone };
 enum class TickMode { kSync, kAsync };
-enum class InaccuracyCount { kPerTick, kOnEntry };
-enum class TauEncoding { kRound, kFloor, kTenths };
 enum class Deposit { kBeforeDecay, kAfterDecay };
-enum class TargetExclusion { kNone, kBlockWidth };
-enum class CarryAvoidance { kBlend, kSlide };
+// The robots' and the packet's own choices, named here for the key table.
+using robots::CarryAvoidance;
+using robots::InaccuracyCount;
+using robots::PenaltyKind;
+using robots::TargetExclusion;
+using net::TauEncoding;
 enum class AcceptStates { kAny, kHasBlock };
 
 struct RobotConfig {

@@ -29,21 +29,14 @@ robots::ForagerParams forager_params(const ModelConfig& c) {
   p.heading_noise_rad = c.robots.heading_noise_deg * std::numbers::pi / 180.0;
   p.sense_m = c.robots.sense_m;
   p.los_cells = c.robots.los_cells;
-  switch (c.robots.penalty) {
-    case PenaltyKind::kSine: p.penalty = robots::PenaltyKind::kSine; break;
-    case PenaltyKind::kConstant: p.penalty = robots::PenaltyKind::kConstant; break;
-    case PenaltyKind::kNone: p.penalty = robots::PenaltyKind::kNone; break;
-  }
+  p.penalty = c.robots.penalty;
   p.penalty_constant_ticks = c.robots.penalty_constant_ticks;
   p.nest_drop_ticks = c.robots.nest_drop_ticks;
-  p.inaccuracy = c.inaccuracy.count == InaccuracyCount::kOnEntry ? robots::InaccuracyCount::kOnEntry
-                                                                 : robots::InaccuracyCount::kPerTick;
+  p.inaccuracy = c.inaccuracy.count;
   p.deposit_after_decay = c.memory.deposit == Deposit::kAfterDecay;
-  p.target_exclusion = c.robots.target_exclusion == TargetExclusion::kBlockWidth ? robots::TargetExclusion::kBlockWidth
-                                                                                 : robots::TargetExclusion::kNone;
+  p.target_exclusion = c.robots.target_exclusion;
   p.block_width_m = c.arena.cell_m;  // a block fills one cell
-  p.carry_avoidance =
-      c.robots.carry_avoidance == CarryAvoidance::kSlide ? robots::CarryAvoidance::kSlide : robots::CarryAvoidance::kBlend;
+  p.carry_avoidance = c.robots.carry_avoidance;
   return p;
 }
 
@@ -54,11 +47,7 @@ robots::CommParams comm_params(const ModelConfig& c) {
   p.accept_tau_reset = c.comm.accept_tau == AcceptTau::kReset;
   p.min_tau = c.comm.min_tau;
   p.stale_quantized = c.comm.stale_quantized;
-  switch (c.comm.tau_encoding) {
-    case TauEncoding::kRound: p.tau_encoding = net::TauEncoding::kRound; break;
-    case TauEncoding::kFloor: p.tau_encoding = net::TauEncoding::kFloor; break;
-    case TauEncoding::kTenths: p.tau_encoding = net::TauEncoding::kTenths; break;
-  }
+  p.tau_encoding = c.comm.tau_encoding;
   p.block_claims_only = c.comm.accept_states == AcceptStates::kHasBlock;
   p.nest_x_m = c.arena.nest_center_x_m;
   p.nest_y_m = c.arena.nest_center_y_m;
