@@ -18,6 +18,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <nlohmann/json.hpp>
+
 #include "waggle/version.h"
 
 namespace waggle::experiment {
@@ -365,66 +367,13 @@ std::string csv_number(double v) {
   return buf;
 }
 
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  return csv_number(v);
-}
+std::string json_number(double v) { return std::isfinite(v) ? nlohmann::json(v).dump() : "null"; }
 
-// Valid UTF-8 is copied; every ill-formed sequence (a stray continuation
-// byte, an overlong form, a surrogate, a code point above U+10FFFF, a
-// truncated sequence, bytes C0, C1, F5..FF) becomes one U+FFFD per maximal
-// ill-formed subpart (Unicode 15, section 3.9), so the output is always valid
-// JSON whatever bytes a scenario file holds.
+// Valid UTF-8 is copied; every ill-formed sequence becomes U+FFFD (nlohmann's
+// replace handler: one per maximal ill-formed subpart), so the output is
+// always valid JSON whatever bytes a scenario file holds.
 std::string json_string(std::string_view s) {
-  std::string out = "\"";
-  const auto byte = [&](std::size_t i) { return static_cast<unsigned char>(s[i]); };
-  for (std::size_t i = 0; i < s.size();) {
-    const unsigned char c = byte(i);
-    if (c < 0x80) {
-      switch (c) {
-        case '"': out += "\\\""; break;
-        case '\\': out += "\\\\"; break;
-        case '\n': out += "\\n"; break;
-        case '\t': out += "\\t"; break;
-        case '\r': out += "\\r"; break;
-        default:
-          if (c < 0x20 || c == 0x7f) {
-            char buf[8];
-            std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(c));
-            out += buf;
-          } else {
-            out += static_cast<char>(c);
-          }
-      }
-      ++i;
-      continue;
-    }
-    // Table 3-7 of the Unicode standard: the length of the sequence a lead
-    // byte starts, and the range of its second byte (later bytes 80..BF).
-    std::size_t len = 0;
-    unsigned char lo = 0x80, hi = 0xbf;
-    if (c >= 0xc2 && c <= 0xdf) len = 2;
-    else if (c == 0xe0) len = 3, lo = 0xa0;
-    else if (c >= 0xe1 && c <= 0xec) len = 3;
-    else if (c == 0xed) len = 3, hi = 0x9f;  // not the surrogates D800..DFFF
-    else if (c >= 0xee && c <= 0xef) len = 3;
-    else if (c == 0xf0) len = 4, lo = 0x90;
-    else if (c >= 0xf1 && c <= 0xf3) len = 4;
-    else if (c == 0xf4) len = 4, hi = 0x8f;  // not above U+10FFFF
-    std::size_t k = 1;
-    while (len > 0 && k < len && i + k < s.size()) {
-      const unsigned char b = byte(i + k);
-      if (b < (k == 1 ? lo : 0x80) || b > (k == 1 ? hi : 0xbf)) break;
-      ++k;
-    }
-    if (len > 0 && k == len) {
-      out.append(s.substr(i, len));
-    } else {
-      out += "\\ufffd";
-    }
-    i += k;
-  }
-  return out + "\"";
+  return nlohmann::json(std::string(s)).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 std::string fixed(double v, int digits) {
@@ -525,34 +474,6 @@ std::vector<std::vector<std::string>> read_csv_file(const fs::path& path) {
   const std::optional<std::string> text = read_file(path);
   if (!text) throw OutputError("cannot read '" + path.string() + "'");
   return csv_parse(*text);
-}
-
-JsonObject& JsonObject::add(std::string_view key, double v) {
-  fields_.emplace_back(std::string(key), json_number(v));
-  return *this;
-}
-JsonObject& JsonObject::add_int(std::string_view key, long long v) {
-  fields_.emplace_back(std::string(key), std::to_string(v));
-  return *this;
-}
-JsonObject& JsonObject::add(std::string_view key, std::string_view v) {
-  fields_.emplace_back(std::string(key), json_string(v));
-  return *this;
-}
-JsonObject& JsonObject::add_raw(std::string_view key, std::string_view json) {
-  fields_.emplace_back(std::string(key), std::string(json));
-  return *this;
-}
-
-std::string JsonObject::str(int indent) const {
-  const std::string pad(static_cast<std::size_t>(indent) + 2, ' ');
-  const std::string close(static_cast<std::size_t>(indent), ' ');
-  std::string out = "{\n";
-  for (std::size_t i = 0; i < fields_.size(); ++i) {
-    out += pad + json_string(fields_[i].first) + ": " + fields_[i].second;
-    out += i + 1 < fields_.size() ? ",\n" : "\n";
-  }
-  return out + close + "}";
 }
 
 }  // namespace waggle::experiment

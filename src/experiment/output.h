@@ -105,7 +105,8 @@ bool have_gnuplot();
 
 // A number as CSV/JSON text: shortest round-trip form; NaN as "nan" in CSV.
 std::string csv_number(double v);
-// JSON: NaN and infinities become null.
+// JSON (nlohmann-json): NaN and infinities become null; ill-formed UTF-8
+// becomes U+FFFD.
 std::string json_number(double v);
 std::string json_string(std::string_view s);
 
@@ -135,18 +136,5 @@ std::uint64_t parse_uint_field(std::string_view field, const std::string& where)
 std::string csv_quote(const std::string& field);
 std::vector<std::vector<std::string>> csv_parse(std::string_view text);
 std::vector<std::vector<std::string>> read_csv_file(const std::filesystem::path& path);
-
-// Minimal JSON object builder (keys kept in insertion order).
-class JsonObject {
- public:
-  JsonObject& add(std::string_view key, double v);
-  JsonObject& add_int(std::string_view key, long long v);
-  JsonObject& add(std::string_view key, std::string_view v);
-  JsonObject& add_raw(std::string_view key, std::string_view json);
-  std::string str(int indent = 0) const;
-
- private:
-  std::vector<std::pair<std::string, std::string>> fields_;
-};
 
 }  // namespace waggle::experiment

@@ -10,6 +10,7 @@
 
 #include <boost/asio/post.hpp>
 #include <boost/asio/thread_pool.hpp>
+#include <nlohmann/json.hpp>
 
 #include "core/rng.h"
 #include "experiment/output.h"
@@ -189,37 +190,42 @@ std::string series_csv(const RunResult& r) {
 
 namespace {
 
-std::string comm_json(const robots::CommCounters& c, int indent) {
-  JsonObject o;
-  o.add_int("sent", static_cast<long long>(c.sent))
-      .add_int("refused_same_slot", static_cast<long long>(c.refused_same_slot))
-      .add_int("nothing_to_send", static_cast<long long>(c.nothing_to_send))
-      .add_int("received", static_cast<long long>(c.received))
-      .add_int("discarded_receive", static_cast<long long>(c.discarded_receive))
-      .add_int("integrated", static_cast<long long>(c.integrated))
-      .add_int("rejected_stale", static_cast<long long>(c.rejected_stale))
-      .add_int("rejected_malformed", static_cast<long long>(c.rejected_malformed))
-      .add_int("rejected_min_tau", static_cast<long long>(c.rejected_min_tau));
-  return o.str(indent);
+using Json = nlohmann::ordered_json;  // keys in insertion order
+
+Json comm_json(const robots::CommCounters& c) {
+  return Json{{"sent", c.sent},
+              {"refused_same_slot", c.refused_same_slot},
+              {"nothing_to_send", c.nothing_to_send},
+              {"received", c.received},
+              {"discarded_receive", c.discarded_receive},
+              {"integrated", c.integrated},
+              {"rejected_stale", c.rejected_stale},
+              {"rejected_malformed", c.rejected_malformed},
+              {"rejected_min_tau", c.rejected_min_tau}};
 }
 
-std::string medium_json(const net::MediumCounters& c, int indent) {
-  JsonObject by_stage;
-  for (const auto& [name, n] : c.lost_by_stage) by_stage.add_int(name, static_cast<long long>(n));
-  JsonObject o;
-  o.add_int("sent", static_cast<long long>(c.sent))
-      .add_int("refused_same_slot", static_cast<long long>(c.refused_same_slot))
-      .add_int("offered", static_cast<long long>(c.offered))
-      .add_int("out_of_range", static_cast<long long>(c.out_of_range))
-      .add_int("delivered", static_cast<long long>(c.delivered))
-      .add_int("lost", static_cast<long long>(c.lost))
-      .add_int("corrupted", static_cast<long long>(c.corrupted))
-      .add_int("duplicated", static_cast<long long>(c.duplicated))
-      .add_int("collided", static_cast<long long>(c.collided))
-      .add_int("in_flight", static_cast<long long>(c.in_flight))
-      .add_raw("lost_by_stage", by_stage.str(indent + 2));
-  return o.str(indent);
+Json medium_json(const net::MediumCounters& c) {
+  Json by_stage = Json::object();
+  for (const auto& [name, n] : c.lost_by_stage) by_stage[name] = n;
+  return Json{{"sent", c.sent},
+              {"refused_same_slot", c.refused_same_slot},
+              {"offered", c.offered},
+              {"out_of_range", c.out_of_range},
+              {"delivered", c.delivered},
+              {"lost", c.lost},
+              {"corrupted", c.corrupted},
+              {"duplicated", c.duplicated},
+              {"collided", c.collided},
+              {"in_flight", c.in_flight},
+              {"lost_by_stage", std::move(by_stage)}};
 }
+
+// A finite number, or null (JSON has no NaN).
+Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+// Two-space indents; ill-formed UTF-8 (a scenario file may hold any bytes)
+// becomes U+FFFD, so the text is always valid JSON.
+std::string dump(const Json& j) { return j.dump(2, ' ', false, Json::error_handler_t::replace) + "\n"; }
 
 std::string hex64(std::uint64_t v) {
   char buf[20];
@@ -239,48 +245,47 @@ std::string run_fingerprint(const Scenario& s, std::uint64_t seed) {
 std::string run_summary_json(const Scenario& s, const RunSpec& spec, const RunResult& r) {
   // The configuration as resolved from the files and the command line, so
   // run.seed is the base seed; "seed" is this run's seed derived from it.
-  JsonObject config;
+  Json config = Json::object();
   for (const KeySpec& k : key_table()) {
     if (k.name == "scenario.base") continue;
-    config.add(k.name, k.get(s));
+    config[k.name] = k.get(s);
   }
-  JsonObject o;
-  o.add("scenario", s.name)
-      .add("source", s.source)
-      .add_int("run_index", spec.index)
-      .add("seed", std::to_string(spec.seed))
-      .add("waggle_version", kVersion)
-      .add("waggle_commit", kGitCommit)
-      .add_int("blocks", static_cast<long long>(r.blocks))
-      .add_int("inaccuracies", static_cast<long long>(r.inaccuracies))
-      .add("performance", r.performance)
-      // Over the frames whose fate is decided: those still in flight at the
-      // end are neither delivered nor lost.
-      .add("delivery_ratio",
-           r.medium.offered + r.medium.duplicated > r.medium.in_flight
-               ? static_cast<double>(r.medium.delivered) /
-                     static_cast<double>(r.medium.offered + r.medium.duplicated - r.medium.in_flight)
-               : std::numeric_limits<double>::quiet_NaN())
-      .add_raw("comm", comm_json(r.comm, 2))
-      .add_raw("medium", medium_json(r.medium, 2))
-      .add_int("events_executed", static_cast<long long>(r.events_executed))
-      .add_int("robot_ticks", static_cast<long long>(r.robot_ticks))
-      .add("outcome_hash", hex64(r.hash))
-      .add("fingerprint", run_fingerprint(s, spec.seed))
-      .add_raw("config", config.str(2));
-  return o.str() + "\n";
+  // Over the frames whose fate is decided: those still in flight at the end
+  // are neither delivered nor lost.
+  const std::uint64_t decided = r.medium.offered + r.medium.duplicated;
+  const double delivery_ratio =
+      decided > r.medium.in_flight
+          ? static_cast<double>(r.medium.delivered) / static_cast<double>(decided - r.medium.in_flight)
+          : std::numeric_limits<double>::quiet_NaN();
+  Json o{{"scenario", s.name},
+         {"source", s.source},
+         {"run_index", spec.index},
+         {"seed", std::to_string(spec.seed)},
+         {"waggle_version", kVersion},
+         {"waggle_commit", kGitCommit},
+         {"blocks", r.blocks},
+         {"inaccuracies", r.inaccuracies},
+         {"performance", number(r.performance)},
+         {"delivery_ratio", number(delivery_ratio)},
+         {"comm", comm_json(r.comm)},
+         {"medium", medium_json(r.medium)},
+         {"events_executed", r.events_executed},
+         {"robot_ticks", r.robot_ticks},
+         {"outcome_hash", hex64(r.hash)},
+         {"fingerprint", run_fingerprint(s, spec.seed)},
+         {"config", std::move(config)}};
+  return dump(o);
 }
 
 std::string run_timing_json(const Scenario& s, const RunSpec& spec, const RunResult& r) {
   const double wall = r.wall_seconds;
-  JsonObject o;
-  o.add("scenario", s.name)
-      .add_int("run_index", spec.index)
-      .add("seed", std::to_string(spec.seed))
-      .add("wall_seconds", wall)
-      .add("events_per_second", wall > 0 ? static_cast<double>(r.events_executed) / wall : 0.0)
-      .add("robot_ticks_per_second", wall > 0 ? static_cast<double>(r.robot_ticks) / wall : 0.0);
-  return o.str() + "\n";
+  const Json o{{"scenario", s.name},
+               {"run_index", spec.index},
+               {"seed", std::to_string(spec.seed)},
+               {"wall_seconds", number(wall)},
+               {"events_per_second", number(wall > 0 ? static_cast<double>(r.events_executed) / wall : 0.0)},
+               {"robot_ticks_per_second", number(wall > 0 ? static_cast<double>(r.robot_ticks) / wall : 0.0)}};
+  return dump(o);
 }
 
 std::string conditions_csv(const std::vector<ConditionStats>& stats) {

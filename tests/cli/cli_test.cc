@@ -400,7 +400,9 @@ TEST_F(Cli, SummaryJsonValidWithNonUtf8Description) {
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string summary = slurp(out / "small/run_000/summary.json");
   EXPECT_TRUE(valid_utf8(summary)) << summary;
-  EXPECT_THAT(summary, HasSubstr("caf\xc3\xa9 \\ufffd\\ufffd latin-1 \\ufffd, overlong \\ufffd\\ufffd"));
+  // Each ill-formed subpart becomes U+FFFD (written as UTF-8, EF BF BD).
+  EXPECT_THAT(summary, HasSubstr("caf\xc3\xa9 \xef\xbf\xbd\xef\xbf\xbd latin-1 \xef\xbf\xbd, overlong "
+                                 "\xef\xbf\xbd\xef\xbf\xbd, surrogate \xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd end\""));
   EXPECT_THAT(summary, HasSubstr(" end\""));
 }
 

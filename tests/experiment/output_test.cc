@@ -122,15 +122,15 @@ TEST(JsonString, KeepsValidUtf8AndEscapes) {
 }
 
 TEST(JsonString, ReplacesInvalidUtf8) {
-  EXPECT_EQ(json_string("\xff"), "\"\\ufffd\"");
-  EXPECT_EQ(json_string("a\x80z"), "\"a\\ufffdz\"") << "a stray continuation byte";
-  EXPECT_EQ(json_string("\xc0\xaf"), "\"\\ufffd\\ufffd\"") << "overlong '/'";
-  EXPECT_EQ(json_string("\xe0\x80\xaf"), "\"\\ufffd\\ufffd\\ufffd\"") << "overlong 3-byte form";
-  EXPECT_EQ(json_string("\xf0\x80\x80\xaf"), "\"\\ufffd\\ufffd\\ufffd\\ufffd\"") << "overlong 4-byte form";
-  EXPECT_EQ(json_string("\xed\xa0\x80"), "\"\\ufffd\\ufffd\\ufffd\"") << "a surrogate, U+D800";
-  EXPECT_EQ(json_string("\xf4\x90\x80\x80"), "\"\\ufffd\\ufffd\\ufffd\\ufffd\"") << "above U+10FFFF";
-  EXPECT_EQ(json_string("x\xe2\x82"), "\"x\\ufffd\"") << "a truncated sequence is one replacement";
-  EXPECT_EQ(json_string("\xe2\x82y"), "\"\\ufffdy\"");
+  EXPECT_EQ(json_string("\xff"), "\"\xef\xbf\xbd\"");
+  EXPECT_EQ(json_string("a\x80z"), "\"a\xef\xbf\xbdz\"") << "a stray continuation byte";
+  EXPECT_EQ(json_string("\xc0\xaf"), "\"\xef\xbf\xbd\xef\xbf\xbd\"") << "overlong '/'";
+  EXPECT_EQ(json_string("\xe0\x80\xaf"), "\"\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\"") << "overlong 3-byte form";
+  EXPECT_EQ(json_string("\xf0\x80\x80\xaf"), "\"\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\"") << "overlong 4-byte form";
+  EXPECT_EQ(json_string("\xed\xa0\x80"), "\"\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\"") << "a surrogate, U+D800";
+  EXPECT_EQ(json_string("\xf4\x90\x80\x80"), "\"\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\"") << "above U+10FFFF";
+  EXPECT_EQ(json_string("x\xe2\x82"), "\"x\xef\xbf\xbd\"") << "a truncated sequence is one replacement";
+  EXPECT_EQ(json_string("\xe2\x82y"), "\"\xef\xbf\xbdy\"");
   EXPECT_EQ(json_string("\xed\x9f\xbf"), "\"\xed\x9f\xbf\"") << "U+D7FF, just below the surrogates";
   EXPECT_EQ(json_string("\xf4\x8f\xbf\xbf"), "\"\xf4\x8f\xbf\xbf\"") << "U+10FFFF";
 }
