@@ -8,6 +8,7 @@
 #include <limits>
 #include <optional>
 
+#include "core/number.h"
 #include "net/stages/stage_kit.h"
 
 namespace waggle::net {
@@ -47,11 +48,7 @@ void Stage::add_link(std::size_t /*link*/, core::Rng /*rng*/) {}
 
 // Helpers shared by the stages (net/stages/stage_kit.h).
 
-std::string fmt_num(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
+std::string fmt_num(double v) { return core::format_number(v); }
 
 core::Time add_latency(core::Time latency, core::Time d) {
   std::int64_t sum = 0;

@@ -30,7 +30,7 @@ namespace waggle::net {
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// Shortest text that parses back to the same double.
+// A number as every waggle file writes it (core/number.h).
 std::string fmt_num(double v);
 inline std::string fmt_time(core::Time t) { return t.to_string(); }
 

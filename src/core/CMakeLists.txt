@@ -3,6 +3,7 @@ add_library(waggle_core
   simulator.cc
   rng.cc
   stats.cc
+  number.cc
 )
 target_include_directories(waggle_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated ${PCG_INCLUDE_DIR})
 target_link_libraries(waggle_core PUBLIC waggle_options)

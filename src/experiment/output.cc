@@ -20,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/number.h"
 #include "waggle/version.h"
 
 namespace waggle::experiment {
@@ -349,25 +350,7 @@ std::uint64_t parse_uint_field(std::string_view field, const std::string& where)
   return parse_field<std::uint64_t>(field, where, "a non-negative integer");
 }
 
-std::string csv_number(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  if (v == std::floor(v) && std::fabs(v) < 1e15) {
-    std::ostringstream os;
-    os << static_cast<long long>(v);
-    return os.str();
-  }
-  for (int prec = 6; prec <= 17; ++prec) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.*g", prec, v);
-    if (std::strtod(buf, nullptr) == v) return buf;
-  }
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
-}
-
-std::string json_number(double v) { return std::isfinite(v) ? nlohmann::json(v).dump() : "null"; }
+std::string csv_number(double v) { return core::format_number(v); }
 
 // Valid UTF-8 is copied; every ill-formed sequence becomes U+FFFD (nlohmann's
 // replace handler: one per maximal ill-formed subpart), so the output is

@@ -103,11 +103,9 @@ std::string gnuplot_output_lines(const std::string& output);
 // True when gnuplot can be run.
 bool have_gnuplot();
 
-// A number as CSV/JSON text: shortest round-trip form; NaN as "nan" in CSV.
+// A number as CSV text: core::format_number (NaN as "nan").
 std::string csv_number(double v);
-// JSON (nlohmann-json): NaN and infinities become null; ill-formed UTF-8
-// becomes U+FFFD.
-std::string json_number(double v);
+// A JSON string (nlohmann-json): ill-formed UTF-8 becomes U+FFFD.
 std::string json_string(std::string_view s);
 
 // "12.35" with `digits` decimals; "NaN" for NaN.
