@@ -89,40 +89,32 @@ E parse_enum(const std::string& text, const std::vector<EnumName<E>>& names) {
   throw std::invalid_argument(excerpt(t) + " is not one of: " + choices);
 }
 
-// A name of the controller registry (robots/controller.h).
+// A name of a registry whose entries have a name and a synopsis (the
+// controllers, robots/controller.h; the block distributions,
+// world/distribution.h); an unknown name is refused with the registered ones.
+template <class Registry>
+std::string parse_registry_name(const std::string& text, Registry registry) {
+  const std::string t = trim(text);
+  std::string names;
+  for (const auto* e : registry) {
+    if (e->name == t) return t;
+    if (!names.empty()) names += ", ";
+    names += e->name;
+  }
+  throw std::invalid_argument(excerpt(t) + " is not one of: " + names);
+}
+
+// "<what>, one of NAME: synopsis; ...; NAME: synopsis."
+template <class Registry>
+std::string registry_help(const std::string& what, Registry registry) {
+  std::string h = what + ", one of";
+  for (const auto* e : registry) h += " " + std::string(e->name) + ": " + std::string(e->synopsis) + ";";
+  h.back() = '.';
+  return h;
+}
+
 std::string parse_controller(const std::string& text) {
-  const std::string t = trim(text);
-  if (robots::find_controller(t) == nullptr) {
-    throw std::invalid_argument(excerpt(t) + " is not one of: " + robots::controller_names());
-  }
-  return t;
-}
-
-std::string controller_help() {
-  std::string h = "the robots' controller, one of";
-  for (const robots::ControllerEntry* e : robots::controller_registry()) {
-    h += " " + std::string(e->name) + ": " + std::string(e->synopsis) + ";";
-  }
-  h.back() = '.';
-  return h;
-}
-
-// A name of the block distribution registry (world/distribution.h).
-std::string parse_distribution(const std::string& text) {
-  const std::string t = trim(text);
-  if (world::find_distribution(t) == nullptr) {
-    throw std::invalid_argument(excerpt(t) + " is not one of: " + world::distribution_names());
-  }
-  return t;
-}
-
-std::string distribution_help() {
-  std::string h = "block distribution, one of";
-  for (const world::DistributionEntry* e : world::distribution_registry()) {
-    h += " " + std::string(e->name) + ": " + std::string(e->synopsis) + ";";
-  }
-  h.back() = '.';
-  return h;
+  return parse_registry_name(text, robots::controller_registry());
 }
 
 template <class E>
@@ -221,8 +213,8 @@ std::vector<KeySpec> build_table() {
   t.push_back(real_key("arena.nest_center_y", "m", "nest centre y", FIELD(model.arena.nest_center_y_m), 0, kBig));
   t.push_back(real_key("arena.nest_width", "m", "nest rectangle width", FIELD(model.arena.nest_width_m), 0, kBig, true));
   t.push_back(real_key("arena.nest_height", "m", "nest rectangle height", FIELD(model.arena.nest_height_m), 0, kBig, true));
-  t.push_back(KeySpec{"arena.distribution", "", distribution_help(),
-                      [](Scenario& s, const std::string& v) { s.model.arena.distribution = parse_distribution(v); },
+  t.push_back(KeySpec{"arena.distribution", "", registry_help("block distribution", world::distribution_registry()),
+                      [](Scenario& s, const std::string& v) { s.model.arena.distribution = parse_registry_name(v, world::distribution_registry()); },
                       [](const Scenario& s) { return s.model.arena.distribution; }});
   t.push_back(real_key("arena.source_x0", "m", "single source: cells with centre x in [x0, x1)", FIELD(model.arena.source_x0_m), 0, kBig));
   t.push_back(real_key("arena.source_x1", "m", "single source: upper x bound (exclusive)", FIELD(model.arena.source_x1_m), 0, kBig));
@@ -293,7 +285,7 @@ std::vector<KeySpec> build_table() {
                        "(i,j) enters robot k's line of sight\" (the paper)",
                        FIELD(model.inaccuracy.count), kInaccuracyCounts));
 
-  t.push_back(KeySpec{"comm.controller", "", controller_help(),
+  t.push_back(KeySpec{"comm.controller", "", registry_help("the robots' controller", robots::controller_registry()),
                       [](Scenario& s, const std::string& v) { s.model.comm.controller = parse_controller(v); },
                       [](const Scenario& s) { return s.model.comm.controller; }});
   t.push_back(real_key("comm.beta_send", "", "probability of sending a packet in a tick", FIELD(model.comm.beta_send), 0, 1));
