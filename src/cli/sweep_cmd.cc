@@ -81,7 +81,8 @@ int sweep_command(const std::vector<std::string>& args) {
       ("plot", po::value<std::string>()->value_name("VAR"), "plot B, I, P against this sweep variable")
       ("force", "discard the content of a folder waggle made for a different sweep (not from a shard or --run)")
       ("reading", po::value<std::string>()->value_name("NAME"),
-       "apply a reading overlay (scenarios/readings/NAME.ini) to every point, before --set")
+       "apply a reading overlay (scenarios/readings/NAME.ini) to every point, before --set; it replaces "
+       "the file's own `reading = NAME` (the studies name theirs)")
       ("max-memory", po::value<std::string>()->value_name("SIZE"),
        "refuse runs whose estimated memory (all jobs together) exceeds SIZE, e.g. 16G (default: 80% of RAM)")
       ("quiet,q", "no progress output and no informational log lines");

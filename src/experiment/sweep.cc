@@ -227,8 +227,24 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
     }
   }
 
+  // --reading replaces a file's one-valued `reading` variable (a study file
+  // names the reading its results were made under; --reading spec reruns it
+  // another way, and points.csv says which); it cannot replace a list.
   std::optional<Reading> fixed_reading;
-  if (!reading.empty()) fixed_reading = load_reading(resolve_reading(reading, path));
+  bool reading_replaced = false;
+  if (!reading.empty()) {
+    for (SweepVariable& v : sw.variables) {
+      if (v.name != "reading") continue;
+      if (v.values.size() != 1) {
+        throw ScenarioError(path + ":" + std::to_string(v.line) + ": the sweep variable 'reading' lists " +
+                            std::to_string(v.values.size()) +
+                            " readings and --reading chooses one; give one of them");
+      }
+      v.values.front() = reading;
+      reading_replaced = true;
+    }
+    if (!reading_replaced) fixed_reading = load_reading(resolve_reading(reading, path));
+  }
   std::map<std::string, Reading> point_readings;  // by the variable's value
   // Each base file (and its chain) is read once: every point of a sweep
   // usually shares one, and the files do not change while the sweep loads.
@@ -253,10 +269,6 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
     for (std::size_t j = 0; j < sw.variables.size(); ++j) {
       const SweepVariable& v = sw.variables[j];
       if (v.name != "reading") continue;
-      if (fixed_reading) {
-        throw ScenarioError(path + ":" + std::to_string(v.line) +
-                            ": the sweep variable 'reading' and --reading both choose a reading; give one");
-      }
       used.insert("reading");
       const std::string& name = v.values[combos[p][j]];
       auto it = point_readings.find(name);

@@ -61,7 +61,9 @@ struct Sweep {
 // overlay (resolve_reading near the sweep file) applied to every point after
 // its file and assignments, before the overrides. A sweep variable named
 // `reading` (e.g. `reading = spec, text`) chooses the overlay per point
-// instead; giving both is an error.
+// instead. `reading` given with such a variable replaces it when it has one
+// value (a study names its reading; points.csv shows the one used) and is an
+// error when it lists several.
 Sweep load_sweep(const std::string& path, const std::vector<std::string>& overrides = {},
                  const std::string& reading = "");
 

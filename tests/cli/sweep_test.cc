@@ -78,12 +78,19 @@ TEST_F(SweepFiles, ReadingIsASweepVariableOrAnOptionNotBoth) {
   EXPECT_EQ(sw.points[0].scenario.model.memory.empty_tau, EmptyTau::kZero);
   EXPECT_EQ(sw.points[2].scenario.model.memory.empty_tau, EmptyTau::kObserved);
   EXPECT_EQ(sw.points[2].scenario.model.comm.beta_send, 0.3);
-  // --reading applies to every point; with the variable too it is refused.
+  // --reading applies to every point; against a list of readings it is refused.
   const Sweep all = load_sweep(write("[sweep]\ncomm.beta_send = 0.3, 0.9\n"), {}, readings + "text.ini");
   EXPECT_EQ(all.points[1].scenario.model.memory.empty_tau, EmptyTau::kObserved);
   const std::string both =
       write("[sweep]\nreading = " + readings + "spec.ini, " + readings + "text.ini\ncomm.beta_send = 0.3, 0.9\n");
   EXPECT_THROW(load_sweep(both, {}, readings + "text.ini"), ScenarioError);
+  // A file's single reading (a study's default) gives way to --reading, and
+  // the point's assignment says which one ran.
+  const std::string one = write("[sweep]\nreading = " + readings + "text.ini\ncomm.beta_send = 0.3, 0.9\n");
+  EXPECT_EQ(load_sweep(one).points[0].scenario.model.memory.empty_tau, EmptyTau::kObserved);
+  const Sweep as_spec = load_sweep(one, {}, readings + "spec.ini");
+  EXPECT_EQ(as_spec.points[0].scenario.model.memory.empty_tau, EmptyTau::kZero);
+  EXPECT_EQ(as_spec.points[1].assignment.front(), (std::pair<std::string, std::string>("reading", readings + "spec.ini")));
   // The overrides still come last.
   const Sweep over = load_sweep(write("[sweep]\ncomm.beta_send = 0.3, 0.9\n"), {"memory.empty_tau=zero"},
                                 readings + "text.ini");
