@@ -7,7 +7,8 @@
 #                                   and run each SECONDS (default 60) from its corpus
 # Environment: BUILD_DIR (default build), JOBS (default: number of cores),
 # WAGGLE_CMAKE_ARGS (extra -D options), SKIP_DEPS=1 to skip apt-get,
-# PAPER_OUT (where `paper` writes; default out/paper, replaced on each run).
+# PAPER_OUT (where `paper` writes; default out/paper: a finished run there is
+# replaced, an interrupted one resumed).
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
@@ -103,9 +104,14 @@ case "$cmd" in
     ;;
   paper)
     deps; build
-    # A fresh clone holds the committed results/paper; the reproduction goes
-    # beside it (PAPER_OUT, default out/paper) so the two can be compared.
-    "$build_dir/src/cli/waggle" paper --jobs "$jobs" --out "${PAPER_OUT:-out/paper}" --force "$@"
+    # A fresh clone holds the committed results/paper/text; the reproduction
+    # goes beside it (PAPER_OUT, default out/paper) so the two can be compared.
+    # A finished earlier reproduction there is replaced; an interrupted one is
+    # resumed (its finished runs are kept).
+    paper_out="${PAPER_OUT:-out/paper}"
+    force=()
+    [[ -f "$paper_out/runs.csv" ]] && force=(--force)
+    "$build_dir/src/cli/waggle" paper --jobs "$jobs" --out "$paper_out" "${force[@]}" "$@"
     ;;
   fuzz)
     deps "${packages[@]}" "${fuzz_packages[@]}"

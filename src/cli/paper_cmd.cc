@@ -1,5 +1,5 @@
 // waggle paper: the paper's experiment (Table 3) reproduced side by side with
-// the published table, with figures, in results/paper/ by default.
+// the published table, with figures, in results/paper/<reading>/ by default.
 
 #include <fstream>
 #include <iostream>
@@ -22,6 +22,10 @@ namespace {
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
 using namespace experiment;
+
+// The reading `waggle paper` takes without --reading: the paper as written
+// (its measurements in results/paper/README.md and discussion.md are the reason).
+constexpr const char* kDefaultPaperReading = "text";
 
 // Where `waggle paper` journals finished runs until runs.csv is written.
 constexpr const char* kPaperJournal = ".runs";
@@ -46,7 +50,8 @@ int paper_command(const std::vector<std::string>& args) {
       ("set", po::value<std::vector<std::string>>(&sets)->composing()->value_name("KEY=VALUE"),
        "override a key in every condition (repeatable)")
       ("jobs,j", po::value<int>()->default_value(1)->value_name("N"), "runs in parallel")
-      ("out,o", po::value<std::string>()->default_value("results/paper")->value_name("DIR"), "output folder")
+      ("out,o", po::value<std::string>()->value_name("DIR"),
+       "output folder (default: results/paper/READING, e.g. results/paper/text)")
       ("force", "replace an output folder waggle made (not the current folder, nor one holding an input); the "
                 "old results stay until the new ones are complete. Without it, a folder an interrupted "
                 "`waggle paper` left is resumed: its finished runs are kept")
@@ -56,7 +61,7 @@ int paper_command(const std::vector<std::string>& args) {
        "refuse runs whose estimated memory (all jobs together) exceeds SIZE, e.g. 16G (default: 80% of RAM)")
       ("reading", po::value<std::string>()->value_name("NAME"),
        "read the paper this way: an overlay scenarios/readings/NAME.ini (spec, text, fordyca, or a file) applied "
-       "to every scenario after its file, before --set")
+       "to every scenario after its file, before --set (default: text, the paper as written)")
       ("quiet,q", "no progress output and no informational log lines");
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).run(), vm);
@@ -72,14 +77,16 @@ int paper_command(const std::vector<std::string>& args) {
   if (jobs < 1 || jobs > 1024) throw UsageError("--jobs must be in 1..1024");
   std::vector<Override> overrides;
   std::string command = "waggle paper";
-  const std::string reading = take_run_options(vm, {"runs", "ticks", "seed"}, sets, overrides, command);
+  const std::string reading =
+      take_run_options(vm, {"runs", "ticks", "seed"}, sets, overrides, command, kDefaultPaperReading);
   const std::uint64_t memory_limit =
       vm.count("max-memory") ? parse_memory_limit(vm["max-memory"].as<std::string>()) : default_memory_limit();
   const std::vector<Scenario> scenarios = load_scenarios({vm["suite"].as<std::string>()}, overrides, reading);
   if (!vm.count("report-only")) check_memory(scenarios, jobs, memory_limit);
 
-  const fs::path out = vm["out"].as<std::string>();
-  if (out != "results/paper") command += " --out " + out.string();
+  const fs::path out = vm.count("out") ? fs::path(vm["out"].as<std::string>())
+                                       : fs::path("results/paper") / reading_folder_name(reading);
+  command += " --out " + out.string();
   if (vm.count("report-only")) {
     std::optional<std::string> plot_error;
     std::string report;
@@ -183,6 +190,7 @@ int paper_command(const std::vector<std::string>& args) {
 
 }  // namespace
 
-WAGGLE_COMMAND("paper", "reproduce the paper's Table 3 (12 conditions x 50 runs) into results/paper", paper_command);
+WAGGLE_COMMAND("paper", "reproduce the paper's Table 3 (12 conditions x 50 runs) into results/paper/<reading>",
+               paper_command);
 
 }  // namespace waggle::cli

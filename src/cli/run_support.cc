@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <optional>
@@ -65,18 +66,25 @@ void add_shorthand(std::vector<experiment::Override>& out, const std::string& op
 
 std::string take_run_options(const boost::program_options::variables_map& vm,
                              std::initializer_list<const char*> options, const std::vector<std::string>& sets,
-                             std::vector<experiment::Override>& overrides, std::string& command) {
+                             std::vector<experiment::Override>& overrides, std::string& command,
+                             const std::string& default_reading) {
   for (const std::string option : options) {
     if (!vm.count(option)) continue;
     const std::string value = experiment::trim(vm[option].as<std::string>());
     add_shorthand(overrides, "--" + option, "run." + option, value);
     command += " --" + option + " " + value;
   }
-  const std::string reading = vm.count("reading") ? experiment::trim(vm["reading"].as<std::string>()) : "";
+  const std::string reading =
+      vm.count("reading") ? experiment::trim(vm["reading"].as<std::string>()) : default_reading;
   if (!reading.empty()) command += " --reading " + reading;
   for (const std::string& s : sets) command += " --set " + s;
   overrides.insert(overrides.end(), sets.begin(), sets.end());
   return reading;
+}
+
+std::string reading_folder_name(const std::string& reading) {
+  const std::filesystem::path p(reading);
+  return p.has_extension() || p.has_parent_path() ? p.stem().string() : reading;
 }
 
 std::uint64_t parse_memory_limit(const std::string& text) {

@@ -35,11 +35,17 @@ void add_shorthand(std::vector<experiment::Override>& out, const std::string& op
 // For a command that records its own command line (paper, crowd): the
 // shorthands in `options` that were given (each of "runs", "ticks", "seed",
 // for run.runs, run.ticks, run.seed), then --reading, then every --set, each
-// added to `overrides` and, as typed, to `command`. Returns the reading ("" =
-// none).
+// added to `overrides` and, as typed, to `command`. Returns the reading:
+// `default_reading` when --reading is not given ("" = none; a default is
+// written into `command` too, so the line stays true if the default changes).
 std::string take_run_options(const boost::program_options::variables_map& vm,
                              std::initializer_list<const char*> options, const std::vector<std::string>& sets,
-                             std::vector<experiment::Override>& overrides, std::string& command);
+                             std::vector<experiment::Override>& overrides, std::string& command,
+                             const std::string& default_reading = "");
+
+// The folder name a reading's results go to by default: the preset's name, or
+// a reading file's stem ("path/to/mine.ini" -> "mine").
+std::string reading_folder_name(const std::string& reading);
 
 // --max-memory: "8G", "512M", "64k", "1.5G" (powers of 1024), or "none". The
 // default is 80% of the machine's physical memory.

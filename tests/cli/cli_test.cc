@@ -177,6 +177,8 @@ TEST_F(Cli, PaperReportRegeneratesIdenticallyFromItsFiles) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   const std::string report = slurp(out / "report.md"), table = slurp(out / "table3.csv");
+  // Without --reading the paper is read as written, and the report says so.
+  EXPECT_THAT(report, HasSubstr("--reading text --set robots.count=16 --out "));
   fs::remove(out / "table3.csv");
   fs::remove(out / "conditions.csv");
   const Result again = waggle("paper --report-only --quiet --out " + q(out));
