@@ -9,3 +9,8 @@ waggle_add_test(cli_test
   LIBS waggle_experiment)
 add_dependencies(cli_test waggle)
 target_compile_definitions(cli_test PRIVATE WAGGLE_BINARY="$<TARGET_FILE:waggle>")
+
+# Every number the README and the committed results' Markdown files quote with
+# a source marker (experiment/prose.h) agrees with the file it names.
+add_test(NAME prose_numbers_agree_with_results
+  COMMAND waggle prose --check ${CMAKE_SOURCE_DIR}/README.md ${CMAKE_SOURCE_DIR}/results)

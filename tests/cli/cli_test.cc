@@ -189,6 +189,22 @@ TEST_F(Cli, PaperReportRegeneratesIdenticallyFromItsFiles) {
   EXPECT_EQ(waggle("paper --report-only --out " + q(dir_ / "nothing")).code, 2);
 }
 
+TEST_F(Cli, ProseChecksAndRefreshesQuotedNumbers) {
+  write("t.csv", "point,B_mean\np000,76.1\n");
+  const std::string md = write("f.md", "B is <!--= t.csv[point=p000].B_mean | .0 -->70<!--/--> blocks.\n");
+  const Result stale = waggle("prose --check " + q(md));
+  EXPECT_EQ(stale.code, 1);
+  EXPECT_THAT(stale.out, HasSubstr("f.md:1: '70' should be '76'"));
+  EXPECT_THAT(slurp(md), HasSubstr("-->70<!--/-->")) << "--check writes nothing";
+  ASSERT_EQ(waggle("prose " + q(dir_.string())).code, 0) << "a folder means its .md files";
+  EXPECT_EQ(slurp(md), "B is <!--= t.csv[point=p000].B_mean | .0 -->76<!--/--> blocks.\n");
+  EXPECT_EQ(waggle("prose --check " + q(md)).code, 0);
+  write("g.md", "<!--= t.csv[point=p001].B_mean -->1<!--/-->\n");
+  const Result bad = waggle("prose --check " + q((dir_ / "g.md").string()));
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("g.md:1: no row of t.csv matches [point=p001]"));
+}
+
 TEST_F(Cli, ClaimsTabulatesPaperFoldersAndRefusesWhatItCannotRead) {
   const fs::path out = dir_ / "paper";
   ASSERT_EQ(waggle("paper --suite tests/cli/small_suite.ini --runs 3 --ticks 300 --set robots.count=16 --quiet --out " +
