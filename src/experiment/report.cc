@@ -81,6 +81,35 @@ Ratio ratio_of_means(const core::Summary& a, const core::Summary& b) {
   return r;
 }
 
+std::string ratios_csv(const std::vector<ConditionStats>& stats) {
+  std::ostringstream os;
+  os << "condition,ratio,value,ci_low,ci_high,paper\n";
+  auto row = [&](const std::string& condition, const char* name, const Ratio& r, double paper) {
+    os << condition << ',' << name << ',' << csv_number(r.value) << ',' << csv_number(r.ci_low) << ','
+       << csv_number(r.ci_high) << ',' << csv_number(paper) << '\n';
+  };
+  const ConditionStats* rcs = find_condition(stats, "rcs");
+  const ConditionStats* crw = find_condition(stats, "crw");
+  const PaperRow* prcs = paper_row("rcs");
+  const PaperRow* pcrw = paper_row("crw");
+  for (const ConditionStats* s : utility_sets(stats)) {
+    const PaperRow* ps = paper_row(s->name);
+    if (rcs != nullptr) {
+      row(s->name, "b_rcs", ratio_of_means(s->blocks, rcs->blocks), ps->blocks / prcs->blocks);
+    }
+    if (crw != nullptr) row(s->name, "b_crw", ratio_of_means(s->blocks, crw->blocks), ps->blocks / pcrw->blocks);
+    if (rcs != nullptr) {
+      row(s->name, "i_rcs", ratio_of_means(rcs->inaccuracies, s->inaccuracies),
+          prcs->inaccuracies / ps->inaccuracies);
+      row(s->name, "p_rcs", ratio_of_means(s->performance, rcs->performance), ps->performance / prcs->performance);
+    }
+  }
+  if (rcs != nullptr && crw != nullptr) {
+    row("rcs", "b_crw", ratio_of_means(rcs->blocks, crw->blocks), prcs->blocks / pcrw->blocks);
+  }
+  return os.str();
+}
+
 std::string paper_table_csv(const std::vector<ConditionStats>& stats) {
   std::ostringstream os;
   os << "condition,runs,B_mean,B_ci_low,B_ci_high,B_paper,I_mean,I_ci_low,I_ci_high,I_paper,"
@@ -230,6 +259,7 @@ std::string write_paper_report(const fs::path& dir, const std::string& command,
   const std::vector<ConditionStats> stats = stats_from_outputs(dir);
   write_file_atomic(dir / "conditions.csv", conditions_csv(stats));
   write_file_atomic(dir / "table3.csv", paper_table_csv(stats));
+  write_file_atomic(dir / "ratios.csv", ratios_csv(stats));
   const std::string report = paper_report_markdown(stats, command);
   write_file_atomic(dir / "report.md", report);
   plot_error = plot_paper_figures(dir, stats);

@@ -41,6 +41,11 @@ std::string ratio_text(const Ratio& r);
 std::string paper_report_markdown(const std::vector<ConditionStats>& stats, const std::string& command);
 // CSV of the same side-by-side table.
 std::string paper_table_csv(const std::vector<ConditionStats>& stats);
+// ratios.csv: the ratios of means the paper's claims rest on, one row per
+// (condition, ratio): b_rcs (B / B RCS), b_crw (B / B CRW), i_rcs (I RCS / I),
+// p_rcs (P / P RCS) for each utility set, and b_crw for RCS; value, 95%
+// interval (ratio_of_means) and the paper's value from its Table 3.
+std::string ratios_csv(const std::vector<ConditionStats>& stats);
 
 // Rebuilds per-condition statistics from a reproduction folder's runs.csv
 // (B, I, P per run) and blocks_over_time.csv (the per-interval means and

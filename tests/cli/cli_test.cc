@@ -173,7 +173,7 @@ TEST_F(Cli, PaperReportRegeneratesIdenticallyFromItsFiles) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("| set9 |"));
   EXPECT_THAT(r.out, HasSubstr("995.22")) << "the paper's value beside ours";
-  for (const char* f : {"report.md", "table3.csv", "conditions.csv", "runs.csv", "blocks_over_time.csv"}) {
+  for (const char* f : {"report.md", "table3.csv", "conditions.csv", "ratios.csv", "runs.csv", "blocks_over_time.csv"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   const std::string report = slurp(out / "report.md"), table = slurp(out / "table3.csv");
@@ -181,11 +181,16 @@ TEST_F(Cli, PaperReportRegeneratesIdenticallyFromItsFiles) {
   EXPECT_THAT(report, HasSubstr("--reading text --set robots.count=16 --out "));
   fs::remove(out / "table3.csv");
   fs::remove(out / "conditions.csv");
+  const std::string ratios = slurp(out / "ratios.csv");
+  EXPECT_THAT(ratios, HasSubstr("condition,ratio,value,ci_low,ci_high,paper\nset9,b_rcs,"));
+  EXPECT_THAT(ratios, HasSubstr(",1.5612763554216866\n")) << "the paper's B set9 / B RCS, 995.22 / 637.44";
+  fs::remove(out / "ratios.csv");
   const Result again = waggle("paper --report-only --quiet --out " + q(out));
   ASSERT_EQ(again.code, 0) << again.err;
   EXPECT_EQ(slurp(out / "report.md"), report) << "the report keeps the command that made the runs";
   EXPECT_EQ(slurp(out / "table3.csv"), table);
   EXPECT_TRUE(fs::exists(out / "conditions.csv"));
+  EXPECT_EQ(slurp(out / "ratios.csv"), ratios);
   EXPECT_EQ(waggle("paper --report-only --out " + q(dir_ / "nothing")).code, 2);
 }
 
