@@ -1,5 +1,6 @@
 #include "experiment/report.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -72,12 +73,21 @@ Ratio ratio_of_means(const core::Summary& a, const core::Summary& b) {
     return r;
   }
   // Delta method: var(A/B) ~ (A/B)^2 (var A / A^2 + var B / B^2), the variances
-  // being those of the means. 1.96 for a normal 95% interval (n = 50 per side).
+  // being those of the means. The critical value is Student's t at the
+  // Welch-Satterthwaite degrees of freedom of the two relative variances
+  // (rounded down), as for a difference of two means with unequal variances.
   const double va = a.mean != 0.0 ? (a.sd * a.sd / static_cast<double>(a.n)) / (a.mean * a.mean) : 0.0;
   const double vb = (b.sd * b.sd / static_cast<double>(b.n)) / (b.mean * b.mean);
   const double se = std::fabs(r.value) * std::sqrt(va + vb);
-  r.ci_low = r.value - 1.96 * se;
-  r.ci_high = r.value + 1.96 * se;
+  if (!(se > 0.0)) {
+    r.ci_low = r.ci_high = se == 0.0 ? r.value : kNaN;
+    return r;
+  }
+  const double dof = (va + vb) * (va + vb) /
+                     (va * va / static_cast<double>(a.n - 1) + vb * vb / static_cast<double>(b.n - 1));
+  const double t = core::student_t_critical(0.95, static_cast<std::size_t>(std::max(1.0, std::floor(dof))));
+  r.ci_low = r.value - t * se;
+  r.ci_high = r.value + t * se;
   return r;
 }
 

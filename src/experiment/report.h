@@ -21,7 +21,8 @@ struct PaperRow {
 const std::vector<PaperRow>& paper_table3();
 const PaperRow* paper_row(const std::string& condition);
 
-// mean(a) / mean(b) with a 95% interval by the delta method (independent samples).
+// mean(a) / mean(b) with a 95% interval by the delta method (independent
+// samples; Student t at the Welch-Satterthwaite degrees of freedom).
 struct Ratio {
   double value = 0.0;
   double ci_low = 0.0;

@@ -1,6 +1,7 @@
 // The paper's claim checks (experiment/claims.h): each verdict on made-up
 // statistics whose intervals sit above, below or across a claim's bound.
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,27 @@ namespace waggle::experiment {
 namespace {
 
 using ::testing::HasSubstr;
+
+// The delta-method interval of a ratio of means, worked by hand: A = 10 (sd 1,
+// n 10), B = 5 (sd 1, n 10). Relative variances of the means 0.001 and 0.004,
+// se = 2 sqrt(0.005); Welch-Satterthwaite dof = 0.005^2 / ((0.001^2 + 0.004^2)
+// / 9) = 13.2, so t_{0.975, 13} = 2.160369.
+TEST(RatioOfMeans, DeltaMethodWithWelchDegreesOfFreedom) {
+  core::Summary a, b;
+  a.n = b.n = 10;
+  a.mean = 10;
+  b.mean = 5;
+  a.sd = b.sd = 1;
+  const Ratio r = ratio_of_means(a, b);
+  EXPECT_DOUBLE_EQ(r.value, 2.0);
+  const double half = 2.160369 * 2.0 * std::sqrt(0.005);
+  EXPECT_NEAR(r.ci_low, 2.0 - half, 1e-6);
+  EXPECT_NEAR(r.ci_high, 2.0 + half, 1e-6);
+  b.sd = a.sd = 0;
+  const Ratio exact = ratio_of_means(a, b);
+  EXPECT_EQ(exact.ci_low, 2.0) << "no spread: the interval is the value";
+  EXPECT_EQ(exact.ci_high, 2.0);
+}
 
 // A condition of 50 runs with the given means and sds of B, I and P.
 ConditionStats condition(const std::string& name, double b, double b_sd, double i, double i_sd, double p,
