@@ -216,7 +216,16 @@ class Evaluator {
     std::vector<double> out;
     for (const auto& row : t.rows) {
       bool match = true;
-      for (const auto& [c, v] : keys) match = match && static_cast<std::size_t>(c) < row.size() && row[c] == v;
+      for (const auto& [c, v] : keys) {
+        if (!match || static_cast<std::size_t>(c) >= row.size()) {
+          match = false;
+          break;
+        }
+        // A VALUE ending in '*' matches every value it begins ("set*").
+        const bool prefix = !v.empty() && v.back() == '*';
+        match = prefix ? row[c].compare(0, v.size() - 1, v, 0, v.size() - 1) == 0 && row[c].size() >= v.size() - 1
+                       : row[c] == v;
+      }
       if (!match) continue;
       if (static_cast<std::size_t>(col) >= row.size()) fail(r.file + ": a matching row has no '" + r.column + "'");
       try {

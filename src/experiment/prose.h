@@ -14,8 +14,9 @@
 // EXPR is arithmetic (+ - * /, parentheses, unary minus, decimal numbers) over
 //   FILE[KEY=VALUE,...].COLUMN   one cell of a CSV file (path relative to the
 //                                Markdown file's folder; rows whose KEY
-//                                columns equal the VALUEs; exactly one row
-//                                must match)
+//                                columns equal the VALUEs, a VALUE ending
+//                                in '*' matching every value it begins;
+//                                exactly one row must match)
 //   min(REF) max(REF) sum(REF) mean(REF) count(REF)
 //                                over every matching row (at least one)
 //   pm(FILE[...].NAME)           only as the whole EXPR: NAME_mean, then

@@ -66,6 +66,8 @@ TEST_F(Prose, ArithmeticAggregatesAndFormats) {
   EXPECT_EQ(value("min(sub/summary.csv[base=../set1.ini].B_mean)"), "76.1");
   EXPECT_EQ(value("max(sub/summary.csv[].B_mean) | .0"), "516") << "a quoted CSV field";
   EXPECT_EQ(value("count(sub/summary.csv[base=../set1.ini].I_mean)"), "2");
+  EXPECT_EQ(value("count(sub/summary.csv[base=../set*].I_mean)"), "2") << "a prefix";
+  EXPECT_EQ(value("count(sub/summary.csv[point=p00*].I_mean)"), "3");
   EXPECT_EQ(value("mean(sub/summary.csv[base=../set1.ini].B_mean) | .2"), "121.45");
   EXPECT_EQ(value("sub/summary.csv[point=p001].I_mean | ,.1"), "62,317.3");
   EXPECT_EQ(value("sub/summary.csv[point=p002].I_mean | .1"), "0.0") << "no negative zero";
