@@ -71,7 +71,7 @@ int prose_command(const std::vector<std::string>& args) {
   po::notify(vm);
   if (vm.count("help")) {
     std::cout << "Recomputes the numbers a Markdown file quotes from the CSV files they come from. A value\n"
-                 "is marked `<!--= EXPR | FORMAT -->value<!--/-->`, EXPR naming cells such as\n"
+                 "is marked `<!--= EXPR ; FORMAT -->value<!--/-->`, EXPR naming cells such as\n"
                  "summary.csv[point=p002].B_mean (see src/experiment/prose.h). A folder means its *.md files.\n\n"
               << opts << "\n";
     return 0;

@@ -356,8 +356,9 @@ ProseResult render_prose(const std::string& text, const fs::path& path) {
       throw ProseError(where + ": a marked value without its '<!--/-->'");
     }
     const std::string marker(text.substr(open + kOpen.size(), open_end - open - kOpen.size()));
-    // The format follows the last '|' (an expression has none).
-    const std::size_t bar = marker.rfind('|');
+    // The format follows the last ';' (an expression has none; '|' would
+    // split a Markdown table's cell).
+    const std::size_t bar = marker.rfind(';');
     const std::string expr = trim_copy(marker.substr(0, bar == std::string::npos ? marker.size() : bar));
     const Format format = parse_format(bar == std::string::npos ? "" : marker.substr(bar + 1), where);
     if (expr.empty()) throw ProseError(where + ": an empty expression");

@@ -3,9 +3,9 @@
 // findings.md, the README) marks each number it quotes with where it comes
 // from, in HTML comments that do not show when the file is rendered:
 //
-//   set 9 collects <!--= pm(summary.csv[point=p002].B) | .1 -->89.7 ± 8.4<!--/--> blocks
+//   set 9 collects <!--= pm(summary.csv[point=p002].B) ; .1 -->89.7 ± 8.4<!--/--> blocks
 //
-// The text between `<!--= EXPR [| FORMAT] -->` and the next `<!--/-->` is the
+// The text between `<!--= EXPR [; FORMAT] -->` and the next `<!--/-->` is the
 // value. `render_prose` recomputes every value from the files it names, so a
 // file can be refreshed after a rerun, and a check (`waggle prose --check`,
 // run by the test suite on README.md and results/) fails when a quoted number
@@ -22,7 +22,8 @@
 //   pm(FILE[...].NAME)           only as the whole EXPR: NAME_mean, then
 //                                " ± " and NAME_ci_high - NAME_mean (the
 //                                half-width of the interval a summary wrote)
-// FORMAT: `.N` (N decimals), `,.N` (thousands separated by commas), `%.N`
+// FORMAT (after ';', which unlike '|' is safe inside a Markdown table):
+// `.N` (N decimals), `,.N` (thousands separated by commas), `%.N`
 // (times 100, N decimals, then "%"); without one, core::format_number.
 
 #include <filesystem>

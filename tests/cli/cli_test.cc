@@ -196,13 +196,13 @@ TEST_F(Cli, PaperReportRegeneratesIdenticallyFromItsFiles) {
 
 TEST_F(Cli, ProseChecksAndRefreshesQuotedNumbers) {
   write("t.csv", "point,B_mean\np000,76.1\n");
-  const std::string md = write("f.md", "B is <!--= t.csv[point=p000].B_mean | .0 -->70<!--/--> blocks.\n");
+  const std::string md = write("f.md", "B is <!--= t.csv[point=p000].B_mean ; .0 -->70<!--/--> blocks.\n");
   const Result stale = waggle("prose --check " + q(md));
   EXPECT_EQ(stale.code, 1);
   EXPECT_THAT(stale.out, HasSubstr("f.md:1: '70' should be '76'"));
   EXPECT_THAT(slurp(md), HasSubstr("-->70<!--/-->")) << "--check writes nothing";
   ASSERT_EQ(waggle("prose " + q(dir_.string())).code, 0) << "a folder means its .md files";
-  EXPECT_EQ(slurp(md), "B is <!--= t.csv[point=p000].B_mean | .0 -->76<!--/--> blocks.\n");
+  EXPECT_EQ(slurp(md), "B is <!--= t.csv[point=p000].B_mean ; .0 -->76<!--/--> blocks.\n");
   EXPECT_EQ(waggle("prose --check " + q(md)).code, 0);
   write("g.md", "<!--= t.csv[point=p001].B_mean -->1<!--/-->\n");
   const Result bad = waggle("prose --check " + q((dir_ / "g.md").string()));

@@ -41,8 +41,8 @@ class Prose : public ::testing::Test {
 
 TEST_F(Prose, RecomputesEachMarkedValueAndKeepsTheRest) {
   const std::string text =
-      "# Loss\n\nBlocks rise from <!--= pm(sub/summary.csv[point=p000].B) | .1 -->70 ± 1<!--/--> to\n"
-      "<!--= sub/summary.csv[point=p001].B_mean -->166.8<!--/--> (I <!--= sub/summary.csv[point=p000].I_mean | ,.0 "
+      "# Loss\n\nBlocks rise from <!--= pm(sub/summary.csv[point=p000].B) ; .1 -->70 ± 1<!--/--> to\n"
+      "<!--= sub/summary.csv[point=p001].B_mean -->166.8<!--/--> (I <!--= sub/summary.csv[point=p000].I_mean ; ,.0 "
       "-->?<!--/-->).\n";
   const ProseResult r = render(text);
   ASSERT_EQ(r.values.size(), 3u);
@@ -53,27 +53,27 @@ TEST_F(Prose, RecomputesEachMarkedValueAndKeepsTheRest) {
   EXPECT_EQ(r.values[2].line, 4);
   EXPECT_EQ(r.values[2].expected, "142,682");
   EXPECT_EQ(r.text,
-            "# Loss\n\nBlocks rise from <!--= pm(sub/summary.csv[point=p000].B) | .1 -->76.1 ± 13.2<!--/--> to\n"
-            "<!--= sub/summary.csv[point=p001].B_mean -->166.8<!--/--> (I <!--= sub/summary.csv[point=p000].I_mean | "
+            "# Loss\n\nBlocks rise from <!--= pm(sub/summary.csv[point=p000].B) ; .1 -->76.1 ± 13.2<!--/--> to\n"
+            "<!--= sub/summary.csv[point=p001].B_mean -->166.8<!--/--> (I <!--= sub/summary.csv[point=p000].I_mean ; "
             ",.0 -->142,682<!--/-->).\n");
   EXPECT_EQ(render(r.text).text, r.text) << "rendering is idempotent";
 }
 
 TEST_F(Prose, ArithmeticAggregatesAndFormats) {
   auto value = [&](const std::string& marker) { return render("<!--=" + marker + "-->x<!--/-->").values.at(0).expected; };
-  EXPECT_EQ(value("sub/summary.csv[point=p001].B_mean / sub/summary.csv[point=p000].B_mean | .2"), "2.19");
-  EXPECT_EQ(value("(1 + 2) * -3 | .0"), "-9");
+  EXPECT_EQ(value("sub/summary.csv[point=p001].B_mean / sub/summary.csv[point=p000].B_mean ; .2"), "2.19");
+  EXPECT_EQ(value("(1 + 2) * -3 ; .0"), "-9");
   EXPECT_EQ(value("min(sub/summary.csv[base=../set1.ini].B_mean)"), "76.1");
-  EXPECT_EQ(value("max(sub/summary.csv[].B_mean) | .0"), "516") << "a quoted CSV field";
+  EXPECT_EQ(value("max(sub/summary.csv[].B_mean) ; .0"), "516") << "a quoted CSV field";
   EXPECT_EQ(value("count(sub/summary.csv[base=../set1.ini].I_mean)"), "2");
   EXPECT_EQ(value("count(sub/summary.csv[base=../set*].I_mean)"), "2") << "a prefix";
   EXPECT_EQ(value("count(sub/summary.csv[point=p00*].I_mean)"), "3");
-  EXPECT_EQ(value("mean(sub/summary.csv[base=../set1.ini].B_mean) | .2"), "121.45");
-  EXPECT_EQ(value("sub/summary.csv[point=p001].I_mean | ,.1"), "62,317.3");
-  EXPECT_EQ(value("sub/summary.csv[point=p002].I_mean | .1"), "0.0") << "no negative zero";
-  EXPECT_EQ(value("0.125 | %.1"), "12.5%");
-  EXPECT_EQ(value("1234567 | ,.0"), "1,234,567");
-  EXPECT_EQ(value("-1234 | ,.0"), "-1,234");
+  EXPECT_EQ(value("mean(sub/summary.csv[base=../set1.ini].B_mean) ; .2"), "121.45");
+  EXPECT_EQ(value("sub/summary.csv[point=p001].I_mean ; ,.1"), "62,317.3");
+  EXPECT_EQ(value("sub/summary.csv[point=p002].I_mean ; .1"), "0.0") << "no negative zero";
+  EXPECT_EQ(value("0.125 ; %.1"), "12.5%");
+  EXPECT_EQ(value("1234567 ; ,.0"), "1,234,567");
+  EXPECT_EQ(value("-1234 ; ,.0"), "-1,234");
 }
 
 TEST_F(Prose, ErrorsNameTheFileLineAndFault) {
@@ -87,8 +87,9 @@ TEST_F(Prose, ErrorsNameTheFileLineAndFault) {
   EXPECT_THAT(error_of("\n<!--= missing.csv[point=p000].B -->1<!--/-->"), HasSubstr(file));
   EXPECT_THAT(error_of("\n<!--= sub/summary.csv[point=p000].B_mean -->1"), HasSubstr(file + "a marked value without"));
   EXPECT_THAT(error_of("\n<!--= 1 + -->1<!--/-->"), HasSubstr(file + "the expression ends early"));
-  EXPECT_THAT(error_of("\n<!--= 1 | .x -->1<!--/-->"), HasSubstr("is not .N, ,.N or %.N"));
+  EXPECT_THAT(error_of("\n<!--= 1 ; .x -->1<!--/-->"), HasSubstr("is not .N, ,.N or %.N"));
   EXPECT_THAT(error_of("\n<!--= median(sub/summary.csv[].B_mean) -->1<!--/-->"), HasSubstr("unknown function 'median'"));
+  EXPECT_THAT(error_of("\n| <!--= 1 | .1 -->1<!--/--> |"), HasSubstr("unexpected '| .1'")) << "'|' is not the separator";
   EXPECT_THAT(error_of("\n<!--= 2 * pm(sub/summary.csv[point=p000].B) -->1<!--/-->"),
               HasSubstr("pm() must be the whole expression"));
   EXPECT_THAT(error_of("\n<!--= 1 2 -->1<!--/-->"), HasSubstr("unexpected '2'"));
