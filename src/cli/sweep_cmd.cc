@@ -9,7 +9,6 @@
 #include <map>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <sstream>
 
@@ -37,13 +36,6 @@ std::string self_path() {
   if (n <= 0) return "waggle";
   buf[n] = '\0';
   return buf;
-}
-
-std::string read_text(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 // Parses "I/N" with 0 <= I < N.
@@ -160,60 +152,10 @@ int sweep_command(const std::vector<std::string>& args) {
   for (const SweepPoint& p : sw.points) inputs.insert(inputs.end(), p.scenario.inputs.begin(), p.scenario.inputs.end());
   const std::string made_by = "waggle sweep " + sw.name;
   try {
-    // A sweep folder is shared: in-process runs, GNU Parallel plan lines and
-    // Slurm shards, in separate processes and on separate hosts, all resume
-    // into it, and a run is complete when its summary.json is there. So
-    // --force does not stage a copy beside the old folder and swap it in, as
-    // `waggle run` does: each process would swap in its own copy and discard
-    // the runs the others finished. It clears the content of a folder waggle
-    // made (the marker is kept) in place, once, from one process: a shard or
-    // a plan line (--shard, --run) may not do it.
-    std::error_code ec;
-    const bool has_manifest = fs::exists(dir / "manifest.csv", ec);
-    const bool reuse = has_manifest && read_text(dir / "manifest.csv") == manifest_text;
-    // Only the marker and other writers' temporary files: a folder another
-    // process of this sweep is just creating.
-    bool fresh = true;
-    if (fs::is_directory(dir, ec)) {
-      for (const auto& e : fs::directory_iterator(dir, ec)) {
-        const std::string n = e.path().filename().string();
-        fresh &= n == kOutputMarker || n.find(".tmp.") != std::string::npos;
-      }
-    }
-    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
-      throw OutputError("output path '" + dir.string() + "' exists and is not a folder");
-    }
-    if (reuse) {
-      // This sweep's own folder: finished runs are kept and skipped.
-      if (!has_output_marker(dir)) write_output_marker(dir, made_by);
-    } else if (fs::exists(dir, ec) && !fresh) {
-      const std::string what = has_manifest ? "holds a different sweep (its manifest differs: the file, --set or "
-                                              "the code changed)"
-                                            : "is not a sweep folder";
-      if (!vm.count("force")) {
-        throw OutputError("'" + dir.string() + "' " + what + "; use --force to discard it (only a folder waggle "
-                          "made), or another --out");
-      }
-      check_replaceable(dir, inputs);
-      if (vm.count("shard") || !only.empty()) {
-        throw OutputError("'" + dir.string() + "' " + what + "; a shard or --run may not discard it (other " +
-                          "processes may be writing into it): reset it once with `waggle sweep FILE --out DIR " +
-                          "--force --plan`, then start the shards");
-      }
-      // The manifest goes first, so that a folder cleared halfway is never
-      // taken for the old sweep.
-      fs::remove(dir / "manifest.csv", ec);
-      clear_output_dir(dir);
-    } else if (fs::exists(dir, ec)) {
-      // Empty, or being created by another process of this sweep.
-      if (!has_output_marker(dir)) write_output_marker(dir, made_by);
-    } else {
-      OutputDir::open(dir, false, inputs, made_by).commit();
-    }
-    // Written once per sweep, not by every shard and plan line: a matching
-    // manifest is left as it is.
-    if (!reuse) write_file_atomic(dir / "manifest.csv", manifest_text);
-    if (!reuse || read_text(dir / "points.csv") != points_text) write_file_atomic(dir / "points.csv", points_text);
+    SweepFolderOptions fo;
+    fo.force = vm.count("force") > 0;
+    fo.shared = vm.count("shard") > 0 || !only.empty();
+    prepare_sweep_folder(dir, manifest_text, points_text, inputs, made_by, fo);
   } catch (const OutputError& e) {
     throw UsageError(e.what());
   }

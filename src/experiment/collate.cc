@@ -99,6 +99,65 @@ std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
 
 }  // namespace
 
+void prepare_sweep_folder(const fs::path& dir, const std::string& manifest_text, const std::string& points_text,
+                          const std::vector<std::string>& inputs, const std::string& made_by,
+                          const SweepFolderOptions& options) {
+  // A sweep folder is shared: in-process runs, GNU Parallel plan lines and
+  // Slurm shards, in separate processes and on separate hosts, all resume
+  // into it, and a run is complete when its summary.json is there. So
+  // --force does not stage a copy beside the old folder and swap it in, as
+  // `waggle run` does: each process would swap in its own copy and discard
+  // the runs the others finished. It clears the content of a folder waggle
+  // made (the marker is kept) in place, once, from one process: a shard or
+  // a plan line (--shard, --run) may not do it.
+  std::error_code ec;
+  const bool has_manifest = fs::exists(dir / "manifest.csv", ec);
+  const bool reuse = has_manifest && read_file(dir / "manifest.csv") == manifest_text;
+  // Only the marker and other writers' temporary files: a folder another
+  // process of this sweep is just creating.
+  bool fresh = true;
+  if (fs::is_directory(dir, ec)) {
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      const std::string n = e.path().filename().string();
+      fresh &= n == kOutputMarker || n.find(".tmp.") != std::string::npos;
+    }
+  }
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+    throw OutputError("output path '" + dir.string() + "' exists and is not a folder");
+  }
+  if (reuse) {
+    // This sweep's own folder: finished runs are kept and skipped.
+    if (!has_output_marker(dir)) write_output_marker(dir, made_by);
+  } else if (fs::exists(dir, ec) && !fresh) {
+    const std::string what = has_manifest ? "holds a different sweep (its manifest differs: the file, --set or "
+                                            "the code changed)"
+                                          : "is not a sweep folder";
+    if (!options.force) {
+      throw OutputError("'" + dir.string() + "' " + what + "; use --force to discard it (only a folder waggle "
+                        "made), or another --out");
+    }
+    check_replaceable(dir, inputs);
+    if (options.shared) {
+      throw OutputError("'" + dir.string() + "' " + what + "; a shard or --run may not discard it (other " +
+                        "processes may be writing into it): reset it once with `waggle sweep FILE --out DIR " +
+                        "--force --plan`, then start the shards");
+    }
+    // The manifest goes first, so that a folder cleared halfway is never
+    // taken for the old sweep.
+    fs::remove(dir / "manifest.csv", ec);
+    clear_output_dir(dir);
+  } else if (fs::exists(dir, ec)) {
+    // Empty, or being created by another process of this sweep.
+    if (!has_output_marker(dir)) write_output_marker(dir, made_by);
+  } else {
+    OutputDir::open(dir, false, inputs, made_by).commit();
+  }
+  // Written once per sweep, not by every shard and plan line: a matching
+  // manifest is left as it is.
+  if (!reuse) write_file_atomic(dir / "manifest.csv", manifest_text);
+  if (!reuse || read_file(dir / "points.csv") != points_text) write_file_atomic(dir / "points.csv", points_text);
+}
+
 bool run_complete(const fs::path& sweep_dir, const ManifestRow& row) { return read_run(sweep_dir, row).has_value(); }
 
 CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options) {

@@ -33,6 +33,27 @@ std::vector<ManifestRow> sweep_manifest(const Sweep& sw);
 std::string manifest_csv(const std::vector<ManifestRow>& rows);
 std::string points_csv(const Sweep& sw);
 
+// How `waggle sweep` may treat an existing folder. A sweep folder is shared:
+// in-process runs, GNU Parallel plan lines and Slurm shards, in separate
+// processes and on separate hosts, all resume into it.
+struct SweepFolderOptions {
+  bool force = false;   // clear a folder of another sweep (only one waggle made)
+  bool shared = false;  // this process is one of several (a shard or --run): never clear
+};
+// Makes `dir` ready for the sweep whose manifest and points are given:
+//  - the folder of the same sweep (an equal manifest.csv) is kept as it is
+//    (its finished runs are skipped), points.csv refreshed if it differs;
+//  - a new or empty folder (or one another process of this sweep is just
+//    creating) gets the marker, the manifest and the points;
+//  - any other folder is refused, unless `force` and not `shared`, and it is
+//    a folder waggle made holding none of `inputs`: then its content (not
+//    the marker) is cleared in place, the manifest first, so that a folder
+//    cleared halfway is never taken for the old sweep.
+// Throws OutputError naming the folder and what to do.
+void prepare_sweep_folder(const std::filesystem::path& dir, const std::string& manifest_text,
+                          const std::string& points_text, const std::vector<std::string>& inputs,
+                          const std::string& made_by, const SweepFolderOptions& options);
+
 // True when runs/<run_id>/summary.json exists, is whole, and carries `fingerprint`.
 bool run_complete(const std::filesystem::path& sweep_dir, const ManifestRow& row);
 
