@@ -59,8 +59,8 @@ std::int64_t DecayTable::forget_age(double tau0) const {
   return lo;
 }
 
-BeliefGrid::BeliefGrid(const world::GridGeometry& grid, const DecayTable& decay, bool empty_tau_observed)
-    : grid_(grid), decay_(&decay), empty_tau_observed_(empty_tau_observed) {
+BeliefGrid::BeliefGrid(const world::GridGeometry& grid, const DecayTable& decay, EmptyTau empty_tau)
+    : grid_(grid), decay_(&decay), empty_tau_(empty_tau) {
   const auto n = static_cast<std::size_t>(grid.cells());
   cells_.assign(n, Cell{});
   state_.assign(n, static_cast<std::uint8_t>(CellState::kUnknown));
@@ -126,7 +126,7 @@ void BeliefGrid::write(int i, CellState s, std::uint8_t id, double tau) {
 void BeliefGrid::set(int i, CellState s, std::uint8_t id, double tau) {
   if (s == CellState::kHasBlock && id != 0) {
     const int other = block_cell_[id];
-    if (other >= 0 && other != i) write(other, CellState::kEmpty, 0, empty_tau_observed_ ? tau : 0.0);
+    if (other >= 0 && other != i) write(other, CellState::kEmpty, 0, empty_tau_ == EmptyTau::kObserved ? tau : 0.0);
   }
   write(i, s, id, tau);
 }

@@ -58,11 +58,13 @@ class DecayTable {
   std::int64_t forget_age_one_ = kNever;
 };
 
+// The pheromone of an observed Empty cell (memory.empty_tau): kZero, tau 0
+// (FORDYCA); kObserved, tau 1, decaying and forgotten like a block's.
+enum class EmptyTau : std::uint8_t { kZero, kObserved };
+
 class BeliefGrid {
  public:
-  // `empty_tau_observed`: an observed Empty cell gets tau 1 (and decays and is
-  // forgotten like a block) instead of tau 0 (FORDYCA).
-  BeliefGrid(const world::GridGeometry& grid, const DecayTable& decay, bool empty_tau_observed);
+  BeliefGrid(const world::GridGeometry& grid, const DecayTable& decay, EmptyTau empty_tau);
 
   const world::GridGeometry& grid() const { return grid_; }
   std::int64_t now() const { return now_; }
@@ -100,8 +102,8 @@ class BeliefGrid {
   void observe_block(int i, std::uint8_t id) { set(i, CellState::kHasBlock, id, 1.0); }
   void observe_empty(int i) {
     const auto u = static_cast<std::size_t>(i);
-    if (!empty_tau_observed_ && state_[u] == (static_cast<std::uint8_t>(CellState::kEmpty) | kZeroTau)) return;
-    set(i, CellState::kEmpty, 0, empty_tau_observed_ ? 1.0 : 0.0);
+    if (empty_tau_ == EmptyTau::kZero && state_[u] == (static_cast<std::uint8_t>(CellState::kEmpty) | kZeroTau)) return;
+    set(i, CellState::kEmpty, 0, empty_tau_ == EmptyTau::kObserved ? 1.0 : 0.0);
   }
   // Sets a cell's belief (an observation or an accepted packet). HasBlock with
   // id k removes k from any other cell it was believed on (that cell becomes
@@ -137,7 +139,7 @@ class BeliefGrid {
 
   world::GridGeometry grid_;
   const DecayTable* decay_;
-  bool empty_tau_observed_;
+  EmptyTau empty_tau_;
   std::int64_t now_ = 0;
   std::vector<Cell> cells_;
   std::vector<std::uint8_t> state_;

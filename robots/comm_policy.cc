@@ -47,7 +47,7 @@ Acceptance CommPolicy::accept(BeliefGrid& belief, const net::Packet& p) const {
   if (!grid_.contains(p.x, p.y)) return Acceptance::kMalformed;
   if (p.state == CellState::kHasBlock && p.entity == 0) return Acceptance::kMalformed;
   if (!controller_->admits(*this, p)) return Acceptance::kMalformed;
-  if (params_.block_claims_only && p.state != CellState::kHasBlock) return Acceptance::kState;
+  if (params_.accept_states == AcceptStates::kHasBlock && p.state != CellState::kHasBlock) return Acceptance::kState;
   const double tau_s = tau_of_byte_[p.pheromone];  // == decode_tau(), without a division per frame
   if (tau_s < params_.min_tau) return Acceptance::kMinTau;
   const int i = grid_.index(p.x, p.y);
@@ -56,7 +56,7 @@ Acceptance CommPolicy::accept(BeliefGrid& belief, const net::Packet& p) const {
     return Acceptance::kStale;
   }
   // Only tenths decodes above 1 (bytes 11..255); a belief's tau stays in [0, 1].
-  const double stored = params_.accept_tau_reset ? 1.0 : (tau_s < 1.0 ? tau_s : 1.0);
+  const double stored = params_.accept_tau == AcceptTau::kReset ? 1.0 : (tau_s < 1.0 ? tau_s : 1.0);
   belief.set(i, p.state, p.state == CellState::kHasBlock ? p.entity : 0, stored);
   return Acceptance::kIntegrated;
 }

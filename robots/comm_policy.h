@@ -15,7 +15,7 @@
 // by the run's tau_encoding: byte / 255, or byte / 10 for tenths):
 //   malformed: fails decode (state, reserved byte), cell outside the grid,
 //              HasBlock with entity 0, or refused by the controller's admits();
-//   state:     block_claims_only (FORDYCA's receive path, which keeps only
+//   state:     accept_states kHasBlock (FORDYCA's receive path, which keeps only
 //              state > 2) and the packet is not HasBlock;
 //   min_tau:   tau_s < min_tau;
 //   stale:     tau_s <= tau_own(c) (ties reject; Unknown has tau 0). Note the
@@ -42,10 +42,17 @@
 
 namespace waggle::robots {
 
+// The tau an accepted cell is stored with (comm.accept_tau): kReceived, the
+// packet's tau_s; kReset, 1.0 (FORDYCA).
+enum class AcceptTau : std::uint8_t { kReceived, kReset };
+// Which packets are integrated (comm.accept_states): kAny, every state;
+// kHasBlock, block claims only (FORDYCA's receive path).
+enum class AcceptStates : std::uint8_t { kAny, kHasBlock };
+
 struct CommParams {
   double beta_send = 0.9;
   double beta_receive = 0.9;
-  bool accept_tau_reset = false;
+  AcceptTau accept_tau = AcceptTau::kReceived;
   double min_tau = 0.0;
   // Compare tau_s with the receiver's tau at the packet's resolution
   // (byte_s <= round(tau_own * 255)) instead of exactly (see the accept rule).
@@ -53,8 +60,7 @@ struct CommParams {
   // Byte 5's encoding (net::TauEncoding): what describe() writes and how
   // accept() reads it.
   net::TauEncoding tau_encoding = net::TauEncoding::kRound;
-  // Integrate HasBlock packets only (comm.accept_states = has_block).
-  bool block_claims_only = false;
+  AcceptStates accept_states = AcceptStates::kAny;
   double nest_x_m = 2.4;
   double nest_y_m = 6.0;
 };
@@ -70,7 +76,7 @@ struct CommCounters {
   std::uint64_t rejected_stale = 0;
   std::uint64_t rejected_malformed = 0;
   std::uint64_t rejected_min_tau = 0;
-  std::uint64_t rejected_state = 0;     // not a block claim, under block_claims_only
+  std::uint64_t rejected_state = 0;     // not a block claim, under AcceptStates::kHasBlock
 
   CommCounters& operator+=(const CommCounters& o);
   friend bool operator==(const CommCounters&, const CommCounters&) = default;

@@ -32,7 +32,7 @@ Forager::Forager(int id, const ForagerParams& params, const ForagerContext& ctx,
       comm_rng_(run_seed, "robot.comm", static_cast<std::uint64_t>(id)),
       slide_side_((id & 1) != 0 ? -1 : 1) {
   if (params.controller->remembers()) {
-    belief_ = std::make_unique<BeliefGrid>(ctx.arena->grid(), *ctx.decay, ctx.empty_tau_observed);
+    belief_ = std::make_unique<BeliefGrid>(ctx.arena->grid(), *ctx.decay, ctx.empty_tau);
   }
 }
 
@@ -53,7 +53,7 @@ void Forager::perceive() {
   const int y0 = std::max(0, me.y - half), y1 = std::min(g.height() - 1, me.y + half);
   if (belief_) {
     // Options are branched on here, once a tick, not per cell.
-    if (params_.deposit_after_decay) belief_->decay();
+    if (params_.deposit == Deposit::kAfterDecay) belief_->decay();
     if (params_.inaccuracy == InaccuracyCount::kOnEntry) {
       observe_los<true>(x0, x1, y0, y1);
       los_x0_ = x0;
@@ -63,7 +63,7 @@ void Forager::perceive() {
     } else {
       observe_los<false>(x0, x1, y0, y1);
     }
-    if (!params_.deposit_after_decay) belief_->decay();
+    if (params_.deposit == Deposit::kBeforeDecay) belief_->decay();
   } else {
     crw_seen_ = -1;
     double best = 1e300;

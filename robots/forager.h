@@ -34,7 +34,7 @@
 // tick's line of sight (every cell enters on a robot's first tick).
 //
 // Deposit and decay: by default a tick observes (tau 1) and then decays, so a
-// cell in view carries 1 - rho when the robot communicates; deposit_after_decay
+// cell in view carries 1 - rho when the robot communicates; Deposit::kAfterDecay
 // decays first and then observes (the paper's Eq. 1, tau(t+1) = (1 - rho) tau(t)
 // + delta tau), so a cell in view is at exactly 1 when it communicates.
 //
@@ -75,6 +75,8 @@ namespace waggle::robots {
 enum class PenaltyKind { kSine, kConstant, kNone };
 enum class InaccuracyCount { kPerTick, kOnEntry };
 enum class TargetExclusion { kNone, kBlockWidth };
+// When a tick's observation deposits pheromone (memory.deposit, see above).
+enum class Deposit { kBeforeDecay, kAfterDecay };
 enum class CarryAvoidance { kBlend, kSlide };
 
 struct ForagerParams {
@@ -90,7 +92,7 @@ struct ForagerParams {
   int penalty_constant_ticks = 50;
   int nest_drop_ticks = 25;
   InaccuracyCount inaccuracy = InaccuracyCount::kPerTick;
-  bool deposit_after_decay = false;
+  Deposit deposit = Deposit::kBeforeDecay;
   TargetExclusion target_exclusion = TargetExclusion::kNone;
   double block_width_m = 0.2;  // blocks fill one cell
   CarryAvoidance carry_avoidance = CarryAvoidance::kBlend;
@@ -108,7 +110,7 @@ struct ForagerContext {
   world::Swarm* swarm = nullptr;
   const DecayTable* decay = nullptr;     // controllers that remember
   const CommPolicy* policy = nullptr;    // controllers that talk
-  bool empty_tau_observed = false;
+  EmptyTau empty_tau = EmptyTau::kZero;
 };
 
 class Forager {

@@ -14,17 +14,17 @@
 
 namespace waggle::experiment {
 
-enum class EmptyTau { kZero, kObserved };
-enum class AcceptTau { kReceived, kReset };
 enum class TickMode { kSync, kAsync };
-enum class Deposit { kBeforeDecay, kAfterDecay };
 // The robots' and the packet's own choices, named here for the key table.
+using robots::AcceptStates;
+using robots::AcceptTau;
 using robots::CarryAvoidance;
+using robots::Deposit;
+using robots::EmptyTau;
 using robots::InaccuracyCount;
 using robots::PenaltyKind;
 using robots::TargetExclusion;
 using net::TauEncoding;
-enum class AcceptStates { kAny, kHasBlock };
 
 struct RobotConfig {
   int count = 128;

@@ -33,7 +33,7 @@ robots::ForagerParams forager_params(const ModelConfig& c) {
   p.penalty_constant_ticks = c.robots.penalty_constant_ticks;
   p.nest_drop_ticks = c.robots.nest_drop_ticks;
   p.inaccuracy = c.inaccuracy.count;
-  p.deposit_after_decay = c.memory.deposit == Deposit::kAfterDecay;
+  p.deposit = c.memory.deposit;
   p.target_exclusion = c.robots.target_exclusion;
   p.block_width_m = c.arena.cell_m;  // a block fills one cell
   p.carry_avoidance = c.robots.carry_avoidance;
@@ -44,11 +44,11 @@ robots::CommParams comm_params(const ModelConfig& c) {
   robots::CommParams p;
   p.beta_send = c.comm.beta_send;
   p.beta_receive = c.comm.beta_receive;
-  p.accept_tau_reset = c.comm.accept_tau == AcceptTau::kReset;
+  p.accept_tau = c.comm.accept_tau;
   p.min_tau = c.comm.min_tau;
   p.stale_quantized = c.comm.stale_quantized;
   p.tau_encoding = c.comm.tau_encoding;
-  p.block_claims_only = c.comm.accept_states == AcceptStates::kHasBlock;
+  p.accept_states = c.comm.accept_states;
   p.nest_x_m = c.arena.nest_center_x_m;
   p.nest_y_m = c.arena.nest_center_y_m;
   return p;
@@ -86,7 +86,7 @@ class Run {
     ctx.swarm = &swarm_;
     ctx.decay = decay_ ? &*decay_ : nullptr;
     ctx.policy = policy_ ? &*policy_ : nullptr;
-    ctx.empty_tau_observed = c.memory.empty_tau == EmptyTau::kObserved;
+    ctx.empty_tau = c.memory.empty_tau;
     foragers_.reserve(static_cast<std::size_t>(c.robots.count));
     for (int i = 0; i < c.robots.count; ++i) {
       net::RadioPort* port = nullptr;

@@ -22,7 +22,7 @@ TEST(DecayTable, EqualsRepeatedMultiplication) {
 
 TEST(BeliefGrid, LazyDecayEqualsPerTickDecay) {
   const DecayTable t(0.001, 1e-4);
-  BeliefGrid b(kGrid, t, false);
+  BeliefGrid b(kGrid, t, EmptyTau::kZero);
   const int i = kGrid.index(10, 10), j = kGrid.index(11, 10);
   b.observe_block(i, 4);
   b.set(j, CellState::kHasBlock, 5, 0.73);
@@ -45,7 +45,7 @@ TEST(BeliefGrid, ForgetsBelow1e4AtTheHandComputedStep) {
   EXPECT_EQ(t.forget_age(1.0), 9206);
   EXPECT_GE(t.factor(9205), 1e-4);
   EXPECT_LT(t.factor(9206), 1e-4);
-  BeliefGrid b(kGrid, t, false);
+  BeliefGrid b(kGrid, t, EmptyTau::kZero);
   const int i = kGrid.index(3, 4);
   b.observe_block(i, 9);
   for (int k = 0; k < 9205; ++k) b.decay();
@@ -63,7 +63,7 @@ TEST(BeliefGrid, ForgetsBelow1e4AtTheHandComputedStep) {
 
 TEST(BeliefGrid, EmptyWithTauZeroIsNeverForgottenButObservedEmptyIs) {
   const DecayTable t(0.001, 1e-4);
-  BeliefGrid zero(kGrid, t, false), observed(kGrid, t, true);
+  BeliefGrid zero(kGrid, t, EmptyTau::kZero), observed(kGrid, t, EmptyTau::kObserved);
   zero.observe_empty(7);
   observed.observe_empty(7);
   EXPECT_EQ(zero.tau(7), 0.0);
@@ -78,7 +78,7 @@ TEST(BeliefGrid, EmptyWithTauZeroIsNeverForgottenButObservedEmptyIs) {
 
 TEST(BeliefGrid, ABlockIsBelievedOnOneCellOnly) {
   const DecayTable t(0.001, 1e-4);
-  BeliefGrid b(kGrid, t, false);
+  BeliefGrid b(kGrid, t, EmptyTau::kZero);
   b.observe_block(100, 7);
   b.observe_block(200, 8);
   b.set(300, CellState::kHasBlock, 7, 0.5);  // block 7 seen elsewhere

@@ -11,7 +11,7 @@ const world::GridGeometry kGrid(24.0, 12.0, 0.2);
 
 struct Fixture : ::testing::Test {
   DecayTable decay{0.001, 1e-4};
-  BeliefGrid belief{kGrid, decay, false};
+  BeliefGrid belief{kGrid, decay, EmptyTau::kZero};
   core::Rng rng{1, "test.comm"};
 };
 
@@ -49,7 +49,7 @@ TEST_F(AcceptRule, UnknownReceiverTakesAnyPositiveTauAndZeroIsStale) {
 
 TEST_F(AcceptRule, ResetMinTauAndMalformed) {
   CommParams p;
-  p.accept_tau_reset = true;
+  p.accept_tau = AcceptTau::kReset;
   p.min_tau = 0.1;
   const CommPolicy policy(p, kGrid);
   EXPECT_EQ(policy.accept(belief, packet(5, 6, CellState::kHasBlock, 9, 25)), Acceptance::kMinTau);  // 0.098
@@ -101,7 +101,7 @@ TEST_F(Selection_, RandomIsUniformOverTheWholeGrid) {
   const world::GridGeometry small(2.0, 2.0, 0.2);  // 10 x 10 = 100 cells
   CommParams params;
   const CommPolicy policy(params, small, controller_named("rcs"));
-  BeliefGrid b(small, decay, false);
+  BeliefGrid b(small, decay, EmptyTau::kZero);
   constexpr int kDraws = 100000;
   std::vector<int> count(100, 0);
   for (int k = 0; k < kDraws; ++k) ++count[static_cast<std::size_t>(*policy.select(b, rng))];

@@ -61,7 +61,7 @@ TEST(ControllerHooks, PolicyCallsSelectAndAdmits) {
   const CommPolicy policy(CommParams{}, kGrid, mine);
   EXPECT_EQ(&policy.controller(), &mine);
   DecayTable decay{0.001, 1e-4};
-  BeliefGrid belief{kGrid, decay, false};
+  BeliefGrid belief{kGrid, decay, EmptyTau::kZero};
   core::Rng rng{3, "test.controller"};
   EXPECT_EQ(policy.select(belief, rng), kGrid.index(4, 6));
 
@@ -99,7 +99,7 @@ TEST(ControllerHooks, DefaultsSendNothingAndAdmitEverything) {
   always.beta_send = 1.0;
   const CommPolicy policy(always, kGrid, plain);
   DecayTable decay{0.001, 1e-4};
-  BeliefGrid belief{kGrid, decay, false};
+  BeliefGrid belief{kGrid, decay, EmptyTau::kZero};
   core::Rng rng{3, "test.controller"};
   CommCounters counters;
   EXPECT_FALSE(policy.step(belief, {}, rng, counters).has_value());

@@ -29,7 +29,7 @@ struct Scene {
     swarm = std::make_unique<world::Swarm>(robots, 0.085, 24.0, 12.0, 0.5);
     params.controller = &controller_named(kind);
     params.penalty = PenaltyKind::kNone;
-    ctx = ForagerContext{arena.get(), swarm.get(), &decay, nullptr, false};
+    ctx = ForagerContext{arena.get(), swarm.get(), &decay, nullptr, EmptyTau::kZero};
   }
   Forager& add(int id, double x, double y, double heading = 0.0) {
     EXPECT_TRUE(swarm->place(id, x, y, heading));

@@ -25,7 +25,7 @@ struct Scene {
     swarm = std::make_unique<world::Swarm>(robots, 0.085, 24.0, 12.0, 0.5);
     params.controller = &controller_named("silent");
     params.penalty = PenaltyKind::kNone;
-    ctx = ForagerContext{arena.get(), swarm.get(), &decay, nullptr, false};
+    ctx = ForagerContext{arena.get(), swarm.get(), &decay, nullptr, EmptyTau::kZero};
   }
   Forager& add(int id, double x, double y, double heading = 0.0) {
     EXPECT_TRUE(swarm->place(id, x, y, heading));
@@ -87,7 +87,7 @@ TEST(TauEncoding, TenthsIsFordycasUint8OfTenTau) {
 
   // On the wire: cell (17, 42), HasBlock, block 7, tau 0.5 -> 11 2a 03 00 07 05.
   DecayTable decay{0.001, 1e-4};
-  BeliefGrid b{kGrid, decay, false};
+  BeliefGrid b{kGrid, decay, EmptyTau::kZero};
   b.set(kGrid.index(17, 42), CellState::kHasBlock, 7, 0.5);
   CommParams p;
   p.tau_encoding = TauEncoding::kTenths;
@@ -99,7 +99,7 @@ TEST(TauEncoding, TenthsIsFordycasUint8OfTenTau) {
 
 TEST(TauEncoding, TenthsReceiverReadsTenthsAndStoresAtMostOne) {
   DecayTable decay{0.001, 1e-4};
-  BeliefGrid b{kGrid, decay, false};
+  BeliefGrid b{kGrid, decay, EmptyTau::kZero};
   CommParams p;
   p.tau_encoding = TauEncoding::kTenths;
   p.min_tau = 0.11;  // the fordyca reading: FORDYCA rejects tau <= 0.1
@@ -117,9 +117,9 @@ TEST(TauEncoding, TenthsReceiverReadsTenthsAndStoresAtMostOne) {
 
 TEST(AcceptStates, HasBlockIntegratesBlockClaimsOnly) {
   DecayTable decay{0.001, 1e-4};
-  BeliefGrid b{kGrid, decay, false};
+  BeliefGrid b{kGrid, decay, EmptyTau::kZero};
   CommParams p;
-  p.block_claims_only = true;
+  p.accept_states = AcceptStates::kHasBlock;
   const CommPolicy blocks_only(p, kGrid);
   const CommPolicy any(CommParams{}, kGrid);
   EXPECT_EQ(blocks_only.accept(b, claim(5, 6, CellState::kEmpty, 0, 200)), Acceptance::kState);
@@ -147,8 +147,8 @@ TEST(AcceptStates, HasBlockIntegratesBlockClaimsOnly) {
 TEST(Deposit, AfterDecayLeavesACellInViewAtExactlyOneWhenTheRobotTalks) {
   for (const bool after : {false, true}) {
     Scene s(1);
-    s.params.deposit_after_decay = after;
-    s.ctx.empty_tau_observed = true;
+    s.params.deposit = after ? Deposit::kAfterDecay : Deposit::kBeforeDecay;
+    s.ctx.empty_tau = EmptyTau::kObserved;
     ASSERT_TRUE(s.arena->relocate(1, s.cell(51, 30)));
     Forager& f = s.add(0, 10.1, 6.1);  // cell (50, 30)
     for (int t = 0; t < 3; ++t) f.perceive();
@@ -231,8 +231,8 @@ TEST(CarryAvoidance, SlideLeavesACrowdThatBlendKeepsTheCarrierBehind) {
 // relay to 254: rejected as stale.
 Acceptance relay_verdict(bool text) {
   Scene s(1);
-  s.params.deposit_after_decay = text;
-  s.ctx.empty_tau_observed = text;
+  s.params.deposit = text ? Deposit::kAfterDecay : Deposit::kBeforeDecay;
+  s.ctx.empty_tau = text ? EmptyTau::kObserved : EmptyTau::kZero;
   EXPECT_TRUE(s.arena->relocate(1, s.cell(70, 30)));
   Forager& receiver = s.add(0, 10.1, 6.1);
   const int c = s.cell(51, 30);
@@ -244,7 +244,7 @@ Acceptance relay_verdict(bool text) {
   CommParams p;
   p.tau_encoding = text ? TauEncoding::kFloor : TauEncoding::kRound;
   const CommPolicy policy(p, kGrid);
-  BeliefGrid neighbour{kGrid, s.decay, text};
+  BeliefGrid neighbour{kGrid, s.decay, text ? EmptyTau::kObserved : EmptyTau::kZero};
   neighbour.set(c, CellState::kHasBlock, 1, 1.0);
   neighbour.decay();
   const net::Packet relay = policy.describe(neighbour, c);
