@@ -1,0 +1,386 @@
+// The scenario key table (every key, its default, unit, range and meaning) and
+// apply_key, which sets one key from its text.
+
+#include "experiment/scenario.h"
+#include "experiment/scenario_keys.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include <boost/program_options.hpp>
+
+#include "core/time.h"
+#include "experiment/output.h"
+#include "experiment/runner.h"
+#include "net/channel.h"
+#include "robots/controller.h"
+#include "world/distribution.h"
+
+namespace waggle::experiment {
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+
+namespace {
+
+double parse_double(const std::string& text) {
+  const std::string t = trim(text);
+  if (t.empty()) throw std::invalid_argument("expected a number, got an empty value");
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(t.c_str(), &end);
+  if (end != t.c_str() + t.size() || errno == ERANGE || !std::isfinite(v)) {
+    throw std::invalid_argument("expected a number, got " + excerpt(t));
+  }
+  return v;
+}
+
+std::int64_t parse_int(const std::string& text) {
+  const std::string t = trim(text);
+  if (t.empty()) throw std::invalid_argument("expected an integer, got an empty value");
+  errno = 0;
+  char* end = nullptr;
+  const long long v = std::strtoll(t.c_str(), &end, 10);
+  if (end != t.c_str() + t.size() || errno == ERANGE) {
+    throw std::invalid_argument("expected an integer, got " + excerpt(t));
+  }
+  return v;
+}
+
+std::uint64_t parse_uint(const std::string& text) {
+  const std::string t = trim(text);
+  if (t.empty() || t[0] == '-') throw std::invalid_argument("expected a non-negative integer, got " + excerpt(t));
+  errno = 0;
+  char* end = nullptr;
+  const unsigned long long v = std::strtoull(t.c_str(), &end, 10);
+  if (end != t.c_str() + t.size() || errno == ERANGE) {
+    throw std::invalid_argument("expected a non-negative integer, got " + excerpt(t));
+  }
+  return v;
+}
+
+void check_range(double v, double lo, double hi, bool lo_open = false) {
+  if (v < lo || v > hi || (lo_open && v == lo)) {
+    std::ostringstream os;
+    os << "value " << csv_number(v) << " is out of range " << (lo_open ? "(" : "[") << csv_number(lo) << ", "
+       << csv_number(hi) << "]";
+    throw std::invalid_argument(os.str());
+  }
+}
+
+template <class E>
+struct EnumName {
+  E value;
+  const char* name;
+};
+
+template <class E>
+E parse_enum(const std::string& text, const std::vector<EnumName<E>>& names) {
+  const std::string t = trim(text);
+  std::string choices;
+  for (const auto& n : names) {
+    if (t == n.name) return n.value;
+    choices += (choices.empty() ? "" : ", ") + std::string(n.name);
+  }
+  throw std::invalid_argument(excerpt(t) + " is not one of: " + choices);
+}
+
+// A name of a registry whose entries have a name and a synopsis (the
+// controllers, robots/controller.h; the block distributions,
+// world/distribution.h); an unknown name is refused with the registered ones.
+template <class Registry>
+std::string parse_registry_name(const std::string& text, Registry registry) {
+  const std::string t = trim(text);
+  std::string names;
+  for (const auto* e : registry) {
+    if (e->name == t) return t;
+    if (!names.empty()) names += ", ";
+    names += e->name;
+  }
+  throw std::invalid_argument(excerpt(t) + " is not one of: " + names);
+}
+
+// "<what>, one of NAME: synopsis; ...; NAME: synopsis."
+template <class Registry>
+std::string registry_help(const std::string& what, Registry registry) {
+  std::string h = what + ", one of";
+  for (const auto* e : registry) {
+    // Appended piece by piece: g++ 12 warns falsely (-Wrestrict) on " " + std::string(...).
+    h += ' ';
+    h += e->name;
+    h += ": ";
+    h += e->synopsis;
+    h += ';';
+  }
+  h.back() = '.';
+  return h;
+}
+
+std::string parse_controller(const std::string& text) {
+  return parse_registry_name(text, robots::controller_registry());
+}
+
+template <class E>
+std::string enum_name(E v, const std::vector<EnumName<E>>& names) {
+  for (const auto& n : names) {
+    if (n.value == v) return n.name;
+  }
+  return "?";
+}
+
+constexpr EnumName<EmptyTau> kEmptyTau[] = {{EmptyTau::kZero, "zero"}, {EmptyTau::kObserved, "observed"}};
+constexpr EnumName<AcceptTau> kAcceptTau[] = {{AcceptTau::kReceived, "received"}, {AcceptTau::kReset, "reset"}};
+constexpr EnumName<TickMode> kTickModes[] = {{TickMode::kSync, "sync"}, {TickMode::kAsync, "async"}};
+constexpr EnumName<Deposit> kDeposits[] = {{Deposit::kBeforeDecay, "before_decay"}, {Deposit::kAfterDecay, "after_decay"}};
+constexpr EnumName<InaccuracyCount> kInaccuracyCounts[] = {{InaccuracyCount::kPerTick, "per_tick"},
+                                                           {InaccuracyCount::kOnEntry, "on_entry"}};
+constexpr EnumName<TauEncoding> kTauEncodings[] = {
+    {TauEncoding::kRound, "round"}, {TauEncoding::kFloor, "floor"}, {TauEncoding::kTenths, "tenths"}};
+constexpr EnumName<AcceptStates> kAcceptStates[] = {{AcceptStates::kAny, "any"}, {AcceptStates::kHasBlock, "has_block"}};
+constexpr EnumName<TargetExclusion> kTargetExclusions[] = {{TargetExclusion::kNone, "none"},
+                                                           {TargetExclusion::kBlockWidth, "block_width"}};
+constexpr EnumName<Occlusion> kOcclusions[] = {{Occlusion::kNone, "none"}, {Occlusion::kBodies, "bodies"}};
+constexpr EnumName<CarryAvoidance> kCarryAvoidances[] = {{CarryAvoidance::kBlend, "blend"},
+                                                         {CarryAvoidance::kSlide, "slide"}};
+
+using Setter = std::function<void(Scenario&, const std::string&)>;
+using Getter = std::function<std::string(const Scenario&)>;
+
+template <class F>
+KeySpec real_key(std::string name, std::string unit, std::string help, F field, double lo, double hi,
+                 bool lo_open = false) {
+  return KeySpec{std::move(name), std::move(unit), std::move(help),
+                 [=](Scenario& s, const std::string& v) {
+                   const double x = parse_double(v);
+                   check_range(x, lo, hi, lo_open);
+                   field(s) = x;
+                 },
+                 [=](const Scenario& s) { return csv_number(field(const_cast<Scenario&>(s))); }};
+}
+
+template <class T, class F>
+KeySpec int_key(std::string name, std::string unit, std::string help, F field, std::int64_t lo, std::int64_t hi) {
+  return KeySpec{std::move(name), std::move(unit), std::move(help),
+                 [=](Scenario& s, const std::string& v) {
+                   const std::int64_t x = parse_int(v);
+                   if (x < lo || x > hi) {
+                     throw std::invalid_argument("value " + std::to_string(x) + " is out of range [" +
+                                                 std::to_string(lo) + ", " + std::to_string(hi) + "]");
+                   }
+                   field(s) = static_cast<T>(x);
+                 },
+                 [=](const Scenario& s) { return std::to_string(field(const_cast<Scenario&>(s))); }};
+}
+
+template <class E, std::size_t N, class F>
+KeySpec enum_key(std::string name, std::string help, F field, const EnumName<E> (&names)[N]) {
+  const std::vector<EnumName<E>> table(std::begin(names), std::end(names));
+  return KeySpec{std::move(name), "", std::move(help),
+                 [=](Scenario& s, const std::string& v) { field(s) = parse_enum(v, table); },
+                 [=](const Scenario& s) { return enum_name(field(const_cast<Scenario&>(s)), table); }};
+}
+
+// A text value must survive being written back to a scenario file (to_ini,
+// run fingerprints): the INI reader ends a value at '#' and at a line break.
+std::string text_value(const std::string& v) {
+  const std::string t = trim(v);
+  for (char c : t) {
+    if (c == '#') throw std::invalid_argument("cannot hold '#' (scenario files read it as the start of a comment)");
+    if (static_cast<unsigned char>(c) < 0x20) throw std::invalid_argument("cannot hold a control character");
+  }
+  return t;
+}
+
+template <class F>
+KeySpec text_key(std::string name, std::string help, F field) {
+  return KeySpec{std::move(name), "", std::move(help),
+                 [=](Scenario& s, const std::string& v) { field(s) = text_value(v); },
+                 [=](const Scenario& s) { return field(const_cast<Scenario&>(s)); }};
+}
+
+#define FIELD(expr) [](Scenario & s) -> auto& { return s.expr; }
+
+std::vector<KeySpec> build_table() {
+  constexpr double kBig = 1e9;
+  std::vector<KeySpec> t;
+  t.push_back(text_key("scenario.name", "name of the condition, used in tables and output folders", FIELD(name)));
+  t.push_back(text_key("scenario.description", "one line describing the condition", FIELD(description)));
+  // scenario.base is handled by the loader (it names a file, not a value).
+  t.push_back(KeySpec{"scenario.base", "", "scenario file this one extends (relative to it)",
+                      [](Scenario&, const std::string&) {}, [](const Scenario&) { return std::string(); }});
+
+  t.push_back(real_key("arena.width", "m", "arena width (x)", FIELD(model.arena.width_m), 0, kBig, true));
+  t.push_back(real_key("arena.height", "m", "arena height (y)", FIELD(model.arena.height_m), 0, kBig, true));
+  t.push_back(real_key("arena.cell", "m", "grid cell side; at most 256 cells a side", FIELD(model.arena.cell_m), 0, kBig, true));
+  t.push_back(real_key("arena.nest_center_x", "m", "nest centre x (robots know it: the light)", FIELD(model.arena.nest_center_x_m), 0, kBig));
+  t.push_back(real_key("arena.nest_center_y", "m", "nest centre y", FIELD(model.arena.nest_center_y_m), 0, kBig));
+  t.push_back(real_key("arena.nest_width", "m", "nest rectangle width", FIELD(model.arena.nest_width_m), 0, kBig, true));
+  t.push_back(real_key("arena.nest_height", "m", "nest rectangle height", FIELD(model.arena.nest_height_m), 0, kBig, true));
+  t.push_back(KeySpec{"arena.distribution", "", registry_help("block distribution", world::distribution_registry()),
+                      [](Scenario& s, const std::string& v) { s.model.arena.distribution = parse_registry_name(v, world::distribution_registry()); },
+                      [](const Scenario& s) { return s.model.arena.distribution; }});
+  t.push_back(real_key("arena.source_x0", "m", "single source: cells with centre x in [x0, x1)", FIELD(model.arena.source_x0_m), 0, kBig));
+  t.push_back(real_key("arena.source_x1", "m", "single source: upper x bound (exclusive)", FIELD(model.arena.source_x1_m), 0, kBig));
+  t.push_back(real_key("arena.source_y0", "m", "single source: cells with centre y in [y0, y1)", FIELD(model.arena.source_y0_m), 0, kBig));
+  t.push_back(real_key("arena.source_y1", "m", "single source: upper y bound (exclusive)", FIELD(model.arena.source_y1_m), 0, kBig));
+  t.push_back(int_key<int>("arena.blocks", "blocks", "number of blocks (ids 1..N, N <= 255); constant over a run", FIELD(model.arena.blocks), 1, 255));
+  t.push_back(int_key<int>("arena.powerlaw_clusters", "clusters", "powerlaw: number of clusters", FIELD(model.arena.powerlaw_clusters), 1, 255));
+  t.push_back(real_key("arena.powerlaw_exponent", "", "powerlaw: exponent of the cluster size law", FIELD(model.arena.powerlaw_exponent), 0, 100, true));
+
+  t.push_back(int_key<int>("robots.count", "robots", "number of robots", FIELD(model.robots.count), 1, 100'000));
+  t.push_back(real_key("robots.radius", "m", "body radius (discs)", FIELD(model.robots.radius_m), 0, 10, true));
+  t.push_back(real_key("robots.max_speed", "m/s", "top speed (carrying to the nest)", FIELD(model.robots.max_speed_mps), 0, 100, true));
+  t.push_back(real_key("robots.explore_speed", "m/s", "speed of the exploring random walk", FIELD(model.robots.explore_speed_mps), 0, 100, true));
+  t.push_back(real_key("robots.heading_noise", "deg", "bound of the per-tick heading change while exploring", FIELD(model.robots.heading_noise_deg), 0, 180));
+  t.push_back(real_key("robots.sense", "m", "obstacle sensing distance beyond the body", FIELD(model.robots.sense_m), 0, 10));
+  t.push_back(int_key<int>("robots.los_cells", "cells", "line of sight: N x N cells centred on the robot (odd)", FIELD(model.robots.los_cells), 1, 51));
+  t.push_back(real_key("robots.start_x0", "m", "start region x lower bound", FIELD(model.robots.start_x0_m), 0, kBig));
+  t.push_back(real_key("robots.start_x1", "m", "start region x upper bound", FIELD(model.robots.start_x1_m), 0, kBig));
+  t.push_back(real_key("robots.start_y0", "m", "start region y lower bound", FIELD(model.robots.start_y0_m), 0, kBig));
+  t.push_back(real_key("robots.start_y1", "m", "start region y upper bound", FIELD(model.robots.start_y1_m), 0, kBig));
+  t.push_back(KeySpec{
+      "robots.penalty", "ticks",
+      "manipulation penalty on pickup and drop: sine (floor(50 sin(2 pi 0.01 t) + 50), >= 1), constant N, none",
+      [](Scenario& s, const std::string& v) {
+        const std::string x = trim(v);
+        if (x == "sine") {
+          s.model.robots.penalty = PenaltyKind::kSine;
+        } else if (x == "none") {
+          s.model.robots.penalty = PenaltyKind::kNone;
+        } else if (x.rfind("constant", 0) == 0) {
+          const std::int64_t n = parse_int(x.substr(8));
+          if (n < 0 || n > 1'000'000) throw std::invalid_argument("constant penalty must be in [0, 1000000] ticks");
+          s.model.robots.penalty = PenaltyKind::kConstant;
+          s.model.robots.penalty_constant_ticks = static_cast<int>(n);
+        } else {
+          throw std::invalid_argument("'" + x + "' is not one of: sine, none, constant N");
+        }
+      },
+      [](const Scenario& s) -> std::string {
+        switch (s.model.robots.penalty) {
+          case PenaltyKind::kSine: return "sine";
+          case PenaltyKind::kNone: return "none";
+          case PenaltyKind::kConstant: return "constant " + std::to_string(s.model.robots.penalty_constant_ticks);
+        }
+        return "?";
+      }});
+  t.push_back(int_key<int>("robots.nest_drop_ticks", "ticks", "ticks moved inside the nest before dropping", FIELD(model.robots.nest_drop_ticks), 0, 1'000'000));
+  t.push_back(enum_key("robots.target_exclusion",
+                       "none: any believed block can be the target; block_width: skip blocks within one block width "
+                       "of the robot, as FORDYCA's block selector does",
+                       FIELD(model.robots.target_exclusion), kTargetExclusions));
+  t.push_back(enum_key("robots.carry_avoidance",
+                       "a carrier meeting robots or walls ahead: blend (turn away, as every robot does) or slide "
+                       "(drop the goal direction's part into the obstacles and slide along a crowd's edge to the nest)",
+                       FIELD(model.robots.carry_avoidance), kCarryAvoidances));
+
+  t.push_back(real_key("memory.rho", "1/tick", "pheromone decay: tau <- (1 - rho) tau per tick", FIELD(model.memory.rho), 0, 1));
+  t.push_back(real_key("memory.forget_below", "", "a belief with 0 < tau below this reverts to Unknown", FIELD(model.memory.forget_below), 0, 1));
+  t.push_back(enum_key("memory.empty_tau", "tau of an observed empty cell: zero (FORDYCA) or observed (1, decays; the paper: every cell's pheromone decays \"after n time steps ... in which robot k does not see the given cell\")", FIELD(model.memory.empty_tau), kEmptyTau));
+  t.push_back(enum_key("memory.deposit",
+                       "order within a tick: before_decay (observe, then decay: a cell in view carries 1 - rho when "
+                       "the robot communicates) or after_decay (the paper's Eq. 1, tau(t+1) = (1 - rho) tau(t) + "
+                       "delta tau: a cell in view is at 1)",
+                       FIELD(model.memory.deposit), kDeposits));
+
+  t.push_back(enum_key("inaccuracy.count",
+                       "per_tick: a known wrong cell counts on every tick it is in view; on_entry: once, \"when cell "
+                       "(i,j) enters robot k's line of sight\" (the paper)",
+                       FIELD(model.inaccuracy.count), kInaccuracyCounts));
+
+  t.push_back(KeySpec{"comm.controller", "", registry_help("the robots' controller", robots::controller_registry()),
+                      [](Scenario& s, const std::string& v) { s.model.comm.controller = parse_controller(v); },
+                      [](const Scenario& s) { return s.model.comm.controller; }});
+  t.push_back(real_key("comm.beta_send", "", "probability of sending a packet in a tick", FIELD(model.comm.beta_send), 0, 1));
+  t.push_back(real_key("comm.beta_receive", "", "probability of integrating the tick's received batch", FIELD(model.comm.beta_receive), 0, 1));
+  t.push_back(enum_key("comm.accept_tau", "tau given to an accepted cell: received (tau_s) or reset (1.0, FORDYCA)", FIELD(model.comm.accept_tau), kAcceptTau));
+  t.push_back(real_key("comm.min_tau", "", "reject packets whose tau is below this (FORDYCA used 0.1)", FIELD(model.comm.min_tau), 0, 1));
+  t.push_back(KeySpec{"comm.stale_quantized", "",
+                      "stale test at packet resolution: reject when byte(tau_sent) <= round(255 tau_own) (true/false)",
+                      [](Scenario& s, const std::string& v) {
+                        const std::string x = trim(v);
+                        if (x == "true") s.model.comm.stale_quantized = true;
+                        else if (x == "false") s.model.comm.stale_quantized = false;
+                        else throw std::invalid_argument(excerpt(x) + " is not one of: true, false");
+                      },
+                      [](const Scenario& s) { return std::string(s.model.comm.stale_quantized ? "true" : "false"); }});
+
+  t.push_back(enum_key("comm.tau_encoding",
+                       "pheromone byte: round (round(255 tau); a relayed claim can stay as fresh as the sighting), "
+                       "floor (floor(255 tau); a relayed claim never looks fresher), tenths (FORDYCA's uint8(10 tau), "
+                       "read as byte / 10)",
+                       FIELD(model.comm.tau_encoding), kTauEncodings));
+  t.push_back(enum_key("comm.accept_states",
+                       "packets integrated: any state, or has_block (block claims only: FORDYCA keeps state > 2)",
+                       FIELD(model.comm.accept_states), kAcceptStates));
+
+  t.push_back(text_key("channel.spec", "channel model: ideal, or stages like 'range(2) | bernoulli(0.1) | delay(const, 200ms)'", FIELD(model.channel.spec)));
+  t.push_back(real_key("channel.range", "m", "radio range used by 'ideal'", FIELD(model.channel.range_m), 0, kBig, true));
+  t.push_back(enum_key("channel.occlusion",
+                       "bodies: robot bodies block links (ARGoS's range-and-bearing default), an occlude stage put "
+                       "in front of channel.spec unless it has one, so a study that sets channel.spec keeps a "
+                       "reading's occlusion; none: only channel.spec decides",
+                       FIELD(model.channel.occlusion), kOcclusions));
+  t.back().in_fingerprint_at_default = false;
+
+  t.push_back(int_key<std::int64_t>("run.ticks", "ticks", "length of a run", FIELD(model.run.ticks), 1, 100'000'000));
+  t.push_back(int_key<std::int64_t>("run.tick_ms", "ms", "tick length", FIELD(model.run.tick_ms), 1, 3'600'000));
+  t.push_back(int_key<std::int64_t>("run.sample_every", "ticks", "metrics sampling interval", FIELD(model.run.sample_every_ticks), 1, 100'000'000));
+  t.push_back(enum_key("run.mode", "sync (one tick event for all robots) or async (each robot its own phase)", FIELD(model.run.mode), kTickModes));
+  t.push_back(KeySpec{"run.seed", "", "base seed; run i uses a seed derived from (seed, scenario name, i)",
+                      [](Scenario& s, const std::string& v) { s.model.run.seed = parse_uint(v); },
+                      [](const Scenario& s) { return std::to_string(s.model.run.seed); }});
+  t.push_back(int_key<int>("run.runs", "runs", "number of replications", FIELD(runs), 1, 100'000));
+
+  t.push_back(text_key("output.pcap", "write each run's transmissions to this pcap file in its run folder ('' = off)", FIELD(pcap_path)));
+  t.push_back(text_key("output.trace", "write each run's link verdicts to this CSV in its run folder ('' = off)", FIELD(trace_path)));
+  return t;
+}
+
+#undef FIELD
+
+const KeySpec* find_key(const std::string& name) {
+  for (const KeySpec& k : key_table()) {
+    if (k.name == name) return &k;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+std::string parse_controller_name(const std::string& text) { return parse_controller(text); }
+
+const std::vector<KeySpec>& key_table() {
+  static const std::vector<KeySpec> table = build_table();
+  return table;
+}
+
+void apply_key(Scenario& s, const std::string& key, const std::string& value, const std::string& where) {
+  const KeySpec* k = find_key(key);
+  if (k == nullptr) {
+    std::string hint;
+    const auto dot = key.find('.');
+    if (dot == std::string::npos) hint = " (keys are section.key, e.g. comm.beta_send)";
+    throw ScenarioError(where + ": unknown key " + excerpt(key) + hint + "; `waggle keys` lists every key");
+  }
+  if (key == "scenario.base") {
+    throw ScenarioError(where + ": scenario.base names a file and is read only from a scenario file (its base is "
+                        "loaded before its own values); name the base file in the scenario instead");
+  }
+  try {
+    k->set(s, value);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(where + ": " + key + ": " + e.what());
+  }
+  s.origin[key] = Scenario::KeyOrigin{where, ++s.settings};
+}
+
+}  // namespace waggle::experiment
