@@ -333,18 +333,71 @@ std::string format_value(double v, const Format& f) {
   return s;
 }
 
+// The [begin, end) spans of Markdown code: fenced blocks (from a line that
+// starts with ``` to the next such line) and inline spans (a run of n
+// backticks to the next run of exactly n). A marker written there is an
+// example, not a value.
+std::vector<std::pair<std::size_t, std::size_t>> code_spans(const std::string& text) {
+  std::vector<std::pair<std::size_t, std::size_t>> spans;
+  std::size_t k = 0;
+  auto at_line_start = [&](std::size_t i) { return i == 0 || text[i - 1] == '\n'; };
+  while (k < text.size()) {
+    if (text[k] != '`') {
+      ++k;
+      continue;
+    }
+    if (at_line_start(k) && text.compare(k, 3, "```") == 0) {
+      std::size_t end = text.find("\n```", k + 3);
+      end = end == std::string::npos ? text.size() : end + 4;
+      spans.emplace_back(k, end);
+      k = end;
+      continue;
+    }
+    std::size_t n = 0;
+    while (k + n < text.size() && text[k + n] == '`') ++n;
+    std::size_t search = k + n, close = std::string::npos;
+    while ((search = text.find(std::string(n, '`'), search)) != std::string::npos) {
+      std::size_t m = 0;
+      while (search + m < text.size() && text[search + m] == '`') ++m;
+      if (m == n) {
+        close = search;
+        break;
+      }
+      search += m;
+    }
+    if (close == std::string::npos) {
+      k += n;
+      continue;
+    }
+    spans.emplace_back(k, close + n);
+    k = close + n;
+  }
+  return spans;
+}
+
 }  // namespace
 
 ProseResult render_prose(const std::string& text, const fs::path& path) {
   ProseResult out;
   std::map<std::string, Table> tables;
   const fs::path dir = path.parent_path();
-  std::size_t at = 0;
+  const auto code = code_spans(text);
+  auto in_code = [&](std::size_t pos) {
+    for (const auto& [a, b] : code) {
+      if (pos >= a && pos < b) return true;
+    }
+    return false;
+  };
+  std::size_t at = 0, search = 0;
   int line = 1;
   std::size_t line_counted_to = 0;
   while (at < text.size()) {
-    const std::size_t open = text.find(kOpen, at);
+    const std::size_t open = text.find(kOpen, search);
     if (open == std::string::npos) break;
+    if (in_code(open)) {
+      search = open + kOpen.size();
+      continue;
+    }
     for (; line_counted_to < open; ++line_counted_to) line += text[line_counted_to] == '\n';
     const std::string where = path.string() + ":" + std::to_string(line);
     const std::size_t open_end = text.find(kOpenEnd, open + kOpen.size());
@@ -378,7 +431,7 @@ ProseResult render_prose(const std::string& text, const fs::path& path) {
     out.text.append(text, at, value_at - at);
     out.text += v.expected;
     out.text += kClose;
-    at = close + kClose.size();
+    at = search = close + kClose.size();
     out.values.push_back(std::move(v));
   }
   out.text.append(text, at, std::string::npos);

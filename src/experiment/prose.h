@@ -9,7 +9,8 @@
 // value. `render_prose` recomputes every value from the files it names, so a
 // file can be refreshed after a rerun, and a check (`waggle prose --check`,
 // run by the test suite on README.md and results/) fails when a quoted number
-// no longer agrees with its source.
+// no longer agrees with its source. A marker inside Markdown code (a fenced
+// block or an inline `span`) is an example and is left alone.
 //
 // EXPR is arithmetic (+ - * /, parentheses, unary minus, decimal numbers) over
 //   FILE[KEY=VALUE,...].COLUMN   one cell of a CSV file (path relative to the

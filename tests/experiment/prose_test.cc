@@ -59,6 +59,18 @@ TEST_F(Prose, RecomputesEachMarkedValueAndKeepsTheRest) {
   EXPECT_EQ(render(r.text).text, r.text) << "rendering is idempotent";
 }
 
+TEST_F(Prose, MarkersInCodeAreExamples) {
+  const std::string text =
+      "A marker: `<!--= no.csv[a=b].c ; .1 -->1<!--/-->` and ``<!--= x -->``.\n"
+      "```\n<!--= no.csv[a=b].c -->1<!--/-->\n```\n"
+      "Real: <!--= sub/summary.csv[point=p000].B_mean -->0<!--/-->.\n";
+  const ProseResult r = render(text);
+  ASSERT_EQ(r.values.size(), 1u);
+  EXPECT_EQ(r.values[0].line, 5);
+  EXPECT_EQ(r.values[0].expected, "76.1");
+  EXPECT_EQ(r.text, text.substr(0, text.size() - 11) + "76.1<!--/-->.\n");
+}
+
 TEST_F(Prose, ArithmeticAggregatesAndFormats) {
   auto value = [&](const std::string& marker) { return render("<!--=" + marker + "-->x<!--/-->").values.at(0).expected; };
   EXPECT_EQ(value("sub/summary.csv[point=p001].B_mean / sub/summary.csv[point=p000].B_mean ; .2"), "2.19");
