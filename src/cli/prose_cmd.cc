@@ -5,9 +5,8 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <sstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,14 +46,6 @@ std::vector<fs::path> markdown_files(const std::vector<std::string>& args) {
   return out;
 }
 
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw UsageError("cannot read '" + p.string() + "'");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 int prose_command(const std::vector<std::string>& args) {
   std::vector<std::string> files;
   po::options_description opts("waggle prose FILE_OR_FOLDER... [options]");
@@ -81,7 +72,9 @@ int prose_command(const std::vector<std::string>& args) {
 
   std::size_t checked = 0, wrong = 0, changed_files = 0;
   for (const fs::path& f : markdown_files(files)) {
-    const std::string text = read_all(f);
+    const std::optional<std::string> read = read_file(f);
+    if (!read) throw UsageError("cannot read '" + f.string() + "'");
+    const std::string& text = *read;
     ProseResult r;
     try {
       r = render_prose(text, f);

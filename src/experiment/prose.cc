@@ -18,13 +18,6 @@ constexpr std::string_view kOpen = "<!--=";
 constexpr std::string_view kOpenEnd = "-->";
 constexpr std::string_view kClose = "<!--/-->";
 
-std::string trim_copy(std::string_view s) {
-  std::size_t a = 0, b = s.size();
-  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
-  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
-  return std::string(s.substr(a, b - a));
-}
-
 struct Format {
   enum class Kind { kShortest, kFixed, kGrouped, kPercent } kind = Kind::kShortest;
   int decimals = 0;
@@ -176,7 +169,7 @@ class Evaluator {
         what += "[...] is not KEY=VALUE";
         fail(what);
       }
-      r.select.emplace_back(trim_copy(item.substr(0, eq)), trim_copy(item.substr(eq + 1)));
+      r.select.emplace_back(trim(item.substr(0, eq)), trim(item.substr(eq + 1)));
       a = b + 1;
     }
     expect('.');
@@ -285,7 +278,7 @@ class Evaluator {
 
 Format parse_format(const std::string& text, const std::string& where) {
   Format f;
-  std::string t = trim_copy(text);
+  std::string t = trim(text);
   if (t.empty()) return f;
   std::size_t at = 0;
   if (t[0] == ',') {
@@ -412,13 +405,13 @@ ProseResult render_prose(const std::string& text, const fs::path& path) {
     // The format follows the last ';' (an expression has none; '|' would
     // split a Markdown table's cell).
     const std::size_t bar = marker.rfind(';');
-    const std::string expr = trim_copy(marker.substr(0, bar == std::string::npos ? marker.size() : bar));
+    const std::string expr = trim(marker.substr(0, bar == std::string::npos ? marker.size() : bar));
     const Format format = parse_format(bar == std::string::npos ? "" : marker.substr(bar + 1), where);
     if (expr.empty()) throw ProseError(where + ": an empty expression");
 
     ProseValue v;
     v.line = line;
-    v.expression = trim_copy(marker);
+    v.expression = trim(marker);
     v.found = text.substr(value_at, close - value_at);
     if (expr.rfind("pm(", 0) == 0 && expr.back() == ')') {
       Evaluator e(std::string_view(expr).substr(3, expr.size() - 4), dir, tables, where);

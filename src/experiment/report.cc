@@ -91,6 +91,42 @@ Ratio ratio_of_means(const core::Summary& a, const core::Summary& b) {
   return r;
 }
 
+namespace {
+
+// The ratios of means the claims rest on, for one utility set, with the
+// paper's; a ratio whose other condition (RCS, CRW) is missing is NaN.
+struct SetRatios {
+  const ConditionStats* set = nullptr;
+  Ratio b_rcs, b_crw, i_rcs, p_rcs;
+  double paper_b_rcs = 0.0, paper_b_crw = 0.0, paper_i_rcs = 0.0, paper_p_rcs = 0.0;
+};
+
+std::vector<SetRatios> set_ratios(const std::vector<ConditionStats>& stats) {
+  const ConditionStats* rcs = find_condition(stats, "rcs");
+  const ConditionStats* crw = find_condition(stats, "crw");
+  const PaperRow* prcs = paper_row("rcs");
+  const PaperRow* pcrw = paper_row("crw");
+  const Ratio none{kNaN, kNaN, kNaN};
+  std::vector<SetRatios> out;
+  for (const ConditionStats* s : utility_sets(stats)) {
+    const PaperRow* ps = paper_row(s->name);
+    SetRatios r;
+    r.set = s;
+    r.b_rcs = rcs ? ratio_of_means(s->blocks, rcs->blocks) : none;
+    r.b_crw = crw ? ratio_of_means(s->blocks, crw->blocks) : none;
+    r.i_rcs = rcs ? ratio_of_means(rcs->inaccuracies, s->inaccuracies) : none;
+    r.p_rcs = rcs ? ratio_of_means(s->performance, rcs->performance) : none;
+    r.paper_b_rcs = ps->blocks / prcs->blocks;
+    r.paper_b_crw = ps->blocks / pcrw->blocks;
+    r.paper_i_rcs = prcs->inaccuracies / ps->inaccuracies;
+    r.paper_p_rcs = ps->performance / prcs->performance;
+    out.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace
+
 std::string ratios_csv(const std::vector<ConditionStats>& stats) {
   std::ostringstream os;
   os << "condition,ratio,value,ci_low,ci_high,paper\n";
@@ -100,22 +136,16 @@ std::string ratios_csv(const std::vector<ConditionStats>& stats) {
   };
   const ConditionStats* rcs = find_condition(stats, "rcs");
   const ConditionStats* crw = find_condition(stats, "crw");
-  const PaperRow* prcs = paper_row("rcs");
-  const PaperRow* pcrw = paper_row("crw");
-  for (const ConditionStats* s : utility_sets(stats)) {
-    const PaperRow* ps = paper_row(s->name);
+  for (const SetRatios& r : set_ratios(stats)) {
+    if (rcs != nullptr) row(r.set->name, "b_rcs", r.b_rcs, r.paper_b_rcs);
+    if (crw != nullptr) row(r.set->name, "b_crw", r.b_crw, r.paper_b_crw);
     if (rcs != nullptr) {
-      row(s->name, "b_rcs", ratio_of_means(s->blocks, rcs->blocks), ps->blocks / prcs->blocks);
-    }
-    if (crw != nullptr) row(s->name, "b_crw", ratio_of_means(s->blocks, crw->blocks), ps->blocks / pcrw->blocks);
-    if (rcs != nullptr) {
-      row(s->name, "i_rcs", ratio_of_means(rcs->inaccuracies, s->inaccuracies),
-          prcs->inaccuracies / ps->inaccuracies);
-      row(s->name, "p_rcs", ratio_of_means(s->performance, rcs->performance), ps->performance / prcs->performance);
+      row(r.set->name, "i_rcs", r.i_rcs, r.paper_i_rcs);
+      row(r.set->name, "p_rcs", r.p_rcs, r.paper_p_rcs);
     }
   }
   if (rcs != nullptr && crw != nullptr) {
-    row("rcs", "b_crw", ratio_of_means(rcs->blocks, crw->blocks), prcs->blocks / pcrw->blocks);
+    row("rcs", "b_crw", ratio_of_means(rcs->blocks, crw->blocks), paper_row("rcs")->blocks / paper_row("crw")->blocks);
   }
   return os.str();
 }
@@ -171,25 +201,16 @@ std::string paper_report_markdown(const std::vector<ConditionStats>& stats, cons
   }
 
   const ConditionStats* rcs = find_condition(stats, "rcs");
-  const ConditionStats* crw = find_condition(stats, "crw");
   const auto sets = utility_sets(stats);
   if (rcs != nullptr && !sets.empty()) {
     os << "\n## The ratios the paper's claims rest on\n\n"
        << "Ratio of means with a 95% interval (delta method); the paper's from its Table 3.\n\n"
        << "| set | B utility / B RCS | paper | B utility / B CRW | paper | I RCS / I utility | paper | "
           "P utility / P RCS | paper |\n|---|---|---|---|---|---|---|---|---|\n";
-    const PaperRow* prcs = paper_row("rcs");
-    const PaperRow* pcrw = paper_row("crw");
-    for (const ConditionStats* s : sets) {
-      const PaperRow* ps = paper_row(s->name);
-      const Ratio b_rcs = ratio_of_means(s->blocks, rcs->blocks);
-      const Ratio b_crw = crw ? ratio_of_means(s->blocks, crw->blocks) : Ratio{kNaN, kNaN, kNaN};
-      const Ratio i_rcs = ratio_of_means(rcs->inaccuracies, s->inaccuracies);
-      const Ratio p_rcs = ratio_of_means(s->performance, rcs->performance);
-      os << "| " << s->name << " | " << ratio_text(b_rcs) << " | " << fixed(ps->blocks / prcs->blocks, 2) << " | "
-         << ratio_text(b_crw) << " | " << fixed(ps->blocks / pcrw->blocks, 2) << " | " << ratio_text(i_rcs) << " | "
-         << fixed(prcs->inaccuracies / ps->inaccuracies, 2) << " | " << ratio_text(p_rcs) << " | "
-         << fixed(ps->performance / prcs->performance, 2) << " |\n";
+    for (const SetRatios& r : set_ratios(stats)) {
+      os << "| " << r.set->name << " | " << ratio_text(r.b_rcs) << " | " << fixed(r.paper_b_rcs, 2) << " | "
+         << ratio_text(r.b_crw) << " | " << fixed(r.paper_b_crw, 2) << " | " << ratio_text(r.i_rcs) << " | "
+         << fixed(r.paper_i_rcs, 2) << " | " << ratio_text(r.p_rcs) << " | " << fixed(r.paper_p_rcs, 2) << " |\n";
     }
 
     os << "\n## The paper's claims, checked on our runs\n\n"
