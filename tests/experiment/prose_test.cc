@@ -4,6 +4,9 @@
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+
+#include <unistd.h>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -17,7 +20,9 @@ using ::testing::HasSubstr;
 class Prose : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / "prose_test";
+    // ctest runs each test as its own process, in parallel: one folder each.
+    dir_ = fs::temp_directory_path() / ("waggle_prose_test_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_ / "sub");
     std::ofstream(dir_ / "sub" / "summary.csv")
