@@ -1,7 +1,7 @@
 # A channel stage is one file in stages/ (and a line in stages/list.h).
 file(GLOB waggle_stages CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stages/*.cc)
 add_library(waggle_net
-  packet.cc
+  frame.cc
   channel.cc
   channel_parser.cc
   ${waggle_stages}

@@ -30,9 +30,10 @@
 //                            |   (0); k: P(receive|good) (1)       | directed link
 //   gilbert(loss=L, burst=B) | L in (0,1): mean loss; B >= 1:      | the same with h=0, k=1,
 //                            |   mean burst length (packets)       | r = 1/B, p = L r / (1-L)
-//   corrupt(p, bits)         | p in [0,1]; bits in 1..48 (1)       | with probability p flips
-//                            |                                     | exactly `bits` distinct
-//                            |                                     | bits of the 6 bytes
+//   corrupt(p, bits)         | p in [0,1]; bits in 1..256 (1)      | with probability p flips
+//                            |                                     | `bits` distinct bits of
+//                            |                                     | the frame (all of them
+//                            |                                     | if it has fewer)
 //   duplicate(p, extra)      | p in [0,1]; extra >= 0 (time; 1ms)  | with probability p a 2nd
 //                            |                                     | copy arrives extra later
 //   delay(const, d)          | d >= 0 (time)                       | latency += d
@@ -117,7 +118,7 @@
 
 #include "core/rng.h"
 #include "core/time.h"
-#include "net/packet.h"
+#include "net/frame.h"
 #include "net/radio_port.h"
 
 namespace waggle::net {

@@ -436,6 +436,7 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
     }
   } else {
     const core::Time airtime = channel_->collide_airtime();
+    std::uint32_t shared = kNone;
     grid_->for_near(p.x, p.y, [&](NodeId r) {
       if (r == s) return;
       const double dx = pos_[r].x - p.x;
@@ -452,13 +453,22 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
         if (trace_) trace_row(now_ns, s, r, "lost", channel_->stage(v.cause).name(), -1);
         return;
       }
-      Item it{v.bytes, true, static_cast<std::uint8_t>(v.corrupted ? kItemCorrupted : 0),
-              r,       s,    now_ns};
+      // Uncorrupted copies share the broadcast's frame.
+      std::uint32_t h;
+      if (v.corrupted) {
+        h = new_frame(v.bytes);
+      } else {
+        if (shared == kNone) shared = new_frame(frame);
+        h = shared;
+      }
+      ++frame_refs_[h];
+      Item it{h, true, static_cast<std::uint8_t>(v.corrupted ? kItemCorrupted : 0), r, s, now_ns};
       const std::int64_t arrival = arrival_after(now_ns, v.latency.count_ns());
       add_item(arrival, it, v.airtime > core::Time{} ? v.airtime : airtime);
       if (v.duplicated) {
         ++counters_.duplicated;
         it.flags |= kItemDuplicate;
+        ++frame_refs_[h];
         add_item(arrival_after(arrival, v.duplicate_extra.count_ns()), it,
                  v.airtime > core::Time{} ? v.airtime : airtime);
       }
@@ -500,10 +510,28 @@ void Medium::deliver_first(std::uint32_t b, const Item& first) {
   release(b);
 }
 
+std::uint32_t Medium::new_frame(const Frame& f) {
+  std::uint32_t h;
+  if (!free_frames_.empty()) {
+    h = free_frames_.back();
+    free_frames_.pop_back();
+    frames_[h] = f;
+  } else {
+    h = static_cast<std::uint32_t>(frames_.size());
+    frames_.push_back(f);
+    frame_refs_.push_back(0);
+  }
+  return h;
+}
+
 void Medium::deliver_item(const Item& it, std::int64_t arrival_ns) {
-  if (!it.alive) return;
+  if (!it.alive) {  // collided
+    release_frame(it.frame);
+    return;
+  }
   Received& in = ports_[it.receiver]->inbox_.emplace_back();
-  in.bytes = it.bytes;
+  in.bytes = frames_[it.frame];
+  release_frame(it.frame);
   in.arrived = core::Time::ns(arrival_ns);
   ++counters_.delivered;
   if ((it.flags & kItemCorrupted) != 0) ++counters_.corrupted;

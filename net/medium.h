@@ -53,7 +53,7 @@
 #include "core/simulator.h"
 #include "core/time.h"
 #include "net/channel.h"
-#include "net/packet.h"
+#include "net/frame.h"
 #include "net/radio_port.h"
 
 namespace waggle::net {
@@ -163,7 +163,7 @@ class Medium {
     double y = 0.0;
   };
   struct Item {  // one frame travelling to one receiver
-    Frame bytes{};
+    std::uint32_t frame = 0;  // into frames_
     bool alive = true;
     std::uint8_t flags = 0;  // kItemCorrupted, kItemDuplicate
     NodeId receiver = 0;
@@ -205,6 +205,14 @@ class Medium {
     const Medium& m_;
   };
 
+  // Frames of per-link channels in flight, one per broadcast (plus one per
+  // corrupted copy), shared by its items through a 4-byte handle: an item and
+  // the event that carries it stay small whatever the frame's length.
+  std::uint32_t new_frame(const Frame& f);
+  void release_frame(std::uint32_t h) {
+    if (--frame_refs_[h] == 0) free_frames_.push_back(h);
+  }
+
   // The pending batch arriving at arrival_ns among the recent ones, or none.
   std::uint32_t recent_batch(std::int64_t arrival_ns) const;
   // A new batch and its delivery event. With `first`, the event itself
@@ -242,6 +250,9 @@ class Medium {
   // cache miss or two per delivery. filled_ has bit b set when batch b holds
   // frames; the free list is a separate stack for the same reason.
   std::vector<Batch> batches_;
+  std::vector<Frame> frames_;
+  std::vector<std::uint32_t> frame_refs_;   // items holding each frame
+  std::vector<std::uint32_t> free_frames_;  // reused last-in first-out: warm in cache
   std::vector<std::uint64_t> filled_;
   std::vector<std::uint32_t> free_batches_;
   // The most recently made pending batches, (arrival, batch), newest last: a

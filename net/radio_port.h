@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "core/time.h"
-#include "net/packet.h"
+#include "net/frame.h"
 
 namespace waggle::net {
 

@@ -12,7 +12,7 @@
 #include <string>
 #include <string_view>
 
-#include "net/packet.h"
+#include "net/frame.h"
 
 namespace waggle::net {
 

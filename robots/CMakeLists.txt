@@ -2,6 +2,7 @@
 file(GLOB waggle_controllers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/controllers/*.cc)
 add_library(waggle_robots
   belief_grid.cc
+  message.cc
   comm_policy.cc
   forager.cc
   ${waggle_controllers}

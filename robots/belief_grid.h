@@ -25,12 +25,11 @@
 #include <limits>
 #include <vector>
 
-#include "net/packet.h"
+#include "robots/message.h"
 #include "world/grid.h"
 
 namespace waggle::robots {
 
-using net::CellState;
 
 // (1 - rho)^k for k = 0, 1, ... built by repeated multiplication, shared by the
 // robots of one run. Immutable after construction, so safe to share read-only.

@@ -22,7 +22,7 @@ CommCounters& CommCounters::operator+=(const CommCounters& o) {
 CommPolicy::CommPolicy(const CommParams& params, const world::GridGeometry& grid, const Controller& controller)
     : params_(params), grid_(grid), controller_(&controller) {
   for (int b = 0; b < 256; ++b) {
-    tau_of_byte_[static_cast<std::size_t>(b)] = net::decode_tau(static_cast<std::uint8_t>(b), params.tau_encoding);
+    tau_of_byte_[static_cast<std::size_t>(b)] = decode_tau(static_cast<std::uint8_t>(b), params.tau_encoding);
   }
   inv_dist_.resize(static_cast<std::size_t>(grid.cells()));
   for (int i = 0; i < grid.cells(); ++i) {
@@ -32,18 +32,18 @@ CommPolicy::CommPolicy(const CommParams& params, const world::GridGeometry& grid
   }
 }
 
-net::Packet CommPolicy::describe(const BeliefGrid& belief, int i) const {
+Packet CommPolicy::describe(const BeliefGrid& belief, int i) const {
   const world::CellXY c = grid_.cell_of_index(i);
-  net::Packet p;
+  Packet p;
   p.x = static_cast<std::uint8_t>(c.x);
   p.y = static_cast<std::uint8_t>(c.y);
   p.state = belief.state(i);
   p.entity = belief.block(i);
-  p.pheromone = net::encode_tau(belief.tau(i), params_.tau_encoding);
+  p.pheromone = encode_tau(belief.tau(i), params_.tau_encoding);
   return p;
 }
 
-Acceptance CommPolicy::accept(BeliefGrid& belief, const net::Packet& p) const {
+Acceptance CommPolicy::accept(BeliefGrid& belief, const Packet& p) const {
   if (!grid_.contains(p.x, p.y)) return Acceptance::kMalformed;
   if (p.state == CellState::kHasBlock && p.entity == 0) return Acceptance::kMalformed;
   if (!controller_->admits(*this, p)) return Acceptance::kMalformed;
@@ -52,7 +52,7 @@ Acceptance CommPolicy::accept(BeliefGrid& belief, const net::Packet& p) const {
   if (tau_s < params_.min_tau) return Acceptance::kMinTau;
   const int i = grid_.index(p.x, p.y);
   const double own = belief.tau(i);
-  if (params_.stale_quantized ? p.pheromone <= net::encode_tau(own, params_.tau_encoding) : tau_s <= own) {
+  if (params_.stale_quantized ? p.pheromone <= encode_tau(own, params_.tau_encoding) : tau_s <= own) {
     return Acceptance::kStale;
   }
   // Only tenths decodes above 1 (bytes 11..255); a belief's tau stays in [0, 1].
@@ -62,7 +62,7 @@ Acceptance CommPolicy::accept(BeliefGrid& belief, const net::Packet& p) const {
 }
 
 Acceptance CommPolicy::receive(BeliefGrid& belief, std::span<const std::uint8_t> bytes) const {
-  const net::DecodeResult r = net::decode(bytes);
+  const DecodeResult r = decode(bytes);
   if (!r.ok()) return Acceptance::kMalformed;
   return accept(belief, r.packet());
 }
@@ -91,7 +91,7 @@ std::optional<net::Frame> CommPolicy::step(BeliefGrid& belief, std::span<const n
     ++counters.nothing_to_send;
     return std::nullopt;
   }
-  return net::encode(describe(belief, *cell));
+  return encode(describe(belief, *cell));
 }
 
 }  // namespace waggle::robots

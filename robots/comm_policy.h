@@ -35,7 +35,7 @@
 #include <vector>
 
 #include "core/rng.h"
-#include "net/packet.h"
+#include "robots/message.h"
 #include "net/radio_port.h"
 #include "robots/belief_grid.h"
 #include "robots/controller.h"
@@ -57,9 +57,9 @@ struct CommParams {
   // Compare tau_s with the receiver's tau at the packet's resolution
   // (byte_s <= round(tau_own * 255)) instead of exactly (see the accept rule).
   bool stale_quantized = false;
-  // Byte 5's encoding (net::TauEncoding): what describe() writes and how
+  // Byte 5's encoding (TauEncoding): what describe() writes and how
   // accept() reads it.
-  net::TauEncoding tau_encoding = net::TauEncoding::kRound;
+  TauEncoding tau_encoding = TauEncoding::kRound;
   AcceptStates accept_states = AcceptStates::kAny;
   double nest_x_m = 2.4;
   double nest_y_m = 6.0;
@@ -99,12 +99,12 @@ class CommPolicy {
   std::optional<int> select(BeliefGrid& belief, core::Rng& rng) const { return controller_->select(*this, belief, rng); }
 
   // The packet describing the robot's belief about cell `i`.
-  net::Packet describe(const BeliefGrid& belief, int i) const;
+  Packet describe(const BeliefGrid& belief, int i) const;
 
   // Decodes, validates and applies one received frame.
   Acceptance receive(BeliefGrid& belief, std::span<const std::uint8_t> bytes) const;
   // Applies the accept rule to a decoded packet.
-  Acceptance accept(BeliefGrid& belief, const net::Packet& p) const;
+  Acceptance accept(BeliefGrid& belief, const Packet& p) const;
 
   // One tick of Algorithm 1: one receive draw for the whole inbox (integrate
   // every frame, or discard them all), then one send draw. Returns the frame to

@@ -30,7 +30,7 @@
 #include <string_view>
 
 #include "core/rng.h"
-#include "net/packet.h"
+#include "robots/message.h"
 #include "robots/belief_grid.h"
 
 namespace waggle::robots {
@@ -43,7 +43,7 @@ class Controller {
   virtual bool remembers() const { return true; }
   virtual bool talks() const { return true; }
   virtual std::optional<int> select(const CommPolicy& policy, BeliefGrid& belief, core::Rng& rng) const;
-  virtual bool admits(const CommPolicy& policy, const net::Packet& p) const;
+  virtual bool admits(const CommPolicy& policy, const Packet& p) const;
 };
 
 struct ControllerEntry {

@@ -48,7 +48,7 @@ class Fordyca final : public Controller {
     return grid.index(best_x, best_y);
   }
 
-  bool admits(const CommPolicy&, const net::Packet& p) const override { return p.x != 0 && p.y != 0; }
+  bool admits(const CommPolicy&, const Packet& p) const override { return p.x != 0 && p.y != 0; }
 };
 
 }  // namespace

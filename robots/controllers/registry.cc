@@ -20,7 +20,7 @@ const ControllerEntry* const kEntries[] = {
 }  // namespace
 
 std::optional<int> Controller::select(const CommPolicy&, BeliefGrid&, core::Rng&) const { return std::nullopt; }
-bool Controller::admits(const CommPolicy&, const net::Packet&) const { return true; }
+bool Controller::admits(const CommPolicy&, const Packet&) const { return true; }
 
 std::span<const ControllerEntry* const> controller_registry() { return kEntries; }
 

@@ -62,6 +62,8 @@ int sample_command(const std::vector<std::string>& args) {
       "packets", po::value<std::string>()->default_value("100000"),
       "packets to send over the link, 1 to 100000000")(
       "seed", po::value<std::uint64_t>()->default_value(1), "run seed")(
+      "frame-bytes", po::value<int>()->default_value(6),
+      "length of each frame sent, 0 to 32 (the paper's packet: 6)")(
       "spec", po::value<std::string>(), "channel spec");
   po::positional_options_description pos;
   pos.add("spec", 1);
@@ -84,6 +86,11 @@ int sample_command(const std::vector<std::string>& args) {
     throw UsageError("--packets must be an integer from 1 to " + std::to_string(kMaxPackets) +
                      ", got \"" + packets + "\"");
   }
+  const int frame_bytes = vm["frame-bytes"].as<int>();
+  if (frame_bytes < 0 || frame_bytes > static_cast<int>(net::kMaxFrameBytes))
+    throw UsageError("--frame-bytes must be from 0 to " + std::to_string(net::kMaxFrameBytes));
+  const std::vector<std::uint8_t> zeros(static_cast<std::size_t>(frame_bytes), 0);
+  const net::Frame sent(zeros);
   auto c = parse_or_usage(vm["spec"].as<std::string>());
   c->reset(vm["seed"].as<std::uint64_t>());
   long delivered = 0, corrupted = 0, duplicated = 0, bursts = 0;
@@ -92,6 +99,7 @@ int sample_command(const std::vector<std::string>& args) {
   std::vector<long> lost_by(c->stage_count(), 0);
   for (long i = 0; i < n; ++i) {
     net::Verdict v;
+    v.bytes = sent;
     c->evaluate(net::LinkInput{0, 1, d * d, core::Time{}}, v);
     if (v.delivered) {
       ++delivered;

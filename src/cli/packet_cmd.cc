@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "cli/command.h"
-#include "net/packet.h"
+#include "robots/message.h"
 
 namespace waggle::cli {
 namespace {
@@ -58,11 +58,11 @@ int encode_command(const std::vector<std::string>& args) {
   }
   if (vm.count("tau") && vm.count("pheromone"))
     throw UsageError("give --tau or --pheromone, not both");
-  net::Packet p;
+  robots::Packet p;
   p.x = parse_byte("x", vm["x"].as<std::string>());
   p.y = parse_byte("y", vm["y"].as<std::string>());
   const std::string state = vm["state"].as<std::string>();
-  if (!net::parse_cell_state(state, p.state)) {
+  if (!robots::parse_cell_state(state, p.state)) {
     throw UsageError("--state must be unknown, empty or has_block, got \"" + state + "\"");
   }
   p.entity = parse_byte("entity", vm["entity"].as<std::string>());
@@ -73,11 +73,11 @@ int encode_command(const std::vector<std::string>& args) {
     if (r.ec != std::errc() || r.ptr != text.data() + text.size() || !(tau >= 0.0 && tau <= 1.0)) {
       throw UsageError("--tau must be a number in [0, 1], got \"" + text + "\"");
     }
-    p.pheromone = net::Packet::quantize_tau(tau);
+    p.pheromone = robots::Packet::quantize_tau(tau);
   } else if (vm.count("pheromone")) {
     p.pheromone = parse_byte("pheromone", vm["pheromone"].as<std::string>());
   }
-  std::cout << net::to_hex(net::encode(p)) << "\n";
+  std::cout << net::to_hex(robots::encode(p)) << "\n";
   return 0;
 }
 
@@ -98,15 +98,15 @@ int decode_command(const std::vector<std::string>& args) {
   }
   const std::span<const std::uint8_t> span(reinterpret_cast<const std::uint8_t*>(bytes.data()),
                                            bytes.size());
-  const net::DecodeResult r = net::decode(span);
+  const robots::DecodeResult r = robots::decode(span);
   if (!r.ok()) {
     throw UsageError("malformed packet " + net::to_hex(span) + " (" + std::to_string(bytes.size()) +
-                     " bytes): " + std::string(net::to_string(r.error())));
+                     " bytes): " + std::string(robots::to_string(r.error())));
   }
-  const net::Packet& p = r.packet();
+  const robots::Packet& p = r.packet();
   std::cout << "x " << int{p.x} << "\n"
             << "y " << int{p.y} << "\n"
-            << "state " << net::to_string(p.state) << "\n"
+            << "state " << robots::to_string(p.state) << "\n"
             << "entity " << int{p.entity} << "\n"
             << "pheromone " << int{p.pheromone} << "\n"
             << "tau " << p.tau() << "\n";

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <string>
 
-#include "net/packet.h"
+#include "robots/message.h"
 #include "robots/forager.h"
 #include "world/arena.h"
 
@@ -24,7 +24,7 @@ using robots::EmptyTau;
 using robots::InaccuracyCount;
 using robots::PenaltyKind;
 using robots::TargetExclusion;
-using net::TauEncoding;
+using robots::TauEncoding;
 
 struct RobotConfig {
   int count = 128;
@@ -74,7 +74,7 @@ struct CommConfig {
   // round(255 tau_own), instead of tau_sent <= tau_own exactly (MODEL.md).
   bool stale_quantized = false;
   // Byte 5 of the packet: round(255 tau), floor(255 tau), or FORDYCA's
-  // uint8(10 tau) read back as byte / 10 (net/packet.h).
+  // uint8(10 tau) read back as byte / 10 (robots/message.h).
   TauEncoding tau_encoding = TauEncoding::kRound;
   // any: integrate packets of every state; has_block: block claims only
   // (FORDYCA's receive path).

@@ -14,7 +14,7 @@ function(waggle_add_fuzzer name source)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endfunction()
 
-waggle_add_fuzzer(fuzz_packet packet_fuzz.cc LIBS waggle_net waggle_core)
+waggle_add_fuzzer(fuzz_packet packet_fuzz.cc LIBS waggle_robots waggle_net waggle_core)
 waggle_add_fuzzer(fuzz_channel channel_fuzz.cc LIBS waggle_net waggle_core)
 waggle_add_fuzzer(fuzz_scenario scenario_fuzz.cc LIBS waggle_experiment)
 waggle_add_fuzzer(fuzz_sweep sweep_fuzz.cc LIBS waggle_experiment)

@@ -1,4 +1,4 @@
-// Fuzz target: the 6-byte packet codec (net/packet.h).
+// Fuzz target: the 6-byte packet codec (robots/message.h).
 //
 // The input is a received buffer. decode() must never throw or read outside
 // it, must accept exactly the buffers the header's table allows, and an
@@ -13,7 +13,7 @@
 #include <string>
 #include <string_view>
 
-#include "net/packet.h"
+#include "robots/message.h"
 
 namespace {
 
@@ -27,7 +27,10 @@ void check(bool ok, const char* what) {
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  using namespace waggle::net;
+  using namespace waggle::robots;
+  using waggle::net::Frame;
+  using waggle::net::from_hex;
+  using waggle::net::to_hex;
   const std::span<const std::uint8_t> bytes(data, size);
 
   const DecodeResult r = decode(bytes);

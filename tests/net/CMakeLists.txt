@@ -1,5 +1,5 @@
 waggle_add_test(waggle_net_test
-  packet_test.cc
+  frame_test.cc
   channel_test.cc
   medium_test.cc
   trace_test.cc

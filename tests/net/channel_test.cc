@@ -159,7 +159,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadSpec{"gilbert(loss=0.9, burst=1)", 1, "raise the burst length"},
         BadSpec{"gilbert(loss=1, burst=3)", 14, "out of range (0, 1)"},
         BadSpec{"gilbert(loss=0.2, burst=0.5)", 25, "out of range [1, inf)"},
-        BadSpec{"corrupt(0.1, 49)", 14, "out of range [1, 48]"},
+        BadSpec{"corrupt(0.1, 257)", 14, "out of range [1, 256]"},
         BadSpec{"corrupt(0.1, 1.5)", 14, "expects an integer"},
         BadSpec{"collide(1ms) | bernoulli(0.1)", 1, "collide must be the last stage"},
         BadSpec{"collide(0)", 9, "> 0"}, BadSpec{"ideal(3)", 7, "takes no parameters"},
@@ -537,6 +537,32 @@ TEST(ChannelCorrupt, FlipsExactlyBitsBits) {
     for (int b = 0; b < 48; ++b)
       EXPECT_GT(hits[b], 0) << "bit " << b << " never flipped, bits=" << bits;
   }
+}
+
+// The radio does not read frames: corrupt flips bits of whatever length the
+// frame has, and at most all of them.
+TEST(ChannelCorrupt, FlipsBitsOfAFrameOfAnyLength) {
+  auto c = make("corrupt(1, 3)");
+  const Frame two = {0xf0, 0x0f};
+  for (int i = 0; i < 200; ++i) {
+    Verdict v;
+    v.bytes = two;
+    c->evaluate(LinkInput{0, 1, 1.0, core::Time{}}, v);
+    ASSERT_TRUE(v.corrupted);
+    ASSERT_EQ(v.bytes.size(), 2u);
+    ASSERT_EQ(flipped_bits(v.bytes, two), 3);
+  }
+  auto all = make("corrupt(1, 200)");
+  Verdict one;
+  one.bytes = Frame{0x5a};
+  all->evaluate(LinkInput{0, 1, 1.0, core::Time{}}, one);
+  EXPECT_EQ(one.bytes, Frame{0xa5});  // every one of its 8 bits
+  EXPECT_TRUE(one.corrupted);
+  Verdict none;  // an empty frame has no bit to flip
+  all->evaluate(LinkInput{0, 1, 1.0, core::Time{}}, none);
+  EXPECT_TRUE(none.delivered);
+  EXPECT_FALSE(none.corrupted);
+  EXPECT_TRUE(none.bytes.empty());
 }
 
 TEST(ChannelCorrupt, RateMatchesP) {

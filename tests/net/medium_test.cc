@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <vector>
 
 #include "core/rng.h"
 
@@ -56,6 +57,51 @@ TEST(Medium, IdealDeliversOneTickLaterToNeighboursOnly) {
   EXPECT_EQ(c.delivered, 1u);
   EXPECT_EQ(c.out_of_range, 1u);
   EXPECT_EQ(c.lost, 0u);
+}
+
+// The medium carries opaque frames of any length up to kMaxFrameBytes, on
+// both of its paths: whole broadcasts (a deterministic channel) and per-link
+// verdicts (where copies share one stored frame unless corrupted).
+TEST(Medium, CarriesFramesOfAnyLengthUnread) {
+  std::vector<std::uint8_t> longest(kMaxFrameBytes);
+  for (std::size_t i = 0; i < longest.size(); ++i) longest[i] = static_cast<std::uint8_t>(0xff - i);
+  const std::vector<Frame> frames = {Frame{}, Frame{0x00}, Frame{7, 7, 7, 7, 7, 7, 7}, Frame(longest)};
+  for (const char* spec : {"ideal", "range(2) | duplicate(0.5, 1ms) | delay(uniform, 0, 150ms)"}) {
+    World w(spec);
+    RadioPort& a = w.node(0, 0);
+    RadioPort& b = w.node(1, 0);
+    RadioPort& c = w.node(0, 1);
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      const Frame f = frames[i];
+      w.at(kTick * static_cast<std::int64_t>(i), [&a, f] { a.send(f); });
+    }
+    w.sim.run();
+    for (RadioPort* r : {&b, &c}) {
+      std::vector<Frame> got;
+      for (const Received& in : r->inbox()) {
+        if (got.empty() || !(got.back() == in.bytes)) got.push_back(in.bytes);  // duplicates
+      }
+      EXPECT_EQ(got, frames) << spec;
+    }
+  }
+  // Corrupted copies are each their own; the others still share the sent frame.
+  World w("range(2) | corrupt(0.5, 1) | delay(uniform, 0, 150ms)");
+  RadioPort& a = w.node(0, 0);
+  std::vector<RadioPort*> rs;
+  for (int i = 0; i < 20; ++i) rs.push_back(&w.node(0.05 * (i + 1), 0.5));
+  const Frame sent(longest);
+  a.send(sent);
+  w.sim.run();
+  int clean = 0;
+  for (RadioPort* r : rs) {
+    ASSERT_EQ(r->inbox().size(), 1u);
+    const Frame& got = r->inbox()[0].bytes;
+    ASSERT_EQ(got.size(), kMaxFrameBytes);
+    clean += got == sent;
+  }
+  EXPECT_EQ(static_cast<std::uint64_t>(20 - clean), w.medium.counters().corrupted);
+  EXPECT_GT(clean, 0);
+  EXPECT_LT(clean, 20);
 }
 
 TEST(Medium, SentAtTickReadAtNextTick) {

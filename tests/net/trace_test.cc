@@ -93,6 +93,36 @@ TEST_F(TraceTest, PcapRecordsEveryTransmissionWithSimulatedTime) {
   EXPECT_EQ(recs[2].hex, "030401000900");
 }
 
+// pcap records each frame's real length: the radio carries any length.
+TEST_F(TraceTest, PcapRecordsEachFramesLength) {
+  const std::string file = path("lengths.pcap");
+  core::Simulator sim;
+  {
+    Medium m(sim, parse_channel("ideal"), 1, core::Time::ms(200));
+    m.open_pcap(file);
+    RadioPort& a = m.add_node();
+    RadioPort* ap = &a;
+    a.send(Frame{0xab});
+    sim.schedule_at(core::Time::ms(200), core::EventClass::kTick, [ap] {
+      ap->send(Frame{1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20});
+    });
+    sim.run();
+    m.close_traces();
+  }
+  char err[PCAP_ERRBUF_SIZE];
+  pcap_t* p = pcap_open_offline_with_tstamp_precision(file.c_str(), PCAP_TSTAMP_PRECISION_NANO, err);
+  ASSERT_NE(p, nullptr) << err;
+  std::vector<std::string> hex;
+  pcap_pkthdr* h = nullptr;
+  const u_char* data = nullptr;
+  while (pcap_next_ex(p, &h, &data) == 1) {
+    ASSERT_EQ(h->caplen, h->len);
+    hex.push_back(to_hex(std::span<const std::uint8_t>(data, h->caplen)));
+  }
+  pcap_close(p);
+  EXPECT_EQ(hex, (std::vector<std::string>{"ab", "0102030405060708090a0b0c0d0e0f1011121314"}));
+}
+
 TEST_F(TraceTest, TsharkReadsThePcapIfInstalled) {
   if (std::system("command -v tshark > /dev/null 2>&1") != 0)
     GTEST_SKIP() << "tshark not installed";

@@ -15,8 +15,8 @@ struct Fixture : ::testing::Test {
   core::Rng rng{1, "test.comm"};
 };
 
-net::Packet packet(int x, int y, CellState s, int entity, int byte) {
-  net::Packet p;
+Packet packet(int x, int y, CellState s, int entity, int byte) {
+  Packet p;
   p.x = static_cast<std::uint8_t>(x);
   p.y = static_cast<std::uint8_t>(y);
   p.state = s;
@@ -89,7 +89,7 @@ TEST_F(Selection_, UtilityMaximisesTauOverNestDistance) {
   EXPECT_EQ(policy.select(belief, rng), near);
   belief.set(near, CellState::kHasBlock, 1, 0.05);  // 0.05 / 1.703 = 0.0294: the closer block loses
   EXPECT_EQ(policy.select(belief, rng), far);
-  const net::Packet p = policy.describe(belief, far);
+  const Packet p = policy.describe(belief, far);
   EXPECT_EQ(p.x, 110);
   EXPECT_EQ(p.y, 30);
   EXPECT_EQ(p.state, CellState::kHasBlock);
@@ -110,7 +110,7 @@ TEST_F(Selection_, RandomIsUniformOverTheWholeGrid) {
   // 99 degrees of freedom: mean 99, sd 14; 99 + 5 sd = 169.
   EXPECT_LT(chi2, 169.0);
   // An Unknown cell goes out as state 1, tau 0, entity 0.
-  const net::Packet p = policy.describe(b, 37);
+  const Packet p = policy.describe(b, 37);
   EXPECT_EQ(p.state, CellState::kUnknown);
   EXPECT_EQ(p.pheromone, 0);
   EXPECT_EQ(p.x, 7);
@@ -144,7 +144,7 @@ TEST_F(Selection_, StepDrawsOnceForTheWholeBatchThenOnceToSend) {
     std::vector<net::Received> inbox;
     for (int k = 0; k < 4; ++k) {
       net::Received r;
-      r.bytes = net::encode(packet(40 + k, round % 50, CellState::kHasBlock, 1 + k + 4 * (round % 50), 200));
+      r.bytes = encode(packet(40 + k, round % 50, CellState::kHasBlock, 1 + k + 4 * (round % 50), 200));
       inbox.push_back(r);
     }
     core::Rng probe = rng;  // the same stream position

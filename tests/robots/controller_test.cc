@@ -53,7 +53,7 @@ class EvenRowsOnly final : public Controller {
   std::optional<int> select(const CommPolicy& policy, BeliefGrid&, core::Rng&) const override {
     return policy.grid().index(4, 6);
   }
-  bool admits(const CommPolicy&, const net::Packet& p) const override { return p.y % 2 == 0; }
+  bool admits(const CommPolicy&, const Packet& p) const override { return p.y % 2 == 0; }
 };
 
 TEST(ControllerHooks, PolicyCallsSelectAndAdmits) {
@@ -65,7 +65,7 @@ TEST(ControllerHooks, PolicyCallsSelectAndAdmits) {
   core::Rng rng{3, "test.controller"};
   EXPECT_EQ(policy.select(belief, rng), kGrid.index(4, 6));
 
-  net::Packet p;
+  Packet p;
   p.x = 5;
   p.y = 7;
   p.state = CellState::kEmpty;
@@ -83,7 +83,7 @@ TEST(ControllerHooks, PolicyCallsSelectAndAdmits) {
   CommCounters counters;
   const std::optional<net::Frame> f = sender.step(belief, {}, rng, counters);
   ASSERT_TRUE(f.has_value());
-  const net::DecodeResult d = net::decode(*f);
+  const DecodeResult d = decode(*f);
   ASSERT_TRUE(d.ok());
   EXPECT_EQ(d.packet().x, 4);
   EXPECT_EQ(d.packet().y, 6);

@@ -14,7 +14,6 @@
 namespace waggle::robots {
 namespace {
 
-using net::TauEncoding;
 
 // The paper's arena with `blocks` blocks and `robots` robots not yet placed.
 struct Scene {
@@ -44,8 +43,8 @@ struct Scene {
 
 const world::GridGeometry kGrid(24.0, 12.0, 0.2);
 
-net::Packet claim(int x, int y, CellState s, int entity, int byte) {
-  net::Packet p;
+Packet claim(int x, int y, CellState s, int entity, int byte) {
+  Packet p;
   p.x = static_cast<std::uint8_t>(x);
   p.y = static_cast<std::uint8_t>(y);
   p.state = s;
@@ -57,33 +56,33 @@ net::Packet claim(int x, int y, CellState s, int entity, int byte) {
 TEST(TauEncoding, FloorNeverEncodesADecayedRelayBackToTheSendersByte) {
   for (const double rho : {0.001, 1e-5}) {
     for (int b = 1; b <= 255; ++b) {
-      const double relayed = net::decode_tau(static_cast<std::uint8_t>(b), TauEncoding::kFloor) * (1.0 - rho);
-      EXPECT_LT(net::encode_tau(relayed, TauEncoding::kFloor), b) << "byte " << b << " rho " << rho;
+      const double relayed = decode_tau(static_cast<std::uint8_t>(b), TauEncoding::kFloor) * (1.0 - rho);
+      EXPECT_LT(encode_tau(relayed, TauEncoding::kFloor), b) << "byte " << b << " rho " << rho;
     }
   }
   // Rounding refreshes it: a claim relayed a tick later goes out as fresh.
-  EXPECT_EQ(net::encode_tau(net::decode_tau(255, TauEncoding::kRound) * 0.999, TauEncoding::kRound), 255);
-  EXPECT_EQ(net::encode_tau(net::decode_tau(128, TauEncoding::kRound) * 0.999, TauEncoding::kRound), 128);
-  EXPECT_EQ(net::encode_tau(1.0, TauEncoding::kFloor), 255);
-  EXPECT_EQ(net::encode_tau(0.999, TauEncoding::kFloor), 254);  // floor(254.745)
-  EXPECT_EQ(net::encode_tau(0.999, TauEncoding::kRound), 255);  // round(254.745)
-  EXPECT_EQ(net::encode_tau(0.5, TauEncoding::kFloor), 127);
-  EXPECT_EQ(net::encode_tau(-1.0, TauEncoding::kFloor), 0);
-  EXPECT_EQ(net::encode_tau(std::nan(""), TauEncoding::kFloor), 0);
+  EXPECT_EQ(encode_tau(decode_tau(255, TauEncoding::kRound) * 0.999, TauEncoding::kRound), 255);
+  EXPECT_EQ(encode_tau(decode_tau(128, TauEncoding::kRound) * 0.999, TauEncoding::kRound), 128);
+  EXPECT_EQ(encode_tau(1.0, TauEncoding::kFloor), 255);
+  EXPECT_EQ(encode_tau(0.999, TauEncoding::kFloor), 254);  // floor(254.745)
+  EXPECT_EQ(encode_tau(0.999, TauEncoding::kRound), 255);  // round(254.745)
+  EXPECT_EQ(encode_tau(0.5, TauEncoding::kFloor), 127);
+  EXPECT_EQ(encode_tau(-1.0, TauEncoding::kFloor), 0);
+  EXPECT_EQ(encode_tau(std::nan(""), TauEncoding::kFloor), 0);
 }
 
 TEST(TauEncoding, TenthsIsFordycasUint8OfTenTau) {
-  EXPECT_EQ(net::encode_tau(1.0, TauEncoding::kTenths), 10);
-  EXPECT_EQ(net::encode_tau(0.999, TauEncoding::kTenths), 9);  // truncation, not rounding
-  EXPECT_EQ(net::encode_tau(0.5, TauEncoding::kTenths), 5);
-  EXPECT_EQ(net::encode_tau(0.1, TauEncoding::kTenths), 1);
-  EXPECT_EQ(net::encode_tau(0.0999, TauEncoding::kTenths), 0);
-  EXPECT_EQ(net::encode_tau(0.0, TauEncoding::kTenths), 0);
-  EXPECT_EQ(net::encode_tau(-3.0, TauEncoding::kTenths), 0);
-  EXPECT_EQ(net::encode_tau(7.0, TauEncoding::kTenths), 10);  // tau clamps to 1
-  EXPECT_EQ(net::encode_tau(std::nan(""), TauEncoding::kTenths), 0);
-  EXPECT_DOUBLE_EQ(net::decode_tau(9, TauEncoding::kTenths), 0.9);
-  EXPECT_DOUBLE_EQ(net::decode_tau(200, TauEncoding::kTenths), 20.0);
+  EXPECT_EQ(encode_tau(1.0, TauEncoding::kTenths), 10);
+  EXPECT_EQ(encode_tau(0.999, TauEncoding::kTenths), 9);  // truncation, not rounding
+  EXPECT_EQ(encode_tau(0.5, TauEncoding::kTenths), 5);
+  EXPECT_EQ(encode_tau(0.1, TauEncoding::kTenths), 1);
+  EXPECT_EQ(encode_tau(0.0999, TauEncoding::kTenths), 0);
+  EXPECT_EQ(encode_tau(0.0, TauEncoding::kTenths), 0);
+  EXPECT_EQ(encode_tau(-3.0, TauEncoding::kTenths), 0);
+  EXPECT_EQ(encode_tau(7.0, TauEncoding::kTenths), 10);  // tau clamps to 1
+  EXPECT_EQ(encode_tau(std::nan(""), TauEncoding::kTenths), 0);
+  EXPECT_DOUBLE_EQ(decode_tau(9, TauEncoding::kTenths), 0.9);
+  EXPECT_DOUBLE_EQ(decode_tau(200, TauEncoding::kTenths), 20.0);
 
   // On the wire: cell (17, 42), HasBlock, block 7, tau 0.5 -> 11 2a 03 00 07 05.
   DecayTable decay{0.001, 1e-4};
@@ -92,9 +91,9 @@ TEST(TauEncoding, TenthsIsFordycasUint8OfTenTau) {
   CommParams p;
   p.tau_encoding = TauEncoding::kTenths;
   const CommPolicy tenths(p, kGrid);
-  EXPECT_EQ(net::to_hex(net::encode(tenths.describe(b, kGrid.index(17, 42)))), "112a03000705");
+  EXPECT_EQ(net::to_hex(encode(tenths.describe(b, kGrid.index(17, 42)))), "112a03000705");
   const CommPolicy round(CommParams{}, kGrid);
-  EXPECT_EQ(net::to_hex(net::encode(round.describe(b, kGrid.index(17, 42)))), "112a03000780");
+  EXPECT_EQ(net::to_hex(encode(round.describe(b, kGrid.index(17, 42)))), "112a03000780");
 }
 
 TEST(TauEncoding, TenthsReceiverReadsTenthsAndStoresAtMostOne) {
@@ -130,8 +129,8 @@ TEST(AcceptStates, HasBlockIntegratesBlockClaimsOnly) {
 
   // step() counts the state rejections, and every frame adds up.
   const std::vector<net::Received> inbox = {
-      net::Received{net::encode(claim(8, 8, CellState::kEmpty, 0, 250)), core::Time{}},
-      net::Received{net::encode(claim(8, 9, CellState::kHasBlock, 4, 250)), core::Time{}},
+      net::Received{encode(claim(8, 8, CellState::kEmpty, 0, 250)), core::Time{}},
+      net::Received{encode(claim(8, 9, CellState::kHasBlock, 4, 250)), core::Time{}},
   };
   p.beta_receive = 1.0;
   p.beta_send = 0.0;
@@ -247,7 +246,7 @@ Acceptance relay_verdict(bool text) {
   BeliefGrid neighbour{kGrid, s.decay, text ? EmptyTau::kObserved : EmptyTau::kZero};
   neighbour.set(c, CellState::kHasBlock, 1, 1.0);
   neighbour.decay();
-  const net::Packet relay = policy.describe(neighbour, c);
+  const Packet relay = policy.describe(neighbour, c);
   EXPECT_EQ(relay.pheromone, text ? 254 : 255);
   return policy.accept(receiver.belief(), relay);
 }

@@ -1,12 +1,15 @@
-#include "net/packet.h"
+#include "robots/message.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
 
-namespace waggle::net {
+namespace waggle::robots {
 namespace {
+
+using net::Frame;
+using net::to_hex;
 
 Packet example() {
   Packet p;
@@ -148,6 +151,11 @@ TEST(PacketDecode, EveryNonZeroReservedByte) {
   }
 }
 
+TEST(PacketEncode, TheFrameIsExactlySixBytes) {
+  EXPECT_EQ(encode(example()).size(), kPacketSize);
+  EXPECT_EQ(encode(example()).bytes().size(), 6u);
+}
+
 TEST(PacketDecode, FirstFaultWinsSizeThenStateThenReserved) {
   Frame f = encode(example());
   f[kOffsetState] = 0;
@@ -161,22 +169,6 @@ TEST(PacketDecode, ErrorsHaveNames) {
   EXPECT_NE(to_string(DecodeError::kWrongSize).find("6 bytes"), std::string_view::npos);
   EXPECT_NE(to_string(DecodeError::kInvalidState).find("state"), std::string_view::npos);
   EXPECT_NE(to_string(DecodeError::kReservedNonZero).find("reserved"), std::string_view::npos);
-}
-
-TEST(PacketHex, ToAndFrom) {
-  std::string bytes;
-  ASSERT_TRUE(from_hex("112a03000780", bytes));
-  ASSERT_EQ(bytes.size(), 6u);
-  EXPECT_EQ(static_cast<unsigned char>(bytes[1]), 0x2a);
-  ASSERT_TRUE(from_hex("11:2A-03 00 07 80", bytes));
-  EXPECT_EQ(to_hex(std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size())),
-            "112a03000780");
-  EXPECT_FALSE(from_hex("112a0", bytes));  // odd count
-  EXPECT_FALSE(from_hex("11zz", bytes));   // bad digit
-  ASSERT_TRUE(from_hex("", bytes));
-  EXPECT_TRUE(bytes.empty());
-  const Frame all = {0x00, 0x0f, 0xf0, 0xff, 0x5a, 0xa5};
-  EXPECT_EQ(to_hex(all), "000ff0ff5aa5");
 }
 
 TEST(PacketState, NamesParseBack) {
@@ -193,4 +185,4 @@ TEST(PacketState, NamesParseBack) {
 }
 
 }  // namespace
-}  // namespace waggle::net
+}  // namespace waggle::robots

@@ -1,8 +1,8 @@
-#include "net/packet.h"
+#include "robots/message.h"
 
 #include <cmath>
 
-namespace waggle::net {
+namespace waggle::robots {
 
 std::string_view to_string(CellState s) {
   switch (s) {
@@ -53,15 +53,15 @@ std::uint8_t encode_tau(double tau, TauEncoding e) {
   return 0;
 }
 
-Frame encode(const Packet& p) {
-  Frame f{};
+net::Frame encode(const Packet& p) {
+  std::uint8_t f[kPacketSize];
   f[kOffsetX] = p.x;
   f[kOffsetY] = p.y;
   f[kOffsetState] = static_cast<std::uint8_t>(p.state);
   f[kOffsetReserved] = 0;
   f[kOffsetEntity] = p.entity;
   f[kOffsetPheromone] = p.pheromone;
-  return f;
+  return net::Frame(f);
 }
 
 std::string_view to_string(DecodeError e) {
@@ -76,39 +76,4 @@ std::string_view to_string(DecodeError e) {
   return "unknown error";
 }
 
-std::string to_hex(std::span<const std::uint8_t> bytes) {
-  static constexpr char kDigits[] = "0123456789abcdef";
-  std::string out;
-  out.reserve(bytes.size() * 2);
-  for (std::uint8_t v : bytes) {
-    out.push_back(kDigits[v >> 4]);
-    out.push_back(kDigits[v & 0xf]);
-  }
-  return out;
-}
-
-bool from_hex(std::string_view text, std::string& out) {
-  out.clear();
-  int pending = -1;
-  for (char c : text) {
-    if (c == ' ' || c == ':' || c == '-') continue;
-    int v;
-    if (c >= '0' && c <= '9')
-      v = c - '0';
-    else if (c >= 'a' && c <= 'f')
-      v = c - 'a' + 10;
-    else if (c >= 'A' && c <= 'F')
-      v = c - 'A' + 10;
-    else
-      return false;
-    if (pending < 0) {
-      pending = v;
-    } else {
-      out.push_back(static_cast<char>((pending << 4) | v));
-      pending = -1;
-    }
-  }
-  return pending < 0;
-}
-
-}  // namespace waggle::net
+}  // namespace waggle::robots

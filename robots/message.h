@@ -11,22 +11,24 @@
 //     5  | pheromone | round(tau * 255); decoded as byte / 255 (default;
 //          |           | see TauEncoding for the other readings)
 //
-// No padding, no checksum, no length field: a frame is exactly kPacketSize
-// bytes. Example: cell (17, 42), HasBlock, block 7, tau 0.5 -> 11 2a 03 00 07 80.
+// No padding, no checksum, no length field: the packet is exactly kPacketSize
+// bytes, carried as a frame of that length (the radio's net::Frame, which does
+// not read it). Example: cell (17, 42), HasBlock, block 7, tau 0.5 ->
+// 11 2a 03 00 07 80.
 //
 // Encoding is explicit, byte by byte (never a struct memcpy). Decoding a bad
 // buffer returns an error value naming the fault; it never throws. Whether the
 // cell lies inside a receiver's grid is the receiver's check (the codec does
 // not know the grid).
 
-#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
-#include <string>
 #include <string_view>
 
-namespace waggle::net {
+#include "net/frame.h"
+
+namespace waggle::robots {
 
 inline constexpr std::size_t kPacketSize = 6;
 inline constexpr std::size_t kOffsetX = 0;
@@ -37,8 +39,7 @@ inline constexpr std::size_t kOffsetEntity = 4;
 inline constexpr std::size_t kOffsetPheromone = 5;
 static_assert(kOffsetPheromone + 1 == kPacketSize, "the packet is exactly 6 bytes");
 
-using Frame = std::array<std::uint8_t, kPacketSize>;
-static_assert(sizeof(Frame) == kPacketSize);
+static_assert(kPacketSize <= net::kMaxFrameBytes, "the radio carries the packet");
 
 enum class CellState : std::uint8_t { kUnknown = 1, kEmpty = 2, kHasBlock = 3 };
 
@@ -78,7 +79,7 @@ struct Packet {
   friend bool operator==(const Packet&, const Packet&) = default;
 };
 
-Frame encode(const Packet& p);
+net::Frame encode(const Packet& p);
 
 enum class DecodeError : std::uint8_t {
   kWrongSize,        // buffer is not exactly 6 bytes
@@ -121,9 +122,4 @@ inline DecodeResult decode(std::span<const std::uint8_t> b) {
   return p;
 }
 
-// "112a03000780" (lower-case hex, no separators).
-std::string to_hex(std::span<const std::uint8_t> bytes);
-// Parses hex (separators ' ', ':' and '-' allowed); false on a bad digit or odd count.
-bool from_hex(std::string_view text, std::string& bytes_out);
-
-}  // namespace waggle::net
+}  // namespace waggle::robots
