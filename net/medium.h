@@ -44,12 +44,14 @@
 #include <cstdint>
 #include <cstdio>
 #include <deque>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
 
+#include "core/fields.h"
 #include "core/simulator.h"
 #include "core/time.h"
 #include "net/channel.h"
@@ -90,6 +92,25 @@ struct MediumCounters {
   // all its uses together.
   std::uint64_t lost_by(std::string_view stage_name) const;
 };
+
+// Every plain MediumCounters field in the order files list them
+// (core/fields.h); lost_by_stage is written beside them.
+inline constexpr core::U64Field<MediumCounters> kMediumCounterFields[] = {
+    {"sent", &MediumCounters::sent},
+    {"refused_same_slot", &MediumCounters::refused_same_slot},
+    {"offered", &MediumCounters::offered},
+    {"out_of_range", &MediumCounters::out_of_range},
+    {"delivered", &MediumCounters::delivered, core::kInRunsCsv},
+    {"lost", &MediumCounters::lost, core::kInRunsCsv},
+    {"corrupted", &MediumCounters::corrupted},
+    {"duplicated", &MediumCounters::duplicated},
+    {"collided", &MediumCounters::collided},
+    {"in_flight", &MediumCounters::in_flight, core::kNotHashed},
+};
+static_assert(std::size(kMediumCounterFields) * sizeof(std::uint64_t) +
+                      sizeof(MediumCounters::lost_by_stage) ==
+                  sizeof(MediumCounters),
+              "every counter beside lost_by_stage is listed in kMediumCounterFields");
 
 class Medium {
  public:

@@ -6,16 +6,7 @@
 namespace waggle::robots {
 
 CommCounters& CommCounters::operator+=(const CommCounters& o) {
-  sent += o.sent;
-  refused_same_slot += o.refused_same_slot;
-  nothing_to_send += o.nothing_to_send;
-  received += o.received;
-  discarded_receive += o.discarded_receive;
-  integrated += o.integrated;
-  rejected_stale += o.rejected_stale;
-  rejected_malformed += o.rejected_malformed;
-  rejected_min_tau += o.rejected_min_tau;
-  rejected_state += o.rejected_state;
+  for (const auto& f : kCommCounterFields) f.of(*this) += f.of(o);
   return *this;
 }
 

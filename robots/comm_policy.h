@@ -30,15 +30,17 @@
 
 #include <array>
 #include <cstdint>
+#include <iterator>
 #include <optional>
 #include <span>
 #include <vector>
 
+#include "core/fields.h"
 #include "core/rng.h"
-#include "robots/message.h"
 #include "net/radio_port.h"
 #include "robots/belief_grid.h"
 #include "robots/controller.h"
+#include "robots/message.h"
 
 namespace waggle::robots {
 
@@ -81,6 +83,22 @@ struct CommCounters {
   CommCounters& operator+=(const CommCounters& o);
   friend bool operator==(const CommCounters&, const CommCounters&) = default;
 };
+
+// Every CommCounters field in the order files list them (core/fields.h).
+inline constexpr core::U64Field<CommCounters> kCommCounterFields[] = {
+    {"sent", &CommCounters::sent, core::kInRunsCsv},
+    {"refused_same_slot", &CommCounters::refused_same_slot},
+    {"nothing_to_send", &CommCounters::nothing_to_send, core::kInRunsCsv},
+    {"received", &CommCounters::received, core::kInRunsCsv},
+    {"discarded_receive", &CommCounters::discarded_receive, core::kInRunsCsv},
+    {"integrated", &CommCounters::integrated, core::kInRunsCsv},
+    {"rejected_stale", &CommCounters::rejected_stale, core::kInRunsCsv},
+    {"rejected_malformed", &CommCounters::rejected_malformed, core::kInRunsCsv},
+    {"rejected_min_tau", &CommCounters::rejected_min_tau, core::kInRunsCsv},
+    {"rejected_state", &CommCounters::rejected_state, core::kHashedIfNonZero},
+};
+static_assert(std::size(kCommCounterFields) * sizeof(std::uint64_t) == sizeof(CommCounters),
+              "every CommCounters field is listed in kCommCounterFields");
 
 enum class Acceptance : std::uint8_t { kIntegrated, kStale, kMalformed, kMinTau, kState };
 

@@ -30,8 +30,8 @@
 #include <string_view>
 
 #include "core/rng.h"
-#include "robots/message.h"
 #include "robots/belief_grid.h"
+#include "robots/message.h"
 
 namespace waggle::robots {
 

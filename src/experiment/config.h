@@ -8,8 +8,8 @@
 #include <cstdint>
 #include <string>
 
-#include "robots/message.h"
 #include "robots/forager.h"
+#include "robots/message.h"
 #include "world/arena.h"
 
 namespace waggle::experiment {

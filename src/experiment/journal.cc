@@ -28,27 +28,10 @@ std::string hex(std::uint64_t v) {
   return std::string(buf, end);
 }
 
-// The fields of each counter struct, in declaration order (pointers to const
-// fields for a const struct, so encoding reads in place).
-template <class C>  // robots::CommCounters, const or not
-auto comm_fields(C& c) -> std::array<decltype(&c.sent), 10> {
-  return {&c.sent,       &c.refused_same_slot, &c.nothing_to_send,    &c.received,         &c.discarded_receive,
-          &c.integrated, &c.rejected_stale,    &c.rejected_malformed, &c.rejected_min_tau, &c.rejected_state};
-}
-template <class M>  // net::MediumCounters
-auto medium_fields(M& c) -> std::array<decltype(&c.sent), 10> {
-  return {&c.sent, &c.refused_same_slot, &c.offered,    &c.out_of_range, &c.delivered,
-          &c.lost, &c.corrupted,         &c.duplicated, &c.collided,     &c.in_flight};
-}
-template <class R>  // IntervalRow
-auto row_fields(R& r) -> std::array<decltype(&r.cum_blocks), 13> {
-  return {&r.cum_blocks, &r.int_blocks, &r.cum_inaccuracies, &r.int_inaccuracies, &r.sent,
-          &r.nothing_to_send, &r.delivered, &r.lost_or_collided, &r.discarded_receive, &r.integrated,
-          &r.rejected_stale, &r.rejected_malformed, &r.rejected_min_tau};
-}
-template <class Fields>
-void put(std::ostringstream& os, const Fields& fs) {
-  for (const std::uint64_t* f : fs) os << ' ' << *f;
+// Every counter of a struct, in its table's order (core/fields.h).
+template <class S, std::size_t N>
+void put(std::ostringstream& os, const core::U64Field<S> (&fields)[N], const S& c) {
+  for (const auto& f : fields) os << ' ' << f.of(c);
 }
 
 // Reads whitespace-separated tokens of one line at a time; any failure marks
@@ -124,15 +107,15 @@ std::string encode_run(const RunResult& r, std::string_view fingerprint) {
   os << "result " << r.blocks << ' ' << r.inaccuracies << ' ' << number(r.performance) << ' ' << r.events_executed
      << ' ' << r.robot_ticks << ' ' << number(r.wall_seconds) << ' ' << hex(r.hash) << '\n';
   os << "comm";
-  put(os, comm_fields(r.comm));
+  put(os, robots::kCommCounterFields, r.comm);
   os << "\nmedium";
-  put(os, medium_fields(r.medium));
+  put(os, net::kMediumCounterFields, r.medium);
   os << ' ' << r.medium.lost_by_stage.size() << '\n';
   for (const auto& [label, lost] : r.medium.lost_by_stage) os << "stage " << label << ' ' << lost << '\n';
   os << "series " << r.series.size() << '\n';
   for (const IntervalRow& row : r.series) {
     os << "row " << row.tick;
-    put(os, row_fields(row));
+    put(os, kIntervalRowFields, row);
     os << '\n';
   }
   os << "end\n";
@@ -156,10 +139,10 @@ std::optional<RunResult> decode_run(std::string_view text, std::string_view fing
   r.hash = in.integer<std::uint64_t>(16);
   in.end_of_line();
   if (!in.line("comm")) return std::nullopt;
-  for (std::uint64_t* f : comm_fields(r.comm)) *f = in.integer<std::uint64_t>();
+  for (const auto& f : robots::kCommCounterFields) f.of(r.comm) = in.integer<std::uint64_t>();
   in.end_of_line();
   if (!in.line("medium")) return std::nullopt;
-  for (std::uint64_t* f : medium_fields(r.medium)) *f = in.integer<std::uint64_t>();
+  for (const auto& f : net::kMediumCounterFields) f.of(r.medium) = in.integer<std::uint64_t>();
   const auto stages = in.integer<std::uint32_t>();
   in.end_of_line();
   if (!in.ok() || stages > 256) return std::nullopt;
@@ -179,7 +162,7 @@ std::optional<RunResult> decode_run(std::string_view text, std::string_view fing
   for (IntervalRow& row : r.series) {
     if (!in.line("row")) return std::nullopt;
     row.tick = in.integer<std::int64_t>();
-    for (std::uint64_t* f : row_fields(row)) *f = in.integer<std::uint64_t>();
+    for (const auto& f : kIntervalRowFields) f.of(row) = in.integer<std::uint64_t>();
     in.end_of_line();
     if (!in.ok()) return std::nullopt;
   }

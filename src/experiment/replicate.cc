@@ -147,16 +147,7 @@ ConditionStats condition_stats(const Scenario& s, const std::vector<const RunRes
       c.cum_blocks.push_back(core::summarize(v));
     }
     const auto n = static_cast<std::uint64_t>(runs.size());
-    robots::CommCounters& m = c.comm_mean;
-    m.sent = sum.sent / n;
-    m.refused_same_slot = sum.refused_same_slot / n;
-    m.nothing_to_send = sum.nothing_to_send / n;
-    m.received = sum.received / n;
-    m.discarded_receive = sum.discarded_receive / n;
-    m.integrated = sum.integrated / n;
-    m.rejected_stale = sum.rejected_stale / n;
-    m.rejected_malformed = sum.rejected_malformed / n;
-    m.rejected_min_tau = sum.rejected_min_tau / n;
+    for (const auto& f : robots::kCommCounterFields) f.of(c.comm_mean) = f.of(sum) / n;
   }
   return c;
 }
@@ -176,14 +167,13 @@ std::vector<ConditionStats> condition_stats(const std::vector<Scenario>& scenari
 
 std::string series_csv(const RunResult& r) {
   std::ostringstream os;
-  os << "tick,cum_blocks,int_blocks,cum_inaccuracies,int_inaccuracies,int_sent,int_nothing_to_send,"
-        "int_delivered,int_lost,int_discarded_receive,int_integrated,int_rejected_stale,"
-        "int_rejected_malformed,int_rejected_min_tau\n";
+  os << "tick";
+  for (const auto& f : kIntervalRowFields) os << ',' << f.name;
+  os << '\n';
   for (const IntervalRow& row : r.series) {
-    os << row.tick << ',' << row.cum_blocks << ',' << row.int_blocks << ',' << row.cum_inaccuracies << ','
-       << row.int_inaccuracies << ',' << row.sent << ',' << row.nothing_to_send << ',' << row.delivered << ','
-       << row.lost_or_collided << ',' << row.discarded_receive << ',' << row.integrated << ',' << row.rejected_stale << ','
-       << row.rejected_malformed << ',' << row.rejected_min_tau << '\n';
+    os << row.tick;
+    for (const auto& f : kIntervalRowFields) os << ',' << f.of(row);
+    os << '\n';
   }
   return os.str();
 }
@@ -192,32 +182,19 @@ namespace {
 
 using Json = nlohmann::ordered_json;  // keys in insertion order
 
-Json comm_json(const robots::CommCounters& c) {
-  return Json{{"sent", c.sent},
-              {"refused_same_slot", c.refused_same_slot},
-              {"nothing_to_send", c.nothing_to_send},
-              {"received", c.received},
-              {"discarded_receive", c.discarded_receive},
-              {"integrated", c.integrated},
-              {"rejected_stale", c.rejected_stale},
-              {"rejected_malformed", c.rejected_malformed},
-              {"rejected_min_tau", c.rejected_min_tau}};
+template <class S, std::size_t N>
+Json counters_json(const core::U64Field<S> (&fields)[N], const S& c) {
+  Json o = Json::object();
+  for (const auto& f : fields) o[std::string(f.name)] = f.of(c);
+  return o;
 }
 
 Json medium_json(const net::MediumCounters& c) {
+  Json o = counters_json(net::kMediumCounterFields, c);
   Json by_stage = Json::object();
   for (const auto& [name, n] : c.lost_by_stage) by_stage[name] = n;
-  return Json{{"sent", c.sent},
-              {"refused_same_slot", c.refused_same_slot},
-              {"offered", c.offered},
-              {"out_of_range", c.out_of_range},
-              {"delivered", c.delivered},
-              {"lost", c.lost},
-              {"corrupted", c.corrupted},
-              {"duplicated", c.duplicated},
-              {"collided", c.collided},
-              {"in_flight", c.in_flight},
-              {"lost_by_stage", std::move(by_stage)}};
+  o["lost_by_stage"] = std::move(by_stage);
+  return o;
 }
 
 // A finite number, or null (JSON has no NaN).
@@ -267,7 +244,7 @@ std::string run_summary_json(const Scenario& s, const RunSpec& spec, const RunRe
          {"inaccuracies", r.inaccuracies},
          {"performance", number(r.performance)},
          {"delivery_ratio", number(delivery_ratio)},
-         {"comm", comm_json(r.comm)},
+         {"comm", counters_json(robots::kCommCounterFields, r.comm)},
          {"medium", medium_json(r.medium)},
          {"events_executed", r.events_executed},
          {"robot_ticks", r.robot_ticks},
@@ -317,16 +294,25 @@ std::string conditions_markdown(const std::vector<ConditionStats>& stats) {
 
 std::string runs_csv(const std::vector<Scenario>& scenarios, const std::vector<RunRecord>& records) {
   std::ostringstream os;
-  os << "condition,run,seed,B,I,P,sent,nothing_to_send,received,discarded_receive,integrated,rejected_stale,"
-        "rejected_malformed,rejected_min_tau,medium_delivered,medium_lost,events,outcome_hash\n";
+  os << "condition,run,seed,B,I,P";
+  for (const auto& f : robots::kCommCounterFields) {
+    if (f.has(core::kInRunsCsv)) os << ',' << f.name;
+  }
+  for (const auto& f : net::kMediumCounterFields) {
+    if (f.has(core::kInRunsCsv)) os << ",medium_" << f.name;
+  }
+  os << ",events,outcome_hash\n";
   for (const RunRecord& rec : records) {
     const RunResult& r = rec.result;
     os << scenarios[rec.spec.scenario].name << ',' << rec.spec.index << ',' << rec.spec.seed << ',' << r.blocks
-       << ',' << r.inaccuracies << ',' << csv_number(r.performance) << ',' << r.comm.sent << ','
-       << r.comm.nothing_to_send << ',' << r.comm.received << ',' << r.comm.discarded_receive << ','
-       << r.comm.integrated << ',' << r.comm.rejected_stale << ',' << r.comm.rejected_malformed << ','
-       << r.comm.rejected_min_tau << ',' << r.medium.delivered << ',' << r.medium.lost << ','
-       << r.events_executed << ',' << hex64(r.hash) << '\n';
+       << ',' << r.inaccuracies << ',' << csv_number(r.performance);
+    for (const auto& f : robots::kCommCounterFields) {
+      if (f.has(core::kInRunsCsv)) os << ',' << f.of(r.comm);
+    }
+    for (const auto& f : net::kMediumCounterFields) {
+      if (f.has(core::kInRunsCsv)) os << ',' << f.of(r.medium);
+    }
+    os << ',' << r.events_executed << ',' << hex64(r.hash) << '\n';
   }
   return os.str();
 }

@@ -204,15 +204,9 @@ class Run {
     row.int_blocks = row.cum_blocks - prev_blocks_;
     row.cum_inaccuracies = inacc;
     row.int_inaccuracies = inacc - prev_inacc_;
-    row.sent = c.sent - prev_comm_.sent;
-    row.nothing_to_send = c.nothing_to_send - prev_comm_.nothing_to_send;
+    for (const auto& [in_row, in_comm] : kIntervalCommDeltas) row.*in_row = c.*in_comm - prev_comm_.*in_comm;
     row.delivered = delivered - prev_delivered_;
     row.lost_or_collided = lost - prev_lost_;
-    row.discarded_receive = c.discarded_receive - prev_comm_.discarded_receive;
-    row.integrated = c.integrated - prev_comm_.integrated;
-    row.rejected_stale = c.rejected_stale - prev_comm_.rejected_stale;
-    row.rejected_malformed = c.rejected_malformed - prev_comm_.rejected_malformed;
-    row.rejected_min_tau = c.rejected_min_tau - prev_comm_.rejected_min_tau;
     prev_blocks_ = row.cum_blocks;
     prev_inacc_ = inacc;
     prev_comm_ = c;
@@ -228,22 +222,21 @@ class Run {
     h.add_u64(result_.blocks);
     h.add_u64(result_.inaccuracies);
     for (const IntervalRow& r : result_.series) {
-      for (std::uint64_t v : {static_cast<std::uint64_t>(r.tick), r.cum_blocks, r.int_blocks, r.cum_inaccuracies,
-                              r.int_inaccuracies, r.sent, r.nothing_to_send, r.delivered, r.lost_or_collided, r.discarded_receive,
-                              r.integrated, r.rejected_stale, r.rejected_malformed, r.rejected_min_tau})
-        h.add_u64(v);
+      h.add_u64(static_cast<std::uint64_t>(r.tick));
+      for (const auto& f : kIntervalRowFields) h.add_u64(f.of(r));
     }
-    const robots::CommCounters& c = result_.comm;
-    for (std::uint64_t v : {c.sent, c.refused_same_slot, c.nothing_to_send, c.received, c.discarded_receive,
-                            c.integrated, c.rejected_stale, c.rejected_malformed, c.rejected_min_tau})
-      h.add_u64(v);
-    // Counters added after the golden hashes were fixed enter only when
-    // non-zero, so runs that never use them keep their hashes.
-    if (c.rejected_state != 0) h.add_u64(c.rejected_state);
-    const net::MediumCounters& m = result_.medium;
-    for (std::uint64_t v : {m.sent, m.refused_same_slot, m.offered, m.out_of_range, m.delivered, m.lost, m.corrupted,
-                            m.duplicated, m.collided})
-      h.add_u64(v);
+    // Every counter in its table's order, but those added after the golden
+    // hashes were fixed only when non-zero, so runs that never use them keep
+    // their hashes.
+    const auto add = [&h](const auto& fields, const auto& counters) {
+      for (const auto& f : fields) {
+        const std::uint64_t v = f.of(counters);
+        if (f.has(core::kNotHashed) || (f.has(core::kHashedIfNonZero) && v == 0)) continue;
+        h.add_u64(v);
+      }
+    };
+    add(robots::kCommCounterFields, result_.comm);
+    add(net::kMediumCounterFields, result_.medium);
     h.add_u64(result_.robot_ticks);
     return h.h;
   }

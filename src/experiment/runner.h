@@ -19,9 +19,12 @@
 #include <cstdint>
 #include <stdexcept>
 #include <functional>
+#include <iterator>
 #include <string>
+#include <utility>
 #include <vector>
 
+#include "core/fields.h"
 #include "experiment/config.h"
 #include "experiment/crowd.h"
 #include "net/medium.h"
@@ -64,6 +67,39 @@ struct IntervalRow {
   std::uint64_t rejected_stale = 0;
   std::uint64_t rejected_malformed = 0;
   std::uint64_t rejected_min_tau = 0;
+};
+
+// IntervalRow's counters (all but tick) as series.csv names them, in its
+// column order (core/fields.h).
+inline constexpr core::U64Field<IntervalRow> kIntervalRowFields[] = {
+    {"cum_blocks", &IntervalRow::cum_blocks},
+    {"int_blocks", &IntervalRow::int_blocks},
+    {"cum_inaccuracies", &IntervalRow::cum_inaccuracies},
+    {"int_inaccuracies", &IntervalRow::int_inaccuracies},
+    {"int_sent", &IntervalRow::sent},
+    {"int_nothing_to_send", &IntervalRow::nothing_to_send},
+    {"int_delivered", &IntervalRow::delivered},
+    {"int_lost", &IntervalRow::lost_or_collided},
+    {"int_discarded_receive", &IntervalRow::discarded_receive},
+    {"int_integrated", &IntervalRow::integrated},
+    {"int_rejected_stale", &IntervalRow::rejected_stale},
+    {"int_rejected_malformed", &IntervalRow::rejected_malformed},
+    {"int_rejected_min_tau", &IntervalRow::rejected_min_tau},
+};
+static_assert(sizeof(std::int64_t) + std::size(kIntervalRowFields) * sizeof(std::uint64_t) == sizeof(IntervalRow),
+              "every IntervalRow counter is listed in kIntervalRowFields");
+
+// The robots' counters whose change over an interval is a series column:
+// (IntervalRow field, CommCounters field).
+inline constexpr std::pair<std::uint64_t IntervalRow::*, std::uint64_t robots::CommCounters::*>
+    kIntervalCommDeltas[] = {
+        {&IntervalRow::sent, &robots::CommCounters::sent},
+        {&IntervalRow::nothing_to_send, &robots::CommCounters::nothing_to_send},
+        {&IntervalRow::discarded_receive, &robots::CommCounters::discarded_receive},
+        {&IntervalRow::integrated, &robots::CommCounters::integrated},
+        {&IntervalRow::rejected_stale, &robots::CommCounters::rejected_stale},
+        {&IntervalRow::rejected_malformed, &robots::CommCounters::rejected_malformed},
+        {&IntervalRow::rejected_min_tau, &robots::CommCounters::rejected_min_tau},
 };
 
 struct RunResult {

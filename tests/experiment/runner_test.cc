@@ -2,12 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string>
 #include <string_view>
 #include <thread>
+#include <vector>
 
 #include "experiment/replicate.h"
 #include "experiment/scenario.h"
@@ -64,6 +67,45 @@ TEST(Runner, SeriesAddsUpToTheTotals) {
   EXPECT_LE(c.received, r.medium.delivered);
   EXPECT_GE(c.received + 128u * 64u, r.medium.delivered);
   EXPECT_DOUBLE_EQ(r.performance, static_cast<double>(r.blocks) / static_cast<double>(r.inaccuracies));
+}
+
+// Every counter reaches every file through its table (core/fields.h): a
+// counter added to a table cannot be missing from one of them.
+TEST(Runner, EveryCounterReachesTheFilesThroughItsTable) {
+  RunResult r = run_once(short_run("utility", 1200, 4));
+  std::uint64_t v = 1000;
+  for (const auto& f : robots::kCommCounterFields) f.of(r.comm) = v++;
+  for (const auto& f : net::kMediumCounterFields) f.of(r.medium) = v++;
+  Scenario s;
+  s.name = "c";
+  const auto json = nlohmann::ordered_json::parse(run_summary_json(s, RunSpec{}, r));
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : json.at("comm").items()) keys.push_back(key);
+  std::vector<std::string> names;
+  for (const auto& f : robots::kCommCounterFields) {
+    names.emplace_back(f.name);
+    EXPECT_EQ(json.at("comm").at(std::string(f.name)).get<std::uint64_t>(), f.of(r.comm)) << f.name;
+  }
+  EXPECT_EQ(keys, names);
+  for (const auto& f : net::kMediumCounterFields)
+    EXPECT_EQ(json.at("medium").at(std::string(f.name)).get<std::uint64_t>(), f.of(r.medium)) << f.name;
+  EXPECT_TRUE(json.at("medium").contains("lost_by_stage"));
+
+  const std::string series = series_csv(r);
+  std::string header = "tick";
+  for (const auto& f : kIntervalRowFields) header += "," + std::string(f.name);
+  EXPECT_EQ(series.substr(0, series.find('\n')), header);
+
+  const std::string runs = runs_csv({s}, {RunRecord{RunSpec{}, r, true}});
+  const std::string runs_header = runs.substr(0, runs.find('\n'));
+  for (const auto& f : robots::kCommCounterFields) {
+    const bool listed = runs_header.find("," + std::string(f.name) + ",") != std::string::npos;
+    EXPECT_EQ(listed, f.has(core::kInRunsCsv)) << f.name;
+  }
+  for (const auto& f : net::kMediumCounterFields) {
+    const bool listed = runs_header.find(",medium_" + std::string(f.name) + ",") != std::string::npos;
+    EXPECT_EQ(listed, f.has(core::kInRunsCsv)) << f.name;
+  }
 }
 
 TEST(Runner, CrwHasNoInaccuraciesAndPIsNaN) {
