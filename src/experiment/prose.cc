@@ -64,9 +64,14 @@ class Evaluator {
   [[noreturn]] void fail(const std::string& what) const { throw ProseError(where_ + ": " + what); }
 
  private:
+  struct Cond {
+    std::string key;
+    std::string value;
+    bool negate = false;  // KEY!=VALUE
+  };
   struct Ref {
     std::string file;
-    std::vector<std::pair<std::string, std::string>> select;
+    std::vector<Cond> select;
     std::string column;
   };
 
@@ -169,7 +174,9 @@ class Evaluator {
         what += "[...] is not KEY=VALUE";
         fail(what);
       }
-      r.select.emplace_back(trim(item.substr(0, eq)), trim(item.substr(eq + 1)));
+      const bool negate = eq > 0 && item[eq - 1] == '!';
+      r.select.push_back(Cond{std::string(trim(item.substr(0, negate ? eq - 1 : eq))),
+                              std::string(trim(item.substr(eq + 1))), negate});
       a = b + 1;
     }
     expect('.');
@@ -200,24 +207,31 @@ class Evaluator {
     const Table& t = table(r.file);
     const int col = t.column(r.column);
     if (col < 0) fail(r.file + " has no column '" + r.column + "'");
-    std::vector<std::pair<int, std::string>> keys;
-    for (const auto& [k, v] : r.select) {
-      const int c = t.column(k);
-      if (c < 0) fail(r.file + " has no column '" + k + "'");
-      keys.emplace_back(c, v);
+    struct Key {
+      int column;
+      std::string value;
+      bool negate;
+    };
+    std::vector<Key> keys;
+    for (const Cond& k : r.select) {
+      const int c = t.column(k.key);
+      if (c < 0) fail(r.file + " has no column '" + k.key + "'");
+      keys.push_back(Key{c, k.value, k.negate});
     }
     std::vector<double> out;
     for (const auto& row : t.rows) {
       bool match = true;
-      for (const auto& [c, v] : keys) {
+      for (const auto& [c, v, negate] : keys) {
         if (!match || static_cast<std::size_t>(c) >= row.size()) {
           match = false;
           break;
         }
         // A VALUE ending in '*' matches every value it begins ("set*").
         const bool prefix = !v.empty() && v.back() == '*';
-        match = prefix ? row[c].compare(0, v.size() - 1, v, 0, v.size() - 1) == 0 && row[c].size() >= v.size() - 1
-                       : row[c] == v;
+        const bool equal = prefix ? row[c].compare(0, v.size() - 1, v, 0, v.size() - 1) == 0 &&
+                                        row[c].size() >= v.size() - 1
+                                  : row[c] == v;
+        match = equal != negate;
       }
       if (!match) continue;
       if (static_cast<std::size_t>(col) >= row.size()) fail(r.file + ": a matching row has no '" + r.column + "'");
@@ -233,11 +247,11 @@ class Evaluator {
 
   static std::string describe(const Ref& r) {
     std::string d;
-    for (const auto& [k, v] : r.select) {
+    for (const Cond& k : r.select) {
       if (!d.empty()) d += ',';
-      d += k;
-      d += '=';
-      d += v;
+      d += k.key;
+      d += k.negate ? "!=" : "=";
+      d += k.value;
     }
     return d;
   }

@@ -17,6 +17,7 @@
 //                                Markdown file's folder; rows whose KEY
 //                                columns equal the VALUEs, a VALUE ending
 //                                in '*' matching every value it begins;
+//                                KEY!=VALUE for the rows it does not match;
 //                                exactly one row must match)
 //   min(REF) max(REF) sum(REF) mean(REF) count(REF)
 //                                over every matching row (at least one)

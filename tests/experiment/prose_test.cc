@@ -86,6 +86,8 @@ TEST_F(Prose, ArithmeticAggregatesAndFormats) {
   EXPECT_EQ(value("count(sub/summary.csv[base=../set*].I_mean)"), "2") << "a prefix";
   EXPECT_EQ(value("count(sub/summary.csv[point=p00*].I_mean)"), "3");
   EXPECT_EQ(value("mean(sub/summary.csv[base=../set1.ini].B_mean) ; .2"), "121.45");
+  EXPECT_EQ(value("sub/summary.csv[base!=../set1.ini].B_mean ; .0"), "516") << "a negation";
+  EXPECT_EQ(value("max(sub/summary.csv[base=../set*,point!=p001].B_mean)"), "76.1");
   EXPECT_EQ(value("sub/summary.csv[point=p001].I_mean ; ,.1"), "62,317.3");
   EXPECT_EQ(value("sub/summary.csv[point=p002].I_mean ; .1"), "0.0") << "no negative zero";
   EXPECT_EQ(value("0.125 ; %.1"), "12.5%");
@@ -97,6 +99,8 @@ TEST_F(Prose, ErrorsNameTheFileLineAndFault) {
   const std::string file = (dir_ / "findings.md").string() + ":2: ";
   EXPECT_THAT(error_of("\n<!--= sub/summary.csv[point=p009].B_mean -->1<!--/-->"),
               HasSubstr(file + "no row of sub/summary.csv matches [point=p009]"));
+  EXPECT_THAT(error_of("\n<!--= count(sub/summary.csv[point!=p00*].B_mean) -->1<!--/-->"),
+              HasSubstr(file + "no row of sub/summary.csv matches [point!=p00*]"));
   EXPECT_THAT(error_of("\n<!--= sub/summary.csv[base=../set1.ini].B_mean -->1<!--/-->"),
               HasSubstr(file + "2 rows of sub/summary.csv match"));
   EXPECT_THAT(error_of("\n<!--= sub/summary.csv[point=p000].Q -->1<!--/-->"), HasSubstr("has no column 'Q'"));
