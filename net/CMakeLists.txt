@@ -6,6 +6,7 @@ add_library(waggle_net
   channel_parser.cc
   ${waggle_stages}
   medium.cc
+  medium_delivery.cc
   trace.cc
 )
 target_include_directories(waggle_net PUBLIC ${CMAKE_SOURCE_DIR})

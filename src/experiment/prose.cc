@@ -1,3 +1,7 @@
+// Over 400 lines on purpose: the marker scanner and the small expression
+// language it evaluates are one feature with one header and one test file;
+// the Evaluator class is most of it.
+
 #include "experiment/prose.h"
 
 #include <cctype>

@@ -1,4 +1,5 @@
-// End-to-end: the `waggle` binary's exit codes, messages and outputs.
+// End-to-end: the `waggle` binary's exit codes, messages and outputs. Long:
+// each command's bad-input cases sit beside its good ones.
 
 #include <sys/stat.h>
 #include <sys/wait.h>

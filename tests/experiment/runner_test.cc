@@ -1,3 +1,7 @@
+// One run of the model: series and totals, golden hashes, readings, occlusion,
+// counters in the files. Long: one suite per concern, all over the same
+// short runs.
+
 #include "experiment/runner.h"
 
 #include <gtest/gtest.h>

@@ -1,3 +1,7 @@
+// Every channel stage and the parser, one section per stage. Long because
+// each stage's statistics are checked against closed forms; the sections
+// share the helpers at the top, so they stay one file.
+
 #include "net/channel.h"
 #include "net/stages/stage_kit.h"
 

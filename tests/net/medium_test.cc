@@ -1,3 +1,7 @@
+// The broadcast medium end to end: delivery timing, the spatial hash against
+// brute force, counters, collisions and occlusion in a crowd. Long: one
+// fixture, many cases.
+
 #include "net/medium.h"
 
 #include <gtest/gtest.h>

@@ -1,0 +1,271 @@
+// The medium's delivery path: a broadcast's links through the channel into
+// batches by arrival time, collisions, and the delivery events that fill
+// the inboxes (net/medium.h describes the costs).
+
+#include <algorithm>
+#include <bit>
+#include <string_view>
+
+#include "net/medium.h"
+#include "net/medium_internal.h"
+#include "net/trace.h"
+
+namespace waggle::net {
+
+std::uint32_t Medium::recent_batch(std::int64_t arrival_ns) const {
+  for (auto it = recent_batches_.rbegin(); it != recent_batches_.rend(); ++it) {
+    if (it->first == arrival_ns) return it->second;
+  }
+  return kNone;
+}
+
+std::uint32_t Medium::open_batch(std::int64_t arrival_ns, const Item* first) {
+  std::uint32_t b;
+  if (!free_batches_.empty()) {
+    b = free_batches_.back();
+    free_batches_.pop_back();
+  } else {
+    b = static_cast<std::uint32_t>(batches_.size());
+    batches_.emplace_back();
+    if (filled_.size() * 64 < batches_.size()) filled_.push_back(0);
+  }
+  if (recent_batches_.size() == kRecentBatches) recent_batches_.erase(recent_batches_.begin());
+  recent_batches_.emplace_back(arrival_ns, b);
+  if (first != nullptr) {
+    sim_.schedule_at(core::Time::ns(arrival_ns), core::EventClass::kDelivery,
+                     [this, b, it = *first] { deliver_first(b, it); });
+  } else {
+    sim_.schedule_at(core::Time::ns(arrival_ns), core::EventClass::kDelivery,
+                     [this, b] { deliver(b); });
+  }
+  return b;
+}
+
+void Medium::add_item(std::int64_t arrival_ns, const Item& item, core::Time airtime) {
+  std::uint32_t b = recent_batch(arrival_ns);
+  if (b == kNone) {
+    if (airtime <= core::Time{}) {
+      open_batch(arrival_ns, &item);  // the event carries the frame
+      return;
+    }
+    // A colliding frame may be killed after it is queued, so it lives in the
+    // batch where collide_at can reach it.
+    b = open_batch(arrival_ns, nullptr);
+  } else if (!is_filled(b)) {
+    batches_[b].carried = true;  // opened with a frame in its event (others fill at once)
+  }
+  mark_filled(b);
+  std::vector<Item>& items = batches_[b].items;
+  const auto index = static_cast<std::uint32_t>(items.size());
+  items.push_back(item);
+  if (airtime > core::Time{}) {
+    const std::int64_t start = std::max(item.sent_ns, arrival_ns - airtime.count_ns());
+    collide_at(item.receiver, start, arrival_ns, b, index);
+  }
+}
+
+void Medium::collide_at(NodeId receiver, std::int64_t start_ns, std::int64_t end_ns,
+                        std::uint32_t batch, std::uint32_t item) {
+  std::vector<Airborne>& air = airborne_[receiver];
+  const std::int64_t now = sim_.now().count_ns();
+  // Frames that ended by now cannot overlap a frame starting at or after now.
+  std::erase_if(air, [now](const Airborne& a) { return a.end_ns <= now; });
+  bool hit = false;
+  auto kill = [this](std::uint32_t b, std::uint32_t i, std::int64_t arrival_ns) {
+    Item& it = batches_[b].items[i];
+    it.alive = false;
+    ++counters_.collided;
+    if (trace_)
+      trace_row(it.sent_ns, it.sender, it.receiver, "collided", "collide", arrival_ns - it.sent_ns);
+  };
+  for (Airborne& a : air) {
+    if (a.start_ns < end_ns && start_ns < a.end_ns) {
+      hit = true;
+      if (a.batch != kNone) {
+        kill(a.batch, a.item, a.end_ns);
+        a.batch = kNone;
+      }
+    }
+  }
+  if (hit) {
+    kill(batch, item, end_ns);
+    air.push_back(Airborne{start_ns, end_ns, kNone, 0});
+  } else {
+    air.push_back(Airborne{start_ns, end_ns, batch, item});
+  }
+}
+
+SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
+  const core::Time now = sim_.now();
+  const std::int64_t slot_index = now.whole_ticks(slot_);
+  if (port.last_send_slot_ == slot_index) {
+    ++counters_.refused_same_slot;
+    return SendStatus::kRefusedSameSlot;
+  }
+  port.last_send_slot_ = slot_index;
+  ++counters_.sent;
+  const std::int64_t now_ns = now.count_ns();
+  if (pcap_) pcap_->write(now_ns, frame);
+
+  const NodeId s = port.id();
+  const Pos p = pos_[s];
+  std::uint64_t offered = 0;
+  if (channel_->deterministic()) {
+    // Every link shorter than the reach delivers the frame unchanged after a
+    // fixed latency: one batch, no channel calls.
+    const std::int64_t arrival = arrival_after(now_ns, channel_->constant_latency().count_ns());
+    // Receivers are gathered without branches (whether a candidate is in
+    // range is a coin flip to the branch predictor), then appended in bulk.
+    NodeId* out = candidates_.data();
+    std::size_t k = 0;
+    grid_->for_near(p.x, p.y, [&](NodeId r) {
+      const double dx = pos_[r].x - p.x;
+      const double dy = pos_[r].y - p.y;
+      out[k] = r;
+      k += static_cast<std::size_t>((dx * dx + dy * dy < reach_sq_m2_) & (r != s));
+    });
+    offered = k;
+    if (k > 0) {
+      // 4 bytes per link, the frame once per broadcast: at tens of neighbours
+      // the batch stays in cache.
+      // (Every batch here was opened without a frame in its event: a
+      // deterministic channel never queues one, so none is carried.)
+      std::uint32_t b = recent_batch(arrival);
+      if (b == kNone) b = open_batch(arrival, nullptr);
+      mark_filled(b);
+      Batch& batch = batches_[b];
+      Cast& c = batch.casts.emplace_back();
+      c.bytes = frame;
+      c.sender = s;
+      c.first = static_cast<std::uint32_t>(batch.receivers.size());
+      c.count = static_cast<std::uint32_t>(k);
+      c.sent_ns = now_ns;
+      batch.receivers.insert(batch.receivers.end(), out, out + k);
+    }
+  } else {
+    const core::Time airtime = channel_->collide_airtime();
+    std::uint32_t shared = kNone;
+    grid_->for_near(p.x, p.y, [&](NodeId r) {
+      if (r == s) return;
+      const double dx = pos_[r].x - p.x;
+      const double dy = pos_[r].y - p.y;
+      const double d2 = dx * dx + dy * dy;
+      if (!(d2 < reach_sq_m2_)) return;
+      ++offered;
+      Verdict v;
+      v.bytes = frame;
+      channel_->evaluate(LinkInput{s, r, d2, now, &layout_}, v);
+      if (!v.delivered) {
+        ++lost_by_stage_[v.cause];
+        ++counters_.lost;
+        if (trace_) trace_row(now_ns, s, r, "lost", channel_->stage(v.cause).name(), -1);
+        return;
+      }
+      // Uncorrupted copies share the broadcast's frame.
+      std::uint32_t h;
+      if (v.corrupted) {
+        h = new_frame(v.bytes);
+      } else {
+        if (shared == kNone) shared = new_frame(frame);
+        h = shared;
+      }
+      ++frame_refs_[h];
+      Item it{h, true, static_cast<std::uint8_t>(v.corrupted ? kItemCorrupted : 0), r, s, now_ns};
+      const std::int64_t arrival = arrival_after(now_ns, v.latency.count_ns());
+      add_item(arrival, it, v.airtime > core::Time{} ? v.airtime : airtime);
+      if (v.duplicated) {
+        ++counters_.duplicated;
+        it.flags |= kItemDuplicate;
+        ++frame_refs_[h];
+        add_item(arrival_after(arrival, v.duplicate_extra.count_ns()), it,
+                 v.airtime > core::Time{} ? v.airtime : airtime);
+      }
+    });
+  }
+  counters_.offered += offered;
+  counters_.out_of_range += (ports_.size() - 1) - offered;
+  return SendStatus::kSent;
+}
+
+void Medium::deliver(std::uint32_t b) {
+  Batch& batch = batches_[b];
+  const core::Time arrived = sim_.now();
+  const std::int64_t arrival_ns = arrived.count_ns();
+  for (const Cast& c : batch.casts) {
+    const NodeId* r = batch.receivers.data() + c.first;
+    for (std::uint32_t i = 0; i < c.count; ++i) {
+      Received& in = ports_[r[i]]->inbox_.emplace_back();
+      in.bytes = c.bytes;
+      in.arrived = arrived;
+    }
+    counters_.delivered += c.count;
+    if (trace_) {
+      for (std::uint32_t i = 0; i < c.count; ++i) {
+        trace_row(c.sent_ns, c.sender, r[i], "delivered", "", arrival_ns - c.sent_ns);
+      }
+    }
+  }
+  for (const Item& it : batch.items) deliver_item(it, arrival_ns);
+  release(b);
+}
+
+void Medium::deliver_first(std::uint32_t b, const Item& first) {
+  const std::int64_t arrival_ns = sim_.now().count_ns();
+  deliver_item(first, arrival_ns);
+  if (is_filled(b)) {
+    for (const Item& it : batches_[b].items) deliver_item(it, arrival_ns);
+  }
+  release(b);
+}
+
+std::uint32_t Medium::new_frame(const Frame& f) {
+  std::uint32_t h;
+  if (!free_frames_.empty()) {
+    h = free_frames_.back();
+    free_frames_.pop_back();
+    frames_[h] = f;
+  } else {
+    h = static_cast<std::uint32_t>(frames_.size());
+    frames_.push_back(f);
+    frame_refs_.push_back(0);
+  }
+  return h;
+}
+
+void Medium::deliver_item(const Item& it, std::int64_t arrival_ns) {
+  if (!it.alive) {  // collided
+    release_frame(it.frame);
+    return;
+  }
+  Received& in = ports_[it.receiver]->inbox_.emplace_back();
+  in.bytes = frames_[it.frame];
+  release_frame(it.frame);
+  in.arrived = core::Time::ns(arrival_ns);
+  ++counters_.delivered;
+  if ((it.flags & kItemCorrupted) != 0) ++counters_.corrupted;
+  if (trace_) {
+    static constexpr std::string_view kCause[] = {"", "corrupt", "duplicate", "corrupt+duplicate"};
+    trace_row(it.sent_ns, it.sender, it.receiver, "delivered", kCause[it.flags & 3],
+              arrival_ns - it.sent_ns);
+  }
+}
+
+void Medium::release(std::uint32_t b) {
+  if (is_filled(b)) {
+    Batch& batch = batches_[b];
+    batch.casts.clear();
+    batch.receivers.clear();
+    batch.items.clear();
+    batch.carried = false;
+    filled_[b / 64] &= ~(std::uint64_t{1} << (b % 64));
+  }
+  std::erase_if(recent_batches_, [b](const auto& e) { return e.second == b; });
+  free_batches_.push_back(b);
+}
+
+void Medium::trace_row(std::int64_t sent_ns, NodeId sender, NodeId receiver,
+                       std::string_view verdict, std::string_view cause, std::int64_t latency_ns) {
+  trace_->row(sent_ns, sender, receiver, verdict, cause, latency_ns);
+}
+
+}  // namespace waggle::net
