@@ -37,40 +37,11 @@ void probability(const char* field, double v) {
 }  // namespace
 
 void ModelConfig::validate() const {
-  const world::ArenaParams& a = arena;
-  positive("arena.width", a.width_m);
-  positive("arena.height", a.height_m);
-  positive("arena.cell", a.cell_m);
-  const double cols = std::ceil(a.width_m / a.cell_m - 1e-9);
-  const double rows = std::ceil(a.height_m / a.cell_m - 1e-9);
-  if (cols > 256 || rows > 256) {
-    fail("arena", "grid of " + str(cols) + " x " + str(rows) +
-                      " cells exceeds 256 cells a side (packet coordinates are one byte each)");
-  }
+  if (const core::ParamCheck e = arena.validate()) fail("arena." + e->field, e->message);
   if (robots::find_controller(comm.controller) == nullptr) {
     fail("comm.controller", "'" + comm.controller + "' is not one of: " + robots::controller_names());
   }
-  positive("arena.nest_width", a.nest_width_m);
-  positive("arena.nest_height", a.nest_height_m);
-  if (a.nest_center_x_m - a.nest_width_m / 2 < 0 || a.nest_center_x_m + a.nest_width_m / 2 > a.width_m ||
-      a.nest_center_y_m - a.nest_height_m / 2 < 0 || a.nest_center_y_m + a.nest_height_m / 2 > a.height_m) {
-    fail("arena.nest", "the nest rectangle must lie inside the arena");
-  }
-  const world::DistributionEntry* distribution = world::find_distribution(a.distribution);
-  if (distribution == nullptr) {
-    fail("arena.distribution", "'" + a.distribution + "' is not one of: " + world::distribution_names());
-  }
-  if (distribution->uses_source) {
-    if (!(a.source_x0_m < a.source_x1_m) || !(a.source_y0_m < a.source_y1_m)) {
-      fail("arena.source", "source rectangle is empty (need x0 < x1 and y0 < y1)");
-    }
-    if (a.source_x0_m < 0 || a.source_x1_m > a.width_m || a.source_y0_m < 0 || a.source_y1_m > a.height_m) {
-      fail("arena.source", "source rectangle must lie inside the arena");
-    }
-  }
-  if (a.blocks < 1 || a.blocks > 255) fail("arena.blocks", "must be in 1..255 (block ids are one byte), got " + str(a.blocks));
-  if (a.powerlaw_clusters < 1) fail("arena.powerlaw_clusters", "must be >= 1");
-  positive("arena.powerlaw_exponent", a.powerlaw_exponent);
+  const world::ArenaParams& a = arena;
 
   const RobotConfig& r = robots;
   if (r.count < 1 || r.count > 100'000) fail("robots.count", "must be in 1..100000, got " + str(r.count));

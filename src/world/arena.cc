@@ -4,23 +4,64 @@
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "world/distribution.h"
 
 namespace waggle::world {
 
+core::ParamCheck ArenaParams::validate() const {
+  using core::param_error;
+  using core::param_text;
+  for (const auto& [field, v] : {std::pair{"width", width_m}, {"height", height_m}, {"cell", cell_m}}) {
+    if (auto e = core::check_positive(field, v)) return e;
+  }
+  const double cols = std::ceil(width_m / cell_m - 1e-9);
+  const double rows = std::ceil(height_m / cell_m - 1e-9);
+  if (cols > 256 || rows > 256) {
+    return param_error("cell", "grid of " + param_text(cols) + " x " + param_text(rows) +
+                                   " cells exceeds 256 cells a side (packet coordinates are one byte each)");
+  }
+  if (auto e = core::check_positive("nest_width", nest_width_m)) return e;
+  if (auto e = core::check_positive("nest_height", nest_height_m)) return e;
+  if (nest_center_x_m - nest_width_m / 2 < 0 || nest_center_x_m + nest_width_m / 2 > width_m ||
+      nest_center_y_m - nest_height_m / 2 < 0 || nest_center_y_m + nest_height_m / 2 > height_m) {
+    return param_error("nest", "the nest rectangle must lie inside the arena");
+  }
+  const DistributionEntry* d = find_distribution(distribution);
+  if (d == nullptr) return param_error("distribution", "'" + distribution + "' is not one of: " + distribution_names());
+  if (d->uses_source) {
+    if (!(source_x0_m < source_x1_m) || !(source_y0_m < source_y1_m)) {
+      return param_error("source", "source rectangle is empty (need x0 < x1 and y0 < y1)");
+    }
+    if (source_x0_m < 0 || source_x1_m > width_m || source_y0_m < 0 || source_y1_m > height_m) {
+      return param_error("source", "source rectangle must lie inside the arena");
+    }
+  }
+  if (blocks < 1 || blocks > kMaxBlocks) {
+    return param_error("blocks", "must be in 1..255 (block ids are one byte), got " + param_text(blocks));
+  }
+  if (powerlaw_clusters < 1) return param_error("powerlaw_clusters", "must be >= 1");
+  return core::check_positive("powerlaw_exponent", powerlaw_exponent);
+}
+
+namespace {
+
+const ArenaParams& checked(const ArenaParams& p) {
+  if (const core::ParamCheck e = p.validate()) throw std::invalid_argument("arena." + e->field + ": " + e->message);
+  return p;
+}
+
+}  // namespace
+
 Arena::Arena(const ArenaParams& params, std::uint64_t run_seed)
-    : params_(params),
+    : params_(checked(params)),
       grid_(params.width_m, params.height_m, params.cell_m),
       nest_x0_(params.nest_center_x_m - 0.5 * params.nest_width_m),
       nest_x1_(params.nest_center_x_m + 0.5 * params.nest_width_m),
       nest_y0_(params.nest_center_y_m - 0.5 * params.nest_height_m),
       nest_y1_(params.nest_center_y_m + 0.5 * params.nest_height_m),
       respawn_rng_(run_seed, "world.respawn") {
-  if (params.blocks < 1 || params.blocks > kMaxBlocks) {
-    throw std::invalid_argument("arena: blocks must be in 1..255 (block ids are one byte), got " +
-                                std::to_string(params.blocks));
-  }
   cells_.assign(static_cast<std::size_t>(grid_.cells()), 0);
   block_cell_.assign(static_cast<std::size_t>(params.blocks) + 1, -1);
   core::Rng placement(run_seed, "world.placement");
@@ -35,11 +76,7 @@ Arena::Arena(const ArenaParams& params, std::uint64_t run_seed)
 }
 
 void Arena::build_candidates(core::Rng& rng) {
-  const DistributionEntry* d = find_distribution(params_.distribution);
-  if (d == nullptr) {
-    throw std::invalid_argument("arena: unknown block distribution '" + params_.distribution +
-                                "' (known: " + distribution_names() + ")");
-  }
+  const DistributionEntry* d = find_distribution(params_.distribution);  // validate() found it
   d->candidates(*this, rng, candidates_);
 }
 

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "core/param_check.h"
 #include "core/rng.h"
 #include "world/grid.h"
 
@@ -44,6 +45,11 @@ struct ArenaParams {
   // powerlaw: number of clusters and exponent of their size law.
   int powerlaw_clusters = 8;
   double powerlaw_exponent = 2.0;
+
+  // The first field out of range, named as the scenario's [arena] section
+  // names it ("width", "nest", "source", ...), or nothing. The Arena's
+  // constructor refuses what this refuses (std::invalid_argument).
+  core::ParamCheck validate() const;
 };
 
 using BlockId = std::uint8_t;
