@@ -5,6 +5,12 @@
 
 namespace waggle::robots {
 
+core::ParamCheck CommSettings::validate() const {
+  if (auto e = core::check_probability("beta_send", beta_send)) return e;
+  if (auto e = core::check_probability("beta_receive", beta_receive)) return e;
+  return core::check_probability("min_tau", min_tau);
+}
+
 CommCounters& CommCounters::operator+=(const CommCounters& o) {
   for (const auto& f : kCommCounterFields) f.of(*this) += f.of(o);
   return *this;

@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "core/fields.h"
+#include "core/param_check.h"
 #include "core/rng.h"
 #include "net/radio_port.h"
 #include "robots/belief_grid.h"
@@ -51,18 +52,33 @@ enum class AcceptTau : std::uint8_t { kReceived, kReset };
 // kHasBlock, block claims only (FORDYCA's receive path).
 enum class AcceptStates : std::uint8_t { kAny, kHasBlock };
 
-struct CommParams {
-  double beta_send = 0.9;
-  double beta_receive = 0.9;
+// The scenario's [comm] settings the policy reads, with the model's
+// defaults; the scenario composes them (experiment::CommConfig adds the
+// controller's name) and validate() is their one check.
+struct CommSettings {
+  double beta_send = 0.9;     // probability of sending in a tick
+  double beta_receive = 0.9;  // probability of reading a received frame
+  // tau given to an accepted cell: the packet's, or 1.0 (FORDYCA).
   AcceptTau accept_tau = AcceptTau::kReceived;
-  double min_tau = 0.0;
+  double min_tau = 0.0;  // packets with tau below this are rejected (FORDYCA used 0.1)
   // Compare tau_s with the receiver's tau at the packet's resolution
   // (byte_s <= round(tau_own * 255)) instead of exactly (see the accept rule).
   bool stale_quantized = false;
-  // Byte 5's encoding (TauEncoding): what describe() writes and how
-  // accept() reads it.
+  // Byte 5's encoding (TauEncoding): round(255 tau), floor(255 tau), or
+  // FORDYCA's uint8(10 tau) read back as byte / 10 (robots/message.h); what
+  // describe() writes and how accept() reads it.
   TauEncoding tau_encoding = TauEncoding::kRound;
+  // any: integrate packets of every state; has_block: block claims only
+  // (FORDYCA's receive path).
   AcceptStates accept_states = AcceptStates::kAny;
+
+  // The first field out of range (its [comm] key), or nothing.
+  core::ParamCheck validate() const;
+};
+
+// What a policy is built with: its settings and where the nest is (the
+// arena's, for the utility's distance term).
+struct CommParams : CommSettings {
   double nest_x_m = 2.4;
   double nest_y_m = 6.0;
 };

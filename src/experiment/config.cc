@@ -67,9 +67,7 @@ void ModelConfig::validate() const {
   probability("memory.rho", memory.rho);
   if (!(memory.forget_below >= 0.0 && memory.forget_below < 1.0)) fail("memory.forget_below", "must be in [0, 1)");
 
-  probability("comm.beta_send", comm.beta_send);
-  probability("comm.beta_receive", comm.beta_receive);
-  probability("comm.min_tau", comm.min_tau);
+  if (const core::ParamCheck e = comm.validate()) fail("comm." + e->field, e->message);
 
   if (channel.spec.empty()) fail("channel.spec", "must not be empty (use \"ideal\")");
   positive("channel.range", channel.range_m);

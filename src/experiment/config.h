@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <string>
 
+#include "robots/comm_policy.h"
 #include "robots/forager.h"
 #include "robots/message.h"
 #include "world/arena.h"
@@ -63,22 +64,11 @@ struct InaccuracyConfig {
   InaccuracyCount count = InaccuracyCount::kPerTick;
 };
 
-struct CommConfig {
+// The [comm] section: the policy's own settings (robots/comm_policy.h,
+// which validates them) and the controller that uses them.
+struct CommConfig : robots::CommSettings {
   // A name in the controller registry (robots/controllers/list.h).
   std::string controller = "utility";
-  double beta_send = 0.9;
-  double beta_receive = 0.9;
-  AcceptTau accept_tau = AcceptTau::kReceived;
-  double min_tau = 0.0;  // packets with tau below this are rejected (FORDYCA used 0.1)
-  // Stale test at the packet's resolution: reject when round(255 tau_sent) <=
-  // round(255 tau_own), instead of tau_sent <= tau_own exactly (MODEL.md).
-  bool stale_quantized = false;
-  // Byte 5 of the packet: round(255 tau), floor(255 tau), or FORDYCA's
-  // uint8(10 tau) read back as byte / 10 (robots/message.h).
-  TauEncoding tau_encoding = TauEncoding::kRound;
-  // any: integrate packets of every state; has_block: block claims only
-  // (FORDYCA's receive path).
-  AcceptStates accept_states = AcceptStates::kAny;
 };
 
 // Whether robot bodies block links, whatever the channel model.

@@ -42,13 +42,7 @@ robots::ForagerParams forager_params(const ModelConfig& c) {
 
 robots::CommParams comm_params(const ModelConfig& c) {
   robots::CommParams p;
-  p.beta_send = c.comm.beta_send;
-  p.beta_receive = c.comm.beta_receive;
-  p.accept_tau = c.comm.accept_tau;
-  p.min_tau = c.comm.min_tau;
-  p.stale_quantized = c.comm.stale_quantized;
-  p.tau_encoding = c.comm.tau_encoding;
-  p.accept_states = c.comm.accept_states;
+  static_cast<robots::CommSettings&>(p) = c.comm;
   p.nest_x_m = c.arena.nest_center_x_m;
   p.nest_y_m = c.arena.nest_center_y_m;
   return p;
