@@ -7,7 +7,7 @@
 namespace waggle::world {
 
 Swarm::Swarm(int count, double radius_m, double width_m, double height_m, double bucket_m)
-    : radius_m_(radius_m), width_m_(width_m), height_m_(height_m), bucket_m_(bucket_m), inv_bucket_m_(1.0 / bucket_m) {
+    : radius_m_(radius_m), width_m_(width_m), height_m_(height_m), inv_bucket_m_(1.0 / bucket_m) {
   if (!(radius_m > 0) || !(width_m > 0) || !(height_m > 0) || !(bucket_m >= 2 * radius_m) || count < 0) {
     throw std::invalid_argument("swarm: radius, arena and bucket sizes must be positive, bucket >= diameter");
   }

@@ -64,7 +64,7 @@ class Swarm {
   void link(int i, int b);
   void unlink(int i);
 
-  double radius_m_, width_m_, height_m_, bucket_m_, inv_bucket_m_;
+  double radius_m_, width_m_, height_m_, inv_bucket_m_;
   int bw_, bh_;
   std::vector<double> x_, y_, heading_;
   std::vector<int> head_, next_, prev_, bucket_;
