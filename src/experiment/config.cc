@@ -1,10 +1,10 @@
 #include "experiment/config.h"
 
 #include <cmath>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
+#include "core/param_check.h"
 #include "net/channel.h"
 #include "robots/controller.h"
 #include "world/distribution.h"
@@ -17,22 +17,14 @@ namespace {
   throw std::invalid_argument(field + ": " + why);
 }
 
-template <class T>
-std::string str(T v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
+// The modules' checks (core/param_check.h), for the fields the scenario
+// itself owns.
+void require(const core::ParamCheck& e) {
+  if (e) fail(e->field, e->message);
 }
-
-void positive(const char* field, double v) {
-  if (!(v > 0.0) || !std::isfinite(v)) fail(field, "must be a positive number, got " + str(v));
-}
-void non_negative(const char* field, double v) {
-  if (!(v >= 0.0) || !std::isfinite(v)) fail(field, "must be >= 0, got " + str(v));
-}
-void probability(const char* field, double v) {
-  if (!(v >= 0.0 && v <= 1.0)) fail(field, "must be a probability in [0, 1], got " + str(v));
-}
+void positive(const char* field, double v) { require(core::check_positive(field, v)); }
+void non_negative(const char* field, double v) { require(core::check_non_negative(field, v)); }
+void probability(const char* field, double v) { require(core::check_probability(field, v)); }
 
 }  // namespace
 
@@ -44,7 +36,7 @@ void ModelConfig::validate() const {
   const world::ArenaParams& a = arena;
 
   const RobotConfig& r = robots;
-  if (r.count < 1 || r.count > 100'000) fail("robots.count", "must be in 1..100000, got " + str(r.count));
+  if (r.count < 1 || r.count > 100'000) fail("robots.count", "must be in 1..100000, got " + core::param_text(r.count));
   positive("robots.radius", r.radius_m);
   positive("robots.max_speed", r.max_speed_mps);
   positive("robots.explore_speed", r.explore_speed_mps);
@@ -53,7 +45,7 @@ void ModelConfig::validate() const {
   if (r.heading_noise_deg > 180) fail("robots.heading_noise", "must be at most 180 degrees");
   non_negative("robots.sense", r.sense_m);
   if (r.los_cells < 1 || r.los_cells % 2 == 0 || r.los_cells > 51) {
-    fail("robots.los_cells", "must be an odd number in 1..51, got " + str(r.los_cells));
+    fail("robots.los_cells", "must be an odd number in 1..51, got " + core::param_text(r.los_cells));
   }
   if (!(r.start_x0_m < r.start_x1_m) || !(r.start_y0_m < r.start_y1_m)) {
     fail("robots.start", "start region is empty (need x0 < x1 and y0 < y1)");
