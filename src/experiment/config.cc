@@ -1,13 +1,11 @@
 #include "experiment/config.h"
 
-#include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include "core/param_check.h"
 #include "net/channel.h"
 #include "robots/controller.h"
-#include "world/distribution.h"
 
 namespace waggle::experiment {
 

@@ -211,21 +211,18 @@ class Evaluator {
     const Table& t = table(r.file);
     const int col = t.column(r.column);
     if (col < 0) fail(r.file + " has no column '" + r.column + "'");
-    struct Key {
-      int column;
-      std::string value;
-      bool negate;
-    };
-    std::vector<Key> keys;
+    std::vector<int> columns;  // of r.select's keys
     for (const Cond& k : r.select) {
       const int c = t.column(k.key);
       if (c < 0) fail(r.file + " has no column '" + k.key + "'");
-      keys.push_back(Key{c, k.value, k.negate});
+      columns.push_back(c);
     }
     std::vector<double> out;
     for (const auto& row : t.rows) {
       bool match = true;
-      for (const auto& [c, v, negate] : keys) {
+      for (std::size_t k = 0; k < columns.size(); ++k) {
+        const int c = columns[k];
+        const std::string& v = r.select[k].value;
         if (!match || static_cast<std::size_t>(c) >= row.size()) {
           match = false;
           break;
@@ -235,7 +232,7 @@ class Evaluator {
         const bool equal = prefix ? row[c].compare(0, v.size() - 1, v, 0, v.size() - 1) == 0 &&
                                         row[c].size() >= v.size() - 1
                                   : row[c] == v;
-        match = equal != negate;
+        match = equal != r.select[k].negate;
       }
       if (!match) continue;
       if (static_cast<std::size_t>(col) >= row.size()) fail(r.file + ": a matching row has no '" + r.column + "'");
