@@ -22,17 +22,39 @@ int manipulation_penalty(PenaltyKind kind, int constant_ticks, std::int64_t tick
   return 0;
 }
 
+core::ParamCheck ForagerSettings::validate() const {
+  if (auto e = core::check_positive("max_speed", max_speed_mps)) return e;
+  if (auto e = core::check_positive("explore_speed", explore_speed_mps)) return e;
+  if (explore_speed_mps > max_speed_mps) return core::param_error("explore_speed", "must not exceed max_speed");
+  if (auto e = core::check_non_negative("heading_noise", heading_noise_deg)) return e;
+  if (heading_noise_deg > 180) return core::param_error("heading_noise", "must be at most 180 degrees");
+  if (auto e = core::check_non_negative("sense", sense_m)) return e;
+  if (los_cells < 1 || los_cells % 2 == 0 || los_cells > 51) {
+    return core::param_error("los_cells", "must be an odd number in 1..51, got " + core::param_text(los_cells));
+  }
+  if (penalty_constant_ticks < 0) return core::param_error("penalty", "constant penalty must be >= 0 ticks");
+  if (nest_drop_ticks < 0) return core::param_error("nest_drop_ticks", "must be >= 0");
+  return std::nullopt;
+}
+
+core::ParamCheck MemorySettings::validate() const {
+  if (auto e = core::check_probability("rho", rho)) return e;
+  if (!(forget_below >= 0.0 && forget_below < 1.0)) return core::param_error("forget_below", "must be in [0, 1)");
+  return std::nullopt;
+}
+
 Forager::Forager(int id, const ForagerParams& params, const ForagerContext& ctx, std::uint64_t run_seed,
                  net::RadioPort* port)
     : id_(id),
       params_(params),
+      heading_noise_rad_(params.heading_noise_deg * std::numbers::pi / 180.0),
       ctx_(ctx),
       port_(params.controller->talks() ? port : nullptr),
       motion_rng_(run_seed, "robot.motion", static_cast<std::uint64_t>(id)),
       comm_rng_(run_seed, "robot.comm", static_cast<std::uint64_t>(id)),
       slide_side_((id & 1) != 0 ? -1 : 1) {
   if (params.controller->remembers()) {
-    belief_ = std::make_unique<BeliefGrid>(ctx.arena->grid(), *ctx.decay, ctx.empty_tau);
+    belief_ = std::make_unique<BeliefGrid>(ctx.arena->grid(), *ctx.decay, params.memory.empty_tau);
   }
 }
 
@@ -53,8 +75,8 @@ void Forager::perceive() {
   const int y0 = std::max(0, me.y - half), y1 = std::min(g.height() - 1, me.y + half);
   if (belief_) {
     // Options are branched on here, once a tick, not per cell.
-    if (params_.deposit == Deposit::kAfterDecay) belief_->decay();
-    if (params_.inaccuracy == InaccuracyCount::kOnEntry) {
+    if (params_.memory.deposit == Deposit::kAfterDecay) belief_->decay();
+    if (params_.inaccuracy.count == InaccuracyCount::kOnEntry) {
       observe_los<true>(x0, x1, y0, y1);
       los_x0_ = x0;
       los_x1_ = x1;
@@ -63,7 +85,7 @@ void Forager::perceive() {
     } else {
       observe_los<false>(x0, x1, y0, y1);
     }
-    if (params_.deposit == Deposit::kBeforeDecay) belief_->decay();
+    if (params_.memory.deposit == Deposit::kBeforeDecay) belief_->decay();
   } else {
     crw_seen_ = -1;
     double best = 1e300;
@@ -193,7 +215,7 @@ void Forager::move_along_heading(double speed_mps) {
       vx += 2.0 * ax / an;
       vy += 2.0 * ay / an;
     }
-    h = std::atan2(vy, vx) + motion_rng_.uniform(-params_.heading_noise_rad, params_.heading_noise_rad);
+    h = std::atan2(vy, vx) + motion_rng_.uniform(-heading_noise_rad_, heading_noise_rad_);
     if (speed_mps > params_.explore_speed_mps) speed_mps = params_.explore_speed_mps;
   }
   const double step = speed_mps * params_.tick_s;
@@ -211,7 +233,7 @@ void Forager::move_along_heading(double speed_mps) {
 
 void Forager::wander(double speed_mps) {
   world::Swarm& sw = *ctx_.swarm;
-  sw.set_heading(id_, sw.heading(id_) + motion_rng_.uniform(-params_.heading_noise_rad, params_.heading_noise_rad));
+  sw.set_heading(id_, sw.heading(id_) + motion_rng_.uniform(-heading_noise_rad_, heading_noise_rad_));
   move_along_heading(speed_mps);
 }
 

@@ -62,6 +62,7 @@
 #include <memory>
 #include <optional>
 
+#include "core/param_check.h"
 #include "core/rng.h"
 #include "net/radio_port.h"
 #include "robots/belief_grid.h"
@@ -79,23 +80,48 @@ enum class TargetExclusion { kNone, kBlockWidth };
 enum class Deposit { kBeforeDecay, kAfterDecay };
 enum class CarryAvoidance { kBlend, kSlide };
 
-struct ForagerParams {
+// The [robots] keys a forager reads, with the model's defaults (the scenario
+// adds the swarm's size, body radius and start region). validate() is their
+// one check; fields are named as in the [robots] section.
+struct ForagerSettings {
+  double max_speed_mps = 0.1;        // carrying, and steering to a block
+  double explore_speed_mps = 0.063;  // the exploring random walk
+  double heading_noise_deg = 5.0;    // bound of the per-tick heading change while exploring
+  double sense_m = 0.1;              // obstacle sensing beyond the body
+  int los_cells = 5;                 // line of sight: los_cells x los_cells centred on the robot's cell
+  PenaltyKind penalty = PenaltyKind::kSine;
+  int penalty_constant_ticks = 50;   // used when penalty == kConstant
+  int nest_drop_ticks = 25;          // ticks moved inside the nest before the drop
+  TargetExclusion target_exclusion = TargetExclusion::kNone;
+  CarryAvoidance carry_avoidance = CarryAvoidance::kBlend;
+
+  core::ParamCheck validate() const;
+};
+
+// The [memory] section: the belief grid's decay and forgetting (DecayTable),
+// the pheromone of an observed empty cell, and when a tick deposits.
+struct MemorySettings {
+  double rho = 0.001;          // tau <- (1 - rho) tau per tick
+  double forget_below = 1e-4;  // 0 < tau < forget_below reverts to Unknown (0: never)
+  EmptyTau empty_tau = EmptyTau::kZero;
+  Deposit deposit = Deposit::kBeforeDecay;
+
+  core::ParamCheck validate() const;
+};
+
+// The [inaccuracy] section.
+struct InaccuracySettings {
+  InaccuracyCount count = InaccuracyCount::kPerTick;
+};
+
+// What a forager is built with: its settings and what the run adds.
+struct ForagerParams : ForagerSettings {
   // REQUIRES: non-null, outliving the forager (see controller_named()).
   const Controller* controller = nullptr;
   double tick_s = 0.2;
-  double max_speed_mps = 0.1;
-  double explore_speed_mps = 0.063;
-  double heading_noise_rad = 5.0 * 3.14159265358979323846 / 180.0;
-  double sense_m = 0.1;
-  int los_cells = 5;
-  PenaltyKind penalty = PenaltyKind::kSine;
-  int penalty_constant_ticks = 50;
-  int nest_drop_ticks = 25;
-  InaccuracyCount inaccuracy = InaccuracyCount::kPerTick;
-  Deposit deposit = Deposit::kBeforeDecay;
-  TargetExclusion target_exclusion = TargetExclusion::kNone;
   double block_width_m = 0.2;  // blocks fill one cell
-  CarryAvoidance carry_avoidance = CarryAvoidance::kBlend;
+  MemorySettings memory;       // a forager reads empty_tau and deposit; the DecayTable the rest
+  InaccuracySettings inaccuracy;
 };
 
 // The manipulation penalty (ticks) of a wait that starts at `tick`:
@@ -110,7 +136,6 @@ struct ForagerContext {
   world::Swarm* swarm = nullptr;
   const DecayTable* decay = nullptr;     // controllers that remember
   const CommPolicy* policy = nullptr;    // controllers that talk
-  EmptyTau empty_tau = EmptyTau::kZero;
 };
 
 class Forager {
@@ -153,6 +178,7 @@ class Forager {
 
   int id_;
   ForagerParams params_;
+  double heading_noise_rad_;  // params_.heading_noise_deg in radians
   ForagerContext ctx_;
   net::RadioPort* port_;
   core::Rng motion_rng_;

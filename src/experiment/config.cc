@@ -21,8 +21,6 @@ void require(const core::ParamCheck& e) {
   if (e) fail(e->field, e->message);
 }
 void positive(const char* field, double v) { require(core::check_positive(field, v)); }
-void non_negative(const char* field, double v) { require(core::check_non_negative(field, v)); }
-void probability(const char* field, double v) { require(core::check_probability(field, v)); }
 
 }  // namespace
 
@@ -36,26 +34,14 @@ void ModelConfig::validate() const {
   const RobotConfig& r = robots;
   if (r.count < 1 || r.count > 100'000) fail("robots.count", "must be in 1..100000, got " + core::param_text(r.count));
   positive("robots.radius", r.radius_m);
-  positive("robots.max_speed", r.max_speed_mps);
-  positive("robots.explore_speed", r.explore_speed_mps);
-  if (r.explore_speed_mps > r.max_speed_mps) fail("robots.explore_speed", "must not exceed robots.max_speed");
-  non_negative("robots.heading_noise", r.heading_noise_deg);
-  if (r.heading_noise_deg > 180) fail("robots.heading_noise", "must be at most 180 degrees");
-  non_negative("robots.sense", r.sense_m);
-  if (r.los_cells < 1 || r.los_cells % 2 == 0 || r.los_cells > 51) {
-    fail("robots.los_cells", "must be an odd number in 1..51, got " + core::param_text(r.los_cells));
-  }
+  if (const core::ParamCheck e = r.validate()) fail("robots." + e->field, e->message);
   if (!(r.start_x0_m < r.start_x1_m) || !(r.start_y0_m < r.start_y1_m)) {
     fail("robots.start", "start region is empty (need x0 < x1 and y0 < y1)");
   }
   if (r.start_x0_m < 0 || r.start_x1_m > a.width_m || r.start_y0_m < 0 || r.start_y1_m > a.height_m) {
     fail("robots.start", "start region must lie inside the arena");
   }
-  if (r.penalty_constant_ticks < 0) fail("robots.penalty", "constant penalty must be >= 0 ticks");
-  if (r.nest_drop_ticks < 0) fail("robots.nest_drop_ticks", "must be >= 0");
-
-  probability("memory.rho", memory.rho);
-  if (!(memory.forget_below >= 0.0 && memory.forget_below < 1.0)) fail("memory.forget_below", "must be in [0, 1)");
+  if (const core::ParamCheck e = memory.validate()) fail("memory." + e->field, e->message);
 
   if (const core::ParamCheck e = comm.validate()) fail("comm." + e->field, e->message);
 

@@ -27,42 +27,20 @@ using robots::PenaltyKind;
 using robots::TargetExclusion;
 using robots::TauEncoding;
 
-struct RobotConfig {
+// The [robots] section: the foragers' own settings (robots/forager.h, which
+// validates them) and the swarm's size, bodies and start region.
+struct RobotConfig : robots::ForagerSettings {
   int count = 128;
   double radius_m = 0.085;
-  double max_speed_mps = 0.1;
-  double explore_speed_mps = 0.063;
-  double heading_noise_deg = 5.0;  // bound of the per-tick heading change while exploring
-  double sense_m = 0.1;            // obstacle sensing beyond the body
-  int los_cells = 5;               // line of sight: los_cells x los_cells centred on the robot's cell
   double start_x0_m = 2.0;
   double start_x1_m = 22.0;
   double start_y0_m = 2.0;
   double start_y1_m = 10.0;
-  PenaltyKind penalty = PenaltyKind::kSine;
-  int penalty_constant_ticks = 50;  // used when penalty == kConstant
-  int nest_drop_ticks = 25;          // ticks moved inside the nest before the drop
-  // Skip believed blocks within one block width of the robot when choosing a
-  // target (FORDYCA's block selector).
-  TargetExclusion target_exclusion = TargetExclusion::kNone;
-  // How a robot carrying a block avoids what is ahead (robots/forager.h).
-  CarryAvoidance carry_avoidance = CarryAvoidance::kBlend;
 };
 
-struct MemoryConfig {
-  double rho = 0.001;          // tau <- (1 - rho) tau per tick
-  double forget_below = 1e-4;  // 0 < tau < forget_below reverts to Unknown
-  EmptyTau empty_tau = EmptyTau::kZero;
-  // before_decay: observe, then decay (a cell in view carries 1 - rho when the
-  // robot communicates); after_decay: decay, then observe (Eq. 1: exactly 1).
-  Deposit deposit = Deposit::kBeforeDecay;
-};
-
-struct InaccuracyConfig {
-  // per_tick: every tick a wrong known cell is in view; on_entry: when the
-  // cell enters the line of sight (the paper's words).
-  InaccuracyCount count = InaccuracyCount::kPerTick;
-};
+// The [memory] and [inaccuracy] sections are the robots' own (robots/forager.h).
+using MemoryConfig = robots::MemorySettings;
+using InaccuracyConfig = robots::InaccuracySettings;
 
 // The [comm] section: the policy's own settings (robots/comm_policy.h,
 // which validates them) and the controller that uses them.

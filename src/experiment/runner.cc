@@ -22,21 +22,12 @@ namespace {
 
 robots::ForagerParams forager_params(const ModelConfig& c) {
   robots::ForagerParams p;
+  static_cast<robots::ForagerSettings&>(p) = c.robots;
+  p.memory = c.memory;
+  p.inaccuracy = c.inaccuracy;
   p.controller = &robots::controller_named(c.comm.controller);
   p.tick_s = static_cast<double>(c.run.tick_ms) / 1000.0;
-  p.max_speed_mps = c.robots.max_speed_mps;
-  p.explore_speed_mps = c.robots.explore_speed_mps;
-  p.heading_noise_rad = c.robots.heading_noise_deg * std::numbers::pi / 180.0;
-  p.sense_m = c.robots.sense_m;
-  p.los_cells = c.robots.los_cells;
-  p.penalty = c.robots.penalty;
-  p.penalty_constant_ticks = c.robots.penalty_constant_ticks;
-  p.nest_drop_ticks = c.robots.nest_drop_ticks;
-  p.inaccuracy = c.inaccuracy.count;
-  p.deposit = c.memory.deposit;
-  p.target_exclusion = c.robots.target_exclusion;
   p.block_width_m = c.arena.cell_m;  // a block fills one cell
-  p.carry_avoidance = c.robots.carry_avoidance;
   return p;
 }
 
@@ -80,7 +71,6 @@ class Run {
     ctx.swarm = &swarm_;
     ctx.decay = decay_ ? &*decay_ : nullptr;
     ctx.policy = policy_ ? &*policy_ : nullptr;
-    ctx.empty_tau = c.memory.empty_tau;
     foragers_.reserve(static_cast<std::size_t>(c.robots.count));
     for (int i = 0; i < c.robots.count; ++i) {
       net::RadioPort* port = nullptr;

@@ -29,7 +29,7 @@ struct Scene {
     swarm = std::make_unique<world::Swarm>(robots, 0.085, 24.0, 12.0, 0.5);
     params.controller = &controller_named(kind);
     params.penalty = PenaltyKind::kNone;
-    ctx = ForagerContext{arena.get(), swarm.get(), &decay, nullptr, EmptyTau::kZero};
+    ctx = ForagerContext{arena.get(), swarm.get(), &decay, nullptr};
   }
   Forager& add(int id, double x, double y, double heading = 0.0) {
     EXPECT_TRUE(swarm->place(id, x, y, heading));
@@ -183,6 +183,34 @@ TEST(Forager, NoOverlapEver128RobotsFullRun) {
   std::uint64_t delivered = 0;
   for (auto& f : s.foragers) delivered += f->delivered();
   EXPECT_GT(delivered, static_cast<std::uint64_t>(ticks) / 1000);  // they do forage, not just stand still
+}
+
+// The [robots] and [memory] settings check themselves and name the field as
+// the section does (the scenario adds the section; tests/experiment covers that).
+TEST(ForagerSettings, DefaultsValidateAndEachBadValueNamesItsField) {
+  EXPECT_FALSE(ForagerSettings{}.validate());
+  EXPECT_FALSE(MemorySettings{}.validate());
+  const auto field = [](const core::ParamCheck& e) { return e ? e->field : std::string("(none)"); };
+  ForagerSettings f;
+  f.explore_speed_mps = 0.2;  // above max_speed
+  EXPECT_EQ(field(f.validate()), "explore_speed");
+  f = {};
+  f.los_cells = 4;
+  EXPECT_EQ(field(f.validate()), "los_cells");
+  f = {};
+  f.heading_noise_deg = 181;
+  EXPECT_EQ(field(f.validate()), "heading_noise");
+  f = {};
+  f.nest_drop_ticks = -1;
+  EXPECT_EQ(field(f.validate()), "nest_drop_ticks");
+  MemorySettings m;
+  m.rho = 1.5;
+  EXPECT_EQ(field(m.validate()), "rho");
+  m = {};
+  m.forget_below = 1.0;
+  EXPECT_EQ(field(m.validate()), "forget_below");
+  m.forget_below = 0.0;  // never forget
+  EXPECT_FALSE(m.validate());
 }
 
 }  // namespace

@@ -24,7 +24,7 @@ struct Scene {
     swarm = std::make_unique<world::Swarm>(robots, 0.085, 24.0, 12.0, 0.5);
     params.controller = &controller_named("silent");
     params.penalty = PenaltyKind::kNone;
-    ctx = ForagerContext{arena.get(), swarm.get(), &decay, nullptr, EmptyTau::kZero};
+    ctx = ForagerContext{arena.get(), swarm.get(), &decay, nullptr};
   }
   Forager& add(int id, double x, double y, double heading = 0.0) {
     EXPECT_TRUE(swarm->place(id, x, y, heading));
@@ -146,8 +146,8 @@ TEST(AcceptStates, HasBlockIntegratesBlockClaimsOnly) {
 TEST(Deposit, AfterDecayLeavesACellInViewAtExactlyOneWhenTheRobotTalks) {
   for (const bool after : {false, true}) {
     Scene s(1);
-    s.params.deposit = after ? Deposit::kAfterDecay : Deposit::kBeforeDecay;
-    s.ctx.empty_tau = EmptyTau::kObserved;
+    s.params.memory.deposit = after ? Deposit::kAfterDecay : Deposit::kBeforeDecay;
+    s.params.memory.empty_tau = EmptyTau::kObserved;
     ASSERT_TRUE(s.arena->relocate(1, s.cell(51, 30)));
     Forager& f = s.add(0, 10.1, 6.1);  // cell (50, 30)
     for (int t = 0; t < 3; ++t) f.perceive();
@@ -162,7 +162,7 @@ TEST(Deposit, AfterDecayLeavesACellInViewAtExactlyOneWhenTheRobotTalks) {
 TEST(Inaccuracy, OnEntryCountsACellOnceWhileInViewAndAgainWhenItReenters) {
   for (const InaccuracyCount mode : {InaccuracyCount::kPerTick, InaccuracyCount::kOnEntry}) {
     Scene s(1);
-    s.params.inaccuracy = mode;
+    s.params.inaccuracy.count = mode;
     ASSERT_TRUE(s.arena->relocate(1, s.cell(70, 30)));
     Forager& f = s.add(0, 10.1, 6.1);  // cell (50, 30); line of sight x 48..52
     const int ghost = s.cell(51, 30);   // truth: empty
@@ -230,8 +230,8 @@ TEST(CarryAvoidance, SlideLeavesACrowdThatBlendKeepsTheCarrierBehind) {
 // relay to 254: rejected as stale.
 Acceptance relay_verdict(bool text) {
   Scene s(1);
-  s.params.deposit = text ? Deposit::kAfterDecay : Deposit::kBeforeDecay;
-  s.ctx.empty_tau = text ? EmptyTau::kObserved : EmptyTau::kZero;
+  s.params.memory.deposit = text ? Deposit::kAfterDecay : Deposit::kBeforeDecay;
+  s.params.memory.empty_tau = text ? EmptyTau::kObserved : EmptyTau::kZero;
   EXPECT_TRUE(s.arena->relocate(1, s.cell(70, 30)));
   Forager& receiver = s.add(0, 10.1, 6.1);
   const int c = s.cell(51, 30);
