@@ -1,6 +1,9 @@
 // occlude: bodies between sender and receiver block the link.
 
-#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
 
 #include "net/stages/stage_kit.h"
 
@@ -13,6 +16,14 @@ namespace {
 // Without a division: t L^2 = (P - S) . (R - S) and distance^2 L^2 =
 // ((P - S) x (R - S))^2, with L^2 = |R - S|^2. Such a P has
 // |P - S|^2 = t^2 L^2 + distance^2 < L^2 + radius^2.
+//
+// Cost: the bodies near a sender are gathered once per broadcast into rings of
+// equal width in distance (a counting sort, not a full sort), held as arrays.
+// A link tests the rings nearest first, four bodies at a time without
+// branches, and stops at the first four holding a blocker or at the first
+// ring whose nearest body is too far to block. In a jam most links are
+// blocked by one of the sender's nearest bodies, so most stop early. Any body that blocks drops the link, so
+// the order of the tests changes the cost only, never the verdict.
 class OccludeStage final : public Stage {
  public:
   std::string_view name() const override { return "occlude"; }
@@ -30,12 +41,27 @@ class OccludeStage final : public Stage {
     const double len_sq = dx * dx + dy * dy;
     if (!(len_sq > 0.0)) return;  // no segment between two nodes at one point
     const double limit = len_sq + max_r2_;
-    for (const Near& b : near_) {
-      if (!(b.d2 < limit)) break;                  // sorted by distance: no farther body can block
-      const double along = b.px * dx + b.py * dy;  // t L^2
-      if (!(along > 0.0 && along < len_sq) || b.id == in.receiver) continue;
-      const double cross = b.px * dy - b.py * dx;  // distance L
-      if (cross * cross < b.r2 * len_sq) {
+    const NodeId receiver = in.receiver;
+    for (int k = 0; k < kRings; ++k) {
+      if (ring_begin_[k] == ring_begin_[k + 1]) continue;
+      if (!(ring_min_d2_[k] < limit)) break;  // no body of this ring or beyond can block
+      bool hit = false;
+      // Branch-free in fours: a jam's nearest bodies block most links. (The
+      // receiver itself has along == len_sq; its id is tested as well, in
+      // case a compiler contracts the two products differently.)
+      std::uint32_t j = ring_begin_[k];
+      const std::uint32_t e = ring_begin_[k + 1];
+      while (j < e && !hit) {
+        const std::uint32_t stop = j + 4 < e ? j + 4 : e;
+        for (; j < stop; ++j) {
+          const double px = px_[j], py = py_[j];
+          const double along = px * dx + py * dy;  // t L^2
+          const double cross = px * dy - py * dx;  // distance L
+          hit |= (d2_[j] < limit) & (along > 0.0) & (along < len_sq) & (cross * cross < r2_[j] * len_sq) &
+                 (id_[j] != receiver);
+        }
+      }
+      if (hit) {
         drop(v, self);
         return;
       }
@@ -43,16 +69,11 @@ class OccludeStage final : public Stage {
   }
 
  private:
-  struct Near {  // a possible blocker, relative to the sender
-    double d2;   // squared distance from the sender
-    double px, py;
-    double r2;
-    NodeId id;
-  };
+  static constexpr int kRings = 16;
 
   // The bodies near `sender` (all but the sender within reach + max radius),
-  // nearest first; kept while the sender and the layout stay the same (the
-  // links of one broadcast).
+  // relative to it, in rings by squared distance; kept while the sender and
+  // the layout stay the same (the links of one broadcast).
   void gather(const NodeLayout& layout, NodeId sender) {
     if (&layout == layout_ && layout.version() == version_ && sender == sender_) return;
     layout_ = &layout;
@@ -65,21 +86,68 @@ class OccludeStage final : public Stage {
     max_r2_ = max_r * max_r;
     const double w = layout.reach_m() + max_r;
     layout.bodies_in_box(sx_ - w, sy_ - w, sx_ + w, sy_ + w, bodies_);
-    near_.clear();
+
+    // Relative positions, squared distances and the farthest one.
+    const std::size_t n = bodies_.size();
+    tmp_.resize(n);
+    double far_d2 = 0.0;
+    std::size_t m = 0;
     for (const Body& b : bodies_) {
       if (b.id == sender) continue;
       const double px = b.x_m - sx_;
       const double py = b.y_m - sy_;
-      near_.push_back(Near{px * px + py * py, px, py, b.radius_m * b.radius_m, b.id});
+      const double d2 = px * px + py * py;
+      tmp_[m++] = Near{d2, px, py, b.radius_m * b.radius_m, b.id, 0};
+      if (d2 > far_d2) far_d2 = d2;
     }
-    std::sort(near_.begin(), near_.end(), [](const Near& a, const Near& b) {
-      return a.d2 < b.d2 || (a.d2 == b.d2 && a.id < b.id);
-    });
+    // Counting sort into rings of width far_d2 / kRings, each ring's nearest.
+    const double scale = far_d2 > 0.0 ? kRings / std::sqrt(far_d2) : 0.0;
+    std::uint32_t count[kRings + 1] = {};
+    for (std::size_t j = 0; j < m; ++j) {
+      const double q = std::sqrt(tmp_[j].d2) * scale;
+      const int k = q < kRings ? static_cast<int>(q) : kRings - 1;
+      tmp_[j].ring = k;
+      ++count[k + 1];
+    }
+    for (int k = 0; k < kRings; ++k) {
+      ring_begin_[k + 1] = ring_begin_[k] + count[k + 1];
+      ring_min_d2_[k] = kInf;
+    }
+    px_.resize(m);
+    py_.resize(m);
+    d2_.resize(m);
+    r2_.resize(m);
+    id_.resize(m);
+    std::uint32_t at[kRings];
+    for (int k = 0; k < kRings; ++k) at[k] = ring_begin_[k];
+    for (std::size_t j = 0; j < m; ++j) {
+      const Near& b = tmp_[j];
+      const std::uint32_t i = at[b.ring]++;
+      px_[i] = b.px;
+      py_[i] = b.py;
+      d2_[i] = b.d2;
+      r2_[i] = b.r2;
+      id_[i] = b.id;
+      if (b.d2 < ring_min_d2_[b.ring]) ring_min_d2_[b.ring] = b.d2;
+    }
   }
+
+  struct Near {  // a possible blocker, relative to the sender
+    double d2;   // squared distance from the sender
+    double px, py;
+    double r2;
+    NodeId id;
+    int ring;
+  };
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
 
   // Reused buffers: no allocation once warmed up.
   std::vector<Body> bodies_;
-  std::vector<Near> near_;
+  std::vector<Near> tmp_;
+  std::vector<double> px_, py_, d2_, r2_;  // ring by ring
+  std::vector<NodeId> id_;
+  std::uint32_t ring_begin_[kRings + 1] = {};
+  double ring_min_d2_[kRings] = {};  // the nearest body of each non-empty ring
   const NodeLayout* layout_ = nullptr;
   std::uint64_t version_ = 0;
   NodeId sender_ = 0;

@@ -60,6 +60,8 @@ int bench_command(const std::vector<std::string>& args) {
        "the condition it is compared with, in the same process")
       ("runs", po::value<int>()->default_value(3)->value_name("N"), "runs of each (the median is reported)")
       ("ticks", po::value<std::string>()->value_name("N"), "ticks per run (default: the file's, 50000)")
+      ("reading", po::value<std::string>()->value_name("NAME"),
+       "time both conditions under this reading (spec, text, fordyca, or a file), as `waggle run --reading`")
       ("set", po::value<std::vector<std::string>>(&sets)->composing()->value_name("KEY=VALUE"), "override a key");
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).run(), vm);
@@ -74,7 +76,8 @@ int bench_command(const std::vector<std::string>& args) {
   if (runs < 1 || runs > 1000) throw UsageError("--runs must be in 1..1000");
   std::vector<Override> overrides(sets.begin(), sets.end());
   if (vm.count("ticks")) add_shorthand(overrides, "--ticks", "run.ticks", vm["ticks"].as<std::string>());
-  const auto scenarios = load_scenarios({vm["scenario"].as<std::string>(), vm["baseline"].as<std::string>()}, overrides);
+  const auto scenarios = load_scenarios({vm["scenario"].as<std::string>(), vm["baseline"].as<std::string>()}, overrides,
+                                        vm.count("reading") ? vm["reading"].as<std::string>() : "");
 
   const Timing main = time_runs(scenarios[0], runs);
   const Timing base = time_runs(scenarios[1], runs);

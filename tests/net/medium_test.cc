@@ -688,11 +688,11 @@ TEST(MediumOcclude, CountersAddUpInAMixedPipeline) {
 // The spatial hash finds every blocker: over several cells, with varied radii
 // (up to 0.6 m, wider than most), and after moves across cell borders, the
 // medium delivers exactly the links a scan over all nodes finds unblocked.
-TEST(MediumOcclude, MatchesAScanOverAllNodes) {
+// n bodies scattered over a side x side square (some of radius 0, a few
+// large), moved twice; every inbox must match a scan of all pairs.
+void expect_occlusion_matches_scan(int n, double side, std::uint64_t seed) {
   BodyWorld w("occlude | ideal");
-  core::Rng rng(11, "test.occlude.scan");
-  const int n = 250;
-  const double side = 18;
+  core::Rng rng(seed, "test.occlude.scan");
   std::vector<double> x(n), y(n), rad(n);
   for (int i = 0; i < n; ++i) {
     x[i] = rng.uniform(-side / 2, side / 2);
@@ -755,6 +755,12 @@ TEST(MediumOcclude, MatchesAScanOverAllNodes) {
   EXPECT_GT(total_blocked, 100u);  // the test sees blocked links and open ones
   EXPECT_GT(total_delivered, 500u);
 }
+
+TEST(MediumOcclude, MatchesAScanOverAllNodes) { expect_occlusion_matches_scan(250, 18, 11); }
+
+// A jam: about 90 bodies within reach of each sender, as in a crowded
+// foraging run, so the stage's rings and early exits are all exercised.
+TEST(MediumOcclude, MatchesAScanOverAllNodesInAJam) { expect_occlusion_matches_scan(300, 5, 12); }
 
 TEST(MediumOcclude, SameSeedSameRun) {
   auto run = [](const char* spec) {
