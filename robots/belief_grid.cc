@@ -60,29 +60,40 @@ std::int64_t DecayTable::forget_age(double tau0) const {
 }
 
 BeliefGrid::BeliefGrid(const world::GridGeometry& grid, const DecayTable& decay, EmptyTau empty_tau)
-    : grid_(grid), decay_(&decay), empty_tau_(empty_tau) {
-  const auto n = static_cast<std::size_t>(grid.cells());
-  cells_.assign(n, Cell{});
-  state_.assign(n, static_cast<std::uint8_t>(CellState::kUnknown));
-  id_.assign(n, 0);
-  index_pos_.assign(n, -1);
+    : grid_(grid),
+      decay_(&decay),
+      empty_tau_(empty_tau),
+      width_(static_cast<unsigned>(grid.width())),
+      row_magic_((std::uint64_t{1} << 40) / static_cast<std::uint64_t>(grid.width()) + 1),
+      tiles_per_row_(static_cast<std::size_t>((grid.width() + kTileSide - 1) / kTileSide)) {
+  const auto tile_rows = static_cast<std::size_t>((grid.height() + kTileSide - 1) / kTileSide);
+  tile_of_.assign(tiles_per_row_ * tile_rows, kNoTile);
   block_cell_.assign(256, -1);
   has_block_.reserve(64);
 }
 
+BeliefGrid::Tile& BeliefGrid::make_tile(int i) {
+  std::uint32_t& t = tile_of_[tile_slot(i)];
+  if (t == kNoTile) {
+    tiles_.emplace_back();
+    t = static_cast<std::uint32_t>(tiles_.size());
+  }
+  return tiles_[t - 1];
+}
+
 void BeliefGrid::index_add(int i) {
-  auto& pos = index_pos_[static_cast<std::size_t>(i)];
+  auto& pos = tile(i)->index_pos[offset(i)];
   if (pos >= 0) return;
   pos = static_cast<int>(has_block_.size());
   has_block_.push_back(i);
 }
 
 void BeliefGrid::index_remove(int i) {
-  auto& pos = index_pos_[static_cast<std::size_t>(i)];
+  auto& pos = tile(i)->index_pos[offset(i)];
   if (pos < 0) return;
   const int last = has_block_.back();
   has_block_[static_cast<std::size_t>(pos)] = last;
-  index_pos_[static_cast<std::size_t>(last)] = pos;
+  tile(last)->index_pos[offset(last)] = pos;
   has_block_.pop_back();
   pos = -1;
 }
@@ -90,7 +101,7 @@ void BeliefGrid::index_remove(int i) {
 void BeliefGrid::prune() {
   for (std::size_t k = 0; k < has_block_.size();) {
     const int i = has_block_[k];
-    if (cells_[static_cast<std::size_t>(i)].forget_at <= now_) {
+    if (tile(i)->cells[offset(i)].forget_at <= now_) {
       write(i, CellState::kUnknown, 0, 0.0);
     } else {
       ++k;
@@ -99,16 +110,20 @@ void BeliefGrid::prune() {
 }
 
 void BeliefGrid::write(int i, CellState s, std::uint8_t id, double tau) {
-  const auto u = static_cast<std::size_t>(i);
-  if ((state_[u] & kStateMask) == static_cast<std::uint8_t>(CellState::kHasBlock)) {
-    const std::uint8_t old = id_[u];
+  // Unknown on a tile never made changes nothing (every cell there reads
+  // Unknown and none is indexed), so it makes no tile.
+  if (s == CellState::kUnknown && tile(i) == nullptr) return;
+  Tile& t = make_tile(i);
+  const unsigned o = offset(i);
+  if ((t.state[o] & kStateMask) == static_cast<std::uint8_t>(CellState::kHasBlock)) {
+    const std::uint8_t old = t.id[o];
     if (block_cell_[old] == i) block_cell_[old] = -1;
     index_remove(i);
   }
-  state_[u] = static_cast<std::uint8_t>(s);
-  if (s != CellState::kUnknown && !(tau > 0.0)) state_[u] |= kZeroTau;
-  id_[u] = s == CellState::kHasBlock ? id : 0;
-  Cell& c = cells_[u];
+  t.state[o] = static_cast<std::uint8_t>(s);
+  if (s != CellState::kUnknown && !(tau > 0.0)) t.state[o] |= kZeroTau;
+  t.id[o] = s == CellState::kHasBlock ? id : 0;
+  Cell& c = t.cells[o];
   if (s == CellState::kUnknown) {
     c = Cell{};
     return;

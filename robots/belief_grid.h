@@ -14,6 +14,11 @@
 // Unknown (tau 0, no block). The step at which that happens is computed when
 // the cell is written, so reads are O(1).
 //
+// Storage is sparse: cells live in tiles of 8 x 8, and a tile is made the first
+// time one of its cells is written; a cell of a tile never made reads Unknown.
+// A robot's memory therefore grows with the area it has come to know, not
+// with the arena (a tile is 1,408 bytes; the tile table 4 bytes a tile).
+//
 // A small index holds the cells believed HasBlock (at most one cell per block
 // id: believing block k at a cell moves it from any other cell, which then
 // reads Empty), so selection and target choice never scan the whole grid.
@@ -68,40 +73,52 @@ class BeliefGrid {
   const world::GridGeometry& grid() const { return grid_; }
   std::int64_t now() const { return now_; }
 
-  // Bytes a grid of `cells` cells holds (for memory estimates before a run).
+  // Bytes a grid of `cells` cells holds at most (every tile made: a bound for
+  // memory checks before a run; a robot that knows little holds far less).
   static std::size_t memory_bytes(int cells) {
-    const auto n = static_cast<std::size_t>(cells);
-    return sizeof(BeliefGrid) + n * (sizeof(Cell) + 2 * sizeof(std::uint8_t) + sizeof(int)) + 256 * sizeof(int) +
-           64 * sizeof(int);
+    const auto tiles = static_cast<std::size_t>(cells) / kTileCells + 1;
+    return sizeof(BeliefGrid) + tiles * (sizeof(Tile) + sizeof(std::uint32_t)) + 256 * sizeof(int) + 64 * sizeof(int);
+  }
+  // Tiles made so far and the bytes they and the table hold.
+  std::size_t tiles_made() const { return tiles_.size(); }
+  std::size_t bytes_held() const {
+    return sizeof(BeliefGrid) + tiles_.capacity() * sizeof(Tile) + tile_of_.capacity() * sizeof(std::uint32_t) +
+           (has_block_.capacity() + block_cell_.capacity()) * sizeof(int);
   }
 
   // One decay step for every cell (O(1)).
   void decay() { ++now_; }
 
   CellState state(int i) const {
-    const auto u = static_cast<std::size_t>(i);
-    const std::uint8_t raw = state_[u];
+    const Tile* t = tile(i);
+    if (t == nullptr) return CellState::kUnknown;
+    const unsigned o = offset(i);
+    const std::uint8_t raw = t->state[o];
     if (raw & kZeroTau) return static_cast<CellState>(raw & kStateMask);  // tau 0: never forgotten
     const auto s = static_cast<CellState>(raw);
-    if (s != CellState::kUnknown && cells_[u].forget_at <= now_) return CellState::kUnknown;
+    if (s != CellState::kUnknown && t->cells[o].forget_at <= now_) return CellState::kUnknown;
     return s;
   }
   double tau(int i) const {
-    const auto u = static_cast<std::size_t>(i);
-    const std::uint8_t raw = state_[u];
+    const Tile* t = tile(i);
+    if (t == nullptr) return 0.0;
+    const unsigned o = offset(i);
+    const std::uint8_t raw = t->state[o];
     if (raw == static_cast<std::uint8_t>(CellState::kUnknown) || (raw & kZeroTau)) return 0.0;
-    const Cell& c = cells_[u];
+    const Cell& c = t->cells[o];
     if (c.forget_at <= now_) return 0.0;
     return c.tau0 * decay_->factor(now_ - c.t0);
   }
   // The believed block id (0 unless the cell reads HasBlock).
-  std::uint8_t block(int i) const { return state(i) == CellState::kHasBlock ? id_[static_cast<std::size_t>(i)] : 0; }
+  std::uint8_t block(int i) const { return state(i) == CellState::kHasBlock ? tile(i)->id[offset(i)] : 0; }
 
   // Line-of-sight observations: a block with id `id` (tau 1), or an empty cell.
   void observe_block(int i, std::uint8_t id) { set(i, CellState::kHasBlock, id, 1.0); }
   void observe_empty(int i) {
-    const auto u = static_cast<std::size_t>(i);
-    if (empty_tau_ == EmptyTau::kZero && state_[u] == (static_cast<std::uint8_t>(CellState::kEmpty) | kZeroTau)) return;
+    const Tile* t = tile(i);
+    if (empty_tau_ == EmptyTau::kZero && t != nullptr &&
+        t->state[offset(i)] == (static_cast<std::uint8_t>(CellState::kEmpty) | kZeroTau))
+      return;
     set(i, CellState::kEmpty, 0, empty_tau_ == EmptyTau::kObserved ? 1.0 : 0.0);
   }
   // Sets a cell's belief (an observation or an accepted packet). HasBlock with
@@ -124,27 +141,63 @@ class BeliefGrid {
     std::int32_t forget_at = kNever32;
   };
   static constexpr std::int32_t kNever32 = std::numeric_limits<std::int32_t>::max();
+
+  // state holds the CellState, with kZeroTau set when the cell's tau is 0
+  // (an Empty cell under the FORDYCA rule): such cells are answered from this
+  // byte array alone, without touching cells, which keeps line-of-sight and
+  // receive checks in cache.
+  static constexpr std::uint8_t kZeroTau = 0x80;
+  static constexpr std::uint8_t kStateMask = 0x7f;
+  static constexpr int kTileSide = 8;
+  static constexpr std::size_t kTileCells = kTileSide * kTileSide;
+  static constexpr std::uint32_t kNoTile = 0;  // tile_of_ holds index + 1
+  struct Tile {
+    Tile() {
+      for (auto& s : state) s = static_cast<std::uint8_t>(CellState::kUnknown);
+      for (auto& p : index_pos) p = -1;
+    }
+    Cell cells[kTileCells];
+    std::uint8_t state[kTileCells];
+    std::uint8_t id[kTileCells] = {};
+    std::int32_t index_pos[kTileCells];  // position in has_block_, -1 if absent
+  };
+
+  // Cell index -> (tile, offset): row y = i / width by a multiply (exact for
+  // the grid's sizes), then 8 x 8 tiles in row-major order.
+  unsigned row(int i) const { return static_cast<unsigned>((static_cast<std::uint64_t>(i) * row_magic_) >> 40); }
+  std::size_t tile_slot(int i) const {
+    const unsigned y = row(i), x = static_cast<unsigned>(i) - y * width_;
+    return (y / kTileSide) * tiles_per_row_ + x / kTileSide;
+  }
+  unsigned offset(int i) const {
+    const unsigned y = row(i), x = static_cast<unsigned>(i) - y * width_;
+    return (y % kTileSide) * kTileSide + x % kTileSide;
+  }
+  const Tile* tile(int i) const {
+    const std::uint32_t t = tile_of_[tile_slot(i)];
+    return t == kNoTile ? nullptr : &tiles_[t - 1];
+  }
+  Tile* tile(int i) {
+    const std::uint32_t t = tile_of_[tile_slot(i)];
+    return t == kNoTile ? nullptr : &tiles_[t - 1];
+  }
+  Tile& make_tile(int i);
+
   void index_add(int i);
   void index_remove(int i);
   void prune();
   void write(int i, CellState s, std::uint8_t id, double tau);
 
-  // state_ holds the CellState, with kZeroTau set when the cell's tau is 0
-  // (an Empty cell under the FORDYCA rule): such cells are answered from this
-  // byte array alone, without touching cells_, which keeps line-of-sight and
-  // receive checks in cache.
-  static constexpr std::uint8_t kZeroTau = 0x80;
-  static constexpr std::uint8_t kStateMask = 0x7f;
-
   world::GridGeometry grid_;
   const DecayTable* decay_;
   EmptyTau empty_tau_;
   std::int64_t now_ = 0;
-  std::vector<Cell> cells_;
-  std::vector<std::uint8_t> state_;
-  std::vector<std::uint8_t> id_;
+  unsigned width_;
+  std::uint64_t row_magic_;
+  std::size_t tiles_per_row_;
+  std::vector<std::uint32_t> tile_of_;  // by tile slot: index + 1 into tiles_, kNoTile if not made
+  std::vector<Tile> tiles_;
   std::vector<int> has_block_;      // cells believed HasBlock (may hold forgotten ones until prune)
-  std::vector<int> index_pos_;      // position in has_block_, -1 if absent
   std::vector<int> block_cell_;     // by block id: the cell believed to hold it, -1 if none
 };
 

@@ -459,15 +459,19 @@ TEST_F(Cli, SummaryJsonRecordsBaseSeed) {
   EXPECT_NE(json_value(summary, "seed"), "7");
 }
 
-// A run whose world takes long to build (100 robots, each with a belief grid
-// of 255 x 255 cells) and one tick to execute: the wall time covers both.
+// A run whose world takes long to build and one tick to execute: the wall
+// time covers both.
 TEST_F(Cli, TimingWallSecondsCoversTheWholeRun) {
   const std::string sc = write("small.ini", small_scenario(std::string(WAGGLE_SOURCE_DIR) + "/scenarios/base.ini"));
   const fs::path out = dir_ / "o";
   const auto t0 = std::chrono::steady_clock::now();
-  const Result r = waggle("run " + q(sc) + " --runs 1 --ticks 1 --set robots.count=100 --set arena.width=51 "
+  // One tick of 8,000 robots: placing them and building their radios and
+  // memories is most of the process, so a clock that skipped set-up would
+  // fall far short of it. (--max-memory none: the estimate is a worst case
+  // in which every robot knows the whole arena.)
+  const Result r = waggle("run " + q(sc) + " --runs 1 --ticks 1 --set robots.count=8000 --set arena.width=51 "
                           "--set arena.height=51 --set robots.start_x0=1 --set robots.start_x1=50 "
-                          "--set robots.start_y0=1 --set robots.start_y1=50 --quiet --out " + q(out));
+                          "--set robots.start_y0=1 --set robots.start_y1=50 --max-memory none --quiet --out " + q(out));
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(r.code, 0) << r.err;
   const double wall = std::strtod(json_value(slurp(out / "small/run_000/timing.json"), "wall_seconds").c_str(), nullptr);

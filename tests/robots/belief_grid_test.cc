@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 namespace waggle::robots {
 namespace {
@@ -99,6 +101,64 @@ TEST(DecayTable, ForgetBelowZeroNeverForgetsAndTerminates) {
   // A rho so small that 1 - rho rounds to 1: no decay, nothing forgotten.
   const DecayTable tiny(1e-300, 1e-4);
   EXPECT_EQ(tiny.forget_age(1.0), DecayTable::kNever);
+}
+
+// Tiles are made only where cells are written: a robot that knows a 5 x 5
+// patch of the largest grid holds a few tiles, not the arena.
+TEST(BeliefGrid, MemoryGrowsWithWhatIsKnownNotWithTheArena) {
+  const world::GridGeometry big(51.2, 51.2, 0.2);  // 256 x 256 cells, the largest grid
+  const DecayTable t(0.001, 1e-4);
+  BeliefGrid b(big, t, EmptyTau::kObserved);
+  EXPECT_EQ(b.tiles_made(), 0u);
+  const std::size_t fresh = b.bytes_held();
+  EXPECT_LT(fresh, 8u * 1024);  // the tile table: 4 bytes per 8 x 8 tile
+  for (int y = 98; y <= 102; ++y) {
+    for (int x = 98; x <= 102; ++x) b.observe_empty(big.index(x, y));
+  }
+  b.observe_block(big.index(100, 100), 5);
+  EXPECT_LE(b.tiles_made(), 4u);
+  EXPECT_LT(b.bytes_held(), BeliefGrid::memory_bytes(big.cells()) / 100);
+  EXPECT_EQ(b.state(big.index(100, 100)), CellState::kHasBlock);
+  EXPECT_EQ(b.state(big.index(0, 0)), CellState::kUnknown);
+  EXPECT_EQ(b.state(big.index(255, 255)), CellState::kUnknown);
+  EXPECT_EQ(b.tau(big.index(255, 0)), 0.0);
+  // Clearing a cell of a tile never made makes no tile.
+  b.set(big.index(200, 200), CellState::kUnknown, 0, 0.0);
+  EXPECT_LE(b.tiles_made(), 4u);
+}
+
+// Every cell keeps its own belief: random writes over a grid whose sides are
+// not multiples of the tile (123 x 61 cells) read back as a plain map has them.
+TEST(BeliefGrid, EveryCellHasItsOwnSlotOnAnyGridSize) {
+  for (const world::GridGeometry& g : {world::GridGeometry(24.6, 12.2, 0.2), world::GridGeometry(51.2, 51.2, 0.2),
+                                       world::GridGeometry(0.2, 0.2, 0.2)}) {
+    const DecayTable t(0.001, 1e-4);
+    BeliefGrid b(g, t, EmptyTau::kObserved);
+    std::vector<CellState> want(static_cast<std::size_t>(g.cells()), CellState::kUnknown);
+    std::vector<double> want_tau(want.size(), 0.0);
+    std::uint64_t x = 88172645463325252ull;  // xorshift: a fixed, dependency-free sequence
+    for (int k = 0; k < 4 * g.cells(); ++k) {
+      x ^= x << 13;
+      x ^= x >> 7;
+      x ^= x << 17;
+      const int i = static_cast<int>(x % static_cast<std::uint64_t>(g.cells()));
+      const auto u = static_cast<std::size_t>(i);
+      const double tau = 0.25 + 0.5 * static_cast<double>((x >> 20) % 1000) / 1000.0;
+      switch ((x >> 40) % 3) {
+        case 0: b.set(i, CellState::kEmpty, 0, tau); want[u] = CellState::kEmpty; want_tau[u] = tau; break;
+        case 1: b.set(i, CellState::kHasBlock, 0, tau); want[u] = CellState::kHasBlock; want_tau[u] = tau; break;
+        default: b.set(i, CellState::kUnknown, 0, 0.0); want[u] = CellState::kUnknown; want_tau[u] = 0.0; break;
+      }
+    }
+    std::size_t blocks = 0;
+    for (int i = 0; i < g.cells(); ++i) {
+      const auto u = static_cast<std::size_t>(i);
+      ASSERT_EQ(b.state(i), want[u]) << "cell " << i << " of " << g.width() << " x " << g.height();
+      ASSERT_EQ(b.tau(i), want_tau[u]) << "cell " << i;
+      blocks += want[u] == CellState::kHasBlock;
+    }
+    EXPECT_EQ(b.has_block_cells().size(), blocks);
+  }
 }
 
 }  // namespace
