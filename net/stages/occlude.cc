@@ -22,8 +22,9 @@ namespace {
 // A link tests the rings nearest first, four bodies at a time without
 // branches, and stops at the first four holding a blocker or at the first
 // ring whose nearest body is too far to block. In a jam most links are
-// blocked by one of the sender's nearest bodies, so most stop early. Any body that blocks drops the link, so
-// the order of the tests changes the cost only, never the verdict.
+// blocked by one of the sender's nearest bodies, so most stop early. Any body
+// that blocks drops the link, so the order of the tests changes the cost
+// only, never the verdict.
 class OccludeStage final : public Stage {
  public:
   std::string_view name() const override { return "occlude"; }
@@ -72,7 +73,7 @@ class OccludeStage final : public Stage {
   static constexpr int kRings = 16;
 
   // The bodies near `sender` (all but the sender within reach + max radius),
-  // relative to it, in rings by squared distance; kept while the sender and
+  // relative to it, in rings by distance; kept while the sender and
   // the layout stay the same (the links of one broadcast).
   void gather(const NodeLayout& layout, NodeId sender) {
     if (&layout == layout_ && layout.version() == version_ && sender == sender_) return;
@@ -100,7 +101,8 @@ class OccludeStage final : public Stage {
       tmp_[m++] = Near{d2, px, py, b.radius_m * b.radius_m, b.id, 0};
       if (d2 > far_d2) far_d2 = d2;
     }
-    // Counting sort into rings of width far_d2 / kRings, each ring's nearest.
+    // Counting sort into kRings rings of equal width in distance (out to the
+    // farthest body), noting each ring's nearest squared distance.
     const double scale = far_d2 > 0.0 ? kRings / std::sqrt(far_d2) : 0.0;
     std::uint32_t count[kRings + 1] = {};
     for (std::size_t j = 0; j < m; ++j) {
