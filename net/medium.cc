@@ -137,7 +137,15 @@ std::uint64_t Medium::frames_in_flight() const {
       for (const Item& it : batch.items) frames += it.alive ? 1 : 0;
     }
   }
+  for (const Window& w : windows_) frames += w.items.size();  // free ones are empty
   return frames + (pending - filled);
+}
+
+void Medium::coalesce_deliveries(bool on) {
+  if (counters_.sent != 0 || counters_.refused_same_slot != 0) {
+    throw std::logic_error("Medium::coalesce_deliveries: call it before the first send");
+  }
+  coalesce_ = on && !(channel_->collide_airtime() > core::Time{});
 }
 
 void Medium::open_pcap(const std::string& path) {

@@ -25,6 +25,20 @@
 //   at the same instant and class, a batch runs where its first frame's event
 //   would have run.)
 //
+// - Coalesced deliveries (coalesce_deliveries(true), for an owner that reads
+//   at slot boundaries only, as the runner's sync mode does): the frames of a
+//   per-link channel are not given one event each. Those arriving in
+//   (t - slot, t - 1 ns] travel in one event at t - 1 ns, those arriving at
+//   exactly t (a multiple of the slot) in one event at t, and each event
+//   delivers its frames in order of arrival time, ties in order of send: the
+//   order one event per distinct arrival time gives. So inboxes, trace rows
+//   and counters are the same as without coalescing for an owner that sends
+//   and reads inboxes at multiples of the slot and reads counters() there or
+//   1 ns before (where the runner samples); only the kernel's event count
+//   falls. A send off a slot boundary throws std::logic_error. Channels with
+//   collisions (collide) are never coalesced: a collision is decided by the
+//   order of arrivals as they happen.
+//
 // - Arrival times saturate at core::Time::max(): a frame sent so late that it
 //   would arrive after the end of simulated time arrives at Time::max().
 //
@@ -38,7 +52,8 @@
 // Cost: a send scans the 3 x 3 cells around the sender (O(neighbours) at a
 // bounded density) and allocates nothing once buffers have warmed up (a
 // stochastic channel also makes per-link state on a link's first use);
-// deliveries cost one kernel event per distinct arrival time. A fixed-latency
+// deliveries cost one kernel event per distinct arrival time (coalesced: at
+// most two per slot, plus a radix sort of each window's arrival times). A fixed-latency
 // channel stores the frame once per broadcast and 4 bytes per receiver.
 
 #include <cstdint>
@@ -48,6 +63,7 @@
 #include <memory>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -155,6 +171,12 @@ class Medium {
   const Channel& channel() const { return *channel_; }
   core::Time slot() const { return slot_; }
 
+  // Coalesce the deliveries of per-link channels into one event per window
+  // (see "Coalesced deliveries" above). Off by default. Call before the first
+  // send; a channel with collisions ignores it.
+  void coalesce_deliveries(bool on);
+  bool coalescing() const { return coalesce_; }
+
   // Traces. Each writes to "<path>.partial" and renames it to `path` in
   // close_traces(); a medium destroyed without close_traces() (a failed run)
   // deletes the partial file, so no half-written file is left that looks whole.
@@ -204,6 +226,14 @@ class Medium {
     std::vector<NodeId> receivers;  // 4 bytes per link for the casts
     bool carried = false;           // its delivery event carries one more frame
   };
+  struct Timed {  // an item and its arrival time, for a coalesced window
+    std::int64_t arrival_ns;
+    Item item;
+  };
+  struct Window {  // coalesced frames delivered by one event at `at_ns`
+    std::int64_t at_ns = 0;
+    std::vector<Timed> items;  // in order of send
+  };
   struct Airborne {  // a frame occupying a receiver (collide)
     std::int64_t start_ns;
     std::int64_t end_ns;
@@ -240,6 +270,9 @@ class Medium {
   // carries that frame and the batch stays untouched unless others join it.
   std::uint32_t open_batch(std::int64_t arrival_ns, const Item* first);
   void add_item(std::int64_t arrival_ns, const Item& item, core::Time airtime);
+  void add_coalesced(std::int64_t arrival_ns, const Item& item);
+  std::uint32_t open_window(std::int64_t at_ns);  // a new window and its event
+  void deliver_window(std::uint32_t window);
   void deliver(std::uint32_t batch);
   void deliver_first(std::uint32_t batch, const Item& first);
   void deliver_item(const Item& it, std::int64_t arrival_ns);
@@ -280,6 +313,20 @@ class Medium {
   // frame whose arrival time matches joins that batch (after its items, so
   // per-receiver order stays send order); others get a new batch.
   std::vector<std::pair<std::int64_t, std::uint32_t>> recent_batches_;
+  // Coalesced windows: storage, the free list and the pending ones by event
+  // time (the last one looked up first: sends of one tick share windows).
+  bool coalesce_ = false;
+  std::vector<Window> windows_;
+  std::vector<std::uint32_t> free_windows_;
+  struct RingSlot {
+    std::int64_t at_ns = 0;
+    std::uint32_t window = UINT32_MAX;
+  };
+  static constexpr std::size_t kWindowRing = 8192;  // 4,096 slots ahead
+  std::vector<RingSlot> window_ring_ = std::vector<RingSlot>(kWindowRing);
+  std::unordered_map<std::int64_t, std::uint32_t> window_at_;  // pending windows off the ring
+  std::vector<std::uint64_t> sort_key_;  // deliver_window's scratch
+  std::vector<std::uint32_t> order_, order_tmp_;
   std::vector<NodeId> candidates_;
   std::vector<std::vector<Airborne>> airborne_;  // per receiver, when colliding
   mutable MediumCounters counters_;

@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <bit>
+#include <stdexcept>
+#include <string>
 #include <string_view>
 
 #include "net/medium.h"
@@ -41,7 +43,105 @@ std::uint32_t Medium::open_batch(std::int64_t arrival_ns, const Item* first) {
   return b;
 }
 
+void Medium::add_coalesced(std::int64_t arrival_ns, const Item& item) {
+  // The window's event time: the arrival itself on a slot boundary, else 1 ns
+  // before the next boundary (deliveries run before the runner's sample at
+  // that instant and before the tick that reads them); past the last
+  // boundary time can hold, a window of its own at the arrival.
+  const std::int64_t slot = slot_.count_ns();
+  const std::int64_t q = arrival_ns / slot;
+  const bool on_boundary = arrival_ns - q * slot == 0;
+  std::int64_t at = arrival_ns;
+  if (!on_boundary) {
+    if (__builtin_mul_overflow(q + 1, slot, &at)) [[unlikely]] at = arrival_ns + 1;
+    --at;
+  }
+  // Pending windows within kWindowRing event times of one another sit in a
+  // ring by event time (two per slot: the one before a boundary and the one
+  // on it); farther ones, rare, in a map.
+  const auto key = static_cast<std::uint64_t>(q) * 2 + (on_boundary ? 1 : 0);  // as deliver_window's
+  RingSlot& r = window_ring_[key % kWindowRing];
+  std::uint32_t w = kNone;
+  if (r.window != kNone && r.at_ns == at) {
+    w = r.window;
+  } else {
+    const auto off_ring = window_at_.empty() ? window_at_.end() : window_at_.find(at);
+    if (off_ring != window_at_.end()) {
+      w = off_ring->second;  // opened while the ring slot was taken
+    } else if (r.window == kNone) {
+      w = open_window(at);
+      r = RingSlot{at, w};
+    } else {
+      const auto [it, made] = window_at_.try_emplace(at, kNone);
+      if (made) it->second = open_window(at);
+      w = it->second;
+    }
+  }
+  windows_[w].items.push_back(Timed{arrival_ns, item});
+}
+
+std::uint32_t Medium::open_window(std::int64_t at_ns) {
+  std::uint32_t w;
+  if (!free_windows_.empty()) {
+    w = free_windows_.back();
+    free_windows_.pop_back();
+  } else {
+    w = static_cast<std::uint32_t>(windows_.size());
+    windows_.emplace_back();
+  }
+  windows_[w].at_ns = at_ns;
+  sim_.schedule_at(core::Time::ns(at_ns), core::EventClass::kDelivery, [this, w] { deliver_window(w); });
+  return w;
+}
+
+void Medium::deliver_window(std::uint32_t w) {
+  Window& win = windows_[w];
+  const auto key = static_cast<std::uint64_t>(win.at_ns / slot_.count_ns()) * 2 +
+                   (win.at_ns % slot_.count_ns() == 0 ? 1 : 0);
+  RingSlot& r = window_ring_[key % kWindowRing];
+  if (r.window == w) r.window = kNone;
+  else window_at_.erase(win.at_ns);
+  // Arrival order, ties in order of send (the items' order): what one event
+  // per arrival time would have done. A window spans less than one slot, so
+  // a stable radix sort on the offset from its start does it in a few passes.
+  const std::size_t n = win.items.size();
+  const std::int64_t first = win.items.front().arrival_ns;
+  std::int64_t lo = first, hi = first;
+  for (const Timed& t : win.items) {
+    lo = std::min(lo, t.arrival_ns);
+    hi = std::max(hi, t.arrival_ns);
+  }
+  if (lo == hi) {
+    for (const Timed& t : win.items) deliver_item(t.item, t.arrival_ns);
+  } else {
+    sort_key_.resize(n);
+    order_.resize(n);
+    order_tmp_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      sort_key_[i] = static_cast<std::uint64_t>(win.items[i].arrival_ns - lo);
+      order_[i] = static_cast<std::uint32_t>(i);
+    }
+    const auto span = static_cast<std::uint64_t>(hi - lo);
+    constexpr int kBits = 9;
+    constexpr std::size_t kBuckets = std::size_t{1} << kBits;
+    for (int shift = 0; shift < 64 && (span >> shift) != 0; shift += kBits) {
+      std::size_t count[kBuckets + 1] = {};
+      for (std::uint32_t i : order_) ++count[((sort_key_[i] >> shift) & (kBuckets - 1)) + 1];
+      for (std::size_t d = 1; d <= kBuckets; ++d) count[d] += count[d - 1];
+      for (std::uint32_t i : order_) order_tmp_[count[(sort_key_[i] >> shift) & (kBuckets - 1)]++] = i;
+      order_.swap(order_tmp_);
+    }
+    for (std::uint32_t i : order_) deliver_item(win.items[i].item, win.items[i].arrival_ns);
+  }
+  win.items.clear();
+  free_windows_.push_back(w);
+}
+
 void Medium::add_item(std::int64_t arrival_ns, const Item& item, core::Time airtime) {
+  if (coalesce_) {  // never with collisions (coalesce_deliveries)
+    add_coalesced(arrival_ns, item);
+    return;
+  }
   std::uint32_t b = recent_batch(arrival_ns);
   if (b == kNone) {
     if (airtime <= core::Time{}) {
@@ -97,6 +197,10 @@ void Medium::collide_at(NodeId receiver, std::int64_t start_ns, std::int64_t end
 
 SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
   const core::Time now = sim_.now();
+  if (coalesce_ && now.count_ns() % slot_.count_ns() != 0) [[unlikely]] {
+    throw std::logic_error("Medium::transmit: coalesced deliveries need sends at slot boundaries, got one at " +
+                           now.to_string());
+  }
   const std::int64_t slot_index = now.whole_ticks(slot_);
   if (port.last_send_slot_ == slot_index) {
     ++counters_.refused_same_slot;

@@ -57,6 +57,7 @@ class Run {
       defaults.range_m = c.channel.range_m;
       defaults.latency = tick_;
       medium_ = std::make_unique<net::Medium>(sim_, net::parse_channel(c.channel.effective_spec(), defaults), c.run.seed, tick_);
+      medium_->coalesce_deliveries(o.coalesce_deliveries && c.run.mode == TickMode::kSync);
       if (!o.pcap_path.empty()) medium_->open_pcap(o.pcap_path);
       if (!o.trace_path.empty()) medium_->open_trace(o.trace_path);
     }

@@ -43,6 +43,10 @@ struct RunOptions {
   // > 0: run the crowd probe (experiment/crowd.h) with this radius (m) and
   // fill RunResult::crowd. Sync mode only. Results are unchanged by it.
   double crowd_radius_m = 0.0;
+  // Sync mode: coalesce per-link deliveries into one kernel event per tick
+  // window (net::Medium::coalesce_deliveries). Results are unchanged by it
+  // (tests/experiment compare both ways); only events_executed falls.
+  bool coalesce_deliveries = true;
 };
 
 // A run stopped through RunOptions::stop before its last tick.

@@ -10,7 +10,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <string_view>
 #include <thread>
@@ -297,6 +299,54 @@ TEST(Runner, MediumCountersAddUpWithFramesInFlightAtTheEnd) {
   }
 }
 
+
+// Sync mode coalesces per-link deliveries into one event per tick window
+// (net::Medium::coalesce_deliveries). For the latency study's channels, under
+// the text reading (occlusion in front), the trace, the series and every
+// counter are the same as with one event per delivery; only the kernel's
+// event count falls.
+TEST(Runner, BatchedJitterEqualsPerDeliveryJitterInSyncMode) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() /
+                       ("waggle_runner_coalesce_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto slurp = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  for (const char* kind : {"const", "exp"}) {
+    for (const char* latency : {"0.001", "0.2", "1", "5", "10"}) {
+      const std::string spec = std::string("range(2) | delay(") + kind + ", " + latency + "s)";
+      SCOPED_TRACE(spec);
+      ModelConfig m = short_run("utility", 160, 9);
+      m.channel.spec = spec;
+      m.channel.occlusion = Occlusion::kBodies;
+      RunOptions each, coalesced;
+      each.coalesce_deliveries = false;
+      each.trace_path = (dir / "each.csv").string();
+      coalesced.trace_path = (dir / "coalesced.csv").string();
+      const RunResult a = run_once(m, each);
+      const RunResult b = run_once(m, coalesced);
+      EXPECT_EQ(a.hash, b.hash);
+      EXPECT_EQ(a.comm, b.comm);
+      ASSERT_GT(a.medium.delivered, 5000u);
+      for (const auto& f : net::kMediumCounterFields) EXPECT_EQ(f.of(a.medium), f.of(b.medium)) << f.name;
+      ASSERT_EQ(a.series.size(), b.series.size());
+      for (std::size_t i = 0; i < a.series.size(); ++i) {
+        EXPECT_EQ(a.series[i].tick, b.series[i].tick);
+        for (const auto& f : kIntervalRowFields) EXPECT_EQ(f.of(a.series[i]), f.of(b.series[i])) << f.name;
+      }
+      const std::string ta = slurp(dir / "each.csv");
+      EXPECT_GT(ta.size(), 100000u);
+      EXPECT_TRUE(ta == slurp(dir / "coalesced.csv"));
+      // A fixed latency is one batch per tick already; jitter was one event per delivery.
+      if (std::string_view(kind) == "exp") EXPECT_LT(b.events_executed * 20, a.events_executed);
+      else EXPECT_LE(b.events_executed, a.events_executed + 2);
+    }
+  }
+  fs::remove_all(dir);
+}
 
 // Readings (scenarios/readings): overlays applied after the scenario file.
 

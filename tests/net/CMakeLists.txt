@@ -3,6 +3,7 @@ waggle_add_test(waggle_net_test
   channel_test.cc
   medium_test.cc
   trace_test.cc
+  coalesce_test.cc
   LIBS waggle_net waggle_core PkgConfig::PCAP)
 
 # The packet and channel subcommands, end to end through the waggle binary.
