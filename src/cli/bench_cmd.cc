@@ -1,10 +1,22 @@
 // waggle bench: speed of a fixed paper condition (set 9, the busiest talker),
 // on one thread, against the radio-free `silent` condition run in the same
-// process as a baseline.
+// process as a baseline. `--scale` times both at several swarm sizes at the
+// paper's density, each size in a child process of its own so that its peak
+// memory is its own.
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include <boost/program_options.hpp>
 
@@ -21,13 +33,14 @@ using namespace experiment;
 
 struct Timing {
   double median_wall = 0.0;
+  double median_setup = 0.0;
   double robot_ticks_per_s = 0.0;
   double events_per_s = 0.0;
   std::uint64_t events_per_run = 0;
 };
 
 Timing time_runs(const Scenario& s, int runs) {
-  std::vector<double> walls;
+  std::vector<double> walls, setups;
   double robot_ticks = 0, events = 0, wall_sum = 0;
   std::uint64_t events_last = 0;
   for (int i = 0; i < runs; ++i) {
@@ -35,18 +48,171 @@ Timing time_runs(const Scenario& s, int runs) {
     cfg.run.seed = replication_seed(s.model.run.seed, s.name, i);
     const RunResult r = run_once(cfg);
     walls.push_back(r.wall_seconds);
+    setups.push_back(r.setup_seconds);
     wall_sum += r.wall_seconds;
     robot_ticks += static_cast<double>(r.robot_ticks);
     events += static_cast<double>(r.events_executed);
     events_last = r.events_executed;
   }
   std::sort(walls.begin(), walls.end());
+  std::sort(setups.begin(), setups.end());
   Timing t;
   t.median_wall = walls[walls.size() / 2];
+  t.median_setup = setups[setups.size() / 2];
   t.robot_ticks_per_s = robot_ticks / wall_sum;
   t.events_per_s = events / wall_sum;
   t.events_per_run = events_last;
   return t;
+}
+
+// The paper's arena (24 x 12 m, 128 robots: 0.44 robots per m^2) scaled to
+// `robots` at the same density: lengths by sqrt(robots / 128), cells
+// coarsened from 0.2 m in steps of 0.1 m until the arena is at most 256 cells
+// wide (the packet's limit), the arena a whole number of cells, and blocks at
+// the paper's share of source cells holding one (75 of 672), at most 255.
+struct Scaled {
+  int robots = 0;
+  double width = 0, height = 0, cell = 0;
+  int blocks = 0;
+  std::vector<Override> keys;
+};
+
+Scaled scaled_arena(int robots) {
+  Scaled a;
+  a.robots = robots;
+  const double k = std::sqrt(static_cast<double>(robots) / 128.0);
+  const double w = 24.0 * k;
+  int tenths = 2;
+  while (w / (0.1 * tenths) > 256.0) ++tenths;
+  a.cell = 0.1 * tenths;
+  const auto cells_w = static_cast<int>(std::lround(w / a.cell));
+  a.width = cells_w * a.cell;
+  a.height = (cells_w / 2) * a.cell;
+  const double sx = a.width / 24.0, sy = a.height / 12.0;
+  const double src_cells = std::floor(2.4 * sx / a.cell + 1e-9) * std::floor(11.2 * sy / a.cell + 1e-9);
+  // A block's id is one byte of the packet: at most 255 blocks.
+  a.blocks = std::clamp(static_cast<int>(std::lround(src_cells * 75.0 / 672.0)), 1, 255);
+  auto key = [&a](const char* name, double v) {
+    std::ostringstream os;
+    os.precision(12);
+    os << name << '=' << v;
+    a.keys.emplace_back(os.str(), "--scale");
+  };
+  key("arena.width", a.width);
+  key("arena.height", a.height);
+  key("arena.cell", a.cell);
+  key("arena.nest_center_x", 2.4 * sx);
+  key("arena.nest_center_y", 6.0 * sy);
+  key("arena.nest_width", 2.4 * sx);
+  key("arena.nest_height", 9.6 * sy);
+  key("arena.source_x0", 20.0 * sx);
+  key("arena.source_x1", 22.4 * sx);
+  key("arena.source_y0", 0.4 * sy);
+  key("arena.source_y1", 11.6 * sy);
+  key("arena.blocks", a.blocks);
+  key("robots.count", robots);
+  key("robots.start_x0", 2.0 * sx);
+  key("robots.start_x1", 22.0 * sx);
+  key("robots.start_y0", 2.0 * sy);
+  key("robots.start_y1", 10.0 * sy);
+  return a;
+}
+
+// What a child process sends back: its timing and its peak resident memory.
+struct ScaleReport {
+  Timing timing;
+  double peak_rss_mb = 0;
+  char error[240] = {};
+};
+
+// Runs `runs` runs of `file` scaled to `a` in a child process.
+ScaleReport time_in_child(const std::string& file, const Scaled& a, const std::vector<Override>& base, int runs,
+                          const std::string& reading) {
+  int fds[2];
+  if (::pipe(fds) != 0) throw std::runtime_error(std::string("bench: pipe: ") + std::strerror(errno));
+  std::cout.flush();
+  std::fflush(stdout);
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("bench: fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    ::close(fds[0]);
+    ScaleReport r;
+    try {
+      std::vector<Override> keys = base;
+      keys.insert(keys.end(), a.keys.begin(), a.keys.end());
+      const auto sc = load_scenarios({file}, keys, reading);
+      r.timing = time_runs(sc[0], runs);
+      rusage u{};
+      ::getrusage(RUSAGE_SELF, &u);
+      r.peak_rss_mb = static_cast<double>(u.ru_maxrss) / 1024.0;
+    } catch (const std::exception& e) {
+      std::snprintf(r.error, sizeof r.error, "%s", e.what());
+    }
+    const ssize_t n = ::write(fds[1], &r, sizeof r);
+    ::_exit(n == static_cast<ssize_t>(sizeof r) ? 0 : 1);
+  }
+  ::close(fds[1]);
+  ScaleReport r;
+  std::size_t got = 0;
+  while (got < sizeof r) {
+    const ssize_t n = ::read(fds[0], reinterpret_cast<char*>(&r) + got, sizeof r - got);
+    if (n <= 0) break;
+    got += static_cast<std::size_t>(n);
+  }
+  ::close(fds[0]);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  if (got != sizeof r || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    throw std::runtime_error("bench --scale: the run of " + std::to_string(a.robots) + " robots failed" +
+                             (WIFSIGNALED(status) ? " (signal " + std::to_string(WTERMSIG(status)) + ")" : ""));
+  }
+  if (r.error[0] != '\0') throw std::runtime_error(std::string("bench --scale: ") + r.error);
+  return r;
+}
+
+std::vector<int> parse_counts(const std::string& text) {
+  std::vector<int> counts;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    std::size_t used = 0;
+    int n = 0;
+    try {
+      n = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != item.size() || n < 1 || n > 100000) {
+      throw UsageError("--counts: '" + item + "' is not a robot count in 1..100000");
+    }
+    counts.push_back(n);
+  }
+  if (counts.empty()) throw UsageError("--counts: give at least one robot count");
+  return counts;
+}
+
+int scale_bench(const std::string& main_file, const std::string& base_file, const std::vector<int>& counts,
+                const std::vector<Override>& base, int runs, const std::string& reading) {
+  std::printf("%-10s %7s %16s %6s %7s %9s %11s %14s %12s %9s %12s\n", "condition", "robots", "arena m", "cell",
+              "blocks", "setup s", "wall/run s", "robot-ticks/s", "events/s", "peak MB", "cost/128");
+  for (const std::string& file : {main_file, base_file}) {
+    double first_cost = 0.0;
+    for (int n : counts) {
+      const Scaled a = scaled_arena(n);
+      const ScaleReport r = time_in_child(file, a, base, runs, reading);
+      const double cost = 1.0 / r.timing.robot_ticks_per_s;  // seconds per robot-tick
+      if (first_cost == 0.0) first_cost = cost;
+      char arena[32];
+      std::snprintf(arena, sizeof arena, "%.1f x %.1f", a.width, a.height);
+      std::printf("%-10s %7d %16s %6.1f %7d %9.3f %11.3f %14.3e %12.3e %9.1f %12.2f\n",
+                  std::string(std::filesystem::path(file).stem()).c_str(), n, arena, a.cell, a.blocks,
+                  r.timing.median_setup, r.timing.median_wall, r.timing.robot_ticks_per_s, r.timing.events_per_s,
+                  r.peak_rss_mb, cost / first_cost);
+      std::fflush(stdout);
+    }
+  }
+  std::printf("cost/128: seconds per robot-tick against the first count's, same condition (1.00 = linear)\n");
+  return 0;
 }
 
 int bench_command(const std::vector<std::string>& args) {
@@ -62,7 +228,11 @@ int bench_command(const std::vector<std::string>& args) {
       ("ticks", po::value<std::string>()->value_name("N"), "ticks per run (default: the file's, 50000)")
       ("reading", po::value<std::string>()->value_name("NAME"),
        "time both conditions under this reading (spec, text, fordyca, or a file), as `waggle run --reading`")
-      ("set", po::value<std::vector<std::string>>(&sets)->composing()->value_name("KEY=VALUE"), "override a key");
+      ("set", po::value<std::vector<std::string>>(&sets)->composing()->value_name("KEY=VALUE"), "override a key")
+      ("scale", po::bool_switch(), "time both conditions at several swarm sizes at the paper's density "
+       "(arena, nest, source and blocks scaled; default 1,000 ticks a run)")
+      ("counts", po::value<std::string>()->default_value("128,1024,10000")->value_name("N,N,..."),
+       "robot counts for --scale, the first the reference of the cost column");
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).run(), vm);
   po::notify(vm);
@@ -76,6 +246,12 @@ int bench_command(const std::vector<std::string>& args) {
   if (runs < 1 || runs > 1000) throw UsageError("--runs must be in 1..1000");
   std::vector<Override> overrides(sets.begin(), sets.end());
   if (vm.count("ticks")) add_shorthand(overrides, "--ticks", "run.ticks", vm["ticks"].as<std::string>());
+  if (vm["scale"].as<bool>()) {
+    if (!vm.count("ticks")) add_shorthand(overrides, "--ticks", "run.ticks", "1000");
+    return scale_bench(vm["scenario"].as<std::string>(), vm["baseline"].as<std::string>(),
+                       parse_counts(vm["counts"].as<std::string>()), overrides, runs,
+                       vm.count("reading") ? vm["reading"].as<std::string>() : "");
+  }
   const auto scenarios = load_scenarios({vm["scenario"].as<std::string>(), vm["baseline"].as<std::string>()}, overrides,
                                         vm.count("reading") ? vm["reading"].as<std::string>() : "");
 

@@ -315,7 +315,9 @@ RunResult run_once(const ModelConfig& config, const RunOptions& options) {
   RunResult result;
   {
     Run run(config, options);
+    const double setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     result = run.execute();
+    result.setup_seconds = setup;
   }
   result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   return result;

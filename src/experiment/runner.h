@@ -116,6 +116,7 @@ struct RunResult {
   std::uint64_t events_executed = 0;
   std::uint64_t robot_ticks = 0;
   double wall_seconds = 0.0;      // the whole run_once call: building, running, tearing down
+  double setup_seconds = 0.0;     // of which building, up to the first event
   // FNV-1a over B, I, every series row and the counters: equal for equal
   // outcomes, for determinism tests. Excludes wall time.
   std::uint64_t hash = 0;

@@ -510,4 +510,31 @@ TEST_F(Cli, ChannelSampleCapsPacketsAndSaysCollideIsNotApplied) {
   EXPECT_THAT(r.out, HasSubstr("1 to 100000000"));
 }
 
+// waggle bench: a paper condition against its radio-free baseline, and at
+// several swarm sizes at the paper's density (each in a child process).
+TEST_F(Cli, BenchTimesAConditionAgainstItsBaselineAndAcrossSwarmSizes) {
+  Result r = waggle("bench --ticks 30 --runs 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("ratio set9 / silent wall time: "));
+  EXPECT_THAT(r.out, HasSubstr("set9 wall per 50,000-tick run: "));
+
+  r = waggle("bench --scale --counts 32,128,1024 --ticks 20 --runs 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  int rows = 0;
+  std::istringstream lines(r.out);
+  for (std::string line; std::getline(lines, line);) rows += line.starts_with("set9 ") || line.starts_with("silent ");
+  EXPECT_EQ(rows, 6);
+  // 128 robots: the paper's arena itself; 1,024: 2.83 times as long, cells
+  // coarsened to 0.3 m (226 cells wide), blocks capped at 255.
+  EXPECT_THAT(r.out, HasSubstr("24.0 x 12.0    0.2      75"));
+  EXPECT_THAT(r.out, HasSubstr("67.8 x 33.9    0.3     255"));
+  EXPECT_THAT(r.out, HasSubstr("peak MB"));
+
+  for (const char* bad : {"0", "12,abc", "", "200000"}) {
+    r = waggle(std::string("bench --scale --ticks 5 --counts '") + bad + "'");
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_THAT(r.err, HasSubstr("--counts")) << bad;
+  }
+}
+
 }  // namespace
