@@ -43,5 +43,9 @@ std::string distribution_names();
 
 // Whether cell `i`'s centre lies in [x0, x1) x [y0, y1) and outside the nest.
 bool cell_in_region(const Arena& arena, int i, double x0_m, double x1_m, double y0_m, double y1_m);
+// Appends, in index order, every cell i for which cell_in_region(arena, i,
+// ...) holds, testing only the cells around the rectangle (O(its cells), not
+// O(the arena's)).
+void cells_in_region(const Arena& arena, double x0_m, double x1_m, double y0_m, double y1_m, std::vector<int>& out);
 
 }  // namespace waggle::world

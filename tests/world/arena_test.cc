@@ -3,10 +3,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <vector>
 #include <set>
 #include <stdexcept>
 #include <string>
 
+#include "core/rng.h"
 #include "world/distribution.h"
 
 namespace waggle::world {
@@ -37,6 +42,44 @@ TEST(Arena, SingleSourceHas672CandidateCellsAnd75DistinctBlocks) {
     cells.insert(c);
   }
   EXPECT_EQ(cells.size(), 75u);
+}
+
+// cells_in_region scans only around its rectangle and must give exactly the
+// cells (and order) of a scan over every cell, for rectangles inside, across
+// and beyond the arena, over the nest, on cell edges, empty or unbounded.
+TEST(Arena, CellsInRegionEqualsAScanOverEveryCell) {
+  ArenaParams p;
+  p.width_m = 7.3;
+  p.height_m = 4.1;
+  p.cell_m = 0.1;
+  p.nest_center_x_m = 1.0;
+  p.nest_center_y_m = 2.0;
+  p.nest_width_m = 1.0;
+  p.nest_height_m = 2.0;
+  p.source_x0_m = 5.0;
+  p.source_x1_m = 6.0;
+  p.source_y0_m = 0.5;
+  p.source_y1_m = 3.5;
+  p.blocks = 10;
+  const Arena a(p, 1);
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<std::array<double, 4>> boxes = {
+      {0, 7.3, 0, 4.1}, {0.05, 0.15, 0.05, 0.15}, {0.1, 0.2, 0.1, 0.2}, {-5, 2, -1, 9}, {6.9, 99, 3.9, 1e300},
+      {-inf, inf, -inf, inf}, {3, 3, 1, 2}, {3, 2, 1, 2}, {1e300, inf, 0, 1}, {-inf, -1e300, 0, 1},
+      {0.5, 1.5, 1.0, 3.0}, {std::nan(""), 1, 0, 1}};
+  core::Rng rng(3, "test.boxes");
+  for (int k = 0; k < 300; ++k) {
+    const double x0 = rng.uniform(-1.0, 8.0), y0 = rng.uniform(-1.0, 5.0);
+    boxes.push_back({x0, x0 + rng.uniform(0.0, 4.0), y0, y0 + rng.uniform(0.0, 3.0)});
+  }
+  for (const auto& b : boxes) {
+    std::vector<int> scan, fast;
+    for (int i = 0; i < a.grid().cells(); ++i) {
+      if (cell_in_region(a, i, b[0], b[1], b[2], b[3])) scan.push_back(i);
+    }
+    cells_in_region(a, b[0], b[1], b[2], b[3], fast);
+    EXPECT_EQ(fast, scan) << b[0] << ' ' << b[1] << ' ' << b[2] << ' ' << b[3];
+  }
 }
 
 TEST(Arena, RespawnKeepsTheCountAndTheId) {

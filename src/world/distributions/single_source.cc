@@ -9,9 +9,7 @@ namespace {
 
 void candidates(const Arena& arena, core::Rng&, std::vector<int>& out) {
   const ArenaParams& p = arena.params();
-  for (int i = 0; i < arena.grid().cells(); ++i) {
-    if (cell_in_region(arena, i, p.source_x0_m, p.source_x1_m, p.source_y0_m, p.source_y1_m)) out.push_back(i);
-  }
+  cells_in_region(arena, p.source_x0_m, p.source_x1_m, p.source_y0_m, p.source_y1_m, out);
 }
 
 }  // namespace

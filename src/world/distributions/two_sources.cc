@@ -10,12 +10,9 @@ namespace {
 void candidates(const Arena& arena, core::Rng&, std::vector<int>& out) {
   const ArenaParams& p = arena.params();
   const double span = p.source_y1_m - p.source_y0_m;
-  for (int i = 0; i < arena.grid().cells(); ++i) {
-    if (cell_in_region(arena, i, p.source_x0_m, p.source_x1_m, p.source_y0_m, p.source_y0_m + 0.4 * span) ||
-        cell_in_region(arena, i, p.source_x0_m, p.source_x1_m, p.source_y1_m - 0.4 * span, p.source_y1_m)) {
-      out.push_back(i);
-    }
-  }
+  // The two bands are disjoint in y and the lower comes first in index order.
+  cells_in_region(arena, p.source_x0_m, p.source_x1_m, p.source_y0_m, p.source_y0_m + 0.4 * span, out);
+  cells_in_region(arena, p.source_x0_m, p.source_x1_m, p.source_y1_m - 0.4 * span, p.source_y1_m, out);
 }
 
 }  // namespace
