@@ -22,6 +22,7 @@
 
 #include "cli/command.h"
 #include "cli/run_support.h"
+#include "experiment/output.h"
 #include "experiment/replicate.h"
 #include "experiment/runner.h"
 
@@ -191,28 +192,78 @@ std::vector<int> parse_counts(const std::string& text) {
   return counts;
 }
 
-int scale_bench(const std::string& main_file, const std::string& base_file, const std::vector<int>& counts,
-                const std::vector<Override>& base, int runs, const std::string& reading) {
-  std::printf("%-10s %7s %16s %6s %7s %9s %11s %14s %12s %9s %12s\n", "condition", "robots", "arena m", "cell",
-              "blocks", "setup s", "wall/run s", "robot-ticks/s", "events/s", "peak MB", "cost/128");
-  for (const std::string& file : {main_file, base_file}) {
-    double first_cost = 0.0;
-    for (int n : counts) {
-      const Scaled a = scaled_arena(n);
-      const ScaleReport r = time_in_child(file, a, base, runs, reading);
-      const double cost = 1.0 / r.timing.robot_ticks_per_s;  // seconds per robot-tick
-      if (first_cost == 0.0) first_cost = cost;
-      char arena[32];
-      std::snprintf(arena, sizeof arena, "%.1f x %.1f", a.width, a.height);
-      std::printf("%-10s %7d %16s %6.1f %7d %9.3f %11.3f %14.3e %12.3e %9.1f %12.2f\n",
-                  std::string(std::filesystem::path(file).stem()).c_str(), n, arena, a.cell, a.blocks,
-                  r.timing.median_setup, r.timing.median_wall, r.timing.robot_ticks_per_s, r.timing.events_per_s,
-                  r.peak_rss_mb, cost / first_cost);
-      std::fflush(stdout);
-    }
+// One line of the scale table and of `--record`'s speed.csv.
+struct SpeedRow {
+  std::string case_name, condition, reading;
+  Scaled arena;
+  long long ticks = 0;
+  int runs = 0;
+  ScaleReport report;
+  double cost_vs_first = 1.0;
+};
+
+// ARGoS (the paper's platform) ran 128 foot-bots with range-and-bearing at
+// 5.0 k robot-steps/s on the 2-core machine the README's table was made on.
+constexpr double kArgosRobotStepsPerS = 5000.0;
+
+void print_header() {
+  std::printf("%-14s %-8s %7s %16s %5s %6s %8s %10s %11s %13s %11s %8s %8s\n", "case", "reading", "robots", "arena m",
+              "cell", "blocks", "setup s", "wall/run s", "per 50k s", "robot-ticks/s", "events/s", "peak MB",
+              "cost/1st");
+}
+
+void print_row(const SpeedRow& r) {
+  {
+    char arena[32];
+    std::snprintf(arena, sizeof arena, "%.1f x %.1f", r.arena.width, r.arena.height);
+    const Timing& t = r.report.timing;
+    std::printf("%-14s %-8s %7d %16s %5.1f %6d %8.3f %10.3f %11.3f %13.3e %11.3e %8.1f %8.2f\n", r.case_name.c_str(),
+                r.reading.empty() ? "(files)" : r.reading.c_str(), r.arena.robots, arena, r.arena.cell, r.arena.blocks,
+                t.median_setup, t.median_wall, t.median_wall * 50'000.0 / static_cast<double>(r.ticks),
+                t.robot_ticks_per_s, t.events_per_s, r.report.peak_rss_mb, r.cost_vs_first);
   }
-  std::printf("cost/128: seconds per robot-tick against the first count's, same condition (1.00 = linear)\n");
-  return 0;
+  std::fflush(stdout);
+}
+
+std::string stem_of(const std::string& file) { return std::filesystem::path(file).stem().string(); }
+
+// The scale rows of `file`: each count in a child, cost against the first.
+void scale_rows(const std::string& file, const std::vector<int>& counts, const std::vector<Override>& base, int runs,
+                const std::string& reading, long long ticks, std::vector<SpeedRow>& out) {
+  double first_cost = 0.0;
+  for (int n : counts) {
+    SpeedRow r;
+    r.condition = stem_of(file);
+    r.case_name = r.condition + "_" + std::to_string(n);
+    r.reading = reading;
+    r.arena = scaled_arena(n);
+    r.ticks = ticks;
+    r.runs = runs;
+    r.report = time_in_child(file, r.arena, base, runs, reading);
+    const double cost = 1.0 / r.report.timing.robot_ticks_per_s;  // seconds per robot-tick
+    if (first_cost == 0.0) first_cost = cost;
+    r.cost_vs_first = cost / first_cost;
+    out.push_back(r);
+    print_row(r);
+  }
+}
+
+std::string speed_csv(const std::vector<SpeedRow>& rows) {
+  std::ostringstream os;
+  os << "case,condition,reading,robots,arena_width_m,arena_height_m,cell_m,blocks,ticks,runs,setup_s,wall_s,"
+        "per_50k_s,robot_ticks_per_s,events_per_s,peak_mb,cost_vs_first,vs_argos\n";
+  char buf[512];
+  for (const SpeedRow& r : rows) {
+    const Timing& t = r.report.timing;
+    std::snprintf(buf, sizeof buf, "%s,%s,%s,%d,%.6g,%.6g,%.6g,%d,%lld,%d,%.4g,%.4g,%.4g,%.4g,%.4g,%.4g,%.3g,%.4g\n",
+                  r.case_name.c_str(), r.condition.c_str(), r.reading.empty() ? "files" : r.reading.c_str(),
+                  r.arena.robots, r.arena.width, r.arena.height, r.arena.cell, r.arena.blocks, r.ticks, r.runs,
+                  t.median_setup, t.median_wall, t.median_wall * 50'000.0 / static_cast<double>(r.ticks),
+                  t.robot_ticks_per_s, t.events_per_s, r.report.peak_rss_mb, r.cost_vs_first,
+                  t.robot_ticks_per_s / kArgosRobotStepsPerS);
+    os << buf;
+  }
+  return os.str();
 }
 
 int bench_command(const std::vector<std::string>& args) {
@@ -232,7 +283,10 @@ int bench_command(const std::vector<std::string>& args) {
       ("scale", po::bool_switch(), "time both conditions at several swarm sizes at the paper's density "
        "(arena, nest, source and blocks scaled; default 1,000 ticks a run)")
       ("counts", po::value<std::string>()->default_value("128,1024,10000")->value_name("N,N,..."),
-       "robot counts for --scale, the first the reference of the cost column");
+       "robot counts for --scale, the first the reference of the cost column")
+      ("record", po::value<std::string>()->value_name("DIR"),
+       "time both conditions in the paper's arena (files' settings and --reading text) and at --counts, and "
+       "write DIR/speed.csv (the README's speed table)");
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).run(), vm);
   po::notify(vm);
@@ -246,11 +300,51 @@ int bench_command(const std::vector<std::string>& args) {
   if (runs < 1 || runs > 1000) throw UsageError("--runs must be in 1..1000");
   std::vector<Override> overrides(sets.begin(), sets.end());
   if (vm.count("ticks")) add_shorthand(overrides, "--ticks", "run.ticks", vm["ticks"].as<std::string>());
+  const std::string main_file = vm["scenario"].as<std::string>(), base_file = vm["baseline"].as<std::string>();
+  const std::string reading = vm.count("reading") ? vm["reading"].as<std::string>() : "";
+  const std::vector<int> counts = parse_counts(vm["counts"].as<std::string>());
+  auto ticks_of = [&](const std::vector<Override>& keys) {
+    return static_cast<long long>(load_scenarios({main_file}, keys, reading)[0].model.run.ticks);
+  };
+  if (vm.count("record")) {
+    // The paper's arena under the files' settings and under `text`, then the
+    // scale rows; every row in a child process.
+    const std::filesystem::path dir = vm["record"].as<std::string>();
+    std::vector<SpeedRow> rows;
+    print_header();
+    for (const std::string& rd : {std::string(), std::string("text")}) {
+      for (const std::string& file : {main_file, base_file}) {
+        SpeedRow r;
+        r.condition = stem_of(file);
+        r.case_name = r.condition + (rd.empty() ? "" : "_" + rd);
+        r.reading = rd;
+        r.arena = scaled_arena(128);
+        r.ticks = static_cast<long long>(load_scenarios({file}, overrides, rd)[0].model.run.ticks);
+        r.runs = runs;
+        r.report = time_in_child(file, r.arena, overrides, runs, rd);
+        rows.push_back(r);
+        print_row(r);
+      }
+    }
+    std::vector<Override> scale_keys = overrides;
+    if (!vm.count("ticks")) add_shorthand(scale_keys, "--ticks", "run.ticks", "1000");
+    const long long scale_ticks = ticks_of(scale_keys);
+    scale_rows(main_file, counts, scale_keys, runs, reading, scale_ticks, rows);
+    scale_rows(base_file, counts, scale_keys, runs, reading, scale_ticks, rows);
+    std::filesystem::create_directories(dir);
+    experiment::write_file_atomic(dir / "speed.csv", speed_csv(rows));
+    std::printf("wrote %s\n", (dir / "speed.csv").string().c_str());
+    return 0;
+  }
   if (vm["scale"].as<bool>()) {
     if (!vm.count("ticks")) add_shorthand(overrides, "--ticks", "run.ticks", "1000");
-    return scale_bench(vm["scenario"].as<std::string>(), vm["baseline"].as<std::string>(),
-                       parse_counts(vm["counts"].as<std::string>()), overrides, runs,
-                       vm.count("reading") ? vm["reading"].as<std::string>() : "");
+    const long long ticks = ticks_of(overrides);
+    std::vector<SpeedRow> rows;
+    print_header();
+    scale_rows(main_file, counts, overrides, runs, reading, ticks, rows);
+    scale_rows(base_file, counts, overrides, runs, reading, ticks, rows);
+    std::printf("cost/1st: seconds per robot-tick against the first count's, same condition (1.00 = linear)\n");
+    return 0;
   }
   const auto scenarios = load_scenarios({vm["scenario"].as<std::string>(), vm["baseline"].as<std::string>()}, overrides,
                                         vm.count("reading") ? vm["reading"].as<std::string>() : "");

@@ -522,13 +522,26 @@ TEST_F(Cli, BenchTimesAConditionAgainstItsBaselineAndAcrossSwarmSizes) {
   ASSERT_EQ(r.code, 0) << r.err;
   int rows = 0;
   std::istringstream lines(r.out);
-  for (std::string line; std::getline(lines, line);) rows += line.starts_with("set9 ") || line.starts_with("silent ");
+  for (std::string line; std::getline(lines, line);) rows += line.starts_with("set9_") || line.starts_with("silent_");
   EXPECT_EQ(rows, 6);
   // 128 robots: the paper's arena itself; 1,024: 2.83 times as long, cells
   // coarsened to 0.3 m (226 cells wide), blocks capped at 255.
-  EXPECT_THAT(r.out, HasSubstr("24.0 x 12.0    0.2      75"));
-  EXPECT_THAT(r.out, HasSubstr("67.8 x 33.9    0.3     255"));
+  EXPECT_THAT(r.out, HasSubstr("24.0 x 12.0   0.2     75"));
+  EXPECT_THAT(r.out, HasSubstr("67.8 x 33.9   0.3    255"));
   EXPECT_THAT(r.out, HasSubstr("peak MB"));
+
+  // --record: the paper's arena under the files and under text, then the
+  // scale rows, into one CSV (the README's speed table).
+  r = waggle("bench --record '" + (dir_ / "bench").string() + "' --counts 32 --ticks 20 --runs 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string csv = slurp(dir_ / "bench" / "speed.csv");
+  EXPECT_TRUE(csv.starts_with("case,condition,reading,robots,"));
+  for (const char* row : {"\nset9,set9,files,128,24,12,0.2,75,20,1,", "\nsilent,silent,files,128,",
+                          "\nset9_text,set9,text,128,", "\nsilent_text,silent,text,128,", "\nset9_32,set9,files,32,",
+                          "\nsilent_32,silent,files,32,"}) {
+    EXPECT_THAT(csv, HasSubstr(row));
+  }
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7);
 
   for (const char* bad : {"0", "12,abc", "", "200000"}) {
     r = waggle(std::string("bench --scale --ticks 5 --counts '") + bad + "'");
