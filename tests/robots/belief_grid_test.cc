@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string>
 #include <cstdint>
 #include <vector>
 
@@ -158,6 +161,175 @@ TEST(BeliefGrid, EveryCellHasItsOwnSlotOnAnyGridSize) {
       blocks += want[u] == CellState::kHasBlock;
     }
     EXPECT_EQ(b.has_block_cells().size(), blocks);
+  }
+}
+
+// The reference for the differential test below: the same beliefs kept the
+// plain way, one slot per cell of the arena (the dense storage the sparse
+// tiles replaced), with the rules of belief_grid.h written out directly.
+class DenseBeliefs {
+ public:
+  DenseBeliefs(int cells, const DecayTable& decay, EmptyTau empty_tau)
+      : decay_(decay), empty_tau_(empty_tau), slot_(static_cast<std::size_t>(cells)), where_(256, -1) {}
+  void decay() { ++now_; }
+  CellState state(int i) const {
+    const Slot& c = slot_[static_cast<std::size_t>(i)];
+    if (c.state == CellState::kUnknown) return CellState::kUnknown;
+    if (!(c.tau0 > 0.0)) return c.state;  // tau 0: never forgotten
+    return c.forget_at <= now_ ? CellState::kUnknown : c.state;
+  }
+  double tau(int i) const {
+    const Slot& c = slot_[static_cast<std::size_t>(i)];
+    if (state(i) == CellState::kUnknown || !(c.tau0 > 0.0)) return 0.0;
+    return c.tau0 * decay_.factor(now_ - c.t0);
+  }
+  std::uint8_t block(int i) const {
+    return state(i) == CellState::kHasBlock ? slot_[static_cast<std::size_t>(i)].id : 0;
+  }
+  void observe_empty(int i) {
+    const Slot& c = slot_[static_cast<std::size_t>(i)];
+    if (empty_tau_ == EmptyTau::kZero && c.state == CellState::kEmpty && !(c.tau0 > 0.0)) return;
+    set(i, CellState::kEmpty, 0, empty_tau_ == EmptyTau::kObserved ? 1.0 : 0.0);
+  }
+  void set(int i, CellState s, std::uint8_t id, double tau) {
+    if (s == CellState::kHasBlock && id != 0 && where_[id] >= 0 && where_[id] != i) {
+      write(where_[id], CellState::kEmpty, 0, empty_tau_ == EmptyTau::kObserved ? tau : 0.0);
+    }
+    write(i, s, id, tau);
+  }
+  // Reading the HasBlock cells first clears the forgotten ones (their block
+  // ids are then believed nowhere), as belief_grid.h says.
+  void prune() {
+    for (std::size_t id = 1; id < where_.size(); ++id) {
+      const int i = where_[id];
+      if (i >= 0 && slot_[static_cast<std::size_t>(i)].state == CellState::kHasBlock &&
+          state(i) == CellState::kUnknown) {
+        write(i, CellState::kUnknown, 0, 0.0);
+      }
+    }
+  }
+  // Every cell reading HasBlock, in cell order.
+  std::vector<int> has_block_cells() {
+    prune();
+    std::vector<int> out;
+    for (std::size_t i = 0; i < slot_.size(); ++i) {
+      if (state(static_cast<int>(i)) == CellState::kHasBlock) out.push_back(static_cast<int>(i));
+    }
+    return out;
+  }
+
+  // The same, from the cell each block id is believed on (every HasBlock
+  // cell of a workload whose blocks have ids 1..255): O(ids).
+  std::vector<int> has_block_cells_by_id() {
+    prune();
+    std::vector<int> out;
+    for (std::size_t id = 1; id < where_.size(); ++id) {
+      if (where_[id] >= 0 && state(where_[id]) == CellState::kHasBlock) out.push_back(where_[id]);
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+ private:
+  struct Slot {
+    CellState state = CellState::kUnknown;
+    std::uint8_t id = 0;
+    double tau0 = 0.0;
+    std::int64_t t0 = 0;
+    std::int64_t forget_at = 0;
+  };
+  void write(int i, CellState s, std::uint8_t id, double tau) {
+    Slot& c = slot_[static_cast<std::size_t>(i)];
+    if (c.state == CellState::kHasBlock && where_[c.id] == i) where_[c.id] = -1;
+    if (s == CellState::kUnknown) {
+      c = Slot{};
+      return;
+    }
+    c.state = s;
+    c.id = s == CellState::kHasBlock ? id : 0;
+    c.tau0 = tau;
+    c.t0 = now_;
+    const std::int64_t age = decay_.forget_age(tau);
+    c.forget_at = age == DecayTable::kNever || now_ + age >= std::numeric_limits<std::int32_t>::max()
+                      ? std::numeric_limits<std::int32_t>::max()
+                      : now_ + age;
+    if (s == CellState::kHasBlock) where_[id] = i;
+  }
+  const DecayTable& decay_;
+  EmptyTau empty_tau_;
+  std::int64_t now_ = 0;
+  std::vector<Slot> slot_;
+  std::vector<int> where_;  // cell believed to hold each block id, -1 if none
+};
+
+// Sparse tiles against dense slots over a long random workload shaped like a
+// run (a robot walking and seeing a 5 x 5 window, relayed claims anywhere,
+// blocks moving, decay and forgetting within the run, the HasBlock cells
+// read every step as target choice does): every state, tau and block read
+// agrees, and so does the set of HasBlock cells, on grids whose sides are and
+// are not multiples of the tile, under both Empty-tau rules.
+TEST(BeliefGrid, SparseEqualsDenseOverALongRandomWorkload) {
+  for (const world::GridGeometry& g : {world::GridGeometry(24.0, 12.0, 0.2), world::GridGeometry(2.6, 1.4, 0.2),
+                                       world::GridGeometry(51.2, 51.2, 0.2)}) {
+    for (const EmptyTau rule : {EmptyTau::kZero, EmptyTau::kObserved}) {
+      SCOPED_TRACE(std::to_string(g.width()) + " x " + std::to_string(g.height()) +
+                   (rule == EmptyTau::kZero ? " zero" : " observed"));
+      const DecayTable t(0.05, 1e-4);  // forgets tau 1 after 180 steps: often within the workload
+      BeliefGrid sparse(g, t, rule);
+      DenseBeliefs dense(g.cells(), t, rule);
+      std::uint64_t x = 0x9e3779b97f4a7c15ull;
+      auto next = [&x] {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        return x;
+      };
+      int rx = g.width() / 2, ry = g.height() / 2;  // the walking robot's cell
+      for (int step = 0; step < 20000; ++step) {
+        sparse.decay();
+        dense.decay();
+        rx = std::clamp(rx + static_cast<int>(next() % 3) - 1, 0, g.width() - 1);
+        ry = std::clamp(ry + static_cast<int>(next() % 3) - 1, 0, g.height() - 1);
+        for (int cy = std::max(0, ry - 2); cy <= std::min(g.height() - 1, ry + 2); ++cy) {
+          for (int cx = std::max(0, rx - 2); cx <= std::min(g.width() - 1, rx + 2); ++cx) {
+            const int i = g.index(cx, cy);
+            if (next() % 50 == 0) {
+              const auto id = static_cast<std::uint8_t>(1 + next() % 200);
+              sparse.observe_block(i, id);
+              dense.set(i, CellState::kHasBlock, id, 1.0);
+            } else {
+              sparse.observe_empty(i);
+              dense.observe_empty(i);
+            }
+          }
+        }
+        // A few relayed claims anywhere: any state, a decayed tau or 0.
+        for (int k = static_cast<int>(next() % 3); k > 0; --k) {
+          const int i = static_cast<int>(next() % static_cast<std::uint64_t>(g.cells()));
+          const auto s = static_cast<CellState>(next() % 3);
+          const auto id = static_cast<std::uint8_t>(s == CellState::kHasBlock ? 1 + next() % 200 : 0);
+          const double tau = next() % 4 == 0 ? 0.0 : static_cast<double>(next() % 1000) / 999.0;
+          sparse.set(i, s, id, s == CellState::kUnknown ? 0.0 : tau);
+          dense.set(i, s, id, s == CellState::kUnknown ? 0.0 : tau);
+        }
+        for (int k = 0; k < 8; ++k) {
+          const int i = static_cast<int>(next() % static_cast<std::uint64_t>(g.cells()));
+          ASSERT_EQ(sparse.state(i), dense.state(i)) << "step " << step << " cell " << i;
+          ASSERT_EQ(sparse.tau(i), dense.tau(i)) << "step " << step << " cell " << i;
+          ASSERT_EQ(sparse.block(i), dense.block(i)) << "step " << step << " cell " << i;
+        }
+        std::vector<int> cells = sparse.has_block_cells();
+        std::sort(cells.begin(), cells.end());
+        ASSERT_EQ(cells, dense.has_block_cells_by_id()) << "step " << step;
+        if (step % 500 == 0 || step == 19999) {
+          ASSERT_EQ(cells, dense.has_block_cells()) << "step " << step;
+          for (int i = 0; i < g.cells(); ++i) {
+            ASSERT_EQ(sparse.state(i), dense.state(i)) << "step " << step << " cell " << i;
+            ASSERT_EQ(sparse.tau(i), dense.tau(i)) << "step " << step << " cell " << i;
+          }
+        }
+      }
+    }
   }
 }
 
