@@ -249,10 +249,13 @@ void check_capture_name(const Scenario& s, const std::string& key, const std::st
 
 }  // namespace
 
-void finalize(Scenario& s) {
+void finalize(Scenario& s, FeasibilityMemo* memo) {
   try {
     s.model.validate();
-    check_feasible(s.model);
+    if (memo == nullptr || !memo->holds(s.model)) {
+      check_feasible(s.model);
+      if (memo != nullptr) memo->remember(s.model);
+    }
   } catch (const std::invalid_argument& e) {
     fail_field(s, e.what());
   }

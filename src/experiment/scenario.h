@@ -114,7 +114,42 @@ Scenario load_scenario(const std::string& path);
 // to place the robots, run length), the channel spec, the scenario name and
 // the capture file names. Throws ScenarioError naming the file and line (or
 // command-line option) that set the offending key.
-void finalize(Scenario& s);
+//
+// `memo` (for many scenarios in a row, such as a sweep's points): the world
+// that check_feasible last accepted; a scenario with the same world (arena,
+// robot count, size and start region, run length and seed) skips building
+// it again.
+struct FeasibilityMemo;
+void finalize(Scenario& s, FeasibilityMemo* memo = nullptr);
+
+struct FeasibilityMemo {
+  bool known = false;
+  world::ArenaParams arena;
+  int count = 0;
+  double radius_m = 0, start_x0_m = 0, start_x1_m = 0, start_y0_m = 0, start_y1_m = 0;
+  std::int64_t ticks = 0, tick_ms = 0;
+  std::uint64_t seed = 0;
+  // Whether `c` has the world remembered (everything check_feasible reads).
+  bool holds(const ModelConfig& c) const {
+    return known && c.arena == arena && c.robots.count == count && c.robots.radius_m == radius_m &&
+           c.robots.start_x0_m == start_x0_m && c.robots.start_x1_m == start_x1_m &&
+           c.robots.start_y0_m == start_y0_m && c.robots.start_y1_m == start_y1_m && c.run.ticks == ticks &&
+           c.run.tick_ms == tick_ms && c.run.seed == seed;
+  }
+  void remember(const ModelConfig& c) {
+    known = true;
+    arena = c.arena;
+    count = c.robots.count;
+    radius_m = c.robots.radius_m;
+    start_x0_m = c.robots.start_x0_m;
+    start_x1_m = c.robots.start_x1_m;
+    start_y0_m = c.robots.start_y0_m;
+    start_y1_m = c.robots.start_y1_m;
+    ticks = c.run.ticks;
+    tick_ms = c.run.tick_ms;
+    seed = c.run.seed;
+  }
+};
 
 // A suite file ([suite] scenarios = a.ini b.ini ...) lists scenario files,
 // relative to itself. Returns the listed paths, or an empty list when `path`

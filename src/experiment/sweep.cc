@@ -251,6 +251,7 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
   std::map<std::string, Scenario> bases;  // by path
 
   std::set<std::string> used;
+  FeasibilityMemo feasible;  // points mostly share their world: build it once
   for (std::size_t p = 0; p < combos.size(); ++p) {
     SweepPoint pt;
     char id[32];
@@ -321,7 +322,7 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
     s.source = path;
     s.name = sw.name + "." + pt.id;
     s.seed_name = sw.name;
-    finalize(s);
+    finalize(s, &feasible);
     pt.scenario = std::move(s);
     sw.points.push_back(std::move(pt));
   }

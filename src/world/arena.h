@@ -50,6 +50,7 @@ struct ArenaParams {
   // names it ("width", "nest", "source", ...), or nothing. The Arena's
   // constructor refuses what this refuses (std::invalid_argument).
   core::ParamCheck validate() const;
+  bool operator==(const ArenaParams&) const = default;
 };
 
 using BlockId = std::uint8_t;

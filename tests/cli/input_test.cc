@@ -86,6 +86,21 @@ TEST_F(Input, SweepDryRunRefusesAPointTheSweepCannotRun) {
   EXPECT_THAT(r.err, HasSubstr("sweep variable robots.count: robots: 20000 robots"));
 }
 
+// Sweep points that share a world are checked once (FeasibilityMemo); a
+// point whose world differs in one key is checked again.
+TEST_F(Input, SweepPointsSharingAWorldAreCheckedOnceAndAChangedOneAgain) {
+  const std::string sw = write("sw.ini", "[scenario]\nbase = " + base() +
+                                             "\nname = src\n[run]\nticks = 100\nruns = 1\n"
+                                             "[sweep]\ncomm.beta_send = 0.1, 0.2, 0.3\narena.source_x1 = 22.4, 20.05\n");
+  const Result r = waggle("sweep " + q(sw) + " --dry-run");
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.err, HasSubstr("sweep variable arena.source_x1: arena: the block distribution has 0 candidate cells"));
+  const std::string ok = write("ok.ini", "[scenario]\nbase = " + base() +
+                                             "\nname = src\n[run]\nticks = 100\nruns = 1\n"
+                                             "[sweep]\ncomm.beta_send = 0.1, 0.2, 0.3\nrun.seed = 1, 2\n");
+  EXPECT_EQ(waggle("sweep " + q(ok) + " --dry-run").code, 0);
+}
+
 TEST_F(Input, RunLengthOverflowIsRefused) {
   const std::string sc = scenario("s.ini", "");
   expect_refused("run " + q(sc) + " --ticks 100000000 --set run.tick_ms=3600000",
