@@ -285,8 +285,9 @@ int bench_command(const std::vector<std::string>& args) {
       ("counts", po::value<std::string>()->default_value("128,1024,10000")->value_name("N,N,..."),
        "robot counts for --scale, the first the reference of the cost column")
       ("record", po::value<std::string>()->value_name("DIR"),
-       "time both conditions in the paper's arena (files' settings and --reading text) and at --counts, and "
-       "write DIR/speed.csv (the README's speed table)");
+       "time both conditions in the paper's arena (files' settings and --reading text), set 9 with per-link "
+       "exponential jitter against the ideal channel (5,000 ticks), and both at --counts; write DIR/speed.csv "
+       "(the README's speed table)");
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).run(), vm);
   po::notify(vm);
@@ -325,6 +326,22 @@ int bench_command(const std::vector<std::string>& args) {
         rows.push_back(r);
         print_row(r);
       }
+    }
+    // Per-link jitter against the ideal channel (5,000 ticks of set 9): the
+    // cost of one kernel event per tick window instead of per delivery.
+    for (const char* spec : {"ideal", "range(2) | delay(exp, 1s)"}) {
+      std::vector<Override> keys = overrides;
+      keys.emplace_back(std::string("channel.spec=") + spec, "--record");
+      if (!vm.count("ticks")) keys.emplace_back("run.ticks=5000", "--record");
+      SpeedRow r;
+      r.condition = stem_of(main_file);
+      r.case_name = r.condition + (std::string_view(spec) == "ideal" ? "_ideal" : "_exp1s");
+      r.arena = scaled_arena(128);
+      r.ticks = static_cast<long long>(load_scenarios({main_file}, keys, "")[0].model.run.ticks);
+      r.runs = runs;
+      r.report = time_in_child(main_file, r.arena, keys, runs, "");
+      rows.push_back(r);
+      print_row(r);
     }
     std::vector<Override> scale_keys = overrides;
     if (!vm.count("ticks")) add_shorthand(scale_keys, "--ticks", "run.ticks", "1000");

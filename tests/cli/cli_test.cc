@@ -538,10 +538,10 @@ TEST_F(Cli, BenchTimesAConditionAgainstItsBaselineAndAcrossSwarmSizes) {
   EXPECT_TRUE(csv.starts_with("case,condition,reading,robots,"));
   for (const char* row : {"\nset9,set9,files,128,24,12,0.2,75,20,1,", "\nsilent,silent,files,128,",
                           "\nset9_text,set9,text,128,", "\nsilent_text,silent,text,128,", "\nset9_32,set9,files,32,",
-                          "\nsilent_32,silent,files,32,"}) {
+                          "\nsilent_32,silent,files,32,", "\nset9_ideal,set9,files,128,", "\nset9_exp1s,set9,files,128,"}) {
     EXPECT_THAT(csv, HasSubstr(row));
   }
-  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 9);
 
   for (const char* bad : {"0", "12,abc", "", "200000"}) {
     r = waggle(std::string("bench --scale --ticks 5 --counts '") + bad + "'");
