@@ -3,6 +3,9 @@
 #   bash waggle.sh paper   install dependencies, build, run the paper's experiment
 #   bash waggle.sh test    install dependencies, build, run the whole test suite
 #   bash waggle.sh deps | build | bench
+#   bash waggle.sh speed  time whole runs and the event kernel into results/bench
+#                         (SPEED_RUNS runs a case, default 3; extra arguments go
+#                         to `waggle bench --record`)
 #   bash waggle.sh fuzz [SECONDS]   build the libFuzzer targets (clang, in build-fuzz)
 #                                   and run each SECONDS (default 60) from its corpus
 # Environment: BUILD_DIR (default build), JOBS (default: number of cores),
@@ -122,8 +125,20 @@ case "$cmd" in
     "$build_dir/src/cli/waggle" bench "$@"
     "$build_dir/tests/bench/waggle_microbench"
     ;;
+  speed)
+    # The README's speed table: whole runs (waggle bench --record, about 10
+    # minutes) and the event kernel against its baselines (Google Benchmark),
+    # into results/bench, then the table's numbers refreshed from them.
+    deps; build
+    mkdir -p results/bench
+    "$build_dir/src/cli/waggle" bench --record results/bench --runs "${SPEED_RUNS:-3}" "$@"
+    "$build_dir/tests/bench/waggle_microbench" --benchmark_filter='BM_Hold' --benchmark_repetitions=3 \
+      --benchmark_report_aggregates_only=true --benchmark_format=csv > results/bench/kernel.csv.partial
+    mv results/bench/kernel.csv.partial results/bench/kernel.csv
+    "$build_dir/src/cli/waggle" prose README.md
+    ;;
   *)
-    echo "usage: bash waggle.sh {paper|test|deps|build|bench|fuzz} [args...]" >&2
+    echo "usage: bash waggle.sh {paper|test|deps|build|bench|speed|fuzz} [args...]" >&2
     exit 2
     ;;
 esac
