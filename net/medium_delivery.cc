@@ -53,8 +53,8 @@ void Medium::add_coalesced(std::int64_t arrival_ns, const Item& item) {
   const bool on_boundary = arrival_ns - q * slot == 0;
   std::int64_t at = arrival_ns;
   if (!on_boundary) {
-    if (__builtin_mul_overflow(q + 1, slot, &at)) [[unlikely]] at = arrival_ns + 1;
-    --at;
+    if (__builtin_mul_overflow(q + 1, slot, &at)) [[unlikely]] at = arrival_ns;
+    else --at;
   }
   // Pending windows within kWindowRing event times of one another sit in a
   // ring by event time (two per slot: the one before a boundary and the one

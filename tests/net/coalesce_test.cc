@@ -160,6 +160,32 @@ TEST_F(MediumCoalesce, SameInboxesTracesAndCountersAsOneEventPerArrival) {
   }
 }
 
+// Frames due past the end of simulated time arrive at Time::max(), coalesced
+// as without (past the last slot boundary a window of its own).
+TEST_F(MediumCoalesce, ArrivalPastTheEndOfTimeSaturates) {
+  for (const char* spec : {"delay(const, 1000000s)", "bernoulli(0) | duplicate(1, 1000000s) | delay(const, 1000000s)",
+                           "delay(uniform, 999999s, 1000000s)", "delay(exp, 1000000s)"}) {
+    SCOPED_TRACE(spec);
+    core::Simulator sim;
+    Medium m(sim, parse_channel(spec), 3, kSlot);
+    m.coalesce_deliveries(true);
+    RadioPort& a = m.add_node();
+    RadioPort& b = m.add_node();
+    m.set_position(b.id(), 1.0, 0.0);
+    const std::int64_t slot = kSlot.count_ns();
+    const core::Time late = core::Time::ns((core::Time::max().count_ns() - core::Time::s(10).count_ns()) / slot * slot);
+    RadioPort* ap = &a;
+    sim.schedule_at(late, core::EventClass::kTick, [ap] { ap->send(Frame{1, 2, 3, 0, 1, 0x80}); });
+    sim.run();
+    const MediumCounters& c = m.counters();
+    EXPECT_EQ(c.offered, 1u);
+    EXPECT_EQ(c.in_flight, 0u);
+    EXPECT_EQ(c.delivered, 1u + c.duplicated);
+    ASSERT_EQ(b.inbox().size(), c.delivered);
+    for (const Received& r : b.inbox()) EXPECT_EQ(r.arrived, core::Time::max());
+  }
+}
+
 TEST_F(MediumCoalesce, ASendOffASlotBoundaryIsRefusedLoudly) {
   core::Simulator sim;
   Medium m(sim, parse_channel("delay(exp, 1s)"), 1, kSlot);
