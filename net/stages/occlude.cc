@@ -2,7 +2,7 @@
 
 #include <cmath>
 #include <cstdint>
-#include <limits>
+#include <cstring>
 #include <vector>
 
 #include "net/stages/stage_kit.h"
@@ -19,12 +19,22 @@ namespace {
 //
 // Cost: the bodies near a sender are gathered once per broadcast into rings of
 // equal width in distance (a counting sort, not a full sort), held as arrays.
-// A link tests the rings nearest first, four bodies at a time without
-// branches, and stops at the first four holding a blocker or at the first
-// ring whose nearest body is too far to block. In a jam most links are
+// A link tests the bodies nearest first, four at a time without branches, and
+// stops at the first four holding a blocker or at the end of the last ring
+// near enough to block. In a jam most links are
 // blocked by one of the sender's nearest bodies, so most stop early. Any body
 // that blocks drops the link, so the order of the tests changes the cost
 // only, never the verdict.
+// Two doubles in a vector register (SSE2 on x86-64, NEON on AArch64), and
+// the lane masks their comparisons give.
+using V2 = double __attribute__((vector_size(16)));
+using M2 = std::int64_t __attribute__((vector_size(16)));
+inline V2 load2(const double* p) {
+  V2 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
 class OccludeStage final : public Stage {
  public:
   std::string_view name() const override { return "occlude"; }
@@ -43,30 +53,40 @@ class OccludeStage final : public Stage {
     if (!(len_sq > 0.0)) return;  // no segment between two nodes at one point
     const double limit = len_sq + max_r2_;
     const NodeId receiver = in.receiver;
-    for (int k = 0; k < kRings; ++k) {
-      if (ring_begin_[k] == ring_begin_[k + 1]) continue;
-      if (!(ring_min_d2_[k] < limit)) break;  // no body of this ring or beyond can block
-      bool hit = false;
-      // Branch-free in fours: a jam's nearest bodies block most links. (The
-      // receiver itself has along == len_sq; its id is tested as well, in
-      // case a compiler contracts the two products differently.)
-      std::uint32_t j = ring_begin_[k];
-      const std::uint32_t e = ring_begin_[k + 1];
-      while (j < e && !hit) {
-        const std::uint32_t stop = j + 4 < e ? j + 4 : e;
-        for (; j < stop; ++j) {
-          const double px = px_[j], py = py_[j];
-          const double along = px * dx + py * dy;  // t L^2
-          const double cross = px * dy - py * dx;  // distance L
-          hit |= (d2_[j] < limit) & (along > 0.0) & (along < len_sq) & (cross * cross < r2_[j] * len_sq) &
-                 (id_[j] != receiver);
-        }
-      }
-      if (hit) {
-        drop(v, self);
-        return;
-      }
+    // A body that can block has d2 < limit, so it lies in a ring up to
+    // floor(sqrt(limit) * scale_): sqrt and the product are monotone and are
+    // the ones the rings were filled with. The scan stops at that ring's end.
+    const double q = std::sqrt(limit) * scale_;
+    const std::uint32_t e = ring_begin_[(q < kRings ? static_cast<int>(q) : kRings - 1) + 1];
+    // Branch-free in fours, nearest first: a jam's nearest bodies block most
+    // links. (The receiver itself has along == len_sq; its id is tested as
+    // well, in case a compiler contracts the two products differently.)
+    // Whole fours go two bodies to a vector register; the operations are the
+    // scalar ones lane by lane, so the verdict is the same bit for bit.
+    const V2 vdx = {dx, dx}, vdy = {dy, dy}, vlen = {len_sq, len_sq}, vlimit = {limit, limit}, vzero = {0.0, 0.0};
+    bool hit = false;
+    std::uint32_t j = 0;
+    while (j + 4 <= e && !hit) {
+      const V2 px0 = load2(&px_[j]), px1 = load2(&px_[j + 2]);
+      const V2 py0 = load2(&py_[j]), py1 = load2(&py_[j + 2]);
+      const V2 along0 = px0 * vdx + py0 * vdy, along1 = px1 * vdx + py1 * vdy;
+      const V2 cross0 = px0 * vdy - py0 * vdx, cross1 = px1 * vdy - py1 * vdx;
+      const M2 m0 =
+          (load2(&d2_[j]) < vlimit) & (along0 > vzero) & (along0 < vlen) & (cross0 * cross0 < load2(&r2_[j]) * vlen);
+      const M2 m1 = (load2(&d2_[j + 2]) < vlimit) & (along1 > vzero) & (along1 < vlen) &
+                    (cross1 * cross1 < load2(&r2_[j + 2]) * vlen);
+      hit = ((m0[0] != 0) & (id_[j] != receiver)) | ((m0[1] != 0) & (id_[j + 1] != receiver)) |
+            ((m1[0] != 0) & (id_[j + 2] != receiver)) | ((m1[1] != 0) & (id_[j + 3] != receiver));
+      j += 4;
     }
+    for (; j < e && !hit; ++j) {
+      const double px = px_[j], py = py_[j];
+      const double along = px * dx + py * dy;  // t L^2
+      const double cross = px * dy - py * dx;  // distance L
+      hit = (d2_[j] < limit) & (along > 0.0) & (along < len_sq) & (cross * cross < r2_[j] * len_sq) &
+            (id_[j] != receiver);
+    }
+    if (hit) drop(v, self);
   }
 
  private:
@@ -102,8 +122,9 @@ class OccludeStage final : public Stage {
       if (d2 > far_d2) far_d2 = d2;
     }
     // Counting sort into kRings rings of equal width in distance (out to the
-    // farthest body), noting each ring's nearest squared distance.
+    // farthest body).
     const double scale = far_d2 > 0.0 ? kRings / std::sqrt(far_d2) : 0.0;
+    scale_ = scale;
     std::uint32_t count[kRings + 1] = {};
     for (std::size_t j = 0; j < m; ++j) {
       const double q = std::sqrt(tmp_[j].d2) * scale;
@@ -111,10 +132,7 @@ class OccludeStage final : public Stage {
       tmp_[j].ring = k;
       ++count[k + 1];
     }
-    for (int k = 0; k < kRings; ++k) {
-      ring_begin_[k + 1] = ring_begin_[k] + count[k + 1];
-      ring_min_d2_[k] = kInf;
-    }
+    for (int k = 0; k < kRings; ++k) ring_begin_[k + 1] = ring_begin_[k] + count[k + 1];
     px_.resize(m);
     py_.resize(m);
     d2_.resize(m);
@@ -130,7 +148,6 @@ class OccludeStage final : public Stage {
       d2_[i] = b.d2;
       r2_[i] = b.r2;
       id_[i] = b.id;
-      if (b.d2 < ring_min_d2_[b.ring]) ring_min_d2_[b.ring] = b.d2;
     }
   }
 
@@ -141,7 +158,6 @@ class OccludeStage final : public Stage {
     NodeId id;
     int ring;
   };
-  static constexpr double kInf = std::numeric_limits<double>::infinity();
 
   // Reused buffers: no allocation once warmed up.
   std::vector<Body> bodies_;
@@ -149,11 +165,11 @@ class OccludeStage final : public Stage {
   std::vector<double> px_, py_, d2_, r2_;  // ring by ring
   std::vector<NodeId> id_;
   std::uint32_t ring_begin_[kRings + 1] = {};
-  double ring_min_d2_[kRings] = {};  // the nearest body of each non-empty ring
   const NodeLayout* layout_ = nullptr;
   std::uint64_t version_ = 0;
   NodeId sender_ = 0;
   double sx_ = 0.0, sy_ = 0.0, max_r2_ = 0.0;
+  double scale_ = 0.0;  // rings per metre of distance from the sender
 };
 
 std::unique_ptr<Stage> make_occlude(StageArgs&) { return std::make_unique<OccludeStage>(); }
