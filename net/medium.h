@@ -232,6 +232,7 @@ class Medium {
   };
   struct Window {  // coalesced frames delivered by one event at `at_ns`
     std::int64_t at_ns = 0;
+    std::uint64_t ring_key = 0;  // its place in window_ring_ (modulo its size)
     std::vector<Timed> items;  // in order of send
   };
   struct Airborne {  // a frame occupying a receiver (collide)
@@ -271,7 +272,7 @@ class Medium {
   std::uint32_t open_batch(std::int64_t arrival_ns, const Item* first);
   void add_item(std::int64_t arrival_ns, const Item& item, core::Time airtime);
   void add_coalesced(std::int64_t arrival_ns, const Item& item);
-  std::uint32_t open_window(std::int64_t at_ns);  // a new window and its event
+  std::uint32_t open_window(std::int64_t at_ns, std::uint64_t ring_key);  // a new window and its event
   void deliver_window(std::uint32_t window);
   void deliver(std::uint32_t batch);
   void deliver_first(std::uint32_t batch, const Item& first);

@@ -59,7 +59,7 @@ void Medium::add_coalesced(std::int64_t arrival_ns, const Item& item) {
   // Pending windows within kWindowRing event times of one another sit in a
   // ring by event time (two per slot: the one before a boundary and the one
   // on it); farther ones, rare, in a map.
-  const auto key = static_cast<std::uint64_t>(q) * 2 + (on_boundary ? 1 : 0);  // as deliver_window's
+  const auto key = static_cast<std::uint64_t>(q) * 2 + (on_boundary ? 1 : 0);
   RingSlot& r = window_ring_[key % kWindowRing];
   std::uint32_t w = kNone;
   if (r.window != kNone && r.at_ns == at) {
@@ -69,18 +69,18 @@ void Medium::add_coalesced(std::int64_t arrival_ns, const Item& item) {
     if (off_ring != window_at_.end()) {
       w = off_ring->second;  // opened while the ring slot was taken
     } else if (r.window == kNone) {
-      w = open_window(at);
+      w = open_window(at, key);
       r = RingSlot{at, w};
     } else {
       const auto [it, made] = window_at_.try_emplace(at, kNone);
-      if (made) it->second = open_window(at);
+      if (made) it->second = open_window(at, key);
       w = it->second;
     }
   }
   windows_[w].items.push_back(Timed{arrival_ns, item});
 }
 
-std::uint32_t Medium::open_window(std::int64_t at_ns) {
+std::uint32_t Medium::open_window(std::int64_t at_ns, std::uint64_t ring_key) {
   std::uint32_t w;
   if (!free_windows_.empty()) {
     w = free_windows_.back();
@@ -90,15 +90,14 @@ std::uint32_t Medium::open_window(std::int64_t at_ns) {
     windows_.emplace_back();
   }
   windows_[w].at_ns = at_ns;
+  windows_[w].ring_key = ring_key;
   sim_.schedule_at(core::Time::ns(at_ns), core::EventClass::kDelivery, [this, w] { deliver_window(w); });
   return w;
 }
 
 void Medium::deliver_window(std::uint32_t w) {
   Window& win = windows_[w];
-  const auto key = static_cast<std::uint64_t>(win.at_ns / slot_.count_ns()) * 2 +
-                   (win.at_ns % slot_.count_ns() == 0 ? 1 : 0);
-  RingSlot& r = window_ring_[key % kWindowRing];
+  RingSlot& r = window_ring_[win.ring_key % kWindowRing];
   if (r.window == w) r.window = kNone;
   else window_at_.erase(win.at_ns);
   // Arrival order, ties in order of send (the items' order): what one event
