@@ -227,19 +227,27 @@ void print_row(const SpeedRow& r) {
 
 std::string stem_of(const std::string& file) { return std::filesystem::path(file).stem().string(); }
 
+// One timed row: `file` with `keys` in the paper's arena scaled to `robots`,
+// `runs` runs in a child process.
+SpeedRow timed_row(const std::string& case_name, const std::string& file, int robots,
+                   const std::vector<Override>& keys, const std::string& reading, int runs) {
+  SpeedRow r;
+  r.condition = stem_of(file);
+  r.case_name = case_name;
+  r.reading = reading;
+  r.arena = scaled_arena(robots);
+  r.ticks = static_cast<long long>(load_scenarios({file}, keys, reading)[0].model.run.ticks);
+  r.runs = runs;
+  r.report = time_in_child(file, r.arena, keys, runs, reading);
+  return r;
+}
+
 // The scale rows of `file`: each count in a child, cost against the first.
 void scale_rows(const std::string& file, const std::vector<int>& counts, const std::vector<Override>& base, int runs,
-                const std::string& reading, long long ticks, std::vector<SpeedRow>& out) {
+                const std::string& reading, std::vector<SpeedRow>& out) {
   double first_cost = 0.0;
   for (int n : counts) {
-    SpeedRow r;
-    r.condition = stem_of(file);
-    r.case_name = r.condition + "_" + std::to_string(n);
-    r.reading = reading;
-    r.arena = scaled_arena(n);
-    r.ticks = ticks;
-    r.runs = runs;
-    r.report = time_in_child(file, r.arena, base, runs, reading);
+    SpeedRow r = timed_row(stem_of(file) + "_" + std::to_string(n), file, n, base, reading, runs);
     const double cost = 1.0 / r.report.timing.robot_ticks_per_s;  // seconds per robot-tick
     if (first_cost == 0.0) first_cost = cost;
     r.cost_vs_first = cost / first_cost;
@@ -304,9 +312,6 @@ int bench_command(const std::vector<std::string>& args) {
   const std::string main_file = vm["scenario"].as<std::string>(), base_file = vm["baseline"].as<std::string>();
   const std::string reading = vm.count("reading") ? vm["reading"].as<std::string>() : "";
   const std::vector<int> counts = parse_counts(vm["counts"].as<std::string>());
-  auto ticks_of = [&](const std::vector<Override>& keys) {
-    return static_cast<long long>(load_scenarios({main_file}, keys, reading)[0].model.run.ticks);
-  };
   if (vm.count("record")) {
     // The paper's arena under the files' settings and under `text`, then the
     // scale rows; every row in a child process.
@@ -315,16 +320,8 @@ int bench_command(const std::vector<std::string>& args) {
     print_header();
     for (const std::string& rd : {std::string(), std::string("text")}) {
       for (const std::string& file : {main_file, base_file}) {
-        SpeedRow r;
-        r.condition = stem_of(file);
-        r.case_name = r.condition + (rd.empty() ? "" : "_" + rd);
-        r.reading = rd;
-        r.arena = scaled_arena(128);
-        r.ticks = static_cast<long long>(load_scenarios({file}, overrides, rd)[0].model.run.ticks);
-        r.runs = runs;
-        r.report = time_in_child(file, r.arena, overrides, runs, rd);
-        rows.push_back(r);
-        print_row(r);
+        rows.push_back(timed_row(stem_of(file) + (rd.empty() ? "" : "_" + rd), file, 128, overrides, rd, runs));
+        print_row(rows.back());
       }
     }
     // Per-link jitter against the ideal channel (5,000 ticks of set 9): the
@@ -333,21 +330,14 @@ int bench_command(const std::vector<std::string>& args) {
       std::vector<Override> keys = overrides;
       keys.emplace_back(std::string("channel.spec=") + spec, "--record");
       if (!vm.count("ticks")) keys.emplace_back("run.ticks=5000", "--record");
-      SpeedRow r;
-      r.condition = stem_of(main_file);
-      r.case_name = r.condition + (std::string_view(spec) == "ideal" ? "_ideal" : "_exp1s");
-      r.arena = scaled_arena(128);
-      r.ticks = static_cast<long long>(load_scenarios({main_file}, keys, "")[0].model.run.ticks);
-      r.runs = runs;
-      r.report = time_in_child(main_file, r.arena, keys, runs, "");
-      rows.push_back(r);
-      print_row(r);
+      const char* suffix = std::string_view(spec) == "ideal" ? "_ideal" : "_exp1s";
+      rows.push_back(timed_row(stem_of(main_file) + suffix, main_file, 128, keys, "", runs));
+      print_row(rows.back());
     }
     std::vector<Override> scale_keys = overrides;
     if (!vm.count("ticks")) add_shorthand(scale_keys, "--ticks", "run.ticks", "1000");
-    const long long scale_ticks = ticks_of(scale_keys);
-    scale_rows(main_file, counts, scale_keys, runs, reading, scale_ticks, rows);
-    scale_rows(base_file, counts, scale_keys, runs, reading, scale_ticks, rows);
+    scale_rows(main_file, counts, scale_keys, runs, reading, rows);
+    scale_rows(base_file, counts, scale_keys, runs, reading, rows);
     std::filesystem::create_directories(dir);
     experiment::write_file_atomic(dir / "speed.csv", speed_csv(rows));
     std::printf("wrote %s\n", (dir / "speed.csv").string().c_str());
@@ -355,11 +345,10 @@ int bench_command(const std::vector<std::string>& args) {
   }
   if (vm["scale"].as<bool>()) {
     if (!vm.count("ticks")) add_shorthand(overrides, "--ticks", "run.ticks", "1000");
-    const long long ticks = ticks_of(overrides);
     std::vector<SpeedRow> rows;
     print_header();
-    scale_rows(main_file, counts, overrides, runs, reading, ticks, rows);
-    scale_rows(base_file, counts, overrides, runs, reading, ticks, rows);
+    scale_rows(main_file, counts, overrides, runs, reading, rows);
+    scale_rows(base_file, counts, overrides, runs, reading, rows);
     std::printf("cost/1st: seconds per robot-tick against the first count's, same condition (1.00 = linear)\n");
     return 0;
   }
