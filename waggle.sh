@@ -25,7 +25,7 @@ packages=(
   libboost-dev libboost-program-options-dev libboost-math-dev
   libeigen3-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libpcg-cpp-dev libpcap-dev
+  libpcg-cpp-dev libpcap-dev zlib1g-dev
   gnuplot-nox parallel
 )
 

@@ -156,6 +156,7 @@ void Medium::open_pcap(const std::string& path) {
 void Medium::open_trace(const std::string& path) {
   trace_.reset();
   trace_ = std::make_unique<TraceWriter>(path);
+  watched_ = true;
 }
 
 void Medium::close_traces() {

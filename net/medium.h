@@ -72,6 +72,7 @@
 #include "core/time.h"
 #include "net/channel.h"
 #include "net/frame.h"
+#include "net/link_observer.h"
 #include "net/radio_port.h"
 
 namespace waggle::net {
@@ -197,6 +198,14 @@ class Medium {
   // naming the path on an I/O failure. Idempotent.
   void close_traces();
 
+  // Reports every transmission and link verdict to `observer` (null: none),
+  // the events the trace writes (net/link_observer.h). It must outlive the
+  // medium or be detached. Observing changes nothing the medium decides.
+  void observe_links(LinkObserver* observer) {
+    observer_ = observer;
+    watched_ = trace_ != nullptr || observer_ != nullptr;
+  }
+
   // Called by RadioPort::send. Public for the port only.
   SendStatus transmit(RadioPort& port, const Frame& frame);
 
@@ -283,8 +292,7 @@ class Medium {
   bool is_filled(std::uint32_t b) const { return ((filled_[b / 64] >> (b % 64)) & 1) != 0; }
   void collide_at(NodeId receiver, std::int64_t start_ns, std::int64_t end_ns, std::uint32_t batch,
                   std::uint32_t item);
-  void trace_row(std::int64_t sent_ns, NodeId sender, NodeId receiver, std::string_view verdict,
-                 std::string_view cause, std::int64_t latency_ns);
+  void report(const LinkEvent& event);  // to the trace and the observer
 
   core::Simulator& sim_;
   std::unique_ptr<Channel> channel_;
@@ -334,6 +342,8 @@ class Medium {
   std::vector<std::uint64_t> lost_by_stage_;
   std::unique_ptr<PcapWriter> pcap_;
   std::unique_ptr<TraceWriter> trace_;
+  LinkObserver* observer_ = nullptr;
+  bool watched_ = false;  // trace_ or observer_: link verdicts are reported
 };
 
 }  // namespace waggle::net

@@ -174,8 +174,9 @@ void Medium::collide_at(NodeId receiver, std::int64_t start_ns, std::int64_t end
     Item& it = batches_[b].items[i];
     it.alive = false;
     ++counters_.collided;
-    if (trace_)
-      trace_row(it.sent_ns, it.sender, it.receiver, "collided", "collide", arrival_ns - it.sent_ns);
+    if (watched_) {
+      report(LinkEvent{it.sent_ns, it.sender, it.receiver, LinkFate::kCollided, 0, 0, arrival_ns - it.sent_ns});
+    }
   };
   for (Airborne& a : air) {
     if (a.start_ns < end_ns && start_ns < a.end_ns) {
@@ -213,6 +214,7 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
   const NodeId s = port.id();
   const Pos p = pos_[s];
   std::uint64_t offered = 0;
+  const std::uint64_t duplicated0 = counters_.duplicated;
   if (channel_->deterministic()) {
     // Every link shorter than the reach delivers the frame unchanged after a
     // fixed latency: one batch, no channel calls.
@@ -261,7 +263,7 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
       if (!v.delivered) {
         ++lost_by_stage_[v.cause];
         ++counters_.lost;
-        if (trace_) trace_row(now_ns, s, r, "lost", channel_->stage(v.cause).name(), -1);
+        if (watched_) report(LinkEvent{now_ns, s, r, LinkFate::kLost, 0, static_cast<std::uint32_t>(v.cause), -1});
         return;
       }
       // Uncorrupted copies share the broadcast's frame.
@@ -287,6 +289,7 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
   }
   counters_.offered += offered;
   counters_.out_of_range += (ports_.size() - 1) - offered;
+  if (observer_ != nullptr) observer_->on_send(now_ns, s, frame, offered + (counters_.duplicated - duplicated0));
   return SendStatus::kSent;
 }
 
@@ -302,9 +305,9 @@ void Medium::deliver(std::uint32_t b) {
       in.arrived = arrived;
     }
     counters_.delivered += c.count;
-    if (trace_) {
+    if (watched_) {
       for (std::uint32_t i = 0; i < c.count; ++i) {
-        trace_row(c.sent_ns, c.sender, r[i], "delivered", "", arrival_ns - c.sent_ns);
+        report(LinkEvent{c.sent_ns, c.sender, r[i], LinkFate::kDelivered, 0, 0, arrival_ns - c.sent_ns});
       }
     }
   }
@@ -346,10 +349,10 @@ void Medium::deliver_item(const Item& it, std::int64_t arrival_ns) {
   in.arrived = core::Time::ns(arrival_ns);
   ++counters_.delivered;
   if ((it.flags & kItemCorrupted) != 0) ++counters_.corrupted;
-  if (trace_) {
-    static constexpr std::string_view kCause[] = {"", "corrupt", "duplicate", "corrupt+duplicate"};
-    trace_row(it.sent_ns, it.sender, it.receiver, "delivered", kCause[it.flags & 3],
-              arrival_ns - it.sent_ns);
+  if (watched_) {
+    static_assert(kItemCorrupted == kLinkCorrupted && kItemDuplicate == kLinkDuplicate);
+    report(LinkEvent{it.sent_ns, it.sender, it.receiver, LinkFate::kDelivered,
+                     static_cast<std::uint8_t>(it.flags & 3), 0, arrival_ns - it.sent_ns});
   }
 }
 
@@ -366,9 +369,22 @@ void Medium::release(std::uint32_t b) {
   free_batches_.push_back(b);
 }
 
-void Medium::trace_row(std::int64_t sent_ns, NodeId sender, NodeId receiver,
-                       std::string_view verdict, std::string_view cause, std::int64_t latency_ns) {
-  trace_->row(sent_ns, sender, receiver, verdict, cause, latency_ns);
+void Medium::report(const LinkEvent& e) {
+  if (trace_) {
+    static constexpr std::string_view kCause[] = {"", "corrupt", "duplicate", "corrupt+duplicate"};
+    switch (e.fate) {
+      case LinkFate::kDelivered:
+        trace_->row(e.sent_ns, e.sender, e.receiver, "delivered", kCause[e.flags & 3], e.latency_ns);
+        break;
+      case LinkFate::kLost:
+        trace_->row(e.sent_ns, e.sender, e.receiver, "lost", channel_->stage(e.stage).name(), -1);
+        break;
+      case LinkFate::kCollided:
+        trace_->row(e.sent_ns, e.sender, e.receiver, "collided", "collide", e.latency_ns);
+        break;
+    }
+  }
+  if (observer_ != nullptr) observer_->on_link(e);
 }
 
 }  // namespace waggle::net

@@ -65,12 +65,15 @@ Acceptance CommPolicy::receive(BeliefGrid& belief, std::span<const std::uint8_t>
 }
 
 std::optional<net::Frame> CommPolicy::step(BeliefGrid& belief, std::span<const net::Received> inbox, core::Rng& rng,
-                                           CommCounters& counters) const {
+                                           CommCounters& counters, std::vector<Acceptance>* verdicts) const {
   const double p_receive = rng.uniform01();
   counters.received += inbox.size();
+  if (verdicts != nullptr) verdicts->clear();
   if (p_receive < params_.beta_receive) {
     for (const net::Received& r : inbox) {
-      switch (receive(belief, r.bytes)) {
+      const Acceptance a = receive(belief, r.bytes);
+      if (verdicts != nullptr) verdicts->push_back(a);
+      switch (a) {
         case Acceptance::kIntegrated: ++counters.integrated; break;
         case Acceptance::kStale: ++counters.rejected_stale; break;
         case Acceptance::kMalformed: ++counters.rejected_malformed; break;

@@ -143,9 +143,11 @@ class CommPolicy {
   // One tick of Algorithm 1: one receive draw for the whole inbox (integrate
   // every frame, or discard them all), then one send draw. Returns the frame to
   // broadcast, if any. Exactly two draws from `rng` per call, plus what the
-  // controller's select() draws.
+  // controller's select() draws. With `verdicts`, it is cleared and given one
+  // Acceptance per inbox frame in inbox order when the draw integrates them,
+  // and left empty when it discards them (for recorders; results are the same).
   std::optional<net::Frame> step(BeliefGrid& belief, std::span<const net::Received> inbox, core::Rng& rng,
-                                 CommCounters& counters) const;
+                                 CommCounters& counters, std::vector<Acceptance>* verdicts = nullptr) const;
 
   // 1 / distance (m) from cell i's centre to the nest centre.
   double inv_nest_distance(int i) const { return inv_dist_[static_cast<std::size_t>(i)]; }

@@ -126,7 +126,14 @@ void Forager::observe_los(int x0, int x1, int y0, int y1) {
 
 void Forager::communicate() {
   if (port_ == nullptr || ctx_.policy == nullptr || !belief_) return;
-  const std::optional<net::Frame> frame = ctx_.policy->step(*belief_, port_->inbox(), comm_rng_, comm_);
+  std::optional<net::Frame> frame;
+  if (ctx_.reads == nullptr) {
+    frame = ctx_.policy->step(*belief_, port_->inbox(), comm_rng_, comm_);
+  } else {
+    thread_local std::vector<Acceptance> verdicts;
+    frame = ctx_.policy->step(*belief_, port_->inbox(), comm_rng_, comm_, &verdicts);
+    if (!port_->inbox().empty()) ctx_.reads->on_read(id_, port_->inbox().size(), verdicts);
+  }
   port_->clear_inbox();
   if (frame) {
     if (port_->send(*frame) == net::SendStatus::kSent) ++comm_.sent;

@@ -61,6 +61,8 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <span>
+#include <vector>
 
 #include "core/param_check.h"
 #include "core/rng.h"
@@ -130,12 +132,24 @@ int manipulation_penalty(PenaltyKind kind, int constant_ticks, std::int64_t tick
 
 enum class ForagerState : std::uint8_t { kExplore, kToBlock, kPickupWait, kToNest, kInNest, kDropWait };
 
+// Told what each robot did with the frames it read (a recorder); results do
+// not depend on whether one is attached.
+class ReadObserver {
+ public:
+  virtual ~ReadObserver() = default;
+  // Robot `robot` read `frames` frames this tick (its whole inbox, in inbox
+  // order): `verdicts` holds one Acceptance per frame, or is empty when the
+  // receive draw discarded them all. Called only when frames > 0.
+  virtual void on_read(int robot, std::size_t frames, std::span<const Acceptance> verdicts) = 0;
+};
+
 // What a run shares among its foragers. Everything must outlive them.
 struct ForagerContext {
   world::Arena* arena = nullptr;
   world::Swarm* swarm = nullptr;
   const DecayTable* decay = nullptr;     // controllers that remember
   const CommPolicy* policy = nullptr;    // controllers that talk
+  ReadObserver* reads = nullptr;         // optional
 };
 
 class Forager {

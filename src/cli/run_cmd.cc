@@ -38,6 +38,11 @@ int run_command(const std::vector<std::string>& args) {
                 "old results stay until the new ones are complete")
       ("pcap", po::value<std::string>()->value_name("FILE"), "write each run's transmissions to FILE in its run folder")
       ("trace", po::value<std::string>()->value_name("FILE"), "write each run's link verdicts to FILE in its run folder")
+      ("record", po::value<std::string>()->value_name("FILE"),
+       "record each run to FILE in its run folder, for `waggle view` (output.record)")
+      ("record-every", po::value<std::string>()->value_name("N"), "ticks between recorded frames (output.record_every, default 5)")
+      ("record-beliefs", po::value<std::string>()->value_name("ID"),
+       "also record robot ID's belief grid (output.record_beliefs, default none)")
       ("max-memory", po::value<std::string>()->value_name("SIZE"),
        "refuse runs whose estimated memory (all jobs together) exceeds SIZE, e.g. 16G (default: 80% of RAM)")
       ("reading", po::value<std::string>()->value_name("NAME"),
@@ -72,7 +77,9 @@ int run_command(const std::vector<std::string>& args) {
 
   std::vector<Override> overrides;
   for (const auto& [option, key] : {std::pair{"channel", "channel.spec"}, {"seed", "run.seed"}, {"runs", "run.runs"},
-                                    {"ticks", "run.ticks"}, {"pcap", "output.pcap"}, {"trace", "output.trace"}}) {
+                                    {"ticks", "run.ticks"}, {"pcap", "output.pcap"}, {"trace", "output.trace"},
+                                    {"record", "output.record"}, {"record-every", "output.record_every"},
+                                    {"record-beliefs", "output.record_beliefs"}}) {
     if (vm.count(option)) add_shorthand(overrides, std::string("--") + option, key, vm[option].as<std::string>());
   }
   overrides.insert(overrides.end(), sets.begin(), sets.end());

@@ -56,7 +56,10 @@ RunResult run_spec(const Scenario& s, const RunSpec& spec, bool write_files, con
   if (!spec.dir.empty() && write_files) {
     if (!s.pcap_path.empty()) opts.pcap_path = (fs::path(spec.dir) / s.pcap_path).string();
     if (!s.trace_path.empty()) opts.trace_path = (fs::path(spec.dir) / s.trace_path).string();
-    if (!opts.pcap_path.empty() || !opts.trace_path.empty()) {
+    if (!s.record_path.empty()) opts.record_path = (fs::path(spec.dir) / s.record_path).string();
+    opts.record_every = s.record_every;
+    opts.record_beliefs = s.record_beliefs;
+    if (!opts.pcap_path.empty() || !opts.trace_path.empty() || !opts.record_path.empty()) {
       std::error_code ec;
       fs::create_directories(spec.dir, ec);
       if (ec) throw OutputError("cannot create run folder '" + spec.dir + "': " + ec.message());

@@ -11,6 +11,7 @@
 
 #include "core/rng.h"
 #include "core/simulator.h"
+#include "experiment/recorder.h"
 #include "net/channel.h"
 #include "robots/belief_grid.h"
 #include "robots/forager.h"
@@ -65,6 +66,14 @@ class Run {
       if (c.run.mode != TickMode::kSync) throw std::invalid_argument("run.mode: the crowd probe needs sync mode");
       crowd_.emplace(o.crowd_radius_m, arena_.grid());
     }
+    if (!o.record_path.empty()) {
+      std::vector<std::string> stages;
+      if (medium_) {
+        for (const auto& [label, n] : medium_->counters().lost_by_stage) stages.push_back(label);
+      }
+      recorder_ = std::make_unique<Recorder>(o.record_path, c, std::move(stages), o.record_every, o.record_beliefs);
+      if (medium_) medium_->observe_links(recorder_.get());
+    }
     core::Rng start(c.run.seed, "world.robots");
     swarm_.place_random(start, c.robots.start_x0_m, c.robots.start_x1_m, c.robots.start_y0_m, c.robots.start_y1_m);
     robots::ForagerContext ctx;
@@ -72,6 +81,7 @@ class Run {
     ctx.swarm = &swarm_;
     ctx.decay = decay_ ? &*decay_ : nullptr;
     ctx.policy = policy_ ? &*policy_ : nullptr;
+    ctx.reads = recorder_.get();
     foragers_.reserve(static_cast<std::size_t>(c.robots.count));
     for (int i = 0; i < c.robots.count; ++i) {
       net::RadioPort* port = nullptr;
@@ -101,6 +111,10 @@ class Run {
       }
       for (std::int64_t end = every; end <= ticks; end += every) schedule_sample(end);
     }
+    if (recorder_) {
+      recorder_->snapshot(0, arena_, swarm_, foragers_);
+      if (config_.run.mode == TickMode::kAsync && recorder_->every() <= ticks) schedule_snapshot(recorder_->every());
+    }
     const core::Time stop = core::Time::ticks(ticks, tick_) - core::Time::ns(1);
     if (ticks > 0) sim_.run_until(stop);
     if (abandoned_) throw RunAbandoned("run abandoned at tick " + std::to_string(tick_index_));
@@ -114,10 +128,14 @@ class Run {
                                                            static_cast<double>(result_.inaccuracies);
     result_.comm = comm_total();
     if (medium_) result_.medium = medium_->counters();
-    result_.events_executed = sim_.executed();
+    result_.events_executed = sim_.executed() - recorder_events_;
     result_.robot_ticks = robot_ticks_;
     result_.hash = hash();
     if (crowd_) result_.crowd = crowd_->rows();
+    if (recorder_) {
+      recorder_->finish(result_.blocks, result_.inaccuracies, result_.hash, ticks);
+      if (medium_) medium_->observe_links(nullptr);
+    }
     return result_;
   }
 
@@ -139,6 +157,9 @@ class Run {
     for (robots::Forager& f : foragers_) f.tick(k);
     robot_ticks_ += foragers_.size();
     if (crowd_) crowd_->on_tick(foragers_, swarm_);
+    if (recorder_ && recorder_->records(tick_index_)) {
+      recorder_->snapshot(tick_index_, arena_, swarm_, foragers_);
+    }
     if (tick_index_ < config_.run.ticks) {
       Run* self = this;
       sim_.schedule_at(core::Time::ticks(tick_index_, tick_), core::EventClass::kTick, [self] { self->sync_tick(); });
@@ -159,6 +180,19 @@ class Run {
     ++robot_ticks_;
     if (medium_) medium_->set_position(static_cast<net::NodeId>(id), swarm_.x(id), swarm_.y(id));
     if (k + 1 < config_.run.ticks) schedule_robot(id, k + 1, core::Time::ns(phase_ns));
+  }
+
+  // Async mode: the recorder's snapshot after every robot's tick T - 1; not
+  // counted in events_executed.
+  void schedule_snapshot(std::int64_t ticks_done) {
+    Run* self = this;
+    sim_.schedule_at(core::Time::ticks(ticks_done, tick_) - core::Time::ns(1), core::EventClass::kSample,
+                     [self, ticks_done] {
+                       ++self->recorder_events_;
+                       self->recorder_->snapshot(ticks_done, self->arena_, self->swarm_, self->foragers_);
+                       const std::int64_t next = ticks_done + self->recorder_->every();
+                       if (next <= self->config_.run.ticks) self->schedule_snapshot(next);
+                     });
   }
 
   void schedule_sample(std::int64_t end_tick) {
@@ -198,6 +232,7 @@ class Run {
     prev_delivered_ = delivered;
     prev_lost_ = lost;
     result_.series.push_back(row);
+    if (recorder_) recorder_->sample(row);
     if (crowd_) crowd_->on_sample(end_tick, medium_ ? &medium_->counters() : nullptr);
     if (options_.progress) options_.progress(end_tick, config_.run.ticks);
   }
@@ -237,6 +272,8 @@ class Run {
   std::unique_ptr<net::Medium> medium_;
   std::vector<robots::Forager> foragers_;
   std::optional<CrowdProbe> crowd_;
+  std::unique_ptr<Recorder> recorder_;  // declared after medium_ and foragers_: destroyed before them
+  std::uint64_t recorder_events_ = 0;
   std::int64_t tick_index_ = 0;
   bool abandoned_ = false;
   std::uint64_t robot_ticks_ = 0;

@@ -47,6 +47,12 @@ struct RunOptions {
   // window (net::Medium::coalesce_deliveries). Results are unchanged by it
   // (tests/experiment compare both ways); only events_executed falls.
   bool coalesce_deliveries = true;
+  // Non-empty: record the run to this file (experiment/recorder.h) every
+  // `record_every` ticks, with robot `record_beliefs`'s beliefs (< 0: none).
+  // Results are unchanged by it.
+  std::string record_path;
+  int record_every = 5;
+  int record_beliefs = -1;
 };
 
 // A run stopped through RunOptions::stop before its last tick.

@@ -273,9 +273,21 @@ void finalize(Scenario& s, FeasibilityMemo* memo) {
   }
   check_capture_name(s, "output.pcap", s.pcap_path);
   check_capture_name(s, "output.trace", s.trace_path);
+  check_capture_name(s, "output.record", s.record_path);
   if (!s.pcap_path.empty() && s.pcap_path == s.trace_path) {
     throw ScenarioError(where_of(s, "output.trace") + ": output.trace: " + excerpt(s.trace_path) +
                         " is also output.pcap; give the two captures different names");
+  }
+  if (!s.record_path.empty() && (s.record_path == s.pcap_path || s.record_path == s.trace_path)) {
+    throw ScenarioError(where_of(s, "output.record") + ": output.record: " + excerpt(s.record_path) +
+                        " is also output." + (s.record_path == s.pcap_path ? "pcap" : "trace") +
+                        "; give the captures different names");
+  }
+  if (s.record_beliefs >= s.model.robots.count) {
+    throw ScenarioError(where_of(s, "output.record_beliefs") + ": output.record_beliefs: robot " +
+                        std::to_string(s.record_beliefs) + " does not exist (robots.count = " +
+                        std::to_string(s.model.robots.count) + ", ids 0.." +
+                        std::to_string(s.model.robots.count - 1) + ")");
   }
   // The channel spec is parsed now, so a typo is reported before any run starts.
   try {

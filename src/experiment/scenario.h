@@ -38,6 +38,9 @@ struct Scenario {
   std::string seed_name;
   std::string pcap_path;    // [output] pcap: per-run pcap file name ("" = none)
   std::string trace_path;   // [output] trace: per-run link trace CSV name ("" = none)
+  std::string record_path;  // [output] record: per-run recording name ("" = none)
+  int record_every = 5;     // [output] record_every: ticks between recorded frames
+  int record_beliefs = -1;  // [output] record_beliefs: robot whose beliefs are recorded (-1 = none)
   // Where each key set so far got its value: "file.ini:12", "--set comm.beta_send",
   // "--channel". Keys left at their defaults are absent. Errors found by
   // finalize() name this place.

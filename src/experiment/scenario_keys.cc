@@ -342,6 +342,20 @@ std::vector<KeySpec> build_table() {
 
   t.push_back(text_key("output.pcap", "write each run's transmissions to this pcap file in its run folder ('' = off)", FIELD(pcap_path)));
   t.push_back(text_key("output.trace", "write each run's link verdicts to this CSV in its run folder ('' = off)", FIELD(trace_path)));
+  // Added after run fingerprints were fixed: at their defaults they stay out
+  // of them, so journalled runs and sweeps resume.
+  t.push_back(text_key("output.record",
+                       "record each run for `waggle view` to this file in its run folder ('' = off; the "
+                       "format: src/experiment/recording.h)",
+                       FIELD(record_path)));
+  t.back().in_fingerprint_at_default = false;
+  t.push_back(int_key<int>("output.record_every", "ticks", "ticks between recorded frames", FIELD(record_every), 1,
+                           100'000'000));
+  t.back().in_fingerprint_at_default = false;
+  t.push_back(int_key<int>("output.record_beliefs", "robot",
+                           "robot whose belief grid is recorded every recorded frame (-1 = none)",
+                           FIELD(record_beliefs), -1, 10'000'000));
+  t.back().in_fingerprint_at_default = false;
   return t;
 }
 

@@ -528,9 +528,13 @@ TEST(Readings, NewKeysAtTheirDefaultLeaveFingerprintsAlone) {
   const std::string file = to_ini(s), print = to_ini(s, IniPurpose::kFingerprint);
   EXPECT_NE(file.find("occlusion = none"), std::string::npos);
   EXPECT_EQ(print.find("occlusion"), std::string::npos);
-  EXPECT_EQ(print, [&] {  // the file form without the new key's line
+  EXPECT_EQ(print, [&] {  // the file form without the new keys' lines
     std::string f = file;
-    f.erase(f.find("occlusion = none\n"), std::string("occlusion = none\n").size());
+    for (const char* line : {"occlusion = none\n", "record = \n", "record_every = 5\n", "record_beliefs = -1\n"}) {
+      const auto at = f.find(line);
+      EXPECT_NE(at, std::string::npos) << line;
+      if (at != std::string::npos) f.erase(at, std::string(line).size());
+    }
     return f;
   }());
   s.model.channel.occlusion = Occlusion::kBodies;

@@ -1,0 +1,104 @@
+#pragma once
+// Recorder: writes one run as a recording (experiment/recording.h) while it
+// runs: the swarm every `every` ticks, the broadcasts sent in those ticks
+// with each link's verdict, one robot's beliefs, and the sampled counters.
+// The runner drives it (RunOptions::record_path); it only reads the run's
+// state and observes the radio (net::LinkObserver) and the robots' reads
+// (robots::ReadObserver), so a recorded run has the same results as an
+// unrecorded one.
+//
+// A broadcast's frame is held until every link has a final verdict (lost,
+// collided, or read by its receiver), or for kResolveTicks ticks at most;
+// links still open then are written as kVerdictPending. Frames go to
+// "<path>.partial", renamed to `path` by finish(); a recorder destroyed
+// without finish() (a failed or abandoned run) deletes the partial file.
+
+#include <cstdint>
+#include <cstdio>
+#include <deque>
+#include <span>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "experiment/config.h"
+#include "experiment/recording.h"
+#include "net/link_observer.h"
+#include "robots/forager.h"
+
+namespace waggle::experiment {
+
+struct IntervalRow;
+
+class Recorder final : public net::LinkObserver, public robots::ReadObserver {
+ public:
+  static constexpr std::int64_t kResolveTicks = 100;
+  static constexpr int kBeliefKeyframeEvery = 100;  // belief frames between keyframes
+
+  // Opens "<path>.partial" (std::runtime_error naming the path if it cannot)
+  // and writes the header. `stages` are the channel's stage labels (empty
+  // without a radio); `belief_robot` < 0 records no beliefs.
+  Recorder(const std::string& path, const ModelConfig& config, std::vector<std::string> stages, int every,
+           int belief_robot);
+  ~Recorder() override;
+  Recorder(const Recorder&) = delete;
+  Recorder& operator=(const Recorder&) = delete;
+
+  int every() const { return every_; }
+  // Ticks done `ticks_done` is a recorded tick.
+  bool records(std::int64_t ticks_done) const { return ticks_done % every_ == 0; }
+
+  // The state after `ticks_done` ticks.
+  void snapshot(std::int64_t ticks_done, const world::Arena& arena, const world::Swarm& swarm,
+                std::span<const robots::Forager> foragers);
+  void sample(const IntervalRow& row);
+  // Writes what is held, the end frame, and renames the file into place.
+  void finish(std::uint64_t blocks, std::uint64_t inaccuracies, std::uint64_t hash, std::int64_t ticks);
+
+  void on_send(std::int64_t sent_ns, net::NodeId sender, const net::Frame& frame, std::uint64_t links) override;
+  void on_link(const net::LinkEvent& event) override;
+  void on_read(int robot, std::size_t frames, std::span<const robots::Acceptance> verdicts) override;
+
+ private:
+  struct Held {  // a tick frame waiting for its links' verdicts
+    TickFrame frame;
+    bool snapped = false;     // its robots and blocks are filled in
+    std::uint64_t open = 0;   // links without a final verdict
+    std::vector<std::uint32_t> expected;  // per broadcast: its links
+    std::string trailer;      // belief and sample frames that follow it
+  };
+  struct LinkRef {
+    std::int64_t tick = 0;  // the held frame's ticks done
+    std::uint32_t broadcast = 0;
+    std::uint32_t link = 0;
+  };
+  Held& held_for(std::int64_t ticks_done);
+  Held* find_held(std::int64_t ticks_done);
+  void resolve(const LinkRef& ref, std::uint8_t verdict);
+  void add_link(const net::LinkEvent& e, std::int64_t ticks_done, std::uint32_t broadcast);
+  void flush(std::int64_t now_ticks_done, bool all);
+  void write(const std::string& bytes);
+  void record_beliefs(std::int64_t ticks_done, const robots::BeliefGrid& belief, std::string& out);
+
+  std::string path_, partial_;
+  std::FILE* file_ = nullptr;
+  bool finished_ = false;
+  int every_;
+  int belief_robot_;
+  std::int64_t tick_ns_;
+  std::deque<Held> held_;
+  // (sender, sent tick) of a held broadcast -> its index in its frame.
+  std::unordered_map<std::uint64_t, std::uint32_t> broadcast_at_;
+  // Per receiver, its inbox's frames in order: where each one's verdict goes
+  // (tick < 0: a broadcast that is not recorded).
+  std::vector<std::deque<LinkRef>> inbox_refs_;
+  // Links reported before their broadcast's on_send (drops and collisions at the send).
+  std::vector<net::LinkEvent> early_;
+  // Beliefs as last written: state, block, tau and the tick.
+  std::vector<BeliefCell> belief_shadow_;
+  std::int64_t belief_shadow_tick_ = 0;
+  int belief_frames_ = 0;
+  double rho_ = 0.0;
+};
+
+}  // namespace waggle::experiment
