@@ -62,6 +62,7 @@ add_subdirectory(net)
 add_subdirectory(src/world)
 add_subdirectory(robots)
 add_subdirectory(src/experiment)
+add_subdirectory(src/view)
 add_subdirectory(src/cli)
 
 if(WAGGLE_BUILD_TESTS)

@@ -29,6 +29,10 @@ packages=(
   gnuplot-nox parallel
 )
 
+# Only the tests need these: the viewer's browser test drives Debian's
+# Chromium from Node (puppeteer-core from npm, tests/view/package-lock.json).
+test_packages=(chromium nodejs npm)
+
 # Only `waggle.sh fuzz` needs these: clang and its libFuzzer runtime.
 fuzz_packages=(clang libclang-rt-14-dev)
 
@@ -57,7 +61,7 @@ build() {
 
 # The libFuzzer targets of tests/fuzz and their corpora, one name each:
 # tests/fuzz/corpus/NAME, tests/fuzz/NAME.dict (if any), build-fuzz/tests/fuzz/fuzz_NAME.
-fuzz_targets=(packet channel scenario sweep)
+fuzz_targets=(packet channel scenario sweep record)
 
 fuzz() {
   local seconds=${1:-60}
@@ -102,7 +106,10 @@ case "$cmd" in
   deps) deps ;;
   build) deps; build ;;
   test)
-    deps; build
+    deps "${packages[@]}" "${test_packages[@]}"
+    build
+    # The browser test's one npm package, pinned by its lock file; no browser download.
+    (cd tests/view && PUPPETEER_SKIP_DOWNLOAD=1 npm ci --no-audit --no-fund --loglevel=error)
     ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" "$@"
     ;;
   paper)

@@ -18,4 +18,5 @@ waggle_add_fuzzer(fuzz_packet packet_fuzz.cc LIBS waggle_robots waggle_net waggl
 waggle_add_fuzzer(fuzz_channel channel_fuzz.cc LIBS waggle_net waggle_core)
 waggle_add_fuzzer(fuzz_scenario scenario_fuzz.cc LIBS waggle_experiment)
 waggle_add_fuzzer(fuzz_sweep sweep_fuzz.cc LIBS waggle_experiment)
-add_custom_target(waggle_fuzzers DEPENDS fuzz_packet fuzz_channel fuzz_scenario fuzz_sweep)
+waggle_add_fuzzer(fuzz_record record_fuzz.cc LIBS waggle_experiment)
+add_custom_target(waggle_fuzzers DEPENDS fuzz_packet fuzz_channel fuzz_scenario fuzz_sweep fuzz_record)

@@ -30,7 +30,8 @@ const std::vector<Layer>& layers() {
       {"src/world", "world", {"core", "world"}},
       {"robots", "robots", {"core", "net", "world", "robots"}},
       {"src/experiment", "experiment", {"core", "net", "world", "robots", "experiment", "waggle"}},
-      {"src/cli", "cli", {"core", "net", "world", "robots", "experiment", "cli", "waggle"}},
+      {"src/view", "view", {"core", "net", "world", "robots", "experiment", "view", "waggle"}},
+      {"src/cli", "cli", {"core", "net", "world", "robots", "experiment", "view", "cli", "waggle"}},
   };
   return l;
 }

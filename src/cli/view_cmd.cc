@@ -1,0 +1,178 @@
+// waggle view: watch a recorded run in the browser.
+//   waggle view out/set9/run_000/rec.wgr                  serve it on 127.0.0.1, a free port
+//   waggle view rec.wgr --port 8080 --bind 0.0.0.0        another port, every interface
+//   waggle view rec.wgr --export set9.html                one self-contained page
+
+#include <spdlog/spdlog.h>
+
+#include <boost/program_options.hpp>
+#include <cmath>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+#include "cli/command.h"
+#include "cli/interrupt.h"
+#include "experiment/output.h"
+#include "experiment/recording.h"
+#include "view/page.h"
+#include "view/server.h"
+
+namespace waggle::cli {
+namespace {
+
+namespace po = boost::program_options;
+namespace fs = std::filesystem;
+
+constexpr std::uintmax_t kMaxExportBytes = 64u << 20;
+
+constexpr const char* kColours =
+    "Colours: robots exploring blue, going to a believed block orange, waiting (pick-up or drop penalty)\n"
+    "purple, carrying a block green (the block drawn on it); blocks brown squares; the nest pale yellow,\n"
+    "the source region grey. Broadcasts of the shown tick are lines from sender to receiver: green\n"
+    "integrated, light grey rejected as stale, purple discarded by the receive draw or rejected, red\n"
+    "lost by a channel stage, orange collided, blue in flight or not yet read. The chosen robot\n"
+    "(--record-beliefs when recording) is ringed in magenta; its beliefs are shaded by tau (blue: empty,\n"
+    "magenta: block), and a magenta outline marks a ghost, a block it believes in where none is.\n";
+
+// The recording at the first tick frame >= t, as JSON: what the viewer must
+// show there (tests compare the page with it).
+std::string frame_json(const experiment::Recording& rec, long long t) {
+  std::size_t i = 0;
+  while (i + 1 < rec.ticks.size() && rec.ticks[i].tick < t) ++i;
+  const experiment::TickFrame& f = rec.ticks.at(i);
+  std::map<std::string, std::uint64_t> verdicts;
+  std::uint64_t links = 0;
+  const auto header = nlohmann::json::parse(rec.header_json);
+  for (const auto& b : f.broadcasts) {
+    for (const auto& l : b.links) {
+      const std::string name = l.verdict >= experiment::kVerdictLostBase
+                                   ? "lost:" + header["stages"][l.verdict - experiment::kVerdictLostBase].get<std::string>()
+                                   : experiment::kRecordVerdictNames[l.verdict];
+      ++verdicts[name];
+      ++links;
+    }
+  }
+  nlohmann::ordered_json j;
+  j["tick"] = f.tick;
+  j["blocks"] = f.blocks;
+  j["inaccuracies"] = f.inaccuracies;
+  j["robots"] = f.robots.size();
+  j["broadcasts"] = f.broadcasts.size();
+  j["links"] = links;
+  j["verdicts"] = verdicts;
+  // The chosen robot's beliefs rebuilt from the last keyframe, tau decayed to f.tick.
+  struct Cell {
+    int state;
+    int block;
+    double tau;
+    std::int64_t tick;
+  };
+  std::map<std::uint32_t, Cell> cells;
+  const double keep = 1.0 - header["memory"]["rho"].get<double>();
+  for (const auto& b : rec.beliefs) {
+    if (b.tick > f.tick) break;
+    if (b.keyframe) cells.clear();
+    for (const auto& c : b.cells) {
+      if (c.state == 0) cells.erase(c.cell);
+      else cells[c.cell] = Cell{c.state, c.block, c.tau, b.tick};
+    }
+  }
+  nlohmann::json beliefs = nlohmann::json::array();
+  for (const auto& [cell, c] : cells) {
+    beliefs.push_back({cell, c.state, c.block, c.tau * std::pow(keep, static_cast<double>(f.tick - c.tick))});
+  }
+  j["beliefs"] = beliefs;
+  return j.dump() + "\n";
+}
+
+int view_command(const std::vector<std::string>& args) {
+  po::options_description opts("waggle view FILE [options]");
+  opts.add_options()
+      ("help,h", "show this help")
+      ("port", po::value<int>()->default_value(0)->value_name("N"), "port to listen on (0: a free one, printed)")
+      ("bind", po::value<std::string>()->default_value("127.0.0.1")->value_name("ADDR"),
+       "address to listen on (loopback unless told otherwise)")
+      ("frame", po::value<long long>()->value_name("T"),
+       "print what the recording holds at tick T (the first recorded tick >= T) as JSON, and exit: counts, "
+       "each broadcast's verdicts, the chosen robot's beliefs")
+      ("export", po::value<std::string>()->value_name("PAGE.html"),
+       "write one self-contained HTML page holding the recording instead of serving it (recordings up to 64 MB)");
+  po::options_description hidden;
+  hidden.add_options()("file", po::value<std::string>());
+  po::options_description all;
+  all.add(opts).add(hidden);
+  po::positional_options_description pos;
+  pos.add("file", 1);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+  po::notify(vm);
+  if (vm.count("help")) {
+    std::cout << "Shows a recording (waggle run --record FILE) in the browser: the arena to scale, the robots by\n"
+                 "state, each recorded tick's broadcasts by verdict, one robot's beliefs, B and I over time.\n\n"
+              << opts << "\n"
+              << kColours;
+    return 0;
+  }
+  if (!vm.count("file")) throw UsageError("no recording given (e.g. waggle view out/set9/run_000/rec.wgr)");
+  const std::string path = vm["file"].as<std::string>();
+  const int port = vm["port"].as<int>();
+  if (port < 0 || port > 65535) throw UsageError("--port must be in 0..65535");
+
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw UsageError("cannot open recording '" + path + "'");
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  try {
+    (void)experiment::read_recording(
+        std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+  } catch (const experiment::RecordingError& e) {
+    throw UsageError(path + ": " + e.what());
+  }
+
+  if (vm.count("frame")) {
+    std::cout << frame_json(experiment::read_recording(std::span<const std::uint8_t>(
+                                reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size())),
+                            vm["frame"].as<long long>());
+    return 0;
+  }
+  if (vm.count("export")) {
+    if (bytes.size() > kMaxExportBytes) {
+      throw UsageError("--export: the recording is " + std::to_string(bytes.size() >> 20) +
+                       " MB; a page holds at most 64 MB (record fewer ticks or a larger output.record_every)");
+    }
+    const fs::path page = vm["export"].as<std::string>();
+    try {
+      experiment::write_file_atomic(page, view::export_page(bytes));
+    } catch (const experiment::OutputError& e) {
+      throw UsageError(std::string("--export: ") + e.what());
+    }
+    std::cout << "waggle view: wrote " << page.string() << " (" << (fs::file_size(page) >> 10) << " KiB)\n";
+    return 0;
+  }
+
+  view::ServeOptions so;
+  so.bind = vm["bind"].as<std::string>();
+  so.port = static_cast<unsigned short>(port);
+  so.stop = &install_interrupt_handler();
+  so.on_listening = [&](const std::string& url) {
+    std::cout << "waggle view: " << path << " at " << url << " (Ctrl-C to stop)" << std::endl;
+  };
+  try {
+    view::serve(bytes, so);
+  } catch (const std::runtime_error& e) {
+    throw UsageError(e.what());
+  }
+  return 0;
+}
+
+}  // namespace
+
+WAGGLE_COMMAND("view", "watch a recorded run in the browser (waggle run --record FILE), or export it as one page",
+               view_command);
+
+}  // namespace waggle::cli
