@@ -2,10 +2,13 @@
 //   waggle view out/set9/run_000/rec.wgr                  serve it on 127.0.0.1, a free port
 //   waggle view rec.wgr --port 8080 --bind 0.0.0.0        another port, every interface
 //   waggle view rec.wgr --export set9.html                one self-contained page
+//   waggle view --live scenarios/set9.ini --speed 10      run it and watch it as it runs
 
 #include <spdlog/spdlog.h>
 
 #include <boost/program_options.hpp>
+#include <chrono>
+#include <thread>
 #include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -18,6 +21,9 @@
 
 #include "cli/command.h"
 #include "cli/interrupt.h"
+#include "cli/run_support.h"
+#include "experiment/replicate.h"
+#include "experiment/runner.h"
 #include "experiment/output.h"
 #include "experiment/recording.h"
 #include "view/page.h"
@@ -91,6 +97,85 @@ std::string frame_json(const experiment::Recording& rec, long long t) {
   return j.dump() + "\n";
 }
 
+// --live: runs replication 0 of `scenario` on a thread, recording into
+// `feed`, paced so that simulated time runs `speed` times the wall clock
+// (the page can pause, step and change the speed), and serves it.
+int live(const std::string& scenario_path, const std::vector<experiment::Override>& overrides,
+         const std::string& reading, int every, int beliefs, double speed, view::ServeOptions so) {
+  std::vector<experiment::Override> all = overrides;
+  all.emplace_back("output.record_every=" + std::to_string(every), "--record-every");
+  all.emplace_back("output.record_beliefs=" + std::to_string(beliefs), "--record-beliefs");
+  const experiment::Scenario s = load_scenarios({scenario_path}, all, reading).front();
+  experiment::ModelConfig cfg = s.model;
+  cfg.run.seed = experiment::replication_seed(s.model.run.seed, s.seed_name.empty() ? s.name : s.seed_name, 0);
+  view::Feed feed = view::Feed::live(speed);
+  std::atomic<bool> stop{false};  // set when the server stops (Ctrl-C): the run is abandoned
+  std::atomic<bool> run_over{false};
+  std::string run_error;
+  std::thread sim([&] {
+    experiment::RunOptions o;
+    o.stop = &stop;
+    o.record_every = s.record_every;
+    o.record_beliefs = s.record_beliefs;
+    o.record_sink = [&](std::string_view bytes) { feed.append(bytes); };
+    // Pacing: frame T is shown no earlier than T ticks of simulated time,
+    // divided by the speed, after the (resumed) start; a pause holds the
+    // run here, a step lets one frame through.
+    auto origin = std::chrono::steady_clock::now();
+    std::int64_t origin_tick = 0;
+    double origin_speed = feed.speed();
+    o.on_frame = [&](std::int64_t ticks_done) {
+      while (!stop.load()) {
+        if (feed.paused()) {
+          if (feed.take_step()) break;
+          feed.wait_command(100);
+          origin = std::chrono::steady_clock::now();
+          origin_tick = ticks_done;
+          continue;
+        }
+        const double v = feed.speed();
+        if (v != origin_speed) {
+          origin = std::chrono::steady_clock::now();
+          origin_tick = ticks_done;
+          origin_speed = v;
+        }
+        const auto due = origin + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(
+                                      static_cast<double>(ticks_done - origin_tick) * static_cast<double>(cfg.run.tick_ms) / 1000.0 / v));
+        const auto now = std::chrono::steady_clock::now();
+        if (now >= due) break;
+        feed.wait_command(static_cast<int>(std::min<std::int64_t>(
+            100, std::chrono::duration_cast<std::chrono::milliseconds>(due - now).count() + 1)));
+      }
+    };
+    try {
+      (void)experiment::run_once(cfg, o);
+    } catch (const experiment::RunAbandoned&) {
+    } catch (const std::exception& e) {
+      run_error = e.what();
+    }
+    feed.finish();
+    run_over = true;
+  });
+  so.on_listening = [&](const std::string& url) {
+    std::cout << "waggle view: live " << s.name << " (" << cfg.run.ticks << " ticks at " << speed << "x) at " << url
+              << " (Ctrl-C to stop)" << std::endl;
+  };
+  try {
+    view::serve(feed, so);
+  } catch (const std::runtime_error& e) {
+    stop = true;
+    sim.join();
+    throw UsageError(e.what());
+  }
+  stop = true;
+  sim.join();
+  if (!run_error.empty()) {
+    std::cerr << "waggle view: the run failed: " << run_error << "\n";
+    return 1;
+  }
+  return 0;
+}
+
 int view_command(const std::vector<std::string>& args) {
   po::options_description opts("waggle view FILE [options]");
   opts.add_options()
@@ -101,6 +186,16 @@ int view_command(const std::vector<std::string>& args) {
       ("frame", po::value<long long>()->value_name("T"),
        "print what the recording holds at tick T (the first recorded tick >= T) as JSON, and exit: counts, "
        "each broadcast's verdicts, the chosen robot's beliefs")
+      ("live", po::value<std::string>()->value_name("SCENARIO"),
+       "run SCENARIO (its first replication) and show it as it runs, instead of a recording")
+      ("speed", po::value<double>()->default_value(1.0)->value_name("X"),
+       "--live: simulated time runs X times the wall clock (the page can change it)")
+      ("ticks", po::value<std::string>()->value_name("N"), "--live: ticks of the run (run.ticks)")
+      ("seed", po::value<std::string>()->value_name("N"), "--live: base seed (run.seed)")
+      ("reading", po::value<std::string>()->value_name("NAME"), "--live: read the paper this way (as waggle run)")
+      ("set", po::value<std::vector<std::string>>()->composing()->value_name("KEY=VALUE"), "--live: override a key")
+      ("record-every", po::value<int>()->default_value(5)->value_name("N"), "--live: ticks between frames")
+      ("record-beliefs", po::value<int>()->default_value(-1)->value_name("ID"), "--live: show robot ID's beliefs")
       ("export", po::value<std::string>()->value_name("PAGE.html"),
        "write one self-contained HTML page holding the recording instead of serving it (recordings up to 64 MB)");
   po::options_description hidden;
@@ -119,10 +214,29 @@ int view_command(const std::vector<std::string>& args) {
               << kColours;
     return 0;
   }
-  if (!vm.count("file")) throw UsageError("no recording given (e.g. waggle view out/set9/run_000/rec.wgr)");
-  const std::string path = vm["file"].as<std::string>();
   const int port = vm["port"].as<int>();
   if (port < 0 || port > 65535) throw UsageError("--port must be in 0..65535");
+  if (vm.count("live")) {
+    if (vm.count("file")) throw UsageError("give a recording or --live SCENARIO, not both");
+    if (vm.count("export") || vm.count("frame")) throw UsageError("--export and --frame read a recording, not --live");
+    const double speed = vm["speed"].as<double>();
+    if (!(speed > 0 && speed <= 1e6)) throw UsageError("--speed must be in (0, 1e6]");
+    std::vector<experiment::Override> overrides;
+    for (const auto& [option, key] : {std::pair{"ticks", "run.ticks"}, {"seed", "run.seed"}}) {
+      if (vm.count(option)) add_shorthand(overrides, std::string("--") + option, key, vm[option].as<std::string>());
+    }
+    if (vm.count("set")) {
+      for (const std::string& a : vm["set"].as<std::vector<std::string>>()) overrides.emplace_back(a);
+    }
+    view::ServeOptions so;
+    so.bind = vm["bind"].as<std::string>();
+    so.port = static_cast<unsigned short>(port);
+    so.stop = &install_interrupt_handler();
+    return live(vm["live"].as<std::string>(), overrides, vm.count("reading") ? vm["reading"].as<std::string>() : "",
+                vm["record-every"].as<int>(), vm["record-beliefs"].as<int>(), speed, so);
+  }
+  if (!vm.count("file")) throw UsageError("no recording given (e.g. waggle view out/set9/run_000/rec.wgr)");
+  const std::string path = vm["file"].as<std::string>();
 
   std::ifstream in(path, std::ios::binary);
   if (!in) throw UsageError("cannot open recording '" + path + "'");
@@ -162,8 +276,9 @@ int view_command(const std::vector<std::string>& args) {
   so.on_listening = [&](const std::string& url) {
     std::cout << "waggle view: " << path << " at " << url << " (Ctrl-C to stop)" << std::endl;
   };
+  view::Feed feed = view::Feed::whole(bytes);
   try {
-    view::serve(bytes, so);
+    view::serve(feed, so);
   } catch (const std::runtime_error& e) {
     throw UsageError(e.what());
   }

@@ -89,12 +89,31 @@ Recorder::Recorder(const std::string& path, const ModelConfig& config, std::vect
   write(FrameEncoder::file_start(header_json(config, stages, every, belief_robot)));
 }
 
+Recorder::Recorder(Sink sink, const ModelConfig& config, std::vector<std::string> stages, int every, int belief_robot)
+    : sink_(std::move(sink)),
+      every_(every),
+      belief_robot_(belief_robot),
+      tick_ns_(config.run.tick_ms * 1'000'000),
+      inbox_refs_(static_cast<std::size_t>(config.robots.count)),
+      rho_(config.memory.rho) {
+  if (every < 1) throw std::invalid_argument("output.record_every: must be at least 1");
+  if (belief_robot >= config.robots.count) {
+    throw std::invalid_argument("output.record_beliefs: robot " + std::to_string(belief_robot) + " of " +
+                                std::to_string(config.robots.count));
+  }
+  write(FrameEncoder::file_start(header_json(config, stages, every, belief_robot)));
+}
+
 Recorder::~Recorder() {
   if (file_ != nullptr) std::fclose(file_);
-  if (!finished_) std::remove(partial_.c_str());
+  if (!finished_ && !sink_) std::remove(partial_.c_str());
 }
 
 void Recorder::write(const std::string& bytes) {
+  if (sink_) {
+    sink_(bytes);
+    return;
+  }
   if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size()) {
     throw std::runtime_error("cannot write recording " + path_ + ": " + std::strerror(errno));
   }
@@ -300,6 +319,10 @@ void Recorder::finish(std::uint64_t blocks, std::uint64_t inaccuracies, std::uin
   std::string out;
   FrameEncoder::end(out, EndFrame{blocks, inaccuracies, hash, ticks});
   write(out);
+  if (sink_) {
+    finished_ = true;
+    return;
+  }
   const bool ok = std::fflush(file_) == 0;
   const bool closed = std::fclose(file_) == 0;
   file_ = nullptr;

@@ -16,8 +16,10 @@
 #include <cstdint>
 #include <cstdio>
 #include <deque>
+#include <functional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <unordered_map>
 #include <vector>
 
@@ -40,6 +42,10 @@ class Recorder final : public net::LinkObserver, public robots::ReadObserver {
   // without a radio); `belief_robot` < 0 records no beliefs.
   Recorder(const std::string& path, const ModelConfig& config, std::vector<std::string> stages, int every,
            int belief_robot);
+  // The same, writing to `sink` as the bytes are final instead of a file
+  // (a live stream); finish() ends with the end frame.
+  using Sink = std::function<void(std::string_view bytes)>;
+  Recorder(Sink sink, const ModelConfig& config, std::vector<std::string> stages, int every, int belief_robot);
   ~Recorder() override;
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
@@ -82,6 +88,7 @@ class Recorder final : public net::LinkObserver, public robots::ReadObserver {
 
   std::string path_, partial_;
   std::FILE* file_ = nullptr;
+  Sink sink_;
   bool finished_ = false;
   int every_;
   int belief_robot_;

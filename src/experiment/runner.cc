@@ -66,12 +66,14 @@ class Run {
       if (c.run.mode != TickMode::kSync) throw std::invalid_argument("run.mode: the crowd probe needs sync mode");
       crowd_.emplace(o.crowd_radius_m, arena_.grid());
     }
-    if (!o.record_path.empty()) {
+    if (!o.record_path.empty() || o.record_sink) {
       std::vector<std::string> stages;
       if (medium_) {
         for (const auto& [label, n] : medium_->counters().lost_by_stage) stages.push_back(label);
       }
-      recorder_ = std::make_unique<Recorder>(o.record_path, c, std::move(stages), o.record_every, o.record_beliefs);
+      recorder_ = o.record_path.empty()
+                      ? std::make_unique<Recorder>(o.record_sink, c, std::move(stages), o.record_every, o.record_beliefs)
+                      : std::make_unique<Recorder>(o.record_path, c, std::move(stages), o.record_every, o.record_beliefs);
       if (medium_) medium_->observe_links(recorder_.get());
     }
     core::Rng start(c.run.seed, "world.robots");
@@ -112,7 +114,7 @@ class Run {
       for (std::int64_t end = every; end <= ticks; end += every) schedule_sample(end);
     }
     if (recorder_) {
-      recorder_->snapshot(0, arena_, swarm_, foragers_);
+      snapshot(0);
       if (config_.run.mode == TickMode::kAsync && recorder_->every() <= ticks) schedule_snapshot(recorder_->every());
     }
     const core::Time stop = core::Time::ticks(ticks, tick_) - core::Time::ns(1);
@@ -157,9 +159,7 @@ class Run {
     for (robots::Forager& f : foragers_) f.tick(k);
     robot_ticks_ += foragers_.size();
     if (crowd_) crowd_->on_tick(foragers_, swarm_);
-    if (recorder_ && recorder_->records(tick_index_)) {
-      recorder_->snapshot(tick_index_, arena_, swarm_, foragers_);
-    }
+    if (recorder_ && recorder_->records(tick_index_)) snapshot(tick_index_);
     if (tick_index_ < config_.run.ticks) {
       Run* self = this;
       sim_.schedule_at(core::Time::ticks(tick_index_, tick_), core::EventClass::kTick, [self] { self->sync_tick(); });
@@ -182,6 +182,11 @@ class Run {
     if (k + 1 < config_.run.ticks) schedule_robot(id, k + 1, core::Time::ns(phase_ns));
   }
 
+  void snapshot(std::int64_t ticks_done) {
+    recorder_->snapshot(ticks_done, arena_, swarm_, foragers_);
+    if (options_.on_frame) options_.on_frame(ticks_done);
+  }
+
   // Async mode: the recorder's snapshot after every robot's tick T - 1; not
   // counted in events_executed.
   void schedule_snapshot(std::int64_t ticks_done) {
@@ -189,7 +194,7 @@ class Run {
     sim_.schedule_at(core::Time::ticks(ticks_done, tick_) - core::Time::ns(1), core::EventClass::kSample,
                      [self, ticks_done] {
                        ++self->recorder_events_;
-                       self->recorder_->snapshot(ticks_done, self->arena_, self->swarm_, self->foragers_);
+                       self->snapshot(ticks_done);
                        const std::int64_t next = ticks_done + self->recorder_->every();
                        if (next <= self->config_.run.ticks) self->schedule_snapshot(next);
                      });

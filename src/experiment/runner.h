@@ -21,6 +21,7 @@
 #include <functional>
 #include <iterator>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -53,6 +54,11 @@ struct RunOptions {
   std::string record_path;
   int record_every = 5;
   int record_beliefs = -1;
+  // Without record_path: the recording's bytes go to this sink as they are
+  // final (a live view), and on_frame is called after each recorded frame's
+  // snapshot with its ticks done (where a live view paces the run).
+  std::function<void(std::string_view)> record_sink;
+  std::function<void(std::int64_t)> on_frame;
 };
 
 // A run stopped through RunOptions::stop before its last tick.

@@ -42,30 +42,44 @@ void reply(tcp::socket& s, http::status status, const std::string& type, std::st
   http::write(s, res, ec);
 }
 
-void handle(tcp::socket socket, const std::string& recording) {
+void handle(tcp::socket socket, Feed& feed, const std::atomic<bool>* stop) {
   try {
     set_timeouts(socket);
     beast::flat_buffer buffer(8192);
-    http::request_parser<http::empty_body> parser;
+    http::request_parser<http::string_body> parser;
     parser.header_limit(8192);
-    parser.body_limit(0);
+    parser.body_limit(64);
     beast::error_code ec;
     http::read(socket, buffer, parser, ec);
     if (ec) return;
     const auto& req = parser.get();
+    const std::string target(req.target());
+    if (req.method() == http::verb::post && target == "/control" && feed.is_live()) {
+      const bool ok = feed.command(req.body());
+      reply(socket, ok ? http::status::ok : http::status::bad_request, "text/plain",
+            ok ? "ok\n" : "unknown command\n", req.version());
+      return;
+    }
     if (req.method() != http::verb::get) {
       reply(socket, http::status::method_not_allowed, "text/plain", "only GET\n", req.version());
       return;
     }
-    const std::string target(req.target());
     if (target == "/ws" && websocket::is_upgrade(req)) {
       websocket::stream<tcp::socket> ws(std::move(socket));
       ws.read_message_max(4096);  // the page sends nothing large
       ws.accept(req);
+      if (feed.is_live()) {
+        ws.text(true);
+        ws.write(asio::buffer(std::string("{\"live\":true}")));
+      }
       ws.binary(true);
-      for (std::size_t at = 0; at < recording.size(); at += kChunkBytes) {
-        const std::size_t n = std::min(kChunkBytes, recording.size() - at);
-        ws.write(asio::buffer(recording.data() + at, n));
+      std::string chunk;
+      std::size_t sent = 0;
+      while (stop == nullptr || !stop->load()) {
+        if (!feed.read(sent, kChunkBytes, chunk, 100)) break;
+        if (chunk.empty()) continue;
+        ws.write(asio::buffer(chunk));
+        sent += chunk.size();
       }
       ws.text(true);
       ws.write(asio::buffer(std::string("{\"done\":true}")));
@@ -84,7 +98,93 @@ void handle(tcp::socket socket, const std::string& recording) {
 
 }  // namespace
 
-void serve(const std::string& recording, const ServeOptions& options) {
+Feed Feed::whole(std::string bytes) {
+  Feed f;
+  f.bytes_ = std::move(bytes);
+  f.done_ = true;
+  return f;
+}
+
+Feed Feed::live(double speed) {
+  Feed f;
+  f.live_ = true;
+  f.speed_ = speed;
+  return f;
+}
+
+void Feed::append(std::string_view bytes) {
+  {
+    std::lock_guard lock(m_);
+    bytes_.append(bytes);
+  }
+  cv_.notify_all();
+}
+
+void Feed::finish() {
+  {
+    std::lock_guard lock(m_);
+    done_ = true;
+  }
+  cv_.notify_all();
+}
+
+bool Feed::read(std::size_t from, std::size_t max, std::string& out, int ms) {
+  std::unique_lock lock(m_);
+  cv_.wait_for(lock, std::chrono::milliseconds(ms), [&] { return bytes_.size() > from || done_; });
+  out.assign(bytes_, std::min(from, bytes_.size()), max);
+  return !(done_ && from >= bytes_.size());
+}
+
+bool Feed::command(std::string_view text) {
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.remove_suffix(1);
+  {
+    std::lock_guard lock(m_);
+    if (text == "pause") {
+      paused_ = true;
+    } else if (text == "resume") {
+      paused_ = false;
+    } else if (text == "step") {
+      ++steps_;
+    } else if (text.substr(0, 6) == "speed=") {
+      double x = 0;
+      try {
+        x = std::stod(std::string(text.substr(6)));
+      } catch (const std::exception&) {
+        return false;
+      }
+      if (!(x > 0 && x <= 1e6)) return false;
+      speed_ = x;
+    } else {
+      return false;
+    }
+  }
+  commands_.notify_all();
+  return true;
+}
+
+bool Feed::paused() const {
+  std::lock_guard lock(m_);
+  return paused_;
+}
+
+bool Feed::take_step() {
+  std::lock_guard lock(m_);
+  if (steps_ == 0) return false;
+  --steps_;
+  return true;
+}
+
+double Feed::speed() const {
+  std::lock_guard lock(m_);
+  return speed_;
+}
+
+void Feed::wait_command(int ms) {
+  std::unique_lock lock(m_);
+  commands_.wait_for(lock, std::chrono::milliseconds(ms));
+}
+
+void serve(Feed& feed, const ServeOptions& options) {
   asio::io_context io;
   beast::error_code ec;
   const auto address = asio::ip::make_address(options.bind, ec);
@@ -119,13 +219,13 @@ void serve(const std::string& recording, const ServeOptions& options) {
       continue;
     }
     ++active;
-    std::thread([s = std::move(socket), &recording, &active]() mutable {
-      handle(std::move(s), recording);
+    std::thread([s = std::move(socket), &feed, &active, stop = options.stop]() mutable {
+      handle(std::move(s), feed, stop);
       --active;
     }).detach();
   }
-  // Connections still open finish on their own threads; wait for them, as
-  // they read `recording`.
+  // Connections still open finish on their own threads (a live stream
+  // notices the stop within 100 ms); wait for them, as they read `feed`.
   while (active.load() > 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
 }
 

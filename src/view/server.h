@@ -9,9 +9,12 @@
 // kIdleSeconds is closed. It binds to 127.0.0.1 unless told otherwise.
 
 #include <atomic>
+#include <condition_variable>
 #include <cstddef>
 #include <functional>
+#include <mutex>
 #include <string>
+#include <string_view>
 
 namespace waggle::view {
 
@@ -28,9 +31,47 @@ struct ServeOptions {
   std::function<void(const std::string& url)> on_listening;
 };
 
-// Serves the page and `recording` until options.stop. Throws
+// What /ws streams: a recording's bytes, whole (a file) or growing (a live
+// run: append() as the recorder writes, finish() at its end). A live feed
+// also takes the page's commands, POSTed to /control ("pause", "resume",
+// "step", "speed=X"; at most 64 bytes), which the run reads through
+// paused(), take_step() and speed(). Thread-safe.
+class Feed {
+ public:
+  static Feed whole(std::string bytes);
+  static Feed live(double speed);
+  Feed(Feed&& other) noexcept : bytes_(std::move(other.bytes_)), done_(other.done_), live_(other.live_), speed_(other.speed_) {}
+
+  bool is_live() const { return live_; }
+  void append(std::string_view bytes);
+  void finish();  // no more bytes
+  // Waits up to `ms` for bytes beyond `from` or the end; copies out up to
+  // `max` of them. Returns false once finished and everything was read.
+  bool read(std::size_t from, std::size_t max, std::string& out, int ms);
+
+  // Commands; command() returns false for one it does not know.
+  bool command(std::string_view text);
+  bool paused() const;
+  bool take_step();  // a pending "step", consumed
+  double speed() const;
+  // Waits up to `ms` for a command (the pacing loop's sleep).
+  void wait_command(int ms);
+
+ private:
+  Feed() = default;
+  mutable std::mutex m_;
+  std::condition_variable cv_, commands_;
+  std::string bytes_;
+  bool done_ = false;
+  bool live_ = false;
+  bool paused_ = false;
+  int steps_ = 0;
+  double speed_ = 1.0;
+};
+
+// Serves the page and the feed until options.stop. Throws
 // std::runtime_error naming the address when it cannot listen (a bad
 // address, a port in use).
-void serve(const std::string& recording, const ServeOptions& options);
+void serve(Feed& feed, const ServeOptions& options);
 
 }  // namespace waggle::view

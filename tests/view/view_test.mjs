@@ -127,10 +127,68 @@ try {
   const ost = await offline.evaluate(() => window.waggleViewer.state());
   const row = rows.find((r) => r.tick === 2000);
   check(ost.blocks === row.cum_blocks && ost.robotsDrawn === 128, "the exported page reads the same recording offline");
+  await checkLive(browser);
   if (resultsDir && failures === 0) await makeResults(browser);
 } finally {
   await browser.close();
   server.kill("SIGINT");
+}
+
+// waggle view --live: the page follows a running simulation, pause holds
+// it, step lets one frame through, and closing the page leaves the run (and
+// the server) going.
+async function checkLive(browser) {
+  const live = spawn(waggle, ["view", "--live", path.join(scenarios, "set9.ini"), "--ticks", "5000", "--speed", "25"],
+    { stdio: ["ignore", "pipe", "inherit"] });
+  try {
+    const liveUrl = await new Promise((resolve, reject) => {
+      let out = "";
+      live.stdout.on("data", (d) => {
+        out += d;
+        const m = out.match(/at (http:\/\/127\.0\.0\.1:\d+\/)/);
+        if (m) resolve(m[1]);
+      });
+      live.on("exit", (code) => reject(new Error("waggle view --live exited with " + code)));
+      setTimeout(() => reject(new Error("waggle view --live printed no URL in 20 s")), 20000);
+    });
+    const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+    const page = await browser.newPage();
+    await page.goto(liveUrl, { waitUntil: "load" });
+    await page.evaluate(() => window.waggleViewer.ready);
+    const t0 = await page.evaluate(() => window.waggleViewer.newestTick());
+    await sleep(2000);
+    const t1 = await page.evaluate(() => window.waggleViewer.newestTick());
+    const isLive = await page.evaluate(() => window.waggleViewer.live());
+    // 25x real time at 200 ms a tick is 125 ticks a second.
+    check(isLive && t1 > t0 + 50, `live: the page follows the run (tick ${t0} then ${t1} two seconds later)`);
+    const shown = await page.evaluate(() => window.waggleViewer.state().tick);
+    check(Math.abs(shown - t1) <= 10, `live: the view follows the newest frame (shows ${shown}, newest ${t1})`);
+    await page.click("#play");  // pause
+    await sleep(600);
+    const p0 = await page.evaluate(() => window.waggleViewer.newestTick());
+    await sleep(1500);
+    const p1 = await page.evaluate(() => window.waggleViewer.newestTick());
+    check(p1 - p0 <= 10, `live: pause holds the run (tick ${p0}, then ${p1} 1.5 s later)`);
+    await page.click("#step");
+    await sleep(1000);
+    const p2 = await page.evaluate(() => window.waggleViewer.newestTick());
+    check(p2 > p1 && p2 - p1 <= 20, `live: step lets one frame through (tick ${p1} to ${p2})`);
+    await page.click("#play");  // resume
+    await page.close();  // the run goes on without a page
+    await sleep(1000);
+    const again = await browser.newPage();
+    await again.goto(liveUrl, { waitUntil: "load" });
+    await again.evaluate(() => window.waggleViewer.ready);
+    await sleep(1500);
+    const t2 = await again.evaluate(() => window.waggleViewer.newestTick());
+    check(t2 > p2, `live: after the page closed the run went on, and a new page joins it (tick ${t2})`);
+    await again.screenshot({ path: path.join(outDir, "live.png") });
+    await again.close();
+  } finally {
+    live.kill("SIGINT");
+  }
+  const code = await new Promise((r) => (live.exitCode !== null ? r(live.exitCode) : live.on("exit", (c) => r(c))));
+  check(code === 0, `live: waggle view --live stops cleanly on SIGINT (exit ${code})`);
 }
 
 // results/view: set 9 and RCS under the default reading (text), the same

@@ -85,61 +85,85 @@
     return out;
   }
 
-  async function parseRecording(buf) {
-    const bytes = new Uint8Array(buf);
-    const magic = String.fromCharCode(...bytes.subarray(0, 8));
-    if (magic !== "WAGGLREC") throw new Error("not a waggle recording");
-    const head = new Reader(bytes, 8);
-    const version = head.u32();
-    if (version !== 1) throw new Error("recording format version " + version + "; this viewer reads version 1");
-    const hlen = head.u32();
-    const header = JSON.parse(new TextDecoder().decode(bytes.subarray(16, 16 + hlen)));
-    const rec = { header, ticks: [], beliefs: [], samples: [], end: null };
-    const robots = header.robots.count;
-    let at = 16 + hlen;
-    while (at < bytes.length) {
-      const fr = new Reader(bytes, at);
-      const len = fr.u32(), type = fr.u8();
-      let payload = bytes.subarray(at + 5, at + 5 + len);
-      if (payload.length !== len) throw new Error("recording: cut short at byte " + at);
-      const base = type & 0x7f;
-      if (type & 0x80) payload = await inflate(payload.subarray(4));
-      const r = new Reader(payload, 0);
-      if (base === 1) {
-        const f = { tick: r.i64(), blocks: r.u64(), inaccuracies: r.u64() };
-        const n = r.u32();
-        f.x = new Float32Array(n); f.y = new Float32Array(n); f.h = new Float32Array(n);
-        f.state = new Uint8Array(n); f.carry = new Uint8Array(n);
-        for (let i = 0; i < n; ++i) { f.x[i] = r.f32(); f.y[i] = r.f32(); f.h[i] = r.f32(); f.state[i] = r.u8(); f.carry[i] = r.u8(); }
-        const nb = r.u16();
-        f.blockCells = new Int32Array(nb);
-        for (let i = 0; i < nb; ++i) f.blockCells[i] = r.i32();
-        // Broadcasts are decoded when drawn; the payload stays compressed in memory.
-        f.compressed = type & 0x80 ? bytes.subarray(at + 9, at + 5 + len) : null;
-        f.raw = type & 0x80 ? null : payload;
-        f.broadcastsAt = r.at;
-        f.broadcastCount = new DataView(payload.buffer, payload.byteOffset + r.at, 4).getUint32(0, true);
-        rec.ticks.push(f);
-      } else if (base === 2) {
-        const f = { tick: r.i64(), robot: r.u32(), keyframe: r.u8() === 1 };
-        const n = r.u32();
-        f.cell = new Uint32Array(n); f.state = new Uint8Array(n); f.block = new Uint8Array(n); f.tau = new Float32Array(n);
-        for (let i = 0; i < n; ++i) { f.cell[i] = r.u32(); f.state[i] = r.u8(); f.block[i] = r.u8(); f.tau[i] = r.f32(); }
-        rec.beliefs.push(f);
-      } else if (base === 3) {
-        const f = { tick: r.i64(), values: [] };
-        const n = r.u32();
-        for (let i = 0; i < n; ++i) f.values.push(r.u64());
-        rec.samples.push(f);
-      } else if (base === 4) {
-        rec.end = { blocks: r.u64(), inaccuracies: r.u64(), ticks: r.i64() };
-      } else {
-        throw new Error("recording: unknown frame type " + type);
+  // Parses a recording as its bytes arrive (whole, or chunk by chunk from a
+  // live run): push() reads every complete frame and returns how many tick
+  // frames it added.
+  class Stream {
+    constructor() { this.pending = new Uint8Array(0); this.rec = null; }
+    async push(chunk) {
+      const c = new Uint8Array(chunk);
+      if (this.pending.length === 0) this.pending = c;
+      else { const b = new Uint8Array(this.pending.length + c.length); b.set(this.pending); b.set(c, this.pending.length); this.pending = b; }
+      const bytes = this.pending;
+      let at = 0;
+      if (!this.rec) {
+        if (bytes.length < 16) return 0;
+        const magic = String.fromCharCode(...bytes.subarray(0, 8));
+        if (magic !== "WAGGLREC") throw new Error("not a waggle recording");
+        const head = new Reader(bytes, 8);
+        const version = head.u32();
+        if (version !== 1) throw new Error("recording format version " + version + "; this viewer reads version 1");
+        const hlen = head.u32();
+        if (bytes.length < 16 + hlen) return 0;
+        const header = JSON.parse(new TextDecoder().decode(bytes.subarray(16, 16 + hlen)));
+        this.rec = { header, ticks: [], beliefs: [], samples: [], end: null };
+        at = 16 + hlen;
       }
-      at += 5 + len;
-      if (rec.ticks.length % 500 === 0) status("reading… " + rec.ticks.length + " frames");
+      const rec = this.rec;
+      const before = rec.ticks.length;
+      while (at + 5 <= bytes.length) {
+        const fr = new Reader(bytes, at);
+        const len = fr.u32(), type = fr.u8();
+        if (at + 5 + len > bytes.length) break;  // the rest comes later
+        let payload = bytes.subarray(at + 5, at + 5 + len);
+        const base = type & 0x7f;
+        const compressed = type & 0x80 ? payload.slice(4) : null;
+        if (compressed) payload = await inflate(compressed);
+        const r = new Reader(payload, 0);
+        if (base === 1) {
+          const f = { tick: r.i64(), blocks: r.u64(), inaccuracies: r.u64() };
+          const n = r.u32();
+          f.x = new Float32Array(n); f.y = new Float32Array(n); f.h = new Float32Array(n);
+          f.state = new Uint8Array(n); f.carry = new Uint8Array(n);
+          for (let i = 0; i < n; ++i) { f.x[i] = r.f32(); f.y[i] = r.f32(); f.h[i] = r.f32(); f.state[i] = r.u8(); f.carry[i] = r.u8(); }
+          const nb = r.u16();
+          f.blockCells = new Int32Array(nb);
+          for (let i = 0; i < nb; ++i) f.blockCells[i] = r.i32();
+          // Broadcasts are decoded when drawn; the payload stays compressed in memory.
+          f.compressed = compressed;
+          f.raw = compressed ? null : payload.slice();
+          f.broadcastsAt = r.at;
+          f.broadcastCount = new DataView(payload.buffer, payload.byteOffset + r.at, 4).getUint32(0, true);
+          rec.ticks.push(f);
+        } else if (base === 2) {
+          const f = { tick: r.i64(), robot: r.u32(), keyframe: r.u8() === 1 };
+          const n = r.u32();
+          f.cell = new Uint32Array(n); f.state = new Uint8Array(n); f.block = new Uint8Array(n); f.tau = new Float32Array(n);
+          for (let i = 0; i < n; ++i) { f.cell[i] = r.u32(); f.state[i] = r.u8(); f.block[i] = r.u8(); f.tau[i] = r.f32(); }
+          rec.beliefs.push(f);
+        } else if (base === 3) {
+          const f = { tick: r.i64(), values: [] };
+          const n = r.u32();
+          for (let i = 0; i < n; ++i) f.values.push(r.u64());
+          rec.samples.push(f);
+        } else if (base === 4) {
+          rec.end = { blocks: r.u64(), inaccuracies: r.u64(), ticks: r.i64() };
+        } else {
+          throw new Error("recording: unknown frame type " + type);
+        }
+        at += 5 + len;
+      }
+      this.pending = at >= bytes.length ? new Uint8Array(0) : bytes.slice(at);
+      return rec.ticks.length - before;
     }
-    return rec;
+  }
+
+  async function parseRecording(buf) {
+    const s = new Stream();
+    await s.push(buf);
+    if (!s.rec) throw new Error("recording: cut short inside the header");
+    if (s.pending.length) throw new Error("recording: cut short inside a frame");
+    return s.rec;
   }
 
   // ---- the viewer ---------------------------------------------------------
@@ -367,14 +391,57 @@
     requestAnimationFrame(loop);
   }
 
-  async function start(buf) {
-    view.rec = await parseRecording(buf);
+  function titles() {
     const h = view.rec.header;
     $("title").textContent = `${h.controller}, ${h.robots.count} robots, ${h.ticks} ticks of ${h.tick_ms} ms, channel ${h.channel.spec}, seed ${h.seed}`;
     $("belief-robot").textContent = h.belief_robot >= 0 ? h.belief_robot : "(none recorded)";
     $("seek").max = view.rec.ticks.length - 1;
+  }
+
+  async function start(buf) {
+    view.rec = await parseRecording(buf);
+    titles();
+    const h = view.rec.header;
     status(view.rec.ticks.length + " frames, every " + h.record_every + " ticks" + (view.rec.end ? "" : " (no end frame)"));
     await seekFrame(0);
+  }
+
+  // A live run: frames arrive as it runs; the view follows the newest unless
+  // the user seeks back. Play, step and speed go to the run (POST /control).
+  const control = (cmd) => fetch("/control", { method: "POST", body: cmd }).catch(() => {});
+  async function startLive(ws) {
+    view.live = true;
+    view.follow = true;
+    const stream = new Stream();
+    let queue = Promise.resolve();
+    $("play").textContent = "pause";
+    view.livePaused = false;
+    $("play").onclick = () => { view.livePaused = !view.livePaused; control(view.livePaused ? "pause" : "resume"); $("play").textContent = view.livePaused ? "resume" : "pause"; };
+    $("step").onclick = () => { if (view.livePaused) control("step"); else seekFrame(view.frame + 1); };
+    $("speed").onchange = (e) => control("speed=" + e.target.value);
+    $("seek").oninput = (e) => { view.follow = Number(e.target.value) >= view.rec.ticks.length - 1; seekFrame(Number(e.target.value)); };
+    let first = true;
+    return new Promise((resolve, reject) => {
+      ws.onmessage = (e) => {
+        if (typeof e.data === "string") {
+          const m = JSON.parse(e.data);
+          if (m.done) queue = queue.then(() => { status("live run ended: " + view.rec.ticks.length + " frames"); ws.close(); });
+          return;
+        }
+        queue = queue.then(async () => {
+          const added = await stream.push(e.data);
+          if (!stream.rec) return;
+          view.rec = stream.rec;
+          if (first && view.rec.ticks.length) { first = false; titles(); resolve(); }
+          if (added) {
+            $("seek").max = view.rec.ticks.length - 1;
+            status("live: tick " + view.rec.ticks[view.rec.ticks.length - 1].tick + " of " + view.rec.header.ticks);
+            if (view.follow) await seekFrame(view.rec.ticks.length - 1);
+          }
+        }).catch(reject);
+      };
+      ws.onclose = () => { if (first) reject(new Error("the live run closed before its first frame")); };
+    });
   }
 
   async function load() {
@@ -393,6 +460,7 @@
       ws.onmessage = (e) => {
         if (typeof e.data === "string") {
           const m = JSON.parse(e.data);
+          if (m.live) { resolve({ live: ws }); return; }
           if (m.done) { ws.close(); resolve(new Blob(chunks).arrayBuffer()); }
           if (m.error) reject(new Error(m.error));
           if (m.progress) status("loading… " + Math.round(100 * m.progress) + "%");
@@ -406,12 +474,16 @@
 
   const ready = (async () => {
     wire();
-    await start(await load());
+    const got = await load();
+    if (got && got.live) await startLive(got.live);
+    else await start(got);
   })().catch((e) => { status("error: " + e.message); throw e; });
 
   window.waggleViewer = {
     ready,
     frames: () => view.rec.ticks.length,
+    live: () => !!view.live,
+    newestTick: () => view.rec.ticks[view.rec.ticks.length - 1].tick,
     header: () => view.rec.header,
     seekTick: async (t) => {
       const i = view.rec.ticks.findIndex((f) => f.tick >= t);
