@@ -31,7 +31,9 @@ packages=(
 
 # Only the tests need these: the viewer's browser test drives Debian's
 # Chromium from Node (puppeteer-core from npm, tests/view/package-lock.json).
-test_packages=(chromium nodejs npm)
+# Debian's nodejs comes without npm (the npm package adds it); a Node.js
+# from elsewhere (NodeSource) ships its own npm and conflicts with Debian's.
+test_packages=(chromium nodejs)
 
 # Only `waggle.sh fuzz` needs these: clang and its libFuzzer runtime.
 fuzz_packages=(clang libclang-rt-14-dev)
@@ -107,9 +109,16 @@ case "$cmd" in
   build) deps; build ;;
   test)
     deps "${packages[@]}" "${test_packages[@]}"
+    command -v npm >/dev/null 2>&1 || deps npm
     build
-    # The browser test's one npm package, pinned by its lock file; no browser download.
-    (cd tests/view && PUPPETEER_SKIP_DOWNLOAD=1 npm ci --no-audit --no-fund --loglevel=error)
+    # The browser test's one npm package, pinned by its lock file; no browser
+    # download. Without npm (SKIP_DEPS=1 on a machine without it) the browser
+    # test reports itself skipped.
+    if command -v npm >/dev/null 2>&1; then
+      (cd tests/view && PUPPETEER_SKIP_DOWNLOAD=1 npm ci --no-audit --no-fund --loglevel=error)
+    else
+      echo "waggle.sh: no npm; the browser test (View.*) will be skipped" >&2
+    fi
     ctest --test-dir "$build_dir" --output-on-failure -j "$jobs" "$@"
     ;;
   paper)
