@@ -8,6 +8,7 @@
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
 #include <chrono>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
@@ -219,8 +220,11 @@ void serve(Feed& feed, const ServeOptions& options) {
       continue;
     }
     ++active;
-    std::thread([s = std::move(socket), &feed, &active, stop = options.stop]() mutable {
-      handle(std::move(s), feed, stop);
+    // The socket is gone before `active` falls: serve() may return (and its
+    // io_context end) as soon as it reaches zero.
+    std::thread([s = std::optional<tcp::socket>(std::move(socket)), &feed, &active, stop = options.stop]() mutable {
+      handle(std::move(*s), feed, stop);
+      s.reset();
       --active;
     }).detach();
   }
