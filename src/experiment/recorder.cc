@@ -69,11 +69,8 @@ std::string header_json(const ModelConfig& c, const std::vector<std::string>& st
 
 }  // namespace
 
-Recorder::Recorder(const std::string& path, const ModelConfig& config, std::vector<std::string> stages, int every,
-                   int belief_robot)
-    : path_(path),
-      partial_(path + ".partial"),
-      every_(every),
+Recorder::Recorder(const ModelConfig& config, int every, int belief_robot)
+    : every_(every),
       belief_robot_(belief_robot),
       tick_ns_(config.run.tick_ms * 1'000'000),
       inbox_refs_(static_cast<std::size_t>(config.robots.count)),
@@ -84,29 +81,27 @@ Recorder::Recorder(const std::string& path, const ModelConfig& config, std::vect
                                 std::to_string(config.robots.count) + " (ids are 0.." +
                                 std::to_string(config.robots.count - 1) + ")");
   }
+}
+
+Recorder::Recorder(const std::string& path, const ModelConfig& config, std::vector<std::string> stages, int every,
+                   int belief_robot)
+    : Recorder(config, every, belief_robot) {
+  path_ = path;
+  partial_ = path + ".partial";
   file_ = std::fopen(partial_.c_str(), "wb");
   if (file_ == nullptr) throw std::runtime_error("cannot open recording " + path + ": " + std::strerror(errno));
   write(FrameEncoder::file_start(header_json(config, stages, every, belief_robot)));
 }
 
 Recorder::Recorder(Sink sink, const ModelConfig& config, std::vector<std::string> stages, int every, int belief_robot)
-    : sink_(std::move(sink)),
-      every_(every),
-      belief_robot_(belief_robot),
-      tick_ns_(config.run.tick_ms * 1'000'000),
-      inbox_refs_(static_cast<std::size_t>(config.robots.count)),
-      rho_(config.memory.rho) {
-  if (every < 1) throw std::invalid_argument("output.record_every: must be at least 1");
-  if (belief_robot >= config.robots.count) {
-    throw std::invalid_argument("output.record_beliefs: robot " + std::to_string(belief_robot) + " of " +
-                                std::to_string(config.robots.count));
-  }
+    : Recorder(config, every, belief_robot) {
+  sink_ = std::move(sink);
   write(FrameEncoder::file_start(header_json(config, stages, every, belief_robot)));
 }
 
 Recorder::~Recorder() {
   if (file_ != nullptr) std::fclose(file_);
-  if (!finished_ && !sink_) std::remove(partial_.c_str());
+  if (!finished_ && !partial_.empty()) std::remove(partial_.c_str());
 }
 
 void Recorder::write(const std::string& bytes) {

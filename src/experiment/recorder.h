@@ -78,6 +78,8 @@ class Recorder final : public net::LinkObserver, public robots::ReadObserver {
     std::uint32_t broadcast = 0;
     std::uint32_t link = 0;
   };
+  // What both public constructors share: the settings, checked.
+  Recorder(const ModelConfig& config, int every, int belief_robot);
   Held& held_for(std::int64_t ticks_done);
   Held* find_held(std::int64_t ticks_done);
   void resolve(const LinkRef& ref, std::uint8_t verdict);

@@ -43,17 +43,19 @@ const rows = series.slice(1).map((l) => Object.fromEntries(l.split(",").map((v, 
 const frame = (t) => JSON.parse(execFileSync(waggle, ["view", rec, "--frame", String(t)], { encoding: "utf8" }));
 
 // waggle view on a free port of 127.0.0.1; the URL is its first line.
-const server = spawn(waggle, ["view", rec], { stdio: ["ignore", "pipe", "inherit"] });
-const url = await new Promise((resolve, reject) => {
+// The URL a `waggle view` process prints when it listens.
+const urlOf = (proc) => new Promise((resolve, reject) => {
   let out = "";
-  server.stdout.on("data", (d) => {
+  proc.stdout.on("data", (d) => {
     out += d;
     const m = out.match(/at (http:\/\/127\.0\.0\.1:\d+\/)/);
     if (m) resolve(m[1]);
   });
-  server.on("exit", (code) => reject(new Error("waggle view exited with " + code)));
+  proc.on("exit", (code) => reject(new Error("waggle view exited with " + code)));
   setTimeout(() => reject(new Error("waggle view printed no URL in 20 s")), 20000);
 });
+const server = spawn(waggle, ["view", rec], { stdio: ["ignore", "pipe", "inherit"] });
+const url = await urlOf(server);
 check(url.startsWith("http://127.0.0.1:"), "waggle view listens on loopback: " + url);
 
 const browser = await puppeteer.launch({
@@ -141,16 +143,7 @@ async function checkLive(browser) {
   const live = spawn(waggle, ["view", "--live", path.join(scenarios, "set9.ini"), "--ticks", "5000", "--speed", "25"],
     { stdio: ["ignore", "pipe", "inherit"] });
   try {
-    const liveUrl = await new Promise((resolve, reject) => {
-      let out = "";
-      live.stdout.on("data", (d) => {
-        out += d;
-        const m = out.match(/at (http:\/\/127\.0\.0\.1:\d+\/)/);
-        if (m) resolve(m[1]);
-      });
-      live.on("exit", (code) => reject(new Error("waggle view --live exited with " + code)));
-      setTimeout(() => reject(new Error("waggle view --live printed no URL in 20 s")), 20000);
-    });
+    const liveUrl = await urlOf(live);
     const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
     const page = await browser.newPage();
     await page.goto(liveUrl, { waitUntil: "load" });
