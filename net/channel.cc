@@ -121,6 +121,7 @@ Channel::Channel(std::vector<std::unique_ptr<Stage>> stages)
   }
   reach_m_ = std::numeric_limits<double>::infinity();
   deterministic_ = true;
+  bool fixed_or_geometric = true;
   std::vector<std::pair<std::string, int>> seen;
   for (std::size_t i = 0; i < stages_.size(); ++i) {
     Stage& s = *stages_[i];
@@ -129,6 +130,11 @@ Channel::Channel(std::vector<std::unique_ptr<Stage>> stages)
       constant_latency_ = add_latency(constant_latency_, s.fixed_latency());
     } else {
       deterministic_ = false;
+      if (s.geometric() && !s.stateful() && !(s.airtime() > core::Time{})) {
+        geometric_stages_.push_back(static_cast<std::uint8_t>(i));
+      } else {
+        fixed_or_geometric = false;
+      }
     }
     if (s.airtime() > core::Time{}) airtime_ = s.airtime();
     uses_layout_ = uses_layout_ || s.uses_layout();
@@ -143,6 +149,7 @@ Channel::Channel(std::vector<std::unique_ptr<Stage>> stages)
       stream_names_.push_back("net.channel." + std::string(s.name()) + "." + std::to_string(k));
     }
   }
+  geometric_ = fixed_or_geometric && !geometric_stages_.empty();
 }
 
 Channel::~Channel() = default;

@@ -238,6 +238,14 @@ class Stage {
   virtual core::Time fixed_latency() const { return {}; }
   // True if the stage reads LinkInput::layout (occlude).
   virtual bool uses_layout() const { return false; }
+  // True if the stage only drops links, by what blocks() decides from the
+  // link and the layout: it draws nothing, keeps no per-link state and
+  // leaves bytes and latency alone (occlude). A channel of such stages and
+  // fixed() ones asks blocks() instead of evaluate(): one bit per link.
+  virtual bool geometric() const { return false; }
+  // For a geometric() stage: true when the stage drops the link (what
+  // apply() does to a delivered verdict).
+  virtual bool blocks(const LinkInput&) { return false; }
   // > 0: frames are subject to collisions at the receiver during this
   // airtime, which the medium carries out (collide). Such a stage must be
   // the last (it needs the final arrival time).
@@ -273,6 +281,19 @@ class Channel {
   // may skip evaluate().
   bool deterministic() const { return deterministic_; }
   core::Time constant_latency() const { return constant_latency_; }
+  // True when every stage is fixed() or geometric() and one at least is
+  // geometric() (occlude | ideal): a link shorter than reach_m() is either
+  // dropped by a geometric stage or delivered unchanged after
+  // constant_latency(). blocked_by() decides which, as evaluate() would.
+  bool geometric() const { return geometric_; }
+  // REQUIRES: geometric(). The index of the first stage that blocks the
+  // link (the cause evaluate() would give), or -1 when none does.
+  int blocked_by(const LinkInput& in) {
+    for (const std::uint8_t i : geometric_stages_) {
+      if (stages_[i]->blocks(in)) return i;
+    }
+    return -1;
+  }
   // True when some stage reads the node layout (occlude): such a channel
   // needs the medium's node positions and body radii to decide a link.
   bool uses_layout() const { return uses_layout_; }
@@ -292,12 +313,14 @@ class Channel {
   struct LinkTable;
   std::vector<std::unique_ptr<Stage>> stages_;
   std::vector<Stage*> stateful_stages_;
+  std::vector<std::uint8_t> geometric_stages_;
   std::vector<std::uint8_t> stateful_index_;
   std::vector<std::string> stream_names_;
   std::unique_ptr<LinkTable> links_;
   std::uint64_t run_seed_ = 0;
   double reach_m_;
   bool deterministic_ = false;
+  bool geometric_ = false;
   bool uses_layout_ = false;
   core::Time constant_latency_;
   core::Time airtime_;

@@ -14,6 +14,10 @@
 //   and counted, and nothing is transmitted.
 // - Links of length >= channel.reach_m() are out of range; every other link
 //   is offered to the channel, in a deterministic order.
+// - A channel of fixed and geometric stages only (occlude | ideal) takes the
+//   fixed-latency path too: each link in range asks Channel::blocked_by()
+//   once, a blocked one is lost at the send (counted and traced as the
+//   per-link path would), and the others travel as one cast.
 // - With the default "ideal" channel a frame sent at t arrives at t + slot for
 //   every node at distance < 2 m, so it is read at the next tick (deliveries
 //   run before ticks at equal times).

@@ -215,9 +215,10 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
   const Pos p = pos_[s];
   std::uint64_t offered = 0;
   const std::uint64_t duplicated0 = counters_.duplicated;
-  if (channel_->deterministic()) {
+  if (channel_->deterministic() || channel_->geometric()) {
     // Every link shorter than the reach delivers the frame unchanged after a
-    // fixed latency: one batch, no channel calls.
+    // fixed latency (or, for a geometric channel, is dropped by a stage that
+    // reads the layout and draws nothing): one batch, no verdicts.
     const std::int64_t arrival = arrival_after(now_ns, channel_->constant_latency().count_ns());
     // Receivers are gathered without branches (whether a candidate is in
     // range is a coin flip to the branch predictor), then appended in bulk.
@@ -230,6 +231,25 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
       k += static_cast<std::size_t>((dx * dx + dy * dy < reach_sq_m2_) & (r != s));
     });
     offered = k;
+    if (k > 0 && channel_->geometric()) {
+      // The links the geometric stages drop are lost at the send, in the
+      // order the per-link path meets them; the others stay, in order.
+      std::size_t kept = 0;
+      for (std::size_t j = 0; j < k; ++j) {
+        const NodeId r = out[j];
+        const double dx = pos_[r].x - p.x;
+        const double dy = pos_[r].y - p.y;
+        const int cause = channel_->blocked_by(LinkInput{s, r, dx * dx + dy * dy, now, &layout_});
+        if (cause < 0) {
+          out[kept++] = r;
+          continue;
+        }
+        ++lost_by_stage_[static_cast<std::size_t>(cause)];
+        ++counters_.lost;
+        if (watched_) report(LinkEvent{now_ns, s, r, LinkFate::kLost, 0, static_cast<std::uint32_t>(cause), -1});
+      }
+      k = kept;
+    }
     if (k > 0) {
       // 4 bytes per link, the frame once per broadcast: at tens of neighbours
       // the batch stays in cache.

@@ -40,17 +40,21 @@ class OccludeStage final : public Stage {
   std::string_view name() const override { return "occlude"; }
   std::string describe() const override { return "occlude"; }
   bool uses_layout() const override { return true; }
+  bool geometric() const override { return true; }
   void apply(const LinkInput& in, std::size_t, std::uint8_t self, Verdict& v) override {
     // Draws nothing: a link already dropped needs no geometry.
-    if (!v.delivered || in.layout == nullptr) return;
+    if (v.delivered && blocks(in)) drop(v, self);
+  }
+  bool blocks(const LinkInput& in) override {
+    if (in.layout == nullptr) return false;
     const NodeLayout& layout = *in.layout;
-    if (!(layout.max_radius_m() > 0.0)) return;
+    if (!(layout.max_radius_m() > 0.0)) return false;
     gather(layout, in.sender);
     const Body r = layout.body(in.receiver);
     const double dx = r.x_m - sx_;
     const double dy = r.y_m - sy_;
     const double len_sq = dx * dx + dy * dy;
-    if (!(len_sq > 0.0)) return;  // no segment between two nodes at one point
+    if (!(len_sq > 0.0)) return false;  // no segment between two nodes at one point
     const double limit = len_sq + max_r2_;
     const NodeId receiver = in.receiver;
     // A body that can block has d2 < limit, so it lies in a ring up to
@@ -86,7 +90,7 @@ class OccludeStage final : public Stage {
       hit = (d2_[j] < limit) & (along > 0.0) & (along < len_sq) & (cross * cross < r2_[j] * len_sq) &
             (id_[j] != receiver);
     }
-    if (hit) drop(v, self);
+    return hit;
   }
 
  private:

@@ -368,6 +368,42 @@ TEST(Readings, SpecIsEmptyAndKeepsTheGoldenRun) {
   EXPECT_EQ(run_once(s.model).hash, 0x7834d1af8bef53a6ull);  // GoldenUtilitySet9Seed1
 }
 
+// The default reading's golden run: set 9 under `text`, whose channel is
+// "occlude | ideal" (the occlusion fast path and its geometry). Change it only
+// in a commit that means to change the simulation's outcome.
+TEST(Readings, GoldenTextSet9Seed1) {
+  Scenario s = read_as("set9.ini", "text");
+  s.model.run.ticks = 2000;
+  s.model.run.seed = 1;
+  const RunResult r = run_once(s.model);
+  EXPECT_EQ(r.blocks, 18u);
+  EXPECT_EQ(r.medium.delivered, 2636178u);
+  EXPECT_EQ(r.medium.lost_by("occlude"), 9383310u);
+  EXPECT_EQ(r.hash, 0x1dbc0744a9661402ull);
+}
+
+// A channel whose only drops are geometric (occlude, range, constant delay)
+// takes the medium's one-frame-per-broadcast path; a stage that draws but
+// never drops (bernoulli(0)) forces the per-link path. Both must give the
+// same run, frame for frame.
+TEST(Readings, OcclusionFastPathIsThePerLinkPath) {
+  for (const char* reading : {"text", "fordyca"}) {
+    SCOPED_TRACE(reading);
+    Scenario s = read_as("set9.ini", reading);
+    s.model.run.ticks = 600;
+    s.model.run.seed = 5;
+    s.model.channel.occlusion = Occlusion::kNone;
+    s.model.channel.spec = "occlude | ideal";
+    const RunResult fast = run_once(s.model);
+    s.model.channel.spec = "occlude | bernoulli(0) | ideal";
+    const RunResult slow = run_once(s.model);
+    ASSERT_GT(fast.medium.lost_by("occlude"), 0u);
+    EXPECT_EQ(fast.medium.lost_by("occlude"), slow.medium.lost_by("occlude"));
+    EXPECT_EQ(fast.medium.offered, slow.medium.offered);
+    expect_same(fast, slow);
+  }
+}
+
 TEST(Readings, TextTakesPointsOneToFourThePapersWay) {
   for (const char* file : {"set1.ini", "rcs.ini", "crw.ini", "silent.ini"}) {
     SCOPED_TRACE(file);
