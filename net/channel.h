@@ -91,10 +91,12 @@
 // first, every blocked link counts as "occlude"; after range or bernoulli, a
 // link those stages drop is counted against them. Cost: the bodies within
 // reach + largest radius of the sender are gathered from the medium's spatial
-// hash once per broadcast and sorted by distance; each link tests those
-// closer than its receiver (plus the largest radius), nearest first, and
-// stops at the first that blocks. O(neighbours) per link at a bounded
-// density; in a crowd a near body usually ends the search early.
+// hash once per broadcast into rings of squared distance; each link tests
+// those closer than its receiver (plus the largest radius), nearest ring
+// first, and stops at the first that blocks. O(neighbours) per link at a
+// bounded density; in a crowd a near body usually ends the search early. A
+// channel of occlude, range and constant delay only decides all the links
+// of a broadcast in one call (Channel::geometric()).
 //
 // Random streams: each stochastic stage draws from its own core::Rng stream per
 // directed link, keyed by (run seed, "net.channel.<stage>.<k>", sender,
@@ -111,6 +113,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -238,14 +241,20 @@ class Stage {
   virtual core::Time fixed_latency() const { return {}; }
   // True if the stage reads LinkInput::layout (occlude).
   virtual bool uses_layout() const { return false; }
-  // True if the stage only drops links, by what blocks() decides from the
-  // link and the layout: it draws nothing, keeps no per-link state and
+  // True if the stage only drops links, by what block_links() decides from
+  // the links and the layout: it draws nothing, keeps no per-link state and
   // leaves bytes and latency alone (occlude). A channel of such stages and
-  // fixed() ones asks blocks() instead of evaluate(): one bit per link.
+  // fixed() ones asks block_links() once per broadcast instead of
+  // evaluate() per link.
   virtual bool geometric() const { return false; }
-  // For a geometric() stage: true when the stage drops the link (what
-  // apply() does to a delivered verdict).
-  virtual bool blocks(const LinkInput&) { return false; }
+  // For a geometric() stage: the links of one broadcast, from `cast.sender`
+  // at `cast.now` to receivers[j] at squared distance d2[j] (cast's receiver
+  // and distance are unused). For each j whose cause[j] is kKept, sets it to
+  // `self` when the stage drops the link (what apply() does to a delivered
+  // verdict). The default drops nothing.
+  static constexpr std::uint8_t kKept = 0xFF;
+  virtual void block_links(const LinkInput& cast, std::span<const NodeId> receivers, std::span<const double> d2,
+                           std::uint8_t self, std::span<std::uint8_t> cause);
   // > 0: frames are subject to collisions at the receiver during this
   // airtime, which the medium carries out (collide). Such a stage must be
   // the last (it needs the final arrival time).
@@ -284,16 +293,14 @@ class Channel {
   // True when every stage is fixed() or geometric() and one at least is
   // geometric() (occlude | ideal): a link shorter than reach_m() is either
   // dropped by a geometric stage or delivered unchanged after
-  // constant_latency(). blocked_by() decides which, as evaluate() would.
+  // constant_latency(). block_links() decides which, as evaluate() would.
   bool geometric() const { return geometric_; }
-  // REQUIRES: geometric(). The index of the first stage that blocks the
-  // link (the cause evaluate() would give), or -1 when none does.
-  int blocked_by(const LinkInput& in) {
-    for (const std::uint8_t i : geometric_stages_) {
-      if (stages_[i]->blocks(in)) return i;
-    }
-    return -1;
-  }
+  // REQUIRES: geometric(); the spans of one length. For the links of one
+  // broadcast (see Stage::block_links), sets cause[j] to the index of the
+  // first stage that drops link j (the cause evaluate() would give), or to
+  // Stage::kKept when none does.
+  void block_links(const LinkInput& cast, std::span<const NodeId> receivers, std::span<const double> d2,
+                   std::span<std::uint8_t> cause);
   // True when some stage reads the node layout (occlude): such a channel
   // needs the medium's node positions and body radii to decide a link.
   bool uses_layout() const { return uses_layout_; }

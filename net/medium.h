@@ -15,9 +15,10 @@
 // - Links of length >= channel.reach_m() are out of range; every other link
 //   is offered to the channel, in a deterministic order.
 // - A channel of fixed and geometric stages only (occlude | ideal) takes the
-//   fixed-latency path too: each link in range asks Channel::blocked_by()
-//   once, a blocked one is lost at the send (counted and traced as the
-//   per-link path would), and the others travel as one cast.
+//   fixed-latency path too: the links in range of a broadcast go to
+//   Channel::block_links() together, a blocked one is lost at the send
+//   (counted and traced as the per-link path would), and the others travel
+//   as one cast.
 // - With the default "ideal" channel a frame sent at t arrives at t + slot for
 //   every node at distance < 2 m, so it is read at the next tick (deliveries
 //   run before ticks at equal times).
@@ -341,6 +342,8 @@ class Medium {
   std::vector<std::uint64_t> sort_key_;  // deliver_window's scratch
   std::vector<std::uint32_t> order_, order_tmp_;
   std::vector<NodeId> candidates_;
+  std::vector<double> candidate_d2_;  // their squared distances (geometric channels)
+  std::vector<std::uint8_t> cause_;   // Channel::block_links's verdicts
   std::vector<std::vector<Airborne>> airborne_;  // per receiver, when colliding
   mutable MediumCounters counters_;
   std::vector<std::uint64_t> lost_by_stage_;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <span>
 #include <vector>
 
 #include "net/stages/stage_kit.h"
@@ -18,7 +19,9 @@ namespace {
 // |P - S|^2 = t^2 L^2 + distance^2 < L^2 + radius^2.
 //
 // Cost: the bodies near a sender are gathered once per broadcast into rings of
-// equal width in distance (a counting sort, not a full sort), held as arrays.
+// equal width in squared distance (a counting sort, not a full sort, and no
+// square root), held as arrays; block_links() decides a broadcast's links
+// with one gather.
 // A link tests the bodies nearest first, four at a time without branches, and
 // stops at the first four holding a blocker or at the end of the last ring
 // near enough to block. In a jam most links are
@@ -43,24 +46,36 @@ class OccludeStage final : public Stage {
   bool geometric() const override { return true; }
   void apply(const LinkInput& in, std::size_t, std::uint8_t self, Verdict& v) override {
     // Draws nothing: a link already dropped needs no geometry.
-    if (v.delivered && blocks(in)) drop(v, self);
+    if (!v.delivered || in.layout == nullptr || !(in.layout->max_radius_m() > 0.0)) return;
+    gather(*in.layout, in.sender);
+    if (blocked(in.layout->body(in.receiver))) drop(v, self);
   }
-  bool blocks(const LinkInput& in) override {
-    if (in.layout == nullptr) return false;
-    const NodeLayout& layout = *in.layout;
-    if (!(layout.max_radius_m() > 0.0)) return false;
-    gather(layout, in.sender);
-    const Body r = layout.body(in.receiver);
+  // One broadcast's links: the bodies near the sender are gathered once.
+  void block_links(const LinkInput& cast, std::span<const NodeId> receivers, std::span<const double>,
+                   std::uint8_t self, std::span<std::uint8_t> cause) override {
+    if (cast.layout == nullptr || !(cast.layout->max_radius_m() > 0.0)) return;
+    const NodeLayout& layout = *cast.layout;
+    gather(layout, cast.sender);
+    for (std::size_t j = 0; j < receivers.size(); ++j) {
+      if (cause[j] == kKept && blocked(layout.body(receivers[j]))) cause[j] = self;
+    }
+  }
+
+ private:
+  static constexpr int kRings = 32;
+
+  // Whether a body gathered for the current sender blocks its link to `r`.
+  bool blocked(const Body& r) const {
     const double dx = r.x_m - sx_;
     const double dy = r.y_m - sy_;
     const double len_sq = dx * dx + dy * dy;
     if (!(len_sq > 0.0)) return false;  // no segment between two nodes at one point
     const double limit = len_sq + max_r2_;
-    const NodeId receiver = in.receiver;
+    const NodeId receiver = r.id;
     // A body that can block has d2 < limit, so it lies in a ring up to
-    // floor(sqrt(limit) * scale_): sqrt and the product are monotone and are
-    // the ones the rings were filled with. The scan stops at that ring's end.
-    const double q = std::sqrt(limit) * scale_;
+    // floor(limit * scale_): the product is monotone and is the one the rings
+    // were filled with. The scan stops at that ring's end.
+    const double q = limit * scale_;
     const std::uint32_t e = ring_begin_[(q < kRings ? static_cast<int>(q) : kRings - 1) + 1];
     // Branch-free in fours, nearest first: a jam's nearest bodies block most
     // links. (The receiver itself has along == len_sq; its id is tested as
@@ -93,9 +108,6 @@ class OccludeStage final : public Stage {
     return hit;
   }
 
- private:
-  static constexpr int kRings = 16;
-
   // The bodies near `sender` (all but the sender within reach + max radius),
   // relative to it, in rings by distance; kept while the sender and
   // the layout stay the same (the links of one broadcast).
@@ -125,13 +137,13 @@ class OccludeStage final : public Stage {
       tmp_[m++] = Near{d2, px, py, b.radius_m * b.radius_m, b.id, 0};
       if (d2 > far_d2) far_d2 = d2;
     }
-    // Counting sort into kRings rings of equal width in distance (out to the
-    // farthest body).
-    const double scale = far_d2 > 0.0 ? kRings / std::sqrt(far_d2) : 0.0;
+    // Counting sort into kRings rings of equal width in squared distance (out
+    // to the farthest body): nearest first, without a square root.
+    const double scale = far_d2 > 0.0 ? kRings / far_d2 : 0.0;
     scale_ = scale;
     std::uint32_t count[kRings + 1] = {};
     for (std::size_t j = 0; j < m; ++j) {
-      const double q = std::sqrt(tmp_[j].d2) * scale;
+      const double q = tmp_[j].d2 * scale;
       const int k = q < kRings ? static_cast<int>(q) : kRings - 1;
       tmp_[j].ring = k;
       ++count[k + 1];
@@ -173,7 +185,7 @@ class OccludeStage final : public Stage {
   std::uint64_t version_ = 0;
   NodeId sender_ = 0;
   double sx_ = 0.0, sy_ = 0.0, max_r2_ = 0.0;
-  double scale_ = 0.0;  // rings per metre of distance from the sender
+  double scale_ = 0.0;  // rings per m^2 of squared distance from the sender
 };
 
 std::unique_ptr<Stage> make_occlude(StageArgs&) { return std::make_unique<OccludeStage>(); }
