@@ -9,14 +9,17 @@
 #include <atomic>
 #include <cstddef>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace waggle::cli {
 
 inline constexpr int kInterruptedExit = 130;  // 128 + SIGINT, as shells report it
 
-// Installs the handlers (idempotent) and returns the flag they set.
-const std::atomic<bool>& install_interrupt_handler();
+// Installs the handlers (idempotent) and returns the flag they set. The
+// first signal writes `notice` to stderr (it must outlive the process: a
+// constant); by default, that the runs in flight are abandoned.
+const std::atomic<bool>& install_interrupt_handler(const std::string_view* notice = nullptr);
 
 // The message for an interrupted command: `complete` of `total` runs finished,
 // and where they are (empty `kept` when nothing is kept).

@@ -231,7 +231,9 @@ int view_command(const std::vector<std::string>& args) {
     view::ServeOptions so;
     so.bind = vm["bind"].as<std::string>();
     so.port = static_cast<unsigned short>(port);
-    so.stop = &install_interrupt_handler();
+    static constexpr std::string_view kLiveNotice =
+        "\nwaggle view: interrupted; stopping the live run and the server (interrupt again to quit at once)\n";
+    so.stop = &install_interrupt_handler(&kLiveNotice);
     return live(vm["live"].as<std::string>(), overrides, vm.count("reading") ? vm["reading"].as<std::string>() : "",
                 vm["record-every"].as<int>(), vm["record-beliefs"].as<int>(), speed, so);
   }
@@ -272,7 +274,9 @@ int view_command(const std::vector<std::string>& args) {
   view::ServeOptions so;
   so.bind = vm["bind"].as<std::string>();
   so.port = static_cast<unsigned short>(port);
-  so.stop = &install_interrupt_handler();
+  static constexpr std::string_view kViewNotice =
+      "\nwaggle view: interrupted; stopping the server (interrupt again to quit at once)\n";
+  so.stop = &install_interrupt_handler(&kViewNotice);
   so.on_listening = [&](const std::string& url) {
     std::cout << "waggle view: " << path << " at " << url << " (Ctrl-C to stop)" << std::endl;
   };

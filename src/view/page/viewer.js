@@ -63,8 +63,17 @@
         const form = r.u8();
         if (form === 0) {
           const mask = r.bytes((robots + 7) >> 3);
+          // Set bits in order, a byte at a time (most bytes of a large swarm's mask are 0).
           let k = 0;
-          for (let id = 0; id < robots; ++id) if ((mask[id >> 3] >> (id & 7)) & 1) receivers[k++] = id;
+          for (let j = 0; j < mask.length && k < nl; ++j) {
+            let m = mask[j];
+            while (m !== 0) {
+              const low = m & -m;
+              receivers[k++] = (j << 3) + (31 - Math.clz32(low));
+              m ^= low;
+            }
+          }
+          if (k !== nl) throw new Error("recording: a broadcast's receiver mask does not hold its " + nl + " receivers");
         } else {
           let id = 0;
           for (let k = 0; k < nl; ++k) { id += r.varint(); receivers[k] = id; }
@@ -74,10 +83,10 @@
         for (let k = 0; k < p; ++k) { palette.push(r.u8()); r.u8(); }
         const bits = bitsFor(p);
         const packed = r.bytes((nl * bits + 7) >> 3);
-        for (let k = 0; k < nl; ++k) {
-          let idx = 0;
-          if (bits) { const bit = k * bits; idx = (packed[bit >> 3] >> (bit & 7)) & ((1 << bits) - 1); }
-          verdicts[k] = palette[idx];
+        if (bits === 0) verdicts.fill(palette[0]);
+        else {
+          const low = (1 << bits) - 1;
+          for (let k = 0; k < nl; ++k) { const bit = k * bits; verdicts[k] = palette[(packed[bit >> 3] >> (bit & 7)) & low]; }
         }
       }
       out.push({ sender, sentNs, bytes, travelling, receivers, verdicts });
@@ -167,13 +176,97 @@
   }
 
   // ---- the viewer ---------------------------------------------------------
-  const view = { rec: null, frame: 0, playing: false, speed: 1, cache: new Map(), drawn: { robots: 0, links: 0, broadcasts: 0 } };
+  const view = { rec: null, frame: 0, playing: false, speed: 1, cache: new Map(), drawn: { robots: 0, links: 0, broadcasts: 0 }, draws: 0, drawMs: 0,
+                 decoding: 0 };
 
-  async function broadcastsOf(i) {
+  // A frame's broadcasts as a few flat arrays (one message, no per-broadcast
+  // objects to clone), and back.
+  function flatten(list) {
+    let links = 0, bytes = 0;
+    for (const b of list) { links += b.receivers.length; bytes += b.bytes.length; }
+    const n = list.length;
+    const flat = { sender: new Uint32Array(n), sentNs: new Float64Array(n), travelling: new Uint32Array(n),
+                   first: new Uint32Array(n + 1), byteAt: new Uint32Array(n + 1), receivers: new Uint32Array(links),
+                   verdicts: new Uint8Array(links), bytes: new Uint8Array(bytes) };
+    let k = 0, at = 0;
+    list.forEach((b, i) => {
+      flat.sender[i] = b.sender; flat.sentNs[i] = b.sentNs; flat.travelling[i] = b.travelling;
+      flat.first[i] = k; flat.byteAt[i] = at;
+      flat.receivers.set(b.receivers, k); flat.verdicts.set(b.verdicts, k); flat.bytes.set(b.bytes, at);
+      k += b.receivers.length; at += b.bytes.length;
+    });
+    flat.first[n] = k; flat.byteAt[n] = at;
+    return flat;
+  }
+  function unflatten(flat) {
+    const out = [];
+    for (let i = 0; i < flat.sender.length; ++i) {
+      out.push({ sender: flat.sender[i], sentNs: flat.sentNs[i], travelling: flat.travelling[i],
+                 bytes: flat.bytes.subarray(flat.byteAt[i], flat.byteAt[i + 1]),
+                 receivers: flat.receivers.subarray(flat.first[i], flat.first[i + 1]),
+                 verdicts: flat.verdicts.subarray(flat.first[i], flat.first[i + 1]) });
+    }
+    return out;
+  }
+
+  // Broadcasts are inflated and read in a worker made of the same functions,
+  // off the thread that draws (a large swarm's frame takes longer to decode
+  // than to draw). Without workers, or if one fails, they are read here.
+  const decoder = (() => {
+    try {
+      if (typeof Worker === "undefined" || typeof Blob === "undefined") return null;
+      const src = `"use strict";\n${Reader}\n${inflate}\n${bitsFor}\n${readBroadcasts}\n${flatten}\n` +
+        "onmessage = async (e) => {\n" +
+        "  const { id, payload, compressed, at, robots } = e.data;\n" +
+        "  try {\n" +
+        "    const bytes = compressed ? await inflate(payload) : payload;\n" +
+        "    postMessage({ id, flat: flatten(readBroadcasts(new Reader(bytes, at), robots)) });\n" +
+        "  } catch (err) { postMessage({ id, error: String((err && err.message) || err) }); }\n" +
+        "};\n";
+      const worker = new Worker(URL.createObjectURL(new Blob([src], { type: "text/javascript" })));
+      const waiting = new Map();
+      let next = 0, broken = false;
+      worker.onmessage = (e) => {
+        const w = waiting.get(e.data.id);
+        waiting.delete(e.data.id);
+        if (!w) return;
+        if (e.data.error) w.reject(new Error(e.data.error)); else w.resolve(unflatten(e.data.flat));
+      };
+      worker.onerror = (e) => {
+        e.preventDefault();
+        broken = true;
+        for (const w of waiting.values()) w.fallback();
+        waiting.clear();
+      };
+      return (f, robots, local) => {
+        if (broken) return local();
+        return new Promise((resolve, reject) => {
+          const id = next++;
+          waiting.set(id, { resolve, reject, fallback: () => local().then(resolve, reject) });
+          // A copy: the recording's own bytes stay here.
+          const payload = (f.raw || f.compressed).slice();
+          worker.postMessage({ id, payload, compressed: !f.raw, at: f.broadcastsAt, robots }, [payload.buffer]);
+        });
+      };
+    } catch (e) {
+      return null;
+    }
+  })();
+
+  // Frame i's broadcasts, decoded once: the cache holds the promise, so a
+  // prefetch and the draw that follows share one decoding.
+  function broadcastsOf(i) {
     if (view.cache.has(i)) return view.cache.get(i);
     const f = view.rec.ticks[i];
-    const payload = f.raw || await inflate(f.compressed);
-    const list = readBroadcasts(new Reader(payload, f.broadcastsAt), view.rec.header.robots.count);
+    const robots = view.rec.header.robots.count;
+    const local = async () => {
+      const payload = f.raw || await inflate(f.compressed);
+      return readBroadcasts(new Reader(payload, f.broadcastsAt), robots);
+    };
+    const list = decoder ? decoder(f, robots, local) : local();
+    ++view.decoding;
+    list.finally(() => --view.decoding).catch(() => {});
+    list.catch(() => view.cache.delete(i));
     view.cache.set(i, list);
     if (view.cache.size > 64) view.cache.delete(view.cache.keys().next().value);
     return list;
@@ -207,6 +300,98 @@
     const name = names[code];
     if (name === "integrated" || name === "stale" || name === "pending" || name === "collided" || name === "discarded") return COLORS[name];
     return COLORS.rejected;
+  }
+
+  // ---- links --------------------------------------------------------------
+  // A crowd of a thousand robots sends a hundred thousand links a frame: they
+  // are rasterised here (one pixel wide, no antialiasing) into one bit per
+  // verdict class and pixel, and each pixel is given the colour of the
+  // classes that cover it, blended in class order at the class's alpha (as
+  // stroking one path per class would: a class covers a pixel once however
+  // many of its links cross it). Then one image is drawn over the arena.
+  const links = { W: 0, H: 0, mask: null, img: null, px: null, layer: null, lut: new Map() };
+  function linkLayer(W, H) {
+    if (links.W !== W || links.H !== H) {
+      links.W = W; links.H = H;
+      links.mask = new Uint16Array(W * H);
+      links.layer = document.createElement("canvas");
+      links.layer.width = W; links.layer.height = H;
+      links.img = links.layer.getContext("2d").createImageData(W, H);
+      links.px = new Uint32Array(links.img.data.buffer);
+    }
+    return links;
+  }
+  const rgbOf = (hex) => [parseInt(hex.slice(1, 3), 16), parseInt(hex.slice(3, 5), 16), parseInt(hex.slice(5, 7), 16)];
+  // Non-premultiplied RGBA (as ImageData holds it, little-endian) of the
+  // classes in `bits` (bit k: classes[k]) blended in order over nothing.
+  function blendOf(bits, classes) {
+    let r = 0, gr = 0, b = 0, a = 0;
+    for (let k = 0; k < classes.length; ++k) {
+      if (!(bits & (1 << k))) continue;
+      const c = classes[k], na = c.alpha + a * (1 - c.alpha);
+      r = (c.rgb[0] * c.alpha + r * a * (1 - c.alpha)) / na;
+      gr = (c.rgb[1] * c.alpha + gr * a * (1 - c.alpha)) / na;
+      b = (c.rgb[2] * c.alpha + b * a * (1 - c.alpha)) / na;
+      a = na;
+    }
+    return ((Math.round(a * 255) << 24) | (Math.round(b) << 16) | (Math.round(gr) << 8) | Math.round(r)) >>> 0;
+  }
+  function drawLinks(g, list, f, W, H, X, Y, scale) {
+    const h = view.rec.header, L = linkLayer(W, H), mask = L.mask;
+    mask.fill(0);
+    // Verdict code -> class bit, classes in the order the codes first appear
+    // (at most 16 a frame; further ones share the last bit).
+    const bitOf = new Map(), classes = [];
+    const counts = new Map();
+    let ranges = $("show-range").checked ? new Path2D() : null;
+    for (const bc of list) {
+      const sx = X(f.x[bc.sender]), sy = Y(f.y[bc.sender]);
+      if (ranges) { ranges.moveTo(sx + h.channel.range_m * scale, sy); ranges.arc(sx, sy, h.channel.range_m * scale, 0, 2 * Math.PI); }
+      const rs = bc.receivers, vs = bc.verdicts;
+      for (let k = 0; k < rs.length; ++k) {
+        const code = vs[k];
+        let bit = bitOf.get(code);
+        if (bit === undefined) {
+          const k2 = Math.min(classes.length, 15);
+          if (classes.length < 16) {
+            classes.push({ code, rgb: rgbOf(verdictColor(code)),
+                           alpha: code === 2 ? 0.25 : code >= h.verdict_lost_base ? 0.35 : 0.8 });
+          }
+          bit = 1 << k2;
+          bitOf.set(code, bit);
+        }
+        counts.set(code, (counts.get(code) || 0) + 1);
+        // A DDA from the sender's pixel to the receiver's, in 16.16 fixed
+        // point; positions are inside the arena, clamped to the last pixel.
+        const ex = X(f.x[rs[k]]), ey = Y(f.y[rs[k]]);
+        const dx = ex - sx, dy = ey - sy;
+        const n = Math.ceil(Math.max(Math.abs(dx), Math.abs(dy)));
+        const stepX = n > 0 ? ((dx / n) * 65536) | 0 : 0, stepY = n > 0 ? ((dy / n) * 65536) | 0 : 0;
+        let x = (sx * 65536) | 0, y = (sy * 65536) | 0;
+        for (let j = 0; j <= n; ++j, x += stepX, y += stepY) {
+          const px = Math.min(Math.max(x >> 16, 0), W - 1), py = Math.min(Math.max(y >> 16, 0), H - 1);
+          mask[py * W + px] |= bit;
+        }
+      }
+      view.drawn.links += rs.length;
+      ++view.drawn.broadcasts;
+    }
+    // Each combination of classes is blended once a frame.
+    const px = L.px, lut = new Map();
+    for (let i = 0; i < mask.length; ++i) {
+      const m = mask[i];
+      if (m === 0) { px[i] = 0; continue; }
+      let c = lut.get(m);
+      if (c === undefined) { c = blendOf(m, classes); lut.set(m, c); }
+      px[i] = c;
+    }
+    L.layer.getContext("2d").putImageData(L.img, 0, 0);
+    g.drawImage(L.layer, 0, 0);
+    if (ranges) { g.strokeStyle = "rgba(31,119,180,0.25)"; g.lineWidth = 1; g.stroke(ranges); }
+    for (const [code, n] of counts) {
+      const name = code >= h.verdict_lost_base ? "lost:" + h.stages[code - h.verdict_lost_base] : h.verdicts[code];
+      view.verdictCounts[name] = (view.verdictCounts[name] || 0) + n;
+    }
   }
 
   async function draw() {
@@ -264,33 +449,26 @@
     if ($("show-links").checked && f.broadcastCount > 0) {
       const list = await broadcastsOf(view.frame);
       if (rec.ticks[view.frame] !== f) return;  // seeked meanwhile
-      g.lineWidth = 1;
-      const showRange = $("show-range").checked;
-      for (const bc of list) {
-        const sx = X(f.x[bc.sender]), sy = Y(f.y[bc.sender]);
-        if (showRange) { g.strokeStyle = "rgba(31,119,180,0.25)"; g.beginPath(); g.arc(sx, sy, h.channel.range_m * scale, 0, 2 * Math.PI); g.stroke(); }
-        for (let k = 0; k < bc.receivers.length; ++k) {
-          const r = bc.receivers[k], code = bc.verdicts[k];
-          g.strokeStyle = verdictColor(code);
-          g.globalAlpha = code === 2 ? 0.25 : code >= h.verdict_lost_base ? 0.35 : 0.8;
-          g.beginPath(); g.moveTo(sx, sy); g.lineTo(X(f.x[r]), Y(f.y[r])); g.stroke();
-          const name = code >= h.verdict_lost_base ? "lost:" + h.stages[code - h.verdict_lost_base] : h.verdicts[code];
-          view.verdictCounts[name] = (view.verdictCounts[name] || 0) + 1;
-          ++view.drawn.links;
-        }
-        ++view.drawn.broadcasts;
-      }
-      g.globalAlpha = 1;
+      drawLinks(g, list, f, W, H, X, Y, scale);
     }
+    // Robots: one path per state colour, the headings and the chosen robot's ring one each.
     const rad = Math.max(2, h.robots.radius_m * scale);
+    const bodies = new Map(), heads = new Path2D(), carried = new Path2D();
     for (let i = 0; i < f.x.length; ++i) {
       const x = X(f.x[i]), y = Y(f.y[i]);
-      g.fillStyle = COLORS[STATE_GROUP[h.states[f.state[i]]]];
-      g.beginPath(); g.arc(x, y, rad, 0, 2 * Math.PI); g.fill();
-      g.strokeStyle = "#222"; g.lineWidth = 1;
-      g.beginPath(); g.moveTo(x, y); g.lineTo(x + rad * Math.cos(f.h[i]), y - rad * Math.sin(f.h[i])); g.stroke();
-      if (f.carry[i]) { g.fillStyle = COLORS.block; g.fillRect(x - rad / 2, y - rad / 2, rad, rad); }
-      if (i === h.belief_robot) { g.strokeStyle = COLORS.ghost; g.lineWidth = 2; g.beginPath(); g.arc(x, y, rad + 3, 0, 2 * Math.PI); g.stroke(); }
+      const color = COLORS[STATE_GROUP[h.states[f.state[i]]]];
+      let p = bodies.get(color);
+      if (!p) { p = new Path2D(); bodies.set(color, p); }
+      p.moveTo(x + rad, y); p.arc(x, y, rad, 0, 2 * Math.PI);
+      heads.moveTo(x, y); heads.lineTo(x + rad * Math.cos(f.h[i]), y - rad * Math.sin(f.h[i]));
+      if (f.carry[i]) carried.rect(x - rad / 2, y - rad / 2, rad, rad);
+    }
+    for (const [color, p] of bodies) { g.fillStyle = color; g.fill(p); }
+    g.strokeStyle = "#222"; g.lineWidth = 1; g.stroke(heads);
+    g.fillStyle = COLORS.block; g.fill(carried);
+    if (h.belief_robot >= 0 && h.belief_robot < f.x.length) {
+      const x = X(f.x[h.belief_robot]), y = Y(f.y[h.belief_robot]);
+      g.strokeStyle = COLORS.ghost; g.lineWidth = 2; g.beginPath(); g.arc(x, y, rad + 3, 0, 2 * Math.PI); g.stroke();
     }
     view.drawn.robots = f.x.length;
     drawChart();
@@ -345,7 +523,10 @@
   let drawing = null, redraw = false;
   function requestDraw() {
     if (drawing) { redraw = true; return drawing; }
+    const t0 = performance.now();
     drawing = draw().catch((e) => status("error: " + e.message)).finally(() => {
+      ++view.draws;
+      view.drawMs += performance.now() - t0;
       drawing = null;
       if (redraw) { redraw = false; requestDraw(); }
     });
@@ -368,7 +549,13 @@
       if (steps > 0) {
         carry -= steps;
         if (view.frame + 1 >= view.rec.ticks.length) { view.playing = false; $("play").textContent = "play"; }
-        else seekFrame(view.frame + steps);
+        else {
+          seekFrame(view.frame + steps);
+          // The frame likely drawn next is decoded while this one is drawn
+          // (one at a time: frames skipped at speed are never decoded).
+          const next = view.frame + steps;
+          if ($("show-links").checked && view.decoding === 0 && next < view.rec.ticks.length) broadcastsOf(next).catch(() => {});
+        }
       }
     }
     lastTime = now;
@@ -485,6 +672,11 @@
     live: () => !!view.live,
     newestTick: () => view.rec.ticks[view.rec.ticks.length - 1].tick,
     header: () => view.rec.header,
+    frameTick: (i) => view.rec.ticks[i].tick,
+    // Plays from frame `from` at `speed` x simulated time (for the frame-rate benchmark).
+    play: (from, speed) => { view.frame = from; view.speed = speed; if (!view.playing) $("play").click(); },
+    pause: () => { if (view.playing) $("play").click(); },
+    playing: () => view.playing,
     seekTick: async (t) => {
       const i = view.rec.ticks.findIndex((f) => f.tick >= t);
       await seekFrame(i < 0 ? view.rec.ticks.length - 1 : i);
@@ -494,7 +686,8 @@
     state: () => {
       const f = view.rec.ticks[view.frame];
       return { tick: f.tick, blocks: f.blocks, inaccuracies: f.inaccuracies, robotsDrawn: view.drawn.robots,
-               broadcastsDrawn: view.drawn.broadcasts, linksDrawn: view.drawn.links, verdicts: view.verdictCounts };
+               broadcastsDrawn: view.drawn.broadcasts, linksDrawn: view.drawn.links, verdicts: view.verdictCounts,
+               draws: view.draws, drawMs: view.drawMs };
     },
     belief: (cell) => {
       if (!view.beliefs) return null;
