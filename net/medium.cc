@@ -64,6 +64,14 @@ RadioPort& Medium::add_node() {
   return p;
 }
 
+void Medium::set_on_air(NodeId id, bool on) {
+  if (id >= ports_.size()) {
+    throw std::invalid_argument("Medium::set_on_air: unknown node " + std::to_string(id));
+  }
+  grid_->set_hidden(id, !on, pos_[id].x, pos_[id].y);
+  ++layout_version_;
+}
+
 void Medium::set_position(NodeId id, double x_m, double y_m) {
   if (id >= ports_.size()) {
     throw std::invalid_argument("Medium::set_position: unknown node " + std::to_string(id));

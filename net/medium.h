@@ -161,6 +161,13 @@ class Medium {
   double x_m(NodeId id) const { return pos_[id].x; }
   double y_m(NodeId id) const { return pos_[id].y; }
 
+  // Takes a node off the air (on = false): no broadcast reaches it and the
+  // layout does not list it, until it is put back on (where set_position put
+  // it last). Its sends still go out: its owner stops sending. A bridge's
+  // node that left is off the air. O(1) (on: as set_position). Throws
+  // std::invalid_argument for an unknown id.
+  void set_on_air(NodeId id, bool on);
+
   // A node's body radius (m), 0 (no body) until set. Only a channel that
   // reads the node layout uses it (occlude: a body between sender and
   // receiver blocks the link; see channel.h). O(1). Throws

@@ -324,6 +324,7 @@ void Medium::deliver(std::uint32_t b) {
     for (std::uint32_t i = 0; i < c.count; ++i) {
       Received& in = ports_[r[i]]->inbox_.emplace_back();
       in.bytes = c.bytes;
+      in.sender = c.sender;
       in.arrived = arrived;
     }
     counters_.delivered += c.count;
@@ -368,6 +369,8 @@ void Medium::deliver_item(const Item& it, std::int64_t arrival_ns) {
   Received& in = ports_[it.receiver]->inbox_.emplace_back();
   in.bytes = frames_[it.frame];
   release_frame(it.frame);
+  in.corrupted = (it.flags & kItemCorrupted) != 0;
+  in.sender = it.sender;
   in.arrived = core::Time::ns(arrival_ns);
   ++counters_.delivered;
   if ((it.flags & kItemCorrupted) != 0) ++counters_.corrupted;

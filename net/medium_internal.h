@@ -49,6 +49,7 @@ class Medium::Grid {
       : inv_cell_(std::isfinite(reach_m) && reach_m > 0.0 ? span / reach_m : 0.0), span_(span) {}
 
   void add(NodeId id, double x, double y) {
+    hidden_.push_back(0);
     next_.push_back(kNone);
     prev_.push_back(kNone);
     cell_.push_back(kNone);
@@ -58,11 +59,24 @@ class Medium::Grid {
   }
 
   void move(NodeId id, double x, double y) {
+    if (hidden_[id] != 0) return;  // placed where it is when shown again
     const std::int64_t cx = coord(x);
     const std::int64_t cy = coord(y);
     if (cx == cx_[id] && cy == cy_[id] && cell_[id] != kNone) return;
     unlink(id);
     place(id, x, y);
+  }
+
+  // A hidden node lies in no cell, so no query finds it; shown again, it is
+  // placed at (x, y).
+  void set_hidden(NodeId id, bool hidden, double x, double y) {
+    if (hidden) {
+      if (cell_[id] != kNone) unlink(id);
+      hidden_[id] = 1;
+    } else if (hidden_[id] != 0) {
+      hidden_[id] = 0;
+      place(id, x, y);
+    }
   }
 
   // Calls f(id) for every node in the cells the box [x0, x1] x [y0, y1]
@@ -175,6 +189,7 @@ class Medium::Grid {
   std::vector<std::uint32_t> head_;
   std::vector<std::uint32_t> next_, prev_, cell_;
   std::vector<std::int64_t> cx_, cy_;
+  std::vector<std::uint8_t> hidden_;
 };
 
 }  // namespace waggle::net

@@ -19,6 +19,8 @@ class Medium;
 // receivers must decode and validate them.
 struct Received {
   Frame bytes{};
+  bool corrupted = false;  // the channel changed the bytes (robots never read this)
+  std::uint32_t sender = 0;  // the node that sent it (robots never read this either)
   core::Time arrived;
 };
 

@@ -78,6 +78,11 @@ class Simulator {
   bool step();
   // Makes run()/run_until() return after the current event.
   void stop() { stopped_ = true; }
+  // True after stop() until the next run()/run_until().
+  bool stopped() const { return stopped_; }
+  // The time of the next event in the queue, or Time::max() when it is empty
+  // (a cancelled event may be the one reported: running to it runs nothing).
+  Time next_time() { return queue_.empty() ? Time::max() : Time::ns(queue_.top_time()); }
 
   std::uint64_t executed() const {
     std::uint64_t total = 0;

@@ -52,13 +52,13 @@ class Run {
                std::max(0.5, 2.0 * c.robots.radius_m + c.robots.sense_m)) {
     const robots::ForagerParams fp = forager_params(c);
     if (fp.controller->remembers()) decay_.emplace(c.memory.rho, c.memory.forget_below);
-    if (fp.controller->talks()) {
-      policy_.emplace(comm_params(c), arena_.grid(), *fp.controller);
+    if (fp.controller->talks() || o.driver != nullptr) {
+      if (fp.controller->talks()) policy_.emplace(comm_params(c), arena_.grid(), *fp.controller);
       net::ChannelDefaults defaults;
       defaults.range_m = c.channel.range_m;
       defaults.latency = tick_;
       medium_ = std::make_unique<net::Medium>(sim_, net::parse_channel(c.channel.effective_spec(), defaults), c.run.seed, tick_);
-      medium_->coalesce_deliveries(o.coalesce_deliveries && c.run.mode == TickMode::kSync);
+      medium_->coalesce_deliveries(o.coalesce_deliveries && c.run.mode == TickMode::kSync && o.driver == nullptr);
       if (!o.pcap_path.empty()) medium_->open_pcap(o.pcap_path);
       if (!o.trace_path.empty()) medium_->open_trace(o.trace_path);
     }
@@ -87,7 +87,7 @@ class Run {
     foragers_.reserve(static_cast<std::size_t>(c.robots.count));
     for (int i = 0; i < c.robots.count; ++i) {
       net::RadioPort* port = nullptr;
-      if (medium_) {
+      if (medium_ && fp.controller->talks()) {
         port = &medium_->add_node();
         medium_->set_position(port->id(), swarm_.x(i), swarm_.y(i));
         medium_->set_body_radius(port->id(), c.robots.radius_m);  // what occlude sees
@@ -118,7 +118,12 @@ class Run {
       if (config_.run.mode == TickMode::kAsync && recorder_->every() <= ticks) schedule_snapshot(recorder_->every());
     }
     const core::Time stop = core::Time::ticks(ticks, tick_) - core::Time::ns(1);
-    if (ticks > 0) sim_.run_until(stop);
+    if (options_.driver != nullptr) {
+      options_.driver->attach(sim_, *medium_);
+      if (ticks > 0) options_.driver->run_until(sim_, stop);
+    } else if (ticks > 0) {
+      sim_.run_until(stop);
+    }
     if (abandoned_) throw RunAbandoned("run abandoned at tick " + std::to_string(tick_index_));
     if (result_.series.empty() || result_.series.back().tick != ticks) sample(ticks);
     if (medium_) medium_->close_traces();
@@ -153,7 +158,7 @@ class Run {
   void sync_tick() {
     if (interrupted()) return;
     const std::int64_t k = tick_index_++;
-    if (medium_) {
+    if (medium_ && policy_) {
       for (int i = 0; i < swarm_.size(); ++i) medium_->set_position(static_cast<net::NodeId>(i), swarm_.x(i), swarm_.y(i));
     }
     for (robots::Forager& f : foragers_) f.tick(k);
@@ -178,7 +183,7 @@ class Run {
     robots::Forager& f = foragers_[static_cast<std::size_t>(id)];
     f.tick(k);
     ++robot_ticks_;
-    if (medium_) medium_->set_position(static_cast<net::NodeId>(id), swarm_.x(id), swarm_.y(id));
+    if (medium_ && policy_) medium_->set_position(static_cast<net::NodeId>(id), swarm_.x(id), swarm_.y(id));
     if (k + 1 < config_.run.ticks) schedule_robot(id, k + 1, core::Time::ns(phase_ns));
   }
 

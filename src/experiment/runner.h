@@ -28,6 +28,7 @@
 #include "core/fields.h"
 #include "experiment/config.h"
 #include "experiment/crowd.h"
+#include "net/driver.h"
 #include "net/medium.h"
 #include "robots/comm_policy.h"
 
@@ -59,6 +60,11 @@ struct RunOptions {
   // snapshot with its ticks done (where a live view paces the run).
   std::function<void(std::string_view)> record_sink;
   std::function<void(std::int64_t)> on_frame;
+  // Not null: this driver joins the radio and runs the kernel (waggle
+  // emulate; net/driver.h). The run then has a medium even when its robots
+  // are silent (their nodes are not on it), and deliveries are not coalesced
+  // (a driver's nodes send off the tick boundaries).
+  net::RunDriver* driver = nullptr;
 };
 
 // A run stopped through RunOptions::stop before its last tick.

@@ -38,3 +38,22 @@ if(TARGET waggle)
   set_tests_properties(net_cli.channel_check_occlude PROPERTIES PASS_REGULAR_EXPRESSION
     "^channel range\\(2\\) \\| occlude \\| bernoulli\\(0.1\\) \\| delay\\(const, 200ms\\)\n")
 endif()
+
+# The bridge to external programs (waggle emulate): its datagrams, and the
+# bridge in one process with UDP sockets of the test.
+waggle_add_test(waggle_bridge_test
+  bridge/protocol_test.cc
+  bridge/bridge_test.cc
+  LIBS waggle_bridge waggle_net waggle_core Boost::boost Threads::Threads)
+
+# waggle emulate end to end with Python nodes (tests/net/bridge/emulate_test.py):
+# loss and latency between two nodes, a node inside set 9's swarm, garbage
+# and a flood. Skipped (exit 77) without python3.
+if(TARGET waggle)
+  foreach(case loss mixed garbage)
+    add_test(NAME Emulate.${case}
+      COMMAND sh -c "command -v python3 >/dev/null 2>&1 || { echo 'skipped: no python3'; exit 77; }; exec python3 ${CMAKE_CURRENT_SOURCE_DIR}/bridge/emulate_test.py $<TARGET_FILE:waggle> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/emulate ${case}")
+    # Alone: their timing checks measure the emulator, not a crowded machine.
+    set_tests_properties(Emulate.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
+  endforeach()
+endif()

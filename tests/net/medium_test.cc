@@ -63,6 +63,38 @@ TEST(Medium, IdealDeliversOneTickLaterToNeighboursOnly) {
   EXPECT_EQ(c.lost, 0u);
 }
 
+// A node off the air hears nothing and is in no layout query; put back on,
+// it hears again where it was last placed. A delivery names its sender.
+TEST(Medium, ANodeOffTheAirHearsNothingUntilItIsBack) {
+  for (const char* spec : {"ideal", "occlude | ideal", "range(2) | bernoulli(0) | delay(const, 200ms)"}) {
+    SCOPED_TRACE(spec);
+    World w(spec);
+    RadioPort& a = w.node(0, 0);
+    RadioPort& b = w.node(1, 0);
+    w.medium.set_body_radius(a.id(), 0.1);
+    w.medium.set_body_radius(b.id(), 0.1);
+    w.medium.set_on_air(b.id(), false);
+    w.medium.set_position(b.id(), 1.5, 0);  // moves while off: kept for later
+    ASSERT_EQ(a.send(frame_with(1)), SendStatus::kSent);
+    w.sim.run_until(kTick);
+    EXPECT_TRUE(b.inbox().empty());
+    EXPECT_EQ(w.medium.counters().offered, 0u);
+    std::vector<Body> bodies;
+    w.medium.layout().bodies_in_box(-5, -5, 5, 5, bodies);
+    ASSERT_EQ(bodies.size(), 1u);
+    EXPECT_EQ(bodies[0].id, a.id());
+    w.medium.set_on_air(b.id(), true);
+    ASSERT_EQ(a.send(frame_with(2)), SendStatus::kSent);
+    w.sim.run_until(kTick + kTick);
+    ASSERT_EQ(b.inbox().size(), 1u);
+    EXPECT_EQ(b.inbox()[0].bytes, frame_with(2));
+    EXPECT_EQ(b.inbox()[0].sender, a.id());
+    EXPECT_FALSE(b.inbox()[0].corrupted);
+  }
+  World w("ideal");
+  EXPECT_THROW(w.medium.set_on_air(3, false), std::invalid_argument);
+}
+
 // The medium carries opaque frames of any length up to kMaxFrameBytes, on
 // both of its paths: whole broadcasts (a deterministic channel) and per-link
 // verdicts (where copies share one stored frame unless corrupted).

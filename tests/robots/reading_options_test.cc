@@ -129,8 +129,8 @@ TEST(AcceptStates, HasBlockIntegratesBlockClaimsOnly) {
 
   // step() counts the state rejections, and every frame adds up.
   const std::vector<net::Received> inbox = {
-      net::Received{encode(claim(8, 8, CellState::kEmpty, 0, 250)), core::Time{}},
-      net::Received{encode(claim(8, 9, CellState::kHasBlock, 4, 250)), core::Time{}},
+      net::Received{.bytes = encode(claim(8, 8, CellState::kEmpty, 0, 250))},
+      net::Received{.bytes = encode(claim(8, 9, CellState::kHasBlock, 4, 250))},
   };
   p.beta_receive = 1.0;
   p.beta_send = 0.0;

@@ -1,0 +1,207 @@
+// waggle emulate: a scenario in real time, with external programs on its radio.
+//   waggle emulate scenarios/set9.ini                        real time, UDP on 127.0.0.1 (a free port, printed)
+//   waggle emulate scenarios/set9.ini --listen 127.0.0.1:47800 --speed 2
+//   waggle emulate scenarios/silent.ini --set "channel.spec=range(2) | bernoulli(0.3) | delay(const, 100ms)"
+// External programs speak net/bridge/protocol.h (Python: net/bridge/clients/waggle_radio.py).
+
+#include <spdlog/spdlog.h>
+
+#include <boost/program_options.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cli/command.h"
+#include "cli/interrupt.h"
+#include "cli/run_support.h"
+#include "experiment/replicate.h"
+#include "experiment/runner.h"
+#include "net/bridge/bridge.h"
+
+namespace waggle::cli {
+namespace {
+
+namespace po = boost::program_options;
+namespace br = net::bridge;
+
+// "ADDR:PORT" (ADDR may be "[v6]") into its parts.
+void split_listen(const std::string& text, std::string& address, unsigned short& port) {
+  const auto colon = text.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == text.size()) {
+    throw UsageError("--listen must be ADDR:PORT (for example 127.0.0.1:47800), got '" + text + "'");
+  }
+  address = text.substr(0, colon);
+  if (address.size() > 2 && address.front() == '[' && address.back() == ']') address = address.substr(1, address.size() - 2);
+  const std::string p = text.substr(colon + 1);
+  if (p.find_first_not_of("0123456789") != std::string::npos || p.size() > 5 || std::stoi(p) > 65535) {
+    throw UsageError("--listen: the port must be a number in 0..65535, got '" + p + "'");
+  }
+  port = static_cast<unsigned short>(std::stoi(p));
+}
+
+nlohmann::json stats_json(const br::BridgeStats& s, const experiment::RunResult* r, double speed) {
+  nlohmann::json refused = nlohmann::json::object();
+  for (std::size_t c = 1; c < s.refused.size(); ++c) {
+    if (s.refused[c] > 0) refused[std::string(br::error_name(static_cast<br::ErrorCode>(c)))] = s.refused[c];
+  }
+  nlohmann::json j = {
+      {"speed", speed},
+      {"wall_s", s.wall_s},
+      {"simulated_s", s.simulated_s},
+      {"lag_ms", {{"samples", s.lag_samples}, {"max", s.lag_max_ms}, {"mean", s.lag_mean_ms}, {"p50", s.lag_p50_ms},
+                  {"p95", s.lag_p95_ms}, {"p99", s.lag_p99_ms}}},
+      {"datagrams", s.datagrams},
+      {"requests", {{"hello", s.hello}, {"move", s.move}, {"send", s.send}, {"bye", s.bye}}},
+      {"sends_refused_same_slot", s.sends_refused_same_slot},
+      {"frames_out", s.frames_out},
+      {"refused", refused},
+      {"refused_total", s.refused_total},
+      {"error_replies", s.error_replies},
+      {"error_replies_suppressed", s.error_replies_suppressed},
+      {"send_failures", s.send_failures},
+      {"nodes_joined", s.nodes_joined},
+      {"nodes_left", s.nodes_left},
+  };
+  if (r != nullptr) {
+    j["run"] = {{"blocks", r->blocks}, {"inaccuracies", r->inaccuracies}, {"sent", r->medium.sent},
+                {"delivered", r->medium.delivered}, {"lost", r->medium.lost}, {"integrated", r->comm.integrated},
+                {"rejected_stale", r->comm.rejected_stale}, {"rejected_malformed", r->comm.rejected_malformed}};
+  }
+  return j;
+}
+
+int emulate_command(const std::vector<std::string>& args) {
+  po::options_description opts("waggle emulate SCENARIO [options]");
+  opts.add_options()
+      ("help,h", "show this help")
+      ("listen", po::value<std::string>()->default_value("127.0.0.1:0")->value_name("ADDR:PORT"),
+       "UDP address external nodes send to (loopback unless told otherwise; port 0: a free one, printed)")
+      ("speed", po::value<double>()->default_value(1.0)->value_name("X"),
+       "simulated time runs X times the wall clock (1: real time)")
+      ("ticks", po::value<std::string>()->value_name("N"), "ticks of the run (run.ticks)")
+      ("seed", po::value<std::string>()->value_name("N"), "base seed (run.seed)")
+      ("reading", po::value<std::string>()->value_name("NAME"), "read the paper this way (as waggle run)")
+      ("set", po::value<std::vector<std::string>>()->composing()->value_name("KEY=VALUE"), "override a key")
+      ("pcap", po::value<std::string>()->value_name("FILE"), "write every transmission, external nodes' too")
+      ("trace", po::value<std::string>()->value_name("FILE"), "write every link verdict (CSV)")
+      ("stats", po::value<std::string>()->value_name("FILE"),
+       "write the emulator's figures (lag percentiles, datagrams, refusals) and the run's totals as JSON")
+      ("quiet,q", "print only the listening line and the figures");
+  po::options_description hidden;
+  hidden.add_options()("scenario", po::value<std::string>());
+  po::options_description all;
+  all.add(opts).add(hidden);
+  po::positional_options_description pos;
+  pos.add("scenario", 1);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+  po::notify(vm);
+  if (vm.count("help")) {
+    std::cout << "Runs SCENARIO (its first replication) paced to the wall clock and lets external programs join its\n"
+                 "radio as nodes over UDP: they join, move, send frames and receive what the channel delivers to\n"
+                 "them, beside the simulated robots (datagrams: net/bridge/protocol.h; a Python client:\n"
+                 "net/bridge/clients/waggle_radio.py). Prints how far it lagged the wall clock.\n\n"
+              << opts;
+    return 0;
+  }
+  if (!vm.count("scenario")) throw UsageError("no scenario given (e.g. waggle emulate scenarios/set9.ini)");
+  const double speed = vm["speed"].as<double>();
+  if (!(speed > 0 && speed <= 1e6)) throw UsageError("--speed must be in (0, 1e6]");
+  br::BridgeOptions bo;
+  split_listen(vm["listen"].as<std::string>(), bo.address, bo.port);
+  bo.speed = speed;
+
+  std::vector<experiment::Override> overrides;
+  for (const auto& [option, key] : {std::pair{"ticks", "run.ticks"}, {"seed", "run.seed"}}) {
+    if (vm.count(option)) add_shorthand(overrides, std::string("--") + option, key, vm[option].as<std::string>());
+  }
+  if (vm.count("set")) {
+    for (const std::string& a : vm["set"].as<std::vector<std::string>>()) overrides.emplace_back(a);
+  }
+  const experiment::Scenario s =
+      load_scenarios({vm["scenario"].as<std::string>()}, overrides, vm.count("reading") ? vm["reading"].as<std::string>() : "")
+          .front();
+  experiment::ModelConfig cfg = s.model;
+  cfg.run.seed = experiment::replication_seed(s.model.run.seed, s.seed_name.empty() ? s.name : s.seed_name, 0);
+
+  // The stats file is checked before the run, not after it.
+  std::string stats_path;
+  if (vm.count("stats")) {
+    stats_path = vm["stats"].as<std::string>();
+    std::ofstream probe(stats_path + ".partial");
+    if (!probe) throw UsageError("--stats: cannot write " + stats_path);
+    probe.close();
+    std::filesystem::remove(stats_path + ".partial");
+  }
+
+  static constexpr std::string_view kNotice =
+      "\nwaggle emulate: interrupted; ending the run (interrupt again to quit at once)\n";
+  const std::atomic<bool>& stop = install_interrupt_handler(&kNotice);
+  bo.stop = &stop;
+  bo.on_warning = [](const std::string& m) { spdlog::warn("{}", m); };
+  std::unique_ptr<br::Bridge> bridge;
+  try {
+    bridge = std::make_unique<br::Bridge>(bo);
+  } catch (const std::exception& e) {
+    throw UsageError(e.what());
+  }
+  experiment::RunOptions o;
+  o.stop = &stop;
+  o.driver = bridge.get();
+  if (vm.count("pcap")) o.pcap_path = vm["pcap"].as<std::string>();
+  if (vm.count("trace")) o.trace_path = vm["trace"].as<std::string>();
+  std::cout << "waggle emulate: " << s.name << " (" << cfg.run.ticks << " ticks of " << cfg.run.tick_ms << " ms, "
+            << cfg.robots.count << " robots, channel " << cfg.channel.effective_spec() << ") at " << speed
+            << "x on udp " << bridge->endpoint() << " (Ctrl-C to stop)" << std::endl;
+
+  experiment::RunResult result;
+  bool finished = true;
+  try {
+    result = experiment::run_once(cfg, o);
+  } catch (const experiment::RunAbandoned& e) {
+    finished = false;
+    std::cerr << "waggle emulate: " << e.what() << "\n";
+  }
+  const br::BridgeStats st = bridge->stats();
+  std::printf("emulate: %.1f s simulated in %.1f s of wall clock (speed %g); lag behind the wall clock over %llu "
+              "event times: max %.2f ms, p50 %.2f, p95 %.2f, p99 %.2f ms\n",
+              st.simulated_s, st.wall_s, speed, static_cast<unsigned long long>(st.lag_samples), st.lag_max_ms,
+              st.lag_p50_ms, st.lag_p95_ms, st.lag_p99_ms);
+  std::printf("emulate: %llu datagrams (%llu refused, %llu error replies, %llu suppressed), %llu nodes joined, "
+              "%llu sends (%llu refused: one per tick slot), %llu frames out\n",
+              static_cast<unsigned long long>(st.datagrams), static_cast<unsigned long long>(st.refused_total),
+              static_cast<unsigned long long>(st.error_replies),
+              static_cast<unsigned long long>(st.error_replies_suppressed),
+              static_cast<unsigned long long>(st.nodes_joined), static_cast<unsigned long long>(st.send),
+              static_cast<unsigned long long>(st.sends_refused_same_slot),
+              static_cast<unsigned long long>(st.frames_out));
+  if (finished && !vm.count("quiet")) {
+    std::printf("run: B %llu, I %llu; radio: %llu sent, %llu delivered, %llu lost\n",
+                static_cast<unsigned long long>(result.blocks), static_cast<unsigned long long>(result.inaccuracies),
+                static_cast<unsigned long long>(result.medium.sent),
+                static_cast<unsigned long long>(result.medium.delivered),
+                static_cast<unsigned long long>(result.medium.lost));
+  }
+  std::fflush(stdout);
+  if (!stats_path.empty()) {
+    const std::string tmp = stats_path + ".partial";
+    {
+      std::ofstream out(tmp);
+      out << stats_json(st, finished ? &result : nullptr, speed).dump(2) << "\n";
+      if (!out) throw std::runtime_error("--stats: cannot write " + stats_path);
+    }
+    std::filesystem::rename(tmp, stats_path);
+  }
+  return finished ? 0 : kInterruptedExit;
+}
+
+}  // namespace
+
+WAGGLE_COMMAND("emulate", "run a scenario in real time with external programs on its radio (UDP, loopback)",
+               emulate_command);
+
+}  // namespace waggle::cli
