@@ -33,7 +33,8 @@ packages=(
 # Chromium from Node (puppeteer-core from npm, tests/view/package-lock.json).
 # Debian's nodejs comes without npm (the npm package adds it); a Node.js
 # from elsewhere (NodeSource) ships its own npm and conflicts with Debian's.
-test_packages=(chromium nodejs)
+# The emulator's tests drive external nodes written in Python.
+test_packages=(chromium nodejs python3)
 
 # Only `waggle.sh fuzz` needs these: clang and its libFuzzer runtime.
 fuzz_packages=(clang libclang-rt-14-dev)
