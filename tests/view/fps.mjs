@@ -9,14 +9,15 @@
 //   - draw time: each frame drawn alone (seek, await the drawing), median
 //     and 95th percentile in ms;
 //   - frames/s while playing: the page's own play loop at a speed that
-//     advances at least one recorded frame per animation frame, for SECONDS s
-//     (bounded above by the browser's animation rate, 60/s).
+//     advances at least one recorded frame per animation frame, over those
+//     frames again and again for SECONDS s (bounded above by the browser's
+//     animation rate, 60/s).
 // Headless Chromium here draws the canvas in software (--disable-gpu), so the
 // figures bound what a laptop's GPU-backed canvas does from below.
 //
 //   node tests/view/fps.mjs WAGGLE SCENARIOS_DIR OUT_DIR [TICKS] [FRAMES] [SECONDS]
 //
-// Writes OUT_DIR/fps.json (the figures); the recording is made in a scratch
+// Writes OUT_DIR/fps.csv (the figures, one row); the recording is made in a scratch
 // folder and removed.
 import { spawn, execFileSync } from "node:child_process";
 import fs from "node:fs";
@@ -91,14 +92,16 @@ try {
   const bare = await timeFrames(false);
   const single = await timeFrames(true);
 
-  // Playing: the page's loop, at least one recorded frame per 1/60 s, from
-  // `first` until the recording ends or SECONDS pass.
+  // Playing: the page's loop, at least one recorded frame per 1/60 s, over
+  // the last FRAMES frames again and again until SECONDS pass.
   const speed = Math.ceil((header.tick_ms * header.record_every) / (1000 / 60));
   const played = await page.evaluate(async (first, speed, seconds) => {
     const v = window.waggleViewer;
     const d0 = v.state().draws, t0 = performance.now();
-    v.play(first, speed);
-    while (v.playing() && performance.now() - t0 < seconds * 1000) await new Promise((r) => setTimeout(r, 50));
+    while (performance.now() - t0 < seconds * 1000) {
+      if (!v.playing()) v.play(first, speed);
+      await new Promise((r) => setTimeout(r, 20));
+    }
     const s = (performance.now() - t0) / 1000;
     v.pause();
     return { draws: v.state().draws - d0, seconds: s };
@@ -112,12 +115,15 @@ try {
     fps_playing: Number(playFps.toFixed(1)), played_s: Number(played.seconds.toFixed(2)),
     without_links_draw_ms_median: Number(q(bare.ms, 0.5).toFixed(2)),
     without_links_fps_from_median_draw: Number((1000 / q(bare.ms, 0.5)).toFixed(1)),
-    target_fps: 30, viewport: "1280x800", renderer: "headless Chromium, software canvas (--disable-gpu)",
+    target_fps: 30, viewport: "1280x800", renderer: "headless Chromium software canvas (--disable-gpu)",
     cpus: os.cpus().length, ticks, seed: 1, scenario: "scenarios/scale/set9_1000.ini",
   };
   if (errors.length) { console.error("page errors: " + errors.join("; ")); status = 1; }
   if (single.robots !== 1000) { console.error(`drew ${single.robots} robots, expected 1000`); status = 1; }
-  fs.writeFileSync(path.join(outDir, "fps.json"), JSON.stringify(result, null, 2) + "\n");
+  // One CSV row (what `waggle prose` quotes from).
+  const cols = Object.keys(result);
+  const cell = (v) => (typeof v === "string" && /[",]/.test(v) ? `"${v.replace(/"/g, '""')}"` : String(v));
+  fs.writeFileSync(path.join(outDir, "fps.csv"), cols.join(",") + "\n" + cols.map((c) => cell(result[c])).join(",") + "\n");
   console.log(`${result.robots} robots, ${result.links_per_frame} links a frame: draw ${result.draw_ms_median} ms median ` +
     `(${result.draw_ms_p95} ms p95), ${result.fps_from_median_draw} frames/s from the median draw, ` +
     `${result.fps_playing} frames/s playing; without broadcasts ${result.without_links_draw_ms_median} ms, ` +
