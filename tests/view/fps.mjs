@@ -23,10 +23,8 @@ import { spawn, execFileSync } from "node:child_process";
 import fs from "node:fs";
 import os from "node:os";
 import path from "node:path";
-import { createRequire } from "node:module";
+import { launchChromium, urlOf } from "./browser.mjs";
 
-const require = createRequire(import.meta.url);
-const puppeteer = require("puppeteer-core");
 
 const [waggle, scenarios, outDir, ticksArg, framesArg, secondsArg] = process.argv.slice(2);
 if (!waggle || !scenarios || !outDir) {
@@ -34,7 +32,6 @@ if (!waggle || !scenarios || !outDir) {
   process.exit(2);
 }
 const ticks = Number(ticksArg || 3000), frames = Number(framesArg || 100), seconds = Number(secondsArg || 5);
-const chromium = process.env.CHROMIUM || "/usr/bin/chromium";
 fs.mkdirSync(outDir, { recursive: true });
 
 // The recording (about 33 MB at 3,000 ticks) goes to a scratch folder.
@@ -44,22 +41,8 @@ execFileSync(waggle, ["run", scenario, "--runs", "1", "--ticks", String(ticks), 
   "--record-beliefs", "0", "--out", scratch, "--force", "-q"], { stdio: ["ignore", "ignore", "inherit"] });
 const rec = path.join(scratch, "set9_1000", "run_000", "fps.wgr");
 
-const urlOf = (proc) => new Promise((resolve, reject) => {
-  let out = "";
-  proc.stdout.on("data", (d) => {
-    out += d;
-    const m = out.match(/at (http:\/\/127\.0\.0\.1:\d+\/)/);
-    if (m) resolve(m[1]);
-  });
-  proc.on("exit", (code) => reject(new Error("waggle view exited with " + code)));
-  setTimeout(() => reject(new Error("waggle view printed no URL in 20 s")), 20000);
-});
 const server = spawn(waggle, ["view", rec], { stdio: ["ignore", "pipe", "ignore"] });
-const browser = await puppeteer.launch({
-  executablePath: chromium,
-  headless: true,
-  args: ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"],
-});
+const browser = await launchChromium();
 let status = 0;
 try {
   const url = await urlOf(server);

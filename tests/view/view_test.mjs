@@ -11,17 +11,14 @@
 import { spawn, execFileSync } from "node:child_process";
 import fs from "node:fs";
 import path from "node:path";
-import { createRequire } from "node:module";
+import { launchChromium, urlOf } from "./browser.mjs";
 
-const require = createRequire(import.meta.url);
-const puppeteer = require("puppeteer-core");
 
 const [waggle, scenarios, outDir, resultsDir] = process.argv.slice(2);
 if (!waggle || !scenarios || !outDir) {
   console.error("usage: node view_test.mjs WAGGLE SCENARIOS_DIR OUT_DIR");
   process.exit(2);
 }
-const chromium = process.env.CHROMIUM || "/usr/bin/chromium";
 fs.rmSync(outDir, { recursive: true, force: true });
 fs.mkdirSync(outDir, { recursive: true });
 
@@ -43,26 +40,11 @@ const rows = series.slice(1).map((l) => Object.fromEntries(l.split(",").map((v, 
 const frame = (t) => JSON.parse(execFileSync(waggle, ["view", rec, "--frame", String(t)], { encoding: "utf8" }));
 
 // waggle view on a free port of 127.0.0.1; the URL is its first line.
-// The URL a `waggle view` process prints when it listens.
-const urlOf = (proc) => new Promise((resolve, reject) => {
-  let out = "";
-  proc.stdout.on("data", (d) => {
-    out += d;
-    const m = out.match(/at (http:\/\/127\.0\.0\.1:\d+\/)/);
-    if (m) resolve(m[1]);
-  });
-  proc.on("exit", (code) => reject(new Error("waggle view exited with " + code)));
-  setTimeout(() => reject(new Error("waggle view printed no URL in 20 s")), 20000);
-});
 const server = spawn(waggle, ["view", rec], { stdio: ["ignore", "pipe", "inherit"] });
 const url = await urlOf(server);
 check(url.startsWith("http://127.0.0.1:"), "waggle view listens on loopback: " + url);
 
-const browser = await puppeteer.launch({
-  executablePath: chromium,
-  headless: true,
-  args: ["--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage"],
-});
+const browser = await launchChromium();
 try {
   const page = await browser.newPage();
   await page.setViewport({ width: 1400, height: 900 });
