@@ -12,7 +12,8 @@ CASE is one of:
            nothing
   mixed    a node inside set 9's swarm of 128 robots hears their packets
            (decoded with the paper's codec), and its own frames reach them:
-           the robots' counters show them rejected as malformed
+           the robots' counters show them rejected as malformed; the link
+           trace names the node
   garbage  wrong version, short, long, unknown node and a flood of 100,000
            datagrams a second for 2 s are refused and counted; the run keeps
            its pace and ends normally
@@ -146,7 +147,8 @@ def loss():
 
 def mixed():
     speed = 5.0
-    proc, addr, stats = start("set9.ini", "--speed", str(speed), "--ticks", "200", "--seed", "3")
+    trace = os.path.join(out_dir, "mixed_trace.csv")
+    proc, addr, stats = start("set9.ini", "--speed", str(speed), "--ticks", "200", "--seed", "3", "--trace", trace)
     # The start region's middle: the swarm is all around.
     node = wr.Node(addr, x=12.0, y=6.0)
     check(node.id == 128 and node.robots == 128, "the node is the next id after 128 robots (%d)" % node.id)
@@ -169,6 +171,13 @@ def mixed():
     with open(stats) as f:
         st = json.load(f)
     check(rc == 0, "the run ends by itself (exit %d)" % rc)
+    with open(trace) as f:
+        rows = [line.split(",") for line in f.read().splitlines()[1:]]
+    from_node = [r for r in rows if r[1] == "128"]
+    to_node = [r for r in rows if r[2] == "128" and r[3] == "delivered"]
+    check(len(from_node) > 0 and all(int(r[2]) < 128 for r in from_node) and len(to_node) >= len(heard),
+          "the trace names node 128: %d links from it, %d deliveries to it (it heard %d)"
+          % (len(from_node), len(to_node), len(heard)))
     check(sent > 0 and st["run"]["rejected_malformed"] > 0,
           "%d frames sent into the swarm; the robots rejected %d as malformed (robots never send one)"
           % (sent, st["run"]["rejected_malformed"]))
