@@ -13,6 +13,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "cli/command.h"
@@ -21,6 +22,7 @@
 #include "experiment/replicate.h"
 #include "experiment/runner.h"
 #include "net/bridge/bridge.h"
+#include "view/server.h"
 
 namespace waggle::cli {
 namespace {
@@ -90,6 +92,10 @@ int emulate_command(const std::vector<std::string>& args) {
       ("trace", po::value<std::string>()->value_name("FILE"), "write every link verdict (CSV)")
       ("stats", po::value<std::string>()->value_name("FILE"),
        "write the emulator's figures (lag percentiles, datagrams, refusals) and the run's totals as JSON")
+      ("view", "watch the run in the browser as it runs (as waggle view --live; external nodes are not drawn)")
+      ("view-port", po::value<int>()->default_value(0)->value_name("N"), "--view: the page's port (0: a free one)")
+      ("record-every", po::value<int>()->default_value(5)->value_name("N"), "--view: ticks between frames")
+      ("record-beliefs", po::value<int>()->default_value(-1)->value_name("ID"), "--view: show robot ID's beliefs")
       ("quiet,q", "print only the listening line and the figures");
   po::options_description hidden;
   hidden.add_options()("scenario", po::value<std::string>());
@@ -140,7 +146,12 @@ int emulate_command(const std::vector<std::string>& args) {
 
   static constexpr std::string_view kNotice =
       "\nwaggle emulate: interrupted; ending the run (interrupt again to quit at once)\n";
-  const std::atomic<bool>& stop = install_interrupt_handler(&kNotice);
+  const std::atomic<bool>& interrupt = install_interrupt_handler(&kNotice);
+  // With --view the page outlives the run: an interrupt stops the server,
+  // which then ends the run (halt).
+  std::atomic<bool> halt{false};
+  const bool view_it = vm.count("view") > 0;
+  const std::atomic<bool>& stop = view_it ? halt : interrupt;
   bo.stop = &stop;
   bo.on_warning = [](const std::string& m) { spdlog::warn("{}", m); };
   std::unique_ptr<br::Bridge> bridge;
@@ -160,11 +171,53 @@ int emulate_command(const std::vector<std::string>& args) {
 
   experiment::RunResult result;
   bool finished = true;
-  try {
-    result = experiment::run_once(cfg, o);
-  } catch (const experiment::RunAbandoned& e) {
-    finished = false;
-    std::cerr << "waggle emulate: " << e.what() << "\n";
+  std::string run_error;
+  const auto run = [&] {
+    try {
+      result = experiment::run_once(cfg, o);
+    } catch (const experiment::RunAbandoned& e) {
+      finished = false;
+      std::cerr << "waggle emulate: " << e.what() << "\n";
+    } catch (const std::exception& e) {
+      finished = false;
+      run_error = e.what();
+    }
+  };
+  if (view_it) {
+    // The run goes on a thread of its own, paced by the bridge; the page is
+    // served here until Ctrl-C (after the run's end too, as waggle view --live).
+    const int view_port = vm["view-port"].as<int>();
+    if (view_port < 0 || view_port > 65535) throw UsageError("--view-port must be in 0..65535");
+    view::Feed feed = view::Feed::live(speed);
+    o.record_every = vm["record-every"].as<int>();
+    o.record_beliefs = vm["record-beliefs"].as<int>();
+    o.record_sink = [&feed](std::string_view bytes) { feed.append(bytes); };
+    view::ServeOptions so;
+    so.port = static_cast<unsigned short>(view_port);
+    so.stop = &interrupt;
+    so.on_listening = [](const std::string& url) {
+      std::cout << "waggle emulate: the run is shown at " << url << std::endl;
+    };
+    std::thread sim([&] {
+      run();
+      feed.finish();
+    });
+    try {
+      view::serve(feed, so);
+    } catch (const std::runtime_error& e) {
+      // The run cannot be watched: it is ended, not left running unseen.
+      halt = true;
+      sim.join();
+      throw UsageError(e.what());
+    }
+    halt = true;
+    sim.join();
+  } else {
+    run();
+  }
+  if (!run_error.empty()) {
+    std::cerr << "waggle emulate: the run failed: " << run_error << "\n";
+    return 1;
   }
   const br::BridgeStats st = bridge->stats();
   std::printf("emulate: %.1f s simulated in %.1f s of wall clock (speed %g); lag behind the wall clock over %llu "

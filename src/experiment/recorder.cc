@@ -1,5 +1,6 @@
 #include "experiment/recorder.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -135,6 +136,9 @@ Recorder::Held& Recorder::held_for(std::int64_t ticks_done) {
 }
 
 void Recorder::on_send(std::int64_t sent_ns, net::NodeId sender, const net::Frame& frame, std::uint64_t links) {
+  if (external(sender)) return;
+  links -= std::min(links, early_external_);
+  early_external_ = 0;
   const std::int64_t ticks_done = sent_ns / tick_ns_ + 1;
   if (!records(ticks_done)) {
     early_.clear();
@@ -180,7 +184,24 @@ void Recorder::add_link(const net::LinkEvent& e, std::int64_t ticks_done, std::u
   }
 }
 
+void Recorder::drop_external(const net::LinkEvent& e) {
+  const std::int64_t ticks_done = e.sent_ns / tick_ns_ + 1;
+  if (!records(ticks_done)) return;
+  const auto it = broadcast_at_.find(broadcast_key(ticks_done, e.sender));
+  if (it == broadcast_at_.end()) {
+    // Decided during the send: its on_send, next, counts one link fewer.
+    if (e.fate != net::LinkFate::kDelivered) ++early_external_;
+    return;
+  }
+  Held* h = find_held(ticks_done);
+  if (h == nullptr) return;
+  --h->expected[it->second];
+  --h->open;
+}
+
 void Recorder::on_link(const net::LinkEvent& e) {
+  if (external(e.sender)) return;
+  if (external(e.receiver)) return drop_external(e);
   const std::int64_t ticks_done = e.sent_ns / tick_ns_ + 1;
   const bool recorded = records(ticks_done);
   if (recorded) {

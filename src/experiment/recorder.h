@@ -103,6 +103,12 @@ class Recorder final : public net::LinkObserver, public robots::ReadObserver {
   std::vector<std::deque<LinkRef>> inbox_refs_;
   // Links reported before their broadcast's on_send (drops and collisions at the send).
   std::vector<net::LinkEvent> early_;
+  // Nodes beyond the robots (waggle emulate's external nodes) are not
+  // recorded: their broadcasts are left out, and so are the robots' links to
+  // them. Links to them lost during a robot's send, before its on_send.
+  std::uint64_t early_external_ = 0;
+  bool external(net::NodeId n) const { return n >= inbox_refs_.size(); }
+  void drop_external(const net::LinkEvent& e);
   // Beliefs as last written: state, block, tau and the tick.
   std::vector<BeliefCell> belief_shadow_;
   std::int64_t belief_shadow_tick_ = 0;

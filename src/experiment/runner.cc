@@ -74,7 +74,7 @@ class Run {
       recorder_ = o.record_path.empty()
                       ? std::make_unique<Recorder>(o.record_sink, c, std::move(stages), o.record_every, o.record_beliefs)
                       : std::make_unique<Recorder>(o.record_path, c, std::move(stages), o.record_every, o.record_beliefs);
-      if (medium_) medium_->observe_links(recorder_.get());
+      if (medium_ && policy_) medium_->observe_links(recorder_.get());  // silent robots are not on it
     }
     core::Rng start(c.run.seed, "world.robots");
     swarm_.place_random(start, c.robots.start_x0_m, c.robots.start_x1_m, c.robots.start_y0_m, c.robots.start_y1_m);

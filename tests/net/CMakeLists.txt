@@ -48,9 +48,9 @@ waggle_add_test(waggle_bridge_test
 
 # waggle emulate end to end with Python nodes (tests/net/bridge/emulate_test.py):
 # loss and latency between two nodes, a node inside set 9's swarm, garbage
-# and a flood. Skipped (exit 77) without python3.
+# and a flood, and the viewer beside the bridge. Skipped (exit 77) without python3.
 if(TARGET waggle)
-  foreach(case loss mixed garbage)
+  foreach(case loss mixed garbage view)
     add_test(NAME Emulate.${case}
       COMMAND sh -c "command -v python3 >/dev/null 2>&1 || { echo 'skipped: no python3'; exit 77; }; exec python3 ${CMAKE_CURRENT_SOURCE_DIR}/bridge/emulate_test.py $<TARGET_FILE:waggle> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/emulate ${case}")
     # Alone: their timing checks measure the emulator, not a crowded machine.

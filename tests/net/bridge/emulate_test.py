@@ -17,6 +17,8 @@ CASE is one of:
   garbage  wrong version, short, long, unknown node and a flood of 100,000
            datagrams a second for 2 s are refused and counted; the run keeps
            its pace and ends normally
+  view     --view serves the viewer's page beside the bridge; a node hears the
+           robots meanwhile; the page outlives the run until Ctrl-C
 Exit status 0 when every check holds; each check is printed.
 """
 
@@ -233,5 +235,28 @@ def garbage():
           % (st["lag_ms"]["p99"], st["lag_ms"]["max"]))
 
 
-{"loss": loss, "mixed": mixed, "garbage": garbage}[case]()
+def view():
+    proc, addr, stats = start("set9.ini", "--speed", "5", "--ticks", "100", "--view")
+    line = proc.stdout.readline()
+    m = re.search(r"shown at (http://127\.0\.0\.1:\d+/)", line)
+    check(m is not None, "--view serves the page on loopback: " + line.strip())
+    import urllib.request
+    page = urllib.request.urlopen(m.group(1), timeout=10).read().decode()
+    check("<canvas" in page, "the page is the viewer")
+    node = wr.Node(addr, x=12.0, y=6.0)
+    heard = 0
+    t_end = time.monotonic() + 2.0
+    while time.monotonic() < t_end:
+        node.send(wr.encode_packet(60, 30, wr.HAS_BLOCK, 200, 1.0))
+        heard += len(node.receive(0.04))
+    node.close()
+    check(heard > 0, "a node beside a watched run hears the robots (%d frames)" % heard)
+    time.sleep(5.0)  # the run (20 s simulated at 5x) ends; the page stays served
+    check(proc.poll() is None, "the page outlives the run")
+    rc, st = finish(proc, stats)
+    check(rc == 0, "Ctrl-C after the run's end stops the server; the run had finished (exit %d)" % rc)
+    check(st["run"]["sent"] > 0 and st["nodes_joined"] == 1, "the run's totals and the bridge's figures are written")
+
+
+{"loss": loss, "mixed": mixed, "garbage": garbage, "view": view}[case]()
 sys.exit(1 if failures else 0)
