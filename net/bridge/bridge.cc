@@ -51,17 +51,17 @@ struct Bridge::Impl {
 
   explicit Impl(BridgeOptions o) : options(std::move(o)) {
     if (!(options.speed > 0.0) || !std::isfinite(options.speed)) {
-      throw std::invalid_argument("emulate: --speed must be a positive number, got " + std::to_string(options.speed));
+      throw std::invalid_argument("the bridge's speed must be a positive number, got " + std::to_string(options.speed));
     }
     boost::system::error_code ec;
     const asio::ip::address addr = asio::ip::make_address(options.address, ec);
-    if (ec) throw std::runtime_error("emulate: cannot listen on '" + options.address + "': not an IP address");
+    if (ec) throw std::runtime_error("cannot listen on '" + options.address + "': not an IP address");
     const udp::endpoint at(addr, options.port);
     socket.open(at.protocol(), ec);
     if (!ec) socket.bind(at, ec);
     if (!ec) socket.non_blocking(true, ec);
     if (ec) {
-      throw std::runtime_error("emulate: cannot listen on " + options.address + ":" + std::to_string(options.port) +
+      throw std::runtime_error("cannot listen on " + options.address + ":" + std::to_string(options.port) +
                                ": " + ec.message());
     }
     // Room for a burst (the system may cap it; a flood beyond it is dropped

@@ -134,15 +134,19 @@ int emulate_command(const std::vector<std::string>& args) {
   experiment::ModelConfig cfg = s.model;
   cfg.run.seed = experiment::replication_seed(s.model.run.seed, s.seed_name.empty() ? s.name : s.seed_name, 0);
 
-  // The stats file is checked before the run, not after it.
-  std::string stats_path;
-  if (vm.count("stats")) {
-    stats_path = vm["stats"].as<std::string>();
-    std::ofstream probe(stats_path + ".partial");
-    if (!probe) throw UsageError("--stats: cannot write " + stats_path);
+  // Output files are checked before anything listens or runs.
+  const auto writable = [&vm](const char* option) {
+    if (!vm.count(option)) return std::string();
+    const std::string path = vm[option].as<std::string>();
+    std::ofstream probe(path + ".partial");
+    if (!probe) throw UsageError(std::string("--") + option + ": cannot write " + path);
     probe.close();
-    std::filesystem::remove(stats_path + ".partial");
-  }
+    std::filesystem::remove(path + ".partial");
+    return path;
+  };
+  const std::string stats_path = writable("stats");
+  const std::string pcap_path = writable("pcap");
+  const std::string trace_path = writable("trace");
 
   static constexpr std::string_view kNotice =
       "\nwaggle emulate: interrupted; ending the run (interrupt again to quit at once)\n";
@@ -163,8 +167,8 @@ int emulate_command(const std::vector<std::string>& args) {
   experiment::RunOptions o;
   o.stop = &stop;
   o.driver = bridge.get();
-  if (vm.count("pcap")) o.pcap_path = vm["pcap"].as<std::string>();
-  if (vm.count("trace")) o.trace_path = vm["trace"].as<std::string>();
+  o.pcap_path = pcap_path;
+  o.trace_path = trace_path;
   std::cout << "waggle emulate: " << s.name << " (" << cfg.run.ticks << " ticks of " << cfg.run.tick_ms << " ms, "
             << cfg.robots.count << " robots, channel " << cfg.channel.effective_spec() << ") at " << speed
             << "x on udp " << bridge->endpoint() << " (Ctrl-C to stop)" << std::endl;
