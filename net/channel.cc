@@ -178,13 +178,11 @@ void Channel::evaluate(const LinkInput& in, Verdict& v) {
   for (std::size_t i = 0; i < n; ++i) stages_[i]->apply(in, link, static_cast<std::uint8_t>(i), v);
 }
 
-void Stage::block_links(const LinkInput&, std::span<const NodeId>, std::span<const double>, std::uint8_t,
-                        std::span<std::uint8_t>) {}
+void Stage::block_links(const LinkInput&, std::span<const NodeId>, std::uint8_t, std::span<std::uint8_t>) {}
 
-void Channel::block_links(const LinkInput& cast, std::span<const NodeId> receivers, std::span<const double> d2,
-                          std::span<std::uint8_t> cause) {
+void Channel::block_links(const LinkInput& cast, std::span<const NodeId> receivers, std::span<std::uint8_t> cause) {
   std::fill(cause.begin(), cause.end(), Stage::kKept);
-  for (const std::uint8_t i : geometric_stages_) stages_[i]->block_links(cast, receivers, d2, i, cause);
+  for (const std::uint8_t i : geometric_stages_) stages_[i]->block_links(cast, receivers, i, cause);
 }
 
 std::string Channel::describe() const {

@@ -248,13 +248,12 @@ class Stage {
   // evaluate() per link.
   virtual bool geometric() const { return false; }
   // For a geometric() stage: the links of one broadcast, from `cast.sender`
-  // at `cast.now` to receivers[j] at squared distance d2[j] (cast's receiver
-  // and distance are unused). For each j whose cause[j] is kKept, sets it to
+  // at `cast.now` to receivers[j] (cast's receiver and distance are unused). For each j whose cause[j] is kKept, sets it to
   // `self` when the stage drops the link (what apply() does to a delivered
   // verdict). The default drops nothing.
   static constexpr std::uint8_t kKept = 0xFF;
-  virtual void block_links(const LinkInput& cast, std::span<const NodeId> receivers, std::span<const double> d2,
-                           std::uint8_t self, std::span<std::uint8_t> cause);
+  virtual void block_links(const LinkInput& cast, std::span<const NodeId> receivers, std::uint8_t self,
+                           std::span<std::uint8_t> cause);
   // > 0: frames are subject to collisions at the receiver during this
   // airtime, which the medium carries out (collide). Such a stage must be
   // the last (it needs the final arrival time).
@@ -299,8 +298,7 @@ class Channel {
   // broadcast (see Stage::block_links), sets cause[j] to the index of the
   // first stage that drops link j (the cause evaluate() would give), or to
   // Stage::kKept when none does.
-  void block_links(const LinkInput& cast, std::span<const NodeId> receivers, std::span<const double> d2,
-                   std::span<std::uint8_t> cause);
+  void block_links(const LinkInput& cast, std::span<const NodeId> receivers, std::span<std::uint8_t> cause);
   // True when some stage reads the node layout (occlude): such a channel
   // needs the medium's node positions and body radii to decide a link.
   bool uses_layout() const { return uses_layout_; }

@@ -58,7 +58,6 @@ RadioPort& Medium::add_node() {
   ++layout_version_;
   airborne_.emplace_back();
   candidates_.resize(ports_.size() + 1);  // room for every node, and one spare write
-  candidate_d2_.resize(ports_.size() + 1);
   cause_.resize(ports_.size());
   grid_->add(id, 0.0, 0.0);
   return p;

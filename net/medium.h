@@ -349,7 +349,6 @@ class Medium {
   std::vector<std::uint64_t> sort_key_;  // deliver_window's scratch
   std::vector<std::uint32_t> order_, order_tmp_;
   std::vector<NodeId> candidates_;
-  std::vector<double> candidate_d2_;  // their squared distances (geometric channels)
   std::vector<std::uint8_t> cause_;   // Channel::block_links's verdicts
   std::vector<std::vector<Airborne>> airborne_;  // per receiver, when colliding
   mutable MediumCounters counters_;

@@ -223,21 +223,18 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
     // Receivers are gathered without branches (whether a candidate is in
     // range is a coin flip to the branch predictor), then appended in bulk.
     NodeId* out = candidates_.data();
-    double* out_d2 = candidate_d2_.data();
     std::size_t k = 0;
     grid_->for_near(p.x, p.y, [&](NodeId r) {
       const double dx = pos_[r].x - p.x;
       const double dy = pos_[r].y - p.y;
-      const double d2 = dx * dx + dy * dy;
       out[k] = r;
-      out_d2[k] = d2;
-      k += static_cast<std::size_t>((d2 < reach_sq_m2_) & (r != s));
+      k += static_cast<std::size_t>((dx * dx + dy * dy < reach_sq_m2_) & (r != s));
     });
     offered = k;
     if (k > 0 && channel_->geometric()) {
       // The links the geometric stages drop are lost at the send, in the
       // order the per-link path meets them; the others stay, in order.
-      channel_->block_links(LinkInput{s, s, 0.0, now, &layout_}, {out, k}, {out_d2, k}, {cause_.data(), k});
+      channel_->block_links(LinkInput{s, s, 0.0, now, &layout_}, {out, k}, {cause_.data(), k});
       std::size_t kept = 0;
       for (std::size_t j = 0; j < k; ++j) {
         const NodeId r = out[j];

@@ -51,8 +51,8 @@ class OccludeStage final : public Stage {
     if (blocked(in.layout->body(in.receiver))) drop(v, self);
   }
   // One broadcast's links: the bodies near the sender are gathered once.
-  void block_links(const LinkInput& cast, std::span<const NodeId> receivers, std::span<const double>,
-                   std::uint8_t self, std::span<std::uint8_t> cause) override {
+  void block_links(const LinkInput& cast, std::span<const NodeId> receivers, std::uint8_t self,
+                   std::span<std::uint8_t> cause) override {
     if (cast.layout == nullptr || !(cast.layout->max_radius_m() > 0.0)) return;
     const NodeLayout& layout = *cast.layout;
     gather(layout, cast.sender);
