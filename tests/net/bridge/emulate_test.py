@@ -167,11 +167,7 @@ def mixed():
     check(len(heard) > 0 and decoded == len(heard),
           "heard %d robot packets, %d decoded by the paper's codec" % (len(heard), decoded))
     node.close()
-    rc, st = proc.wait(timeout=120), None
-    rest = proc.stdout.read()
-    print(rest.strip(), flush=True)
-    with open(stats) as f:
-        st = json.load(f)
+    rc, st = finish(proc, stats, interrupt=False)
     check(rc == 0, "the run ends by itself (exit %d)" % rc)
     with open(trace) as f:
         rows = [line.split(",") for line in f.read().splitlines()[1:]]
@@ -222,10 +218,7 @@ def garbage():
             time.sleep(ahead)
     rate = n / (time.monotonic() - t0)
     print("flood: %d datagrams, %.0f a second" % (n, rate), flush=True)
-    rc = proc.wait(timeout=120)
-    print(proc.stdout.read().strip(), flush=True)
-    with open(stats) as f:
-        st = json.load(f)
+    rc, st = finish(proc, stats, interrupt=False)
     check(rc == 0, "the run ends by itself after the flood (exit %d)" % rc)
     check(st["refused_total"] >= 6 and st["datagrams"] >= st["refused_total"],
           "%d of %d datagrams refused and counted" % (st["refused_total"], st["datagrams"]))
