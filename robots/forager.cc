@@ -59,10 +59,29 @@ Forager::Forager(int id, const ForagerParams& params, const ForagerContext& ctx,
 }
 
 void Forager::tick(std::int64_t tick) {
+  sense_and_decide();
+  apply(tick);
+}
+
+void Forager::sense_and_decide() {
   avoided_ = false;
   perceive();
-  communicate();
+  decide();
+  // act() asks this first; nothing before it changes this robot's belief, so
+  // the answer is read here, where a two-phase update runs in parallel (the
+  // belief cell is a cache miss in a large swarm).
+  valid_for_ = target_;
+  valid_ = target_valid();
+}
+
+void Forager::apply(std::int64_t tick) {
+  transmit();
   act(tick);
+}
+
+void Forager::communicate() {
+  decide();
+  transmit();
 }
 
 void Forager::perceive() {
@@ -124,20 +143,26 @@ void Forager::observe_los(int x0, int x1, int y0, int y1) {
   }
 }
 
-void Forager::communicate() {
+void Forager::decide() {
+  pending_.reset();
+  read_frames_ = 0;
   if (port_ == nullptr || ctx_.policy == nullptr || !belief_) return;
-  std::optional<net::Frame> frame;
   if (ctx_.reads == nullptr) {
-    frame = ctx_.policy->step(*belief_, port_->inbox(), comm_rng_, comm_);
+    pending_ = ctx_.policy->step(*belief_, port_->inbox(), comm_rng_, comm_);
   } else {
-    thread_local std::vector<Acceptance> verdicts;
-    frame = ctx_.policy->step(*belief_, port_->inbox(), comm_rng_, comm_, &verdicts);
-    if (!port_->inbox().empty()) ctx_.reads->on_read(id_, port_->inbox().size(), verdicts);
+    pending_ = ctx_.policy->step(*belief_, port_->inbox(), comm_rng_, comm_, &verdicts_);
+    read_frames_ = port_->inbox().size();
   }
   port_->clear_inbox();
-  if (frame) {
-    if (port_->send(*frame) == net::SendStatus::kSent) ++comm_.sent;
+}
+
+void Forager::transmit() {
+  if (read_frames_ > 0) ctx_.reads->on_read(id_, read_frames_, verdicts_);
+  read_frames_ = 0;
+  if (pending_) {
+    if (port_->send(*pending_) == net::SendStatus::kSent) ++comm_.sent;
     else ++comm_.refused_same_slot;
+    pending_.reset();
   }
 }
 
@@ -255,6 +280,8 @@ void Forager::steer_and_move(double goal_x, double goal_y, double speed_mps) {
 }
 
 void Forager::act(std::int64_t tick) {
+  const int valid_for = valid_for_;
+  valid_for_ = -2;  // once: a direct act() (tests) asks target_valid() itself
   world::Arena& arena = *ctx_.arena;
   world::Swarm& sw = *ctx_.swarm;
   const world::GridGeometry& g = arena.grid();
@@ -267,7 +294,7 @@ void Forager::act(std::int64_t tick) {
       }
       [[fallthrough]];
     case ForagerState::kToBlock: {
-      if (!target_valid()) {
+      if (!(target_ == valid_for ? valid_ : target_valid())) {
         choose_target();
         if (state_ == ForagerState::kExplore) {
           wander(params_.explore_speed_mps);

@@ -166,6 +166,16 @@ class Forager {
   void communicate();
   void act(std::int64_t tick);
 
+  // tick() in two halves, for a two-phase update (run.update = two_phase):
+  // sense_and_decide() perceives, reads the inbox and picks this tick's frame,
+  // touching nothing but this robot (its belief, random streams, counters and
+  // port's inbox), so the robots of a run may run it concurrently; apply()
+  // then reports the reads, sends the frame and acts, and must run for one
+  // robot at a time, in a fixed order. sense_and_decide() then apply() is
+  // tick() exactly.
+  void sense_and_decide();
+  void apply(std::int64_t tick);
+
   int id() const { return id_; }
   ForagerState state() const { return state_; }
   std::uint8_t carrying() const { return carrying_; }
@@ -189,6 +199,8 @@ class Forager {
   void steer_and_move(double goal_x, double goal_y, double speed_mps);
   void wander(double speed_mps);
   void move_along_heading(double speed_mps);
+  void decide();
+  void transmit();
 
   int id_;
   ForagerParams params_;
@@ -211,6 +223,14 @@ class Forager {
   std::uint64_t inaccuracies_ = 0;
   std::uint64_t delivered_ = 0;
   CommCounters comm_;
+  // Between decide() and transmit(): the frame chosen and, with a
+  // ReadObserver, what became of each frame read.
+  std::optional<net::Frame> pending_;
+  std::size_t read_frames_ = 0;
+  std::vector<Acceptance> verdicts_;
+  // target_valid() for target valid_for_, read by sense_and_decide() (-2: none).
+  int valid_for_ = -2;
+  bool valid_ = false;
 };
 
 }  // namespace waggle::robots

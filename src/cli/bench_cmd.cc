@@ -2,7 +2,8 @@
 // on one thread, against the radio-free `silent` condition run in the same
 // process as a baseline. `--scale` times both at several swarm sizes at the
 // paper's density, each size in a child process of its own so that its peak
-// memory is its own.
+// memory is its own. `--threads N` times one condition under the two-phase
+// update on 1 and on N threads at those sizes.
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -22,6 +23,7 @@
 
 #include "cli/command.h"
 #include "cli/run_support.h"
+#include "experiment/config.h"
 #include "experiment/output.h"
 #include "experiment/replicate.h"
 #include "experiment/runner.h"
@@ -291,11 +293,15 @@ int bench_command(const std::vector<std::string>& args) {
       ("scale", po::bool_switch(), "time both conditions at several swarm sizes at the paper's density "
        "(arena, nest, source and blocks scaled; default 1,000 ticks a run)")
       ("counts", po::value<std::string>()->default_value("128,1024,10000")->value_name("N,N,..."),
-       "robot counts for --scale, the first the reference of the cost column")
+       "robot counts for --scale and --threads, the first the reference of the cost column")
+      ("threads", po::value<int>()->value_name("N"),
+       "time the scenario under run.update = two_phase on 1 thread and on N threads at each --counts size "
+       "(default 1,000 ticks a run) and print the speed-up")
       ("record", po::value<std::string>()->value_name("DIR"),
        "time both conditions in the paper's arena (files' settings and --reading text), set 9 with per-link "
-       "exponential jitter against the ideal channel (5,000 ticks), and both at --counts; write DIR/speed.csv "
-       "(the README's speed table)");
+       "exponential jitter against the ideal channel (5,000 ticks), both at --counts, and set 9 under "
+       "run.update = two_phase on 1 and 2 threads at the largest count; write DIR/speed.csv (the README's speed "
+       "table)");
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).run(), vm);
   po::notify(vm);
@@ -338,9 +344,47 @@ int bench_command(const std::vector<std::string>& args) {
     if (!vm.count("ticks")) add_shorthand(scale_keys, "--ticks", "run.ticks", "1000");
     scale_rows(main_file, counts, scale_keys, runs, reading, rows);
     scale_rows(base_file, counts, scale_keys, runs, reading, rows);
+    // The two-phase update on 1 and 2 threads at the largest count.
+    for (int t : {1, 2}) {
+      std::vector<Override> keys = scale_keys;
+      keys.emplace_back("run.update=two_phase", "--record");
+      keys.emplace_back("run.threads=" + std::to_string(t), "--record");
+      rows.push_back(timed_row(stem_of(main_file) + "_" + std::to_string(counts.back()) + "_two_phase_t" +
+                                   std::to_string(t),
+                               main_file, counts.back(), keys, reading, runs));
+      print_row(rows.back());
+    }
     std::filesystem::create_directories(dir);
     experiment::write_file_atomic(dir / "speed.csv", speed_csv(rows));
     std::printf("wrote %s\n", (dir / "speed.csv").string().c_str());
+    return 0;
+  }
+  if (vm.count("threads")) {
+    const int n = vm["threads"].as<int>();
+    if (n < 2 || n > experiment::kMaxThreads) {
+      throw UsageError("--threads must be in 2.." + std::to_string(experiment::kMaxThreads));
+    }
+    if (!vm.count("ticks")) add_shorthand(overrides, "--ticks", "run.ticks", "1000");
+    overrides.emplace_back("run.update=two_phase", "--threads");
+    print_header();
+    std::vector<std::string> speedups;
+    for (int count : counts) {
+      std::vector<SpeedRow> pair;
+      for (int t : {1, n}) {
+        std::vector<Override> keys = overrides;
+        keys.emplace_back("run.threads=" + std::to_string(t), "--threads");
+        pair.push_back(timed_row(stem_of(main_file) + "_" + std::to_string(count) + "_t" + std::to_string(t),
+                                 main_file, count, keys, reading, runs));
+        print_row(pair.back());
+      }
+      char line[160];
+      std::snprintf(line, sizeof line, "%d robots: %.2fx at %d threads (wall per run %.3f s on 1, %.3f s on %d)",
+                    count, pair[0].report.timing.median_wall / pair[1].report.timing.median_wall, n,
+                    pair[0].report.timing.median_wall, pair[1].report.timing.median_wall, n);
+      speedups.emplace_back(line);
+    }
+    std::printf("speed-up of run.threads = %d over 1, both run.update = two_phase (results identical):\n", n);
+    for (const std::string& s : speedups) std::printf("  %s\n", s.c_str());
     return 0;
   }
   if (vm["scale"].as<bool>()) {

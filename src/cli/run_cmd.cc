@@ -33,6 +33,8 @@ int run_command(const std::vector<std::string>& args) {
       ("runs", po::value<std::string>()->value_name("N"), "replications per scenario (run.runs)")
       ("ticks", po::value<std::string>()->value_name("N"), "ticks per run (run.ticks)")
       ("jobs,j", po::value<int>()->default_value(1)->value_name("N"), "runs in parallel")
+      ("threads", po::value<std::string>()->value_name("N"),
+       "threads inside each run (run.threads; needs run.update = two_phase; results do not depend on it)")
       ("out,o", po::value<std::string>()->default_value("out")->value_name("DIR"), "output folder")
       ("force", "replace an output folder waggle made (not the current folder, nor one holding an input); the "
                 "old results stay until the new ones are complete")
@@ -77,7 +79,7 @@ int run_command(const std::vector<std::string>& args) {
 
   std::vector<Override> overrides;
   for (const auto& [option, key] : {std::pair{"channel", "channel.spec"}, {"seed", "run.seed"}, {"runs", "run.runs"},
-                                    {"ticks", "run.ticks"}, {"pcap", "output.pcap"}, {"trace", "output.trace"},
+                                    {"ticks", "run.ticks"}, {"threads", "run.threads"}, {"pcap", "output.pcap"}, {"trace", "output.trace"},
                                     {"record", "output.record"}, {"record-every", "output.record_every"},
                                     {"record-beliefs", "output.record_beliefs"}}) {
     if (vm.count(option)) add_shorthand(overrides, std::string("--") + option, key, vm[option].as<std::string>());

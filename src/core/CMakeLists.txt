@@ -4,7 +4,8 @@ add_library(waggle_core
   rng.cc
   stats.cc
   number.cc
+  parallel.cc
 )
 target_include_directories(waggle_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated ${PCG_INCLUDE_DIR})
-target_link_libraries(waggle_core PUBLIC waggle_options)
+target_link_libraries(waggle_core PUBLIC waggle_options Threads::Threads)
 add_dependencies(waggle_core waggle_version)

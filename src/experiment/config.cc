@@ -51,6 +51,18 @@ void ModelConfig::validate() const {
   if (run.ticks < 1) fail("run.ticks", "must be >= 1");
   if (run.tick_ms < 1) fail("run.tick_ms", "must be >= 1 ms");
   if (run.sample_every_ticks < 1) fail("run.sample_every", "must be >= 1");
+  if (run.threads < 1 || run.threads > kMaxThreads) {
+    fail("run.threads", "must be in 1.." + std::to_string(kMaxThreads) + ", got " + std::to_string(run.threads));
+  }
+  if (run.threads > 1 && run.update != UpdateMode::kTwoPhase) {
+    fail("run.threads", "is " + std::to_string(run.threads) +
+                            ", but more than one thread needs run.update = two_phase: in a sequential update each "
+                            "robot sees what the robots before it did in the same tick, an order no split across "
+                            "threads can keep");
+  }
+  if (run.update == UpdateMode::kTwoPhase && run.mode != TickMode::kSync) {
+    fail("run.update", "two_phase needs run.mode = sync (in async mode every robot ticks at its own time)");
+  }
 }
 
 std::string ChannelConfig::effective_spec() const {

@@ -16,6 +16,11 @@
 namespace waggle::experiment {
 
 enum class TickMode { kSync, kAsync };
+// How a sync tick orders its robots. kSequential: each robot perceives,
+// communicates and acts in turn, seeing what the robots before it did this
+// tick. kTwoPhase: every robot senses and decides on the state the tick began
+// with (in parallel with run.threads > 1), then each applies in id order.
+enum class UpdateMode { kSequential, kTwoPhase };
 // The robots' and the packet's own choices, named here for the key table.
 using robots::AcceptStates;
 using robots::AcceptTau;
@@ -66,11 +71,17 @@ struct ChannelConfig {
   std::string effective_spec() const;
 };
 
+inline constexpr int kMaxThreads = 256;
+
 struct RunConfig {
   std::int64_t ticks = 50'000;
   std::int64_t tick_ms = 200;
   std::int64_t sample_every_ticks = 1'000;
   TickMode mode = TickMode::kSync;
+  UpdateMode update = UpdateMode::kSequential;
+  // Threads inside one run (two-phase update only). Not part of the model:
+  // results are byte-identical at any count.
+  int threads = 1;
   std::uint64_t seed = 1;
 };
 

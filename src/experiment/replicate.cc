@@ -225,9 +225,11 @@ std::string run_fingerprint(const Scenario& s, std::uint64_t seed) {
 std::string run_summary_json(const Scenario& s, const RunSpec& spec, const RunResult& r) {
   // The configuration as resolved from the files and the command line, so
   // run.seed is the base seed; "seed" is this run's seed derived from it.
+  // Keys that never change a result (run.threads) go to timing.json, so a
+  // summary is the same whatever the thread count.
   Json config = Json::object();
   for (const KeySpec& k : key_table()) {
-    if (k.name == "scenario.base") continue;
+    if (k.name == "scenario.base" || !k.in_fingerprint) continue;
     config[k.name] = k.get(s);
   }
   // Over the frames whose fate is decided: those still in flight at the end
@@ -262,6 +264,7 @@ std::string run_timing_json(const Scenario& s, const RunSpec& spec, const RunRes
   const Json o{{"scenario", s.name},
                {"run_index", spec.index},
                {"seed", std::to_string(spec.seed)},
+               {"threads", s.model.run.threads},
                {"wall_seconds", number(wall)},
                {"events_per_second", number(wall > 0 ? static_cast<double>(r.events_executed) / wall : 0.0)},
                {"robot_ticks_per_second", number(wall > 0 ? static_cast<double>(r.robot_ticks) / wall : 0.0)}};

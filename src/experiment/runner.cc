@@ -9,6 +9,7 @@
 #include <numbers>
 #include <optional>
 
+#include "core/parallel.h"
 #include "core/rng.h"
 #include "core/simulator.h"
 #include "experiment/recorder.h"
@@ -94,6 +95,13 @@ class Run {
       }
       foragers_.emplace_back(i, fp, ctx, c.run.seed, port);
     }
+    if (c.run.threads > 1) {
+      // ModelConfig::validate() says the same for scenario files.
+      if (c.run.update != UpdateMode::kTwoPhase || c.run.mode != TickMode::kSync) {
+        throw std::invalid_argument("run.threads: more than one thread needs run.update = two_phase in sync mode");
+      }
+      pool_ = std::make_unique<core::WorkerPool>(c.run.threads);
+    }
   }
 
   RunResult execute() {
@@ -161,7 +169,19 @@ class Run {
     if (medium_ && policy_) {
       for (int i = 0; i < swarm_.size(); ++i) medium_->set_position(static_cast<net::NodeId>(i), swarm_.x(i), swarm_.y(i));
     }
-    for (robots::Forager& f : foragers_) f.tick(k);
+    if (config_.run.update == UpdateMode::kTwoPhase) {
+      // Sense and decide on the state the tick began with (each robot touches
+      // only itself), then apply in id order.
+      const auto decide = [this](int begin, int end) {
+        for (int i = begin; i < end; ++i) foragers_[static_cast<std::size_t>(i)].sense_and_decide();
+      };
+      const int n = static_cast<int>(foragers_.size());
+      if (pool_ && n >= 2 * options_.min_robots_per_thread) pool_->run(n, decide);
+      else decide(0, n);
+      for (robots::Forager& f : foragers_) f.apply(k);
+    } else {
+      for (robots::Forager& f : foragers_) f.tick(k);
+    }
     robot_ticks_ += foragers_.size();
     if (crowd_) crowd_->on_tick(foragers_, swarm_);
     if (recorder_ && recorder_->records(tick_index_)) snapshot(tick_index_);
@@ -290,6 +310,7 @@ class Run {
   RunResult result_;
   std::uint64_t prev_blocks_ = 0, prev_inacc_ = 0, prev_delivered_ = 0, prev_lost_ = 0;
   robots::CommCounters prev_comm_;
+  std::unique_ptr<core::WorkerPool> pool_;  // run.threads > 1
 };
 
 }  // namespace

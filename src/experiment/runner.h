@@ -65,6 +65,13 @@ struct RunOptions {
   // are silent (their nodes are not on it), and deliveries are not coalesced
   // (a driver's nodes send off the tick boundaries).
   net::RunDriver* driver = nullptr;
+  // run.threads > 1: below twice this many robots a tick senses and decides
+  // on the calling thread alone. A thread's share is then too small to pay
+  // for handing it over and for moving the robots' data between cores: on a
+  // 2-core machine two threads were no faster up to about 3,000 robots and
+  // 1.57x faster at 10,000 (`waggle bench --threads 2`). Results do not
+  // depend on it (tests set 1 to split even a small swarm).
+  int min_robots_per_thread = 2048;
 };
 
 // A run stopped through RunOptions::stop before its last tick.

@@ -348,6 +348,7 @@ std::string to_ini(const Scenario& in, IniPurpose purpose) {
   std::string section;
   for (const KeySpec& k : key_table()) {
     if (k.name == "scenario.base") continue;
+    if (purpose == IniPurpose::kFingerprint && !k.in_fingerprint) continue;
     if (purpose == IniPurpose::kFingerprint && !k.in_fingerprint_at_default && k.get(s) == k.get(defaults)) continue;
     const auto dot = k.name.find('.');
     const std::string sec = k.name.substr(0, dot);

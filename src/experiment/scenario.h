@@ -76,6 +76,9 @@ struct KeySpec {
   // value they are left out of the fingerprint (to_ini's kFingerprint), so
   // adding such a key keeps every journalled run and sweep manifest valid.
   bool in_fingerprint_at_default = true;
+  // False for keys that never change a result (run.threads): never in a
+  // fingerprint, so a run journalled at one setting resumes at another.
+  bool in_fingerprint = true;
 };
 
 // One "key = value" line of an INI file, section-qualified ("comm.beta_send"),

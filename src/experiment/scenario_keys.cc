@@ -139,6 +139,8 @@ std::string enum_name(E v, const std::vector<EnumName<E>>& names) {
 constexpr EnumName<EmptyTau> kEmptyTau[] = {{EmptyTau::kZero, "zero"}, {EmptyTau::kObserved, "observed"}};
 constexpr EnumName<AcceptTau> kAcceptTau[] = {{AcceptTau::kReceived, "received"}, {AcceptTau::kReset, "reset"}};
 constexpr EnumName<TickMode> kTickModes[] = {{TickMode::kSync, "sync"}, {TickMode::kAsync, "async"}};
+constexpr EnumName<UpdateMode> kUpdateModes[] = {{UpdateMode::kSequential, "sequential"},
+                                                 {UpdateMode::kTwoPhase, "two_phase"}};
 constexpr EnumName<Deposit> kDeposits[] = {{Deposit::kBeforeDecay, "before_decay"}, {Deposit::kAfterDecay, "after_decay"}};
 constexpr EnumName<InaccuracyCount> kInaccuracyCounts[] = {{InaccuracyCount::kPerTick, "per_tick"},
                                                            {InaccuracyCount::kOnEntry, "on_entry"}};
@@ -335,6 +337,17 @@ std::vector<KeySpec> build_table() {
   t.push_back(int_key<std::int64_t>("run.tick_ms", "ms", "tick length", FIELD(model.run.tick_ms), 1, 3'600'000));
   t.push_back(int_key<std::int64_t>("run.sample_every", "ticks", "metrics sampling interval", FIELD(model.run.sample_every_ticks), 1, 100'000'000));
   t.push_back(enum_key("run.mode", "sync (one tick event for all robots) or async (each robot its own phase)", FIELD(model.run.mode), kTickModes));
+  t.push_back(enum_key("run.update",
+                       "sync ticks: sequential (each robot perceives, talks and acts in turn, seeing this tick's "
+                       "moves of the robots before it) or two_phase (all sense and decide on the state the tick "
+                       "began with, then act in id order; what run.threads splits)",
+                       FIELD(model.run.update), kUpdateModes));
+  t.back().in_fingerprint_at_default = false;
+  t.push_back(int_key<int>("run.threads", "threads",
+                           "threads inside one run (needs run.update = two_phase); results are the same at any "
+                           "count, so it is no part of a run's fingerprint",
+                           FIELD(model.run.threads), 1, kMaxThreads));
+  t.back().in_fingerprint = false;
   t.push_back(KeySpec{"run.seed", "", "base seed; run i uses a seed derived from (seed, scenario name, i)",
                       [](Scenario& s, const std::string& v) { s.model.run.seed = parse_uint(v); },
                       [](const Scenario& s) { return std::to_string(s.model.run.seed); }});

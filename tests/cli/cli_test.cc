@@ -116,6 +116,33 @@ TEST_F(Cli, ResultsAreIdenticalAtAnyJobCount) {
   EXPECT_NE(slurp(dir_ / "j1/runs.csv"), slurp(dir_ / "s2/runs.csv"));
 }
 
+// run.threads is no part of any output but timing.json: every other file of
+// a run folder is byte-identical at 1, 2 and 4 threads (the split itself is
+// tested in tests/experiment/threads_test.cc). Without the two-phase update,
+// more than one thread is refused before anything runs.
+TEST_F(Cli, OutputsAreByteIdenticalAtAnyThreadCount) {
+  const std::string sc = write("small.ini", small_scenario(std::string(WAGGLE_SOURCE_DIR) + "/scenarios/base.ini"));
+  for (const char* t : {"1", "2", "4"}) {
+    ASSERT_EQ(waggle("run " + q(sc) + " --set run.update=two_phase --threads " + t + " --quiet --out " +
+                     q(dir_ / (std::string("t") + t)))
+                  .code,
+              0);
+  }
+  std::size_t compared = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir_ / "t1")) {
+    if (!e.is_regular_file() || e.path().filename() == "timing.json") continue;
+    const fs::path rel = fs::relative(e.path(), dir_ / "t1");
+    for (const char* t : {"t2", "t4"}) EXPECT_EQ(slurp(e.path()), slurp(dir_ / t / rel)) << t << "/" << rel;
+    ++compared;
+  }
+  EXPECT_GT(compared, 8u);
+  EXPECT_THAT(slurp(dir_ / "t4/small/run_000/timing.json"), HasSubstr("\"threads\": 4"));
+  const auto r = waggle("run " + q(sc) + " --threads 2 --quiet --out " + q(dir_ / "seq"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("run.update = two_phase"));
+  EXPECT_FALSE(fs::exists(dir_ / "seq"));
+}
+
 TEST_F(Cli, ExistingOutputIsKeptWithoutForce) {
   const std::string sc = write("small.ini", small_scenario(std::string(WAGGLE_SOURCE_DIR) + "/scenarios/base.ini"));
   const fs::path out = dir_ / "o";
@@ -538,10 +565,19 @@ TEST_F(Cli, BenchTimesAConditionAgainstItsBaselineAndAcrossSwarmSizes) {
   EXPECT_TRUE(csv.starts_with("case,condition,reading,robots,"));
   for (const char* row : {"\nset9,set9,files,128,24,12,0.2,75,20,1,", "\nsilent,silent,files,128,",
                           "\nset9_text,set9,text,128,", "\nsilent_text,silent,text,128,", "\nset9_32,set9,files,32,",
-                          "\nsilent_32,silent,files,32,", "\nset9_ideal,set9,files,128,", "\nset9_exp1s,set9,files,128,"}) {
+                          "\nsilent_32,silent,files,32,", "\nset9_ideal,set9,files,128,", "\nset9_exp1s,set9,files,128,",
+                          "\nset9_32_two_phase_t1,set9,files,32,", "\nset9_32_two_phase_t2,set9,files,32,"}) {
     EXPECT_THAT(csv, HasSubstr(row));
   }
-  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 9);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 11);
+
+  // --threads: the two-phase update on 1 and N threads at each count.
+  r = waggle("bench --threads 2 --counts 32 --ticks 20 --runs 1");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("set9_32_t1"));
+  EXPECT_THAT(r.out, HasSubstr("set9_32_t2"));
+  EXPECT_THAT(r.out, HasSubstr("32 robots: "));
+  EXPECT_EQ(waggle("bench --threads 1").code, 2);
 
   for (const char* bad : {"0", "12,abc", "", "200000"}) {
     r = waggle(std::string("bench --scale --ticks 5 --counts '") + bad + "'");

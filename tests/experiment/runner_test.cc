@@ -566,7 +566,8 @@ TEST(Readings, NewKeysAtTheirDefaultLeaveFingerprintsAlone) {
   EXPECT_EQ(print.find("occlusion"), std::string::npos);
   EXPECT_EQ(print, [&] {  // the file form without the new keys' lines
     std::string f = file;
-    for (const char* line : {"occlusion = none\n", "record = \n", "record_every = 5\n", "record_beliefs = -1\n"}) {
+    for (const char* line : {"occlusion = none\n", "update = sequential\n", "threads = 1\n", "record = \n",
+                             "record_every = 5\n", "record_beliefs = -1\n"}) {
       const auto at = f.find(line);
       EXPECT_NE(at, std::string::npos) << line;
       if (at != std::string::npos) f.erase(at, std::string(line).size());
