@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/fmath.h"
+
 namespace waggle::robots {
 
 DecayTable::DecayTable(double rho, double forget_below) : rho_(rho), forget_below_(forget_below) {
@@ -28,7 +30,7 @@ double DecayTable::slow_factor(std::int64_t age) const {
   if (rho_ == 0.0) return 1.0;
   // Continue from the last table entry by powers; only reached past the table.
   const auto last = static_cast<std::int64_t>(table_.size()) - 1;
-  return table_.back() * std::pow(1.0 - rho_, static_cast<double>(age - last));
+  return table_.back() * core::fm::pow(1.0 - rho_, static_cast<double>(age - last));
 }
 
 std::int64_t DecayTable::forget_age(double tau0) const {
@@ -42,7 +44,7 @@ std::int64_t DecayTable::forget_age(double tau0) const {
   std::int64_t lo = 0, hi = static_cast<std::int64_t>(table_.size()) - 1;
   if (tau0 * table_[static_cast<std::size_t>(hi)] >= forget_below_) {
     // Beyond the table: step on with factor() (rare; only for tiny rho).
-    const double steps = std::ceil(std::log(forget_below_ / tau0) / std::log(1.0 - rho_));
+    const double steps = std::ceil(core::fm::log(forget_below_ / tau0) / core::fm::log(1.0 - rho_));
     // Past 2^62 steps (no run is that long) the cell is never forgotten.
     if (!(steps < 0x1p62)) return kNever;
     std::int64_t k = static_cast<std::int64_t>(steps);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/fmath.h"
+
 namespace waggle::robots {
 
 core::ParamCheck CommSettings::validate() const {
@@ -24,7 +26,7 @@ CommPolicy::CommPolicy(const CommParams& params, const world::GridGeometry& grid
   inv_dist_.resize(static_cast<std::size_t>(grid.cells()));
   for (int i = 0; i < grid.cells(); ++i) {
     const world::CellXY c = grid.cell_of_index(i);
-    const double d = std::hypot(grid.center_x_m(c.x) - params.nest_x_m, grid.center_y_m(c.y) - params.nest_y_m);
+    const double d = core::fm::hypot(grid.center_x_m(c.x) - params.nest_x_m, grid.center_y_m(c.y) - params.nest_y_m);
     inv_dist_[static_cast<std::size_t>(i)] = 1.0 / std::max(d, 1e-9);
   }
 }

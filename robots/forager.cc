@@ -3,6 +3,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "core/fmath.h"
+
 namespace waggle::robots {
 
 namespace {
@@ -15,7 +17,11 @@ int manipulation_penalty(PenaltyKind kind, int constant_ticks, std::int64_t tick
     case PenaltyKind::kNone: return 0;
     case PenaltyKind::kConstant: return constant_ticks < 1 ? 1 : constant_ticks;
     case PenaltyKind::kSine: {
-      const double v = std::floor(50.0 * std::sin(2.0 * std::numbers::pi * 0.01 * static_cast<double>(tick)) + 50.0);
+      // Portable math reduces the argument by the 100-tick period in integers
+      // first, so it stays small and exact however long the run; libm keeps
+      // the argument its committed results were made with.
+      const std::int64_t t = core::fm::is_portable() ? tick % 100 : tick;
+      const double v = std::floor(50.0 * core::fm::sin(2.0 * std::numbers::pi * 0.01 * static_cast<double>(t)) + 50.0);
       return v < 1.0 ? 1 : static_cast<int>(v);
     }
   }
@@ -176,9 +182,9 @@ void Forager::choose_target() {
     for (int i : belief_->has_block_cells()) {
       const world::CellXY c = g.cell_of_index(i);
       const double bx = g.center_x_m(c.x), by = g.center_y_m(c.y);
-      const double to_robot = std::max(std::hypot(bx - x, by - y), 1e-9);
+      const double to_robot = std::max(core::fm::hypot(bx - x, by - y), 1e-9);
       if (params_.target_exclusion == TargetExclusion::kBlockWidth && to_robot <= params_.block_width_m) continue;
-      const double u = std::hypot(bx - nx, by - ny) / to_robot * std::exp(belief_->tau(i));
+      const double u = core::fm::hypot(bx - nx, by - ny) / to_robot * core::fm::exp(belief_->tau(i));
       if (u > best || (u == best && i < target_)) {
         best = u;
         target_ = i;
@@ -201,7 +207,7 @@ void Forager::move_along_heading(double speed_mps) {
   const double x = sw.x(id_), y = sw.y(id_), r = sw.radius_m();
   const double sense = params_.sense_m;
   double h = sw.heading(id_);
-  const double hx = std::cos(h), hy = std::sin(h);
+  const double hx = core::fm::cos(h), hy = core::fm::sin(h);
   double ax = 0.0, ay = 0.0;
   bool obstacle = false;
   if (x - r < sense && hx < 0) { ax += 1.0; obstacle = true; }
@@ -222,7 +228,7 @@ void Forager::move_along_heading(double speed_mps) {
   avoided_ = obstacle;
   const bool slide = obstacle && carrying_ != 0 && params_.carry_avoidance == CarryAvoidance::kSlide;
   if (obstacle) {
-    const double an = std::hypot(ax, ay);
+    const double an = core::fm::hypot(ax, ay);
     double vx = hx, vy = hy;
     if (slide) {
       // Slide: drop the goal direction's component into the obstacles.
@@ -234,7 +240,7 @@ void Forager::move_along_heading(double speed_mps) {
           vy -= into * ny;
         }
         const double cross = nx * vy - ny * vx;  // > 0: v lies to the left of n
-        if (std::hypot(vx, vy) < kSlideHeadOn) {
+        if (core::fm::hypot(vx, vy) < kSlideHeadOn) {
           vx = -ny * slide_side_;  // along the edge, on the current side
           vy = nx * slide_side_;
         } else {
@@ -247,12 +253,12 @@ void Forager::move_along_heading(double speed_mps) {
       vx += 2.0 * ax / an;
       vy += 2.0 * ay / an;
     }
-    h = std::atan2(vy, vx) + motion_rng_.uniform(-heading_noise_rad_, heading_noise_rad_);
+    h = core::fm::atan2(vy, vx) + motion_rng_.uniform(-heading_noise_rad_, heading_noise_rad_);
     if (speed_mps > params_.explore_speed_mps) speed_mps = params_.explore_speed_mps;
   }
   const double step = speed_mps * params_.tick_s;
   // The heading is unchanged unless something was avoided: reuse its cos/sin.
-  const double cx = obstacle ? std::cos(h) : hx, cy = obstacle ? std::sin(h) : hy;
+  const double cx = obstacle ? core::fm::cos(h) : hx, cy = obstacle ? core::fm::sin(h) : hy;
   const double moved = sw.move(id_, step * cx, step * cy);
   if (moved == 0.0) {
     if (slide) slide_side_ = -slide_side_;
@@ -272,8 +278,8 @@ void Forager::wander(double speed_mps) {
 void Forager::steer_and_move(double goal_x, double goal_y, double speed_mps) {
   world::Swarm& sw = *ctx_.swarm;
   const double dx = goal_x - sw.x(id_), dy = goal_y - sw.y(id_);
-  const double d = std::hypot(dx, dy);
-  if (d > 1e-12) sw.set_heading(id_, std::atan2(dy, dx));
+  const double d = core::fm::hypot(dx, dy);
+  if (d > 1e-12) sw.set_heading(id_, core::fm::atan2(dy, dx));
   // Do not overshoot the goal.
   const double max_speed = d / params_.tick_s;
   move_along_heading(speed_mps < max_speed ? speed_mps : max_speed);
@@ -350,7 +356,7 @@ void Forager::act(std::int64_t tick) {
       carrying_ = 0;
       ++delivered_;
       // Leave the nest: face away from its centre.
-      sw.set_heading(id_, std::atan2(sw.y(id_) - arena.nest_y_m(), sw.x(id_) - arena.nest_x_m()) +
+      sw.set_heading(id_, core::fm::atan2(sw.y(id_) - arena.nest_y_m(), sw.x(id_) - arena.nest_x_m()) +
                               motion_rng_.uniform(-0.25 * std::numbers::pi, 0.25 * std::numbers::pi));
       state_ = ForagerState::kExplore;
       return;

@@ -1,5 +1,6 @@
 // logdistance: log-distance path loss with log-normal shadowing.
 
+#include "core/fmath.h"
 #include "net/stages/stage_kit.h"
 
 namespace waggle::net {
@@ -13,7 +14,7 @@ class LogDistanceStage final : public RandomStage {
   LogDistanceStage(double d50_m, double exponent, double sigma_db, double max_m)
       : d50_m_(d50_m), n_(exponent), sigma_db_(sigma_db), max_m_(max_m), max_sq_(max_m * max_m) {}
   static double default_max_m(double d50_m, double exponent, double sigma_db) {
-    return d50_m * std::pow(10.0, kLogDistanceCutoffZ * sigma_db / (10.0 * exponent));
+    return d50_m * core::fm::pow(10.0, kLogDistanceCutoffZ * sigma_db / (10.0 * exponent));
   }
   std::string_view name() const override { return "logdistance"; }
   std::string describe() const override {
@@ -30,7 +31,7 @@ class LogDistanceStage final : public RandomStage {
     }
     // Margin of the mean received power over the threshold, in dB:
     // 10 n log10(d50 / d) = 5 n log10(d50^2 / d^2).
-    const double margin_db = 5.0 * n_ * std::log10(d50_m_ * d50_m_ / in.distance_sq_m2);
+    const double margin_db = 5.0 * n_ * core::fm::log10(d50_m_ * d50_m_ / in.distance_sq_m2);
     if (!(shadow_db < margin_db)) drop(v, self);
   }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "cli/command.h"
+#include "core/fmath.h"
 #include "net/channel.h"
 
 namespace waggle::cli {
@@ -64,6 +65,8 @@ int sample_command(const std::vector<std::string>& args) {
       "seed", po::value<std::uint64_t>()->default_value(1), "run seed")(
       "frame-bytes", po::value<int>()->default_value(6),
       "length of each frame sent, 0 to 32 (the paper's packet: 6)")(
+      "math", po::value<std::string>()->default_value("libm"),
+      "the draws' log and pow: libm or portable (as run.math)")(
       "spec", po::value<std::string>(), "channel spec");
   po::positional_options_description pos;
   pos.add("spec", 1);
@@ -91,6 +94,9 @@ int sample_command(const std::vector<std::string>& args) {
     throw UsageError("--frame-bytes must be from 0 to " + std::to_string(net::kMaxFrameBytes));
   const std::vector<std::uint8_t> zeros(static_cast<std::size_t>(frame_bytes), 0);
   const net::Frame sent(zeros);
+  const std::string& math = vm["math"].as<std::string>();
+  if (math != "libm" && math != "portable") throw UsageError("--math must be libm or portable, got \"" + math + "\"");
+  const core::fm::ModeScope scope(math == "portable" ? core::fm::Mode::kPortable : core::fm::Mode::kLibm);
   auto c = parse_or_usage(vm["spec"].as<std::string>());
   c->reset(vm["seed"].as<std::uint64_t>());
   long delivered = 0, corrupted = 0, duplicated = 0, bursts = 0;

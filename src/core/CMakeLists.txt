@@ -5,6 +5,7 @@ add_library(waggle_core
   stats.cc
   number.cc
   parallel.cc
+  fmath.cc
 )
 target_include_directories(waggle_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated ${PCG_INCLUDE_DIR})
 target_link_libraries(waggle_core PUBLIC waggle_options Threads::Threads)

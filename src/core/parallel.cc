@@ -70,6 +70,7 @@ void WorkerPool::work(int k) {
     }
     seen = g;
     if (stop_.load(std::memory_order_acquire)) return;
+    fm::detail::mode = math_;  // the caller's math, on this thread too
     chunk(k);
     if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) pending_.notify_one();
   }
@@ -82,6 +83,7 @@ void WorkerPool::run(int n, const std::function<void(int, int)>& fn) {
   }
   fn_ = &fn;
   n_ = n;
+  math_ = fm::mode();
   for (auto& e : errors_) e = nullptr;
   pending_.store(static_cast<int>(workers_.size()), std::memory_order_release);
   generation_.fetch_add(1, std::memory_order_acq_rel);

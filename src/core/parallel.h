@@ -9,7 +9,7 @@
 // run that ticks every few microseconds does not pay a kernel wake-up per
 // tick, and an idle team costs nothing. An exception thrown by any chunk is
 // rethrown from run() (the first one, by chunk order), after every chunk has
-// finished.
+// finished. Chunks run under the caller's core::fm math mode.
 #pragma once
 
 #include <atomic>
@@ -18,6 +18,8 @@
 #include <functional>
 #include <thread>
 #include <vector>
+
+#include "core/fmath.h"
 
 namespace waggle::core {
 
@@ -43,6 +45,7 @@ class WorkerPool {
   std::vector<std::exception_ptr> errors_;  // one per chunk
   const std::function<void(int, int)>* fn_ = nullptr;
   int n_ = 0;
+  fm::Mode math_ = fm::Mode::kLibm;  // the caller's core::fm mode, handed to the threads
   std::atomic<std::uint64_t> generation_{0};
   std::atomic<int> pending_{0};
   std::atomic<bool> stop_{false};

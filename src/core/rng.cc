@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "core/fmath.h"
+
 namespace waggle::core {
 
 Rng::Rng(std::uint64_t run_seed, std::string_view name, std::uint64_t index, std::uint64_t index2) {
@@ -35,7 +37,7 @@ std::int64_t Rng::between(std::int64_t lo, std::int64_t hi) {
 
 double Rng::exponential(double mean) {
   // 1 - U is in (0, 1], so the log is finite.
-  return -mean * std::log(1.0 - uniform01());
+  return -mean * core::fm::log(1.0 - uniform01());
 }
 
 double Rng::normal(double mean, double sd) {
@@ -43,7 +45,7 @@ double Rng::normal(double mean, double sd) {
     const double u = 2.0 * uniform01() - 1.0;
     const double v = 2.0 * uniform01() - 1.0;
     const double s = u * u + v * v;
-    if (s > 0.0 && s < 1.0) return mean + sd * u * std::sqrt(-2.0 * std::log(s) / s);
+    if (s > 0.0 && s < 1.0) return mean + sd * u * std::sqrt(-2.0 * core::fm::log(s) / s);
   }
 }
 

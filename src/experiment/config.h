@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <string>
 
+#include "core/fmath.h"
 #include "robots/comm_policy.h"
 #include "robots/forager.h"
 #include "robots/message.h"
@@ -82,6 +83,8 @@ struct RunConfig {
   // Threads inside one run (two-phase update only). Not part of the model:
   // results are byte-identical at any count.
   int threads = 1;
+  // Where the model's transcendental functions come from (core/fmath.h).
+  core::fm::Mode math = core::fm::Mode::kLibm;
   std::uint64_t seed = 1;
 };
 

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/fmath.h"
 #include "waggle/version.h"
 #include "experiment/runner.h"
 
@@ -249,7 +250,7 @@ void Recorder::record_beliefs(std::int64_t ticks_done, const robots::BeliefGrid&
   f.tick = ticks_done;
   f.robot = static_cast<std::uint32_t>(belief_robot_);
   f.keyframe = key;
-  const double decay = std::pow(1.0 - rho_, static_cast<double>(ticks_done - belief_shadow_tick_));
+  const double decay = core::fm::pow(1.0 - rho_, static_cast<double>(ticks_done - belief_shadow_tick_));
   for (int i = 0; i < cells; ++i) {
     BeliefCell now;
     now.cell = static_cast<std::uint32_t>(i);

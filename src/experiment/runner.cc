@@ -9,6 +9,7 @@
 #include <numbers>
 #include <optional>
 
+#include "core/fmath.h"
 #include "core/parallel.h"
 #include "core/rng.h"
 #include "core/simulator.h"
@@ -382,6 +383,8 @@ RunResult run_once(const ModelConfig& config, const RunOptions& options) {
   const auto wall0 = std::chrono::steady_clock::now();
   RunResult result;
   {
+    // Everything the run computes, set-up included, uses the run's math.
+    const core::fm::ModeScope math(config.run.math);
     Run run(config, options);
     const double setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
     result = run.execute();

@@ -139,6 +139,8 @@ std::string enum_name(E v, const std::vector<EnumName<E>>& names) {
 constexpr EnumName<EmptyTau> kEmptyTau[] = {{EmptyTau::kZero, "zero"}, {EmptyTau::kObserved, "observed"}};
 constexpr EnumName<AcceptTau> kAcceptTau[] = {{AcceptTau::kReceived, "received"}, {AcceptTau::kReset, "reset"}};
 constexpr EnumName<TickMode> kTickModes[] = {{TickMode::kSync, "sync"}, {TickMode::kAsync, "async"}};
+constexpr EnumName<core::fm::Mode> kMathModes[] = {{core::fm::Mode::kLibm, "libm"},
+                                                  {core::fm::Mode::kPortable, "portable"}};
 constexpr EnumName<UpdateMode> kUpdateModes[] = {{UpdateMode::kSequential, "sequential"},
                                                  {UpdateMode::kTwoPhase, "two_phase"}};
 constexpr EnumName<Deposit> kDeposits[] = {{Deposit::kBeforeDecay, "before_decay"}, {Deposit::kAfterDecay, "after_decay"}};
@@ -348,6 +350,12 @@ std::vector<KeySpec> build_table() {
                            "count, so it is no part of a run's fingerprint",
                            FIELD(model.run.threads), 1, kMaxThreads));
   t.back().in_fingerprint = false;
+  t.push_back(enum_key("run.math",
+                       "the model's exp, log, pow, sin, cos, atan2 and hypot: libm (the C library's, whose last "
+                       "bits can differ between machines and C libraries) or portable (core/fmath.h: the same "
+                       "bits on every IEEE-754 machine)",
+                       FIELD(model.run.math), kMathModes));
+  t.back().in_fingerprint_at_default = false;
   t.push_back(KeySpec{"run.seed", "", "base seed; run i uses a seed derived from (seed, scenario name, i)",
                       [](Scenario& s, const std::string& v) { s.model.run.seed = parse_uint(v); },
                       [](const Scenario& s) { return std::to_string(s.model.run.seed); }});

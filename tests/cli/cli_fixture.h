@@ -46,9 +46,11 @@ class Cli : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   // Runs waggle with `args` (shell words) from the source tree.
-  Result waggle(const std::string& args) {
+  Result waggle(const std::string& args) { return waggle_env("", args); }
+  // The same with `env` (shell assignments, "A=1 B=2 ") in front.
+  Result waggle_env(const std::string& env, const std::string& args) {
     const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = "cd '" + std::string(WAGGLE_SOURCE_DIR) + "' && '" + WAGGLE_BINARY + "' " + args +
+    const std::string cmd = "cd '" + std::string(WAGGLE_SOURCE_DIR) + "' && " + env + "'" + WAGGLE_BINARY + "' " + args +
                             " >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
     const int status = std::system(cmd.c_str());
     Result r;

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -141,6 +142,29 @@ TEST_F(Cli, OutputsAreByteIdenticalAtAnyThreadCount) {
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("run.update = two_phase"));
   EXPECT_FALSE(fs::exists(dir_ / "seq"));
+}
+
+// glibc on x86-64 picks FMA builds of exp, log, sin, cos and atan2 by CPU;
+// GLIBC_TUNABLES can turn them off. Under run.math = portable none of those
+// are called, so the run must not change; under libm it may (and on a CPU with
+// FMA does, for this scenario and seed: the test says whether it saw that).
+TEST_F(Cli, PortableMathDoesNotDependOnTheCLibrarysFmaChoice) {
+  const std::string no_fma = "GLIBC_TUNABLES=glibc.cpu.hwcaps=-FMA,-AVX2,-FMA4 ";
+  const std::string args = "run scenarios/set9.ini --reading text --set run.ticks=3000 --runs 1 --set "
+                           "'channel.spec=bernoulli(0.1)' --quiet --set run.math=";
+  auto runs_csv = [&](const std::string& env, const std::string& math, const std::string& name) {
+    const fs::path out = dir_ / name;
+    const Result r = waggle_env(env, args + math + " --out " + q(out));
+    EXPECT_EQ(r.code, 0) << r.err;
+    return slurp(out / "runs.csv");
+  };
+  const std::string portable = runs_csv("", "portable", "p_fma");
+  ASSERT_FALSE(portable.empty());
+  EXPECT_EQ(portable, runs_csv(no_fma, "portable", "p_nofma"));
+  const std::string libm = runs_csv("", "libm", "l_fma");
+  EXPECT_NE(portable, libm);  // a different run, as the fingerprint says
+  std::cout << "libm runs " << (libm == runs_csv(no_fma, "libm", "l_nofma") ? "did not change" : "changed")
+            << " without glibc's FMA builds\n";
 }
 
 TEST_F(Cli, ExistingOutputIsKeptWithoutForce) {

@@ -4,4 +4,5 @@ waggle_add_test(core_test
   simulator_test.cc
   rng_test.cc
   stats_test.cc
+  fmath_test.cc
   LIBS waggle_core)

@@ -253,6 +253,29 @@ TEST(Runner, GoldenUtilitySet9Seed1) {
   EXPECT_EQ(r.hash, 0x7834d1af8bef53a6ull);
 }
 
+// The same golden run under run.math = portable (core/fmath.h): these values
+// hold on any IEEE-754 machine and C library, so they may not move with the
+// compiler or the CPU. A different run from libm's, of the same statistics.
+TEST(Runner, GoldenUtilitySet9Seed1PortableMath) {
+  ModelConfig m = short_run("utility", 3000, 1);
+  m.run.math = core::fm::Mode::kPortable;
+  const RunResult r = run_once(m);
+  EXPECT_EQ(r.blocks, 21u);
+  EXPECT_EQ(r.inaccuracies, 11840u);
+  EXPECT_EQ(r.comm.integrated, 376478u);
+  EXPECT_EQ(r.medium.delivered, 22331736u);
+  EXPECT_EQ(r.hash, 1885872178311133104ull);
+  EXPECT_EQ(core::fm::mode(), core::fm::Mode::kLibm);  // the run's scope ended with it
+  m.comm.controller = "rcs";
+  m.channel.spec = "bernoulli(0.2) | delay(exp, 300ms) | logdistance(1.5, 2, 4)";
+  m.arena.distribution = "powerlaw";
+  const RunResult p = run_once(m);
+  EXPECT_EQ(p.blocks, 90u);
+  EXPECT_EQ(p.hash, 4325522368985997540ull);
+  m.run.math = core::fm::Mode::kLibm;
+  EXPECT_NE(run_once(m).hash, p.hash);
+}
+
 TEST(Runner, GoldenRcsAndCrwSeed1) {
   const RunResult rcs = run_once(short_run("rcs", 3000, 1));
   EXPECT_EQ(rcs.blocks, 55u);
@@ -566,7 +589,7 @@ TEST(Readings, NewKeysAtTheirDefaultLeaveFingerprintsAlone) {
   EXPECT_EQ(print.find("occlusion"), std::string::npos);
   EXPECT_EQ(print, [&] {  // the file form without the new keys' lines
     std::string f = file;
-    for (const char* line : {"occlusion = none\n", "update = sequential\n", "threads = 1\n", "record = \n",
+    for (const char* line : {"occlusion = none\n", "update = sequential\n", "threads = 1\n", "math = libm\n", "record = \n",
                              "record_every = 5\n", "record_beliefs = -1\n"}) {
       const auto at = f.find(line);
       EXPECT_NE(at, std::string::npos) << line;
@@ -577,6 +600,9 @@ TEST(Readings, NewKeysAtTheirDefaultLeaveFingerprintsAlone) {
   s.model.channel.occlusion = Occlusion::kBodies;
   EXPECT_NE(to_ini(s).find("occlusion = bodies"), std::string::npos);
   EXPECT_NE(to_ini(s, IniPurpose::kFingerprint), print);
+  s = read_as("set9.ini", "spec");
+  s.model.run.math = core::fm::Mode::kPortable;
+  EXPECT_NE(to_ini(s, IniPurpose::kFingerprint).find("math = portable"), std::string::npos);
 }
 
 // A fingerprint names the channel simulated, not its spelling: the occlude
