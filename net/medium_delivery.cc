@@ -1,6 +1,7 @@
 // The medium's delivery path: a broadcast's links through the channel into
 // batches by arrival time, collisions, and the delivery events that fill
-// the inboxes (net/medium.h describes the costs).
+// the inboxes (net/medium.h describes the costs). About 400 lines: the
+// batches, the coalesced windows and collisions share the arrival bookkeeping.
 
 #include <algorithm>
 #include <bit>

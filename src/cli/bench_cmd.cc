@@ -4,6 +4,7 @@
 // paper's density, each size in a child process of its own so that its peak
 // memory is its own. `--threads N` times one condition under the two-phase
 // update on 1 and on N threads at those sizes.
+// About 400 lines: the three modes share the row timer and the table printer.
 
 #include <sys/resource.h>
 #include <sys/wait.h>

@@ -1,3 +1,8 @@
+// The recording format's writer (FrameEncoder) and reader (read_recording),
+// kept in one file on purpose, over 400 lines: every frame type is encoded
+// and decoded side by side, so a change to the format (recording.h) is made
+// in one place and the round-trip tests cover both halves.
+
 #include "experiment/recording.h"
 
 #include <algorithm>

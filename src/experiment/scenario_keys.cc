@@ -1,5 +1,6 @@
 // The scenario key table (every key, its default, unit, range and meaning) and
-// apply_key, which sets one key from its text.
+// apply_key, which sets one key from its text. About 400 lines: one entry per
+// key, which is what keeps every key documented and checked in one place.
 
 #include "experiment/scenario.h"
 #include "experiment/scenario_keys.h"

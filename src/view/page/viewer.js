@@ -2,6 +2,8 @@
 // format's specification) and draws the swarm. The recording comes embedded
 // in the page (waggle view --export) or over a WebSocket from `waggle view`.
 // window.waggleViewer is the page's interface for scripts and tests.
+// One file on purpose, over 400 lines: the page embeds it as it is (no
+// bundler, no module loader), so an exported page opens offline from one file.
 "use strict";
 (() => {
   const COLORS = {
