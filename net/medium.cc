@@ -12,6 +12,7 @@
 namespace waggle::net {
 
 SendStatus RadioPort::send(const Frame& frame) { return medium_->transmit(*this, frame); }
+void RadioPort::prepare_send() { medium_->prepare(*this); }
 
 std::uint64_t MediumCounters::lost_by(std::string_view stage_name) const {
   std::uint64_t n = 0;

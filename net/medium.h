@@ -73,6 +73,7 @@
 #include <vector>
 
 #include "core/fields.h"
+#include "core/parallel.h"
 #include "core/simulator.h"
 #include "core/time.h"
 #include "net/channel.h"
@@ -218,6 +219,29 @@ class Medium {
     watched_ = trace_ != nullptr || observer_ != nullptr;
   }
 
+  // Threads (null: none, the default). With them:
+  //   - a batch of fixed-latency broadcasts with at least `min_links` links
+  //     is delivered by `pool`'s threads, each filling the inboxes of its own
+  //     range of nodes, so every inbox gets its frames in the order one
+  //     thread would give them;
+  //   - prepare() works: a fixed-latency or geometric channel's links of one
+  //     send are decided ahead, on any thread.
+  // No result changes either way. Traced or observed media do neither (their
+  // reports keep their order). The pool must outlive the medium or be detached.
+  void use_workers(core::WorkerPool* pool, std::size_t min_links = 8192) {
+    pool_ = pool;
+    pool_min_links_ = min_links;
+  }
+
+  // Decides ahead which nodes the port's next send reaches, when the channel
+  // is fixed-latency or geometric (links decided by positions alone) and
+  // use_workers() is on; else does nothing. May run for different ports on
+  // several threads at once, while nothing moves a node or sends. transmit()
+  // at the same simulated time and layout then uses the answer (the one it
+  // would compute itself) instead of computing it; any other time it is
+  // ignored.
+  void prepare(RadioPort& port) const;
+
   // Called by RadioPort::send. Public for the port only.
   SendStatus transmit(RadioPort& port, const Frame& frame);
 
@@ -357,6 +381,8 @@ class Medium {
   std::unique_ptr<TraceWriter> trace_;
   LinkObserver* observer_ = nullptr;
   bool watched_ = false;  // trace_ or observer_: link verdicts are reported
+  core::WorkerPool* pool_ = nullptr;  // deliver_with
+  std::size_t pool_min_links_ = 0;
 };
 
 }  // namespace waggle::net

@@ -38,6 +38,10 @@ class RadioPort {
   // Broadcasts `frame` to every node the channel lets hear it.
   SendStatus send(const Frame& frame);
 
+  // Decides ahead which nodes a send now reaches (Medium::prepare): a send
+  // later in the same tick gives the same result, faster.
+  void prepare_send();
+
   // Frames delivered since the last clear_inbox(), in order of arrival.
   const std::vector<Received>& inbox() const { return inbox_; }
   void clear_inbox() { inbox_.clear(); }
@@ -48,6 +52,13 @@ class RadioPort {
   NodeId id_;
   std::int64_t last_send_slot_ = INT64_MIN;
   std::vector<Received> inbox_;
+  // Medium::prepare's answer: at a time and layout version, the nodes reached
+  // and the stage that dropped each link it dropped.
+  std::int64_t prepared_at_ns_ = INT64_MIN;
+  std::uint64_t prepared_version_ = 0;
+  std::uint64_t prepared_offered_ = 0;
+  std::vector<NodeId> prepared_to_;
+  std::vector<std::uint8_t> prepared_lost_;
 };
 
 }  // namespace waggle::net

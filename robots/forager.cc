@@ -73,6 +73,9 @@ void Forager::sense_and_decide() {
   avoided_ = false;
   perceive();
   decide();
+  // The send's receivers, decided here where a two-phase update runs in
+  // parallel (the medium does it only then; positions hold until the send).
+  if (pending_) port_->prepare_send();
   // act() asks this first; nothing before it changes this robot's belief, so
   // the answer is read here, where a two-phase update runs in parallel (the
   // belief cell is a cache miss in a large swarm).

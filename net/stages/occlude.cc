@@ -1,5 +1,6 @@
 // occlude: bodies between sender and receiver block the link.
 
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -38,134 +39,19 @@ inline V2 load2(const double* p) {
   return v;
 }
 
-class OccludeStage final : public Stage {
+// What one thread gathered for one sender: the bodies near it, relative to
+// it, ring by ring. Each thread has its own (a two-phase run decides its
+// broadcasts' links on several threads at once), tagged with the stage, the
+// layout and its version and the sender it was gathered for.
+class Gathered {
  public:
-  std::string_view name() const override { return "occlude"; }
-  std::string describe() const override { return "occlude"; }
-  bool uses_layout() const override { return true; }
-  bool geometric() const override { return true; }
-  void apply(const LinkInput& in, std::size_t, std::uint8_t self, Verdict& v) override {
-    // Draws nothing: a link already dropped needs no geometry.
-    if (!v.delivered || in.layout == nullptr || !(in.layout->max_radius_m() > 0.0)) return;
-    gather(*in.layout, in.sender);
-    if (blocked(in.layout->body(in.receiver))) drop(v, self);
-  }
-  // One broadcast's links: the bodies near the sender are gathered once.
-  void block_links(const LinkInput& cast, std::span<const NodeId> receivers, std::uint8_t self,
-                   std::span<std::uint8_t> cause) override {
-    if (cast.layout == nullptr || !(cast.layout->max_radius_m() > 0.0)) return;
-    const NodeLayout& layout = *cast.layout;
-    gather(layout, cast.sender);
-    for (std::size_t j = 0; j < receivers.size(); ++j) {
-      if (cause[j] == kKept && blocked(layout.body(receivers[j]))) cause[j] = self;
-    }
-  }
+  // Whether a body gathered for the current sender blocks its link to `r`.
+  bool blocked(const Body& r) const;
+  // Gathers the bodies near `sender` unless this thread already holds them.
+  void gather(std::uint64_t stage, const NodeLayout& layout, NodeId sender);
 
  private:
   static constexpr int kRings = 32;
-
-  // Whether a body gathered for the current sender blocks its link to `r`.
-  bool blocked(const Body& r) const {
-    const double dx = r.x_m - sx_;
-    const double dy = r.y_m - sy_;
-    const double len_sq = dx * dx + dy * dy;
-    if (!(len_sq > 0.0)) return false;  // no segment between two nodes at one point
-    const double limit = len_sq + max_r2_;
-    const NodeId receiver = r.id;
-    // A body that can block has d2 < limit, so it lies in a ring up to
-    // floor(limit * scale_): the product is monotone and is the one the rings
-    // were filled with. The scan stops at that ring's end.
-    const double q = limit * scale_;
-    const std::uint32_t e = ring_begin_[(q < kRings ? static_cast<int>(q) : kRings - 1) + 1];
-    // Branch-free in fours, nearest first: a jam's nearest bodies block most
-    // links. (The receiver itself has along == len_sq; its id is tested as
-    // well, in case a compiler contracts the two products differently.)
-    // Whole fours go two bodies to a vector register; the operations are the
-    // scalar ones lane by lane, so the verdict is the same bit for bit.
-    const V2 vdx = {dx, dx}, vdy = {dy, dy}, vlen = {len_sq, len_sq}, vlimit = {limit, limit}, vzero = {0.0, 0.0};
-    bool hit = false;
-    std::uint32_t j = 0;
-    while (j + 4 <= e && !hit) {
-      const V2 px0 = load2(&px_[j]), px1 = load2(&px_[j + 2]);
-      const V2 py0 = load2(&py_[j]), py1 = load2(&py_[j + 2]);
-      const V2 along0 = px0 * vdx + py0 * vdy, along1 = px1 * vdx + py1 * vdy;
-      const V2 cross0 = px0 * vdy - py0 * vdx, cross1 = px1 * vdy - py1 * vdx;
-      const M2 m0 =
-          (load2(&d2_[j]) < vlimit) & (along0 > vzero) & (along0 < vlen) & (cross0 * cross0 < load2(&r2_[j]) * vlen);
-      const M2 m1 = (load2(&d2_[j + 2]) < vlimit) & (along1 > vzero) & (along1 < vlen) &
-                    (cross1 * cross1 < load2(&r2_[j + 2]) * vlen);
-      hit = ((m0[0] != 0) & (id_[j] != receiver)) | ((m0[1] != 0) & (id_[j + 1] != receiver)) |
-            ((m1[0] != 0) & (id_[j + 2] != receiver)) | ((m1[1] != 0) & (id_[j + 3] != receiver));
-      j += 4;
-    }
-    for (; j < e && !hit; ++j) {
-      const double px = px_[j], py = py_[j];
-      const double along = px * dx + py * dy;  // t L^2
-      const double cross = px * dy - py * dx;  // distance L
-      hit = (d2_[j] < limit) & (along > 0.0) & (along < len_sq) & (cross * cross < r2_[j] * len_sq) &
-            (id_[j] != receiver);
-    }
-    return hit;
-  }
-
-  // The bodies near `sender` (all but the sender within reach + max radius),
-  // relative to it, in rings by distance; kept while the sender and
-  // the layout stay the same (the links of one broadcast).
-  void gather(const NodeLayout& layout, NodeId sender) {
-    if (&layout == layout_ && layout.version() == version_ && sender == sender_) return;
-    layout_ = &layout;
-    version_ = layout.version();
-    sender_ = sender;
-    const Body s = layout.body(sender);
-    sx_ = s.x_m;
-    sy_ = s.y_m;
-    const double max_r = layout.max_radius_m();
-    max_r2_ = max_r * max_r;
-    const double w = layout.reach_m() + max_r;
-    layout.bodies_in_box(sx_ - w, sy_ - w, sx_ + w, sy_ + w, bodies_);
-
-    // Relative positions, squared distances and the farthest one.
-    const std::size_t n = bodies_.size();
-    tmp_.resize(n);
-    double far_d2 = 0.0;
-    std::size_t m = 0;
-    for (const Body& b : bodies_) {
-      if (b.id == sender) continue;
-      const double px = b.x_m - sx_;
-      const double py = b.y_m - sy_;
-      const double d2 = px * px + py * py;
-      tmp_[m++] = Near{d2, px, py, b.radius_m * b.radius_m, b.id, 0};
-      if (d2 > far_d2) far_d2 = d2;
-    }
-    // Counting sort into kRings rings of equal width in squared distance (out
-    // to the farthest body): nearest first, without a square root.
-    const double scale = far_d2 > 0.0 ? kRings / far_d2 : 0.0;
-    scale_ = scale;
-    std::uint32_t count[kRings + 1] = {};
-    for (std::size_t j = 0; j < m; ++j) {
-      const double q = tmp_[j].d2 * scale;
-      const int k = q < kRings ? static_cast<int>(q) : kRings - 1;
-      tmp_[j].ring = k;
-      ++count[k + 1];
-    }
-    for (int k = 0; k < kRings; ++k) ring_begin_[k + 1] = ring_begin_[k] + count[k + 1];
-    px_.resize(m);
-    py_.resize(m);
-    d2_.resize(m);
-    r2_.resize(m);
-    id_.resize(m);
-    std::uint32_t at[kRings];
-    for (int k = 0; k < kRings; ++k) at[k] = ring_begin_[k];
-    for (std::size_t j = 0; j < m; ++j) {
-      const Near& b = tmp_[j];
-      const std::uint32_t i = at[b.ring]++;
-      px_[i] = b.px;
-      py_[i] = b.py;
-      d2_[i] = b.d2;
-      r2_[i] = b.r2;
-      id_[i] = b.id;
-    }
-  }
 
   struct Near {  // a possible blocker, relative to the sender
     double d2;   // squared distance from the sender
@@ -181,12 +67,152 @@ class OccludeStage final : public Stage {
   std::vector<double> px_, py_, d2_, r2_;  // ring by ring
   std::vector<NodeId> id_;
   std::uint32_t ring_begin_[kRings + 1] = {};
+  std::uint64_t stage_ = 0;  // 0: nothing gathered yet
   const NodeLayout* layout_ = nullptr;
   std::uint64_t version_ = 0;
   NodeId sender_ = 0;
   double sx_ = 0.0, sy_ = 0.0, max_r2_ = 0.0;
   double scale_ = 0.0;  // rings per m^2 of squared distance from the sender
 };
+
+thread_local Gathered t_gathered;
+
+// Stage ids for the tag: never reused, unlike addresses.
+std::atomic<std::uint64_t> g_next_stage{1};
+
+class OccludeStage final : public Stage {
+ public:
+  // Decides links on any thread: all it keeps between calls is per thread.
+  std::string_view name() const override { return "occlude"; }
+  std::string describe() const override { return "occlude"; }
+  bool uses_layout() const override { return true; }
+  bool geometric() const override { return true; }
+  void apply(const LinkInput& in, std::size_t, std::uint8_t self, Verdict& v) override {
+    // Draws nothing: a link already dropped needs no geometry.
+    if (!v.delivered || in.layout == nullptr || !(in.layout->max_radius_m() > 0.0)) return;
+    t_gathered.gather(id_, *in.layout, in.sender);
+    if (t_gathered.blocked(in.layout->body(in.receiver))) drop(v, self);
+  }
+  // One broadcast's links: the bodies near the sender are gathered once.
+  void block_links(const LinkInput& cast, std::span<const NodeId> receivers, std::uint8_t self,
+                   std::span<std::uint8_t> cause) override {
+    if (cast.layout == nullptr || !(cast.layout->max_radius_m() > 0.0)) return;
+    const NodeLayout& layout = *cast.layout;
+    Gathered& g = t_gathered;
+    g.gather(id_, layout, cast.sender);
+    for (std::size_t j = 0; j < receivers.size(); ++j) {
+      if (cause[j] == kKept && g.blocked(layout.body(receivers[j]))) cause[j] = self;
+    }
+  }
+
+ private:
+  const std::uint64_t id_ = g_next_stage.fetch_add(1, std::memory_order_relaxed);
+};
+
+bool Gathered::blocked(const Body& r) const {
+  const double dx = r.x_m - sx_;
+  const double dy = r.y_m - sy_;
+  const double len_sq = dx * dx + dy * dy;
+  if (!(len_sq > 0.0)) return false;  // no segment between two nodes at one point
+  const double limit = len_sq + max_r2_;
+  const NodeId receiver = r.id;
+  // A body that can block has d2 < limit, so it lies in a ring up to
+  // floor(limit * scale_): the product is monotone and is the one the rings
+  // were filled with. The scan stops at that ring's end.
+  const double q = limit * scale_;
+  const std::uint32_t e = ring_begin_[(q < kRings ? static_cast<int>(q) : kRings - 1) + 1];
+  // Branch-free in fours, nearest first: a jam's nearest bodies block most
+  // links. (The receiver itself has along == len_sq; its id is tested as
+  // well, in case a compiler contracts the two products differently.)
+  // Whole fours go two bodies to a vector register; the operations are the
+  // scalar ones lane by lane, so the verdict is the same bit for bit.
+  const V2 vdx = {dx, dx}, vdy = {dy, dy}, vlen = {len_sq, len_sq}, vlimit = {limit, limit},
+           vzero = {0.0, 0.0};
+  bool hit = false;
+  std::uint32_t j = 0;
+  while (j + 4 <= e && !hit) {
+    const V2 px0 = load2(&px_[j]), px1 = load2(&px_[j + 2]);
+    const V2 py0 = load2(&py_[j]), py1 = load2(&py_[j + 2]);
+    const V2 along0 = px0 * vdx + py0 * vdy, along1 = px1 * vdx + py1 * vdy;
+    const V2 cross0 = px0 * vdy - py0 * vdx, cross1 = px1 * vdy - py1 * vdx;
+    const M2 m0 = (load2(&d2_[j]) < vlimit) & (along0 > vzero) & (along0 < vlen) &
+                  (cross0 * cross0 < load2(&r2_[j]) * vlen);
+    const M2 m1 = (load2(&d2_[j + 2]) < vlimit) & (along1 > vzero) & (along1 < vlen) &
+                  (cross1 * cross1 < load2(&r2_[j + 2]) * vlen);
+    hit = ((m0[0] != 0) & (id_[j] != receiver)) | ((m0[1] != 0) & (id_[j + 1] != receiver)) |
+          ((m1[0] != 0) & (id_[j + 2] != receiver)) | ((m1[1] != 0) & (id_[j + 3] != receiver));
+    j += 4;
+  }
+  for (; j < e && !hit; ++j) {
+    const double px = px_[j], py = py_[j];
+    const double along = px * dx + py * dy;  // t L^2
+    const double cross = px * dy - py * dx;  // distance L
+    hit = (d2_[j] < limit) & (along > 0.0) & (along < len_sq) & (cross * cross < r2_[j] * len_sq) &
+          (id_[j] != receiver);
+  }
+  return hit;
+}
+
+// The bodies near `sender` (all but the sender within reach + max radius),
+// relative to it, in rings by distance; kept while the stage, the sender and
+// the layout stay the same (the links of one broadcast).
+void Gathered::gather(std::uint64_t stage, const NodeLayout& layout, NodeId sender) {
+  if (stage == stage_ && &layout == layout_ && layout.version() == version_ && sender == sender_)
+    return;
+  stage_ = stage;
+  layout_ = &layout;
+  version_ = layout.version();
+  sender_ = sender;
+  const Body s = layout.body(sender);
+  sx_ = s.x_m;
+  sy_ = s.y_m;
+  const double max_r = layout.max_radius_m();
+  max_r2_ = max_r * max_r;
+  const double w = layout.reach_m() + max_r;
+  layout.bodies_in_box(sx_ - w, sy_ - w, sx_ + w, sy_ + w, bodies_);
+
+  // Relative positions, squared distances and the farthest one.
+  const std::size_t n = bodies_.size();
+  tmp_.resize(n);
+  double far_d2 = 0.0;
+  std::size_t m = 0;
+  for (const Body& b : bodies_) {
+    if (b.id == sender) continue;
+    const double px = b.x_m - sx_;
+    const double py = b.y_m - sy_;
+    const double d2 = px * px + py * py;
+    tmp_[m++] = Near{d2, px, py, b.radius_m * b.radius_m, b.id, 0};
+    if (d2 > far_d2) far_d2 = d2;
+  }
+  // Counting sort into kRings rings of equal width in squared distance (out
+  // to the farthest body): nearest first, without a square root.
+  const double scale = far_d2 > 0.0 ? kRings / far_d2 : 0.0;
+  scale_ = scale;
+  std::uint32_t count[kRings + 1] = {};
+  for (std::size_t j = 0; j < m; ++j) {
+    const double q = tmp_[j].d2 * scale;
+    const int k = q < kRings ? static_cast<int>(q) : kRings - 1;
+    tmp_[j].ring = k;
+    ++count[k + 1];
+  }
+  for (int k = 0; k < kRings; ++k) ring_begin_[k + 1] = ring_begin_[k] + count[k + 1];
+  px_.resize(m);
+  py_.resize(m);
+  d2_.resize(m);
+  r2_.resize(m);
+  id_.resize(m);
+  std::uint32_t at[kRings];
+  for (int k = 0; k < kRings; ++k) at[k] = ring_begin_[k];
+  for (std::size_t j = 0; j < m; ++j) {
+    const Near& b = tmp_[j];
+    const std::uint32_t i = at[b.ring]++;
+    px_[i] = b.px;
+    py_[i] = b.py;
+    d2_[i] = b.d2;
+    r2_[i] = b.r2;
+    id_[i] = b.id;
+  }
+}
 
 std::unique_ptr<Stage> make_occlude(StageArgs&) { return std::make_unique<OccludeStage>(); }
 

@@ -102,6 +102,7 @@ class Run {
         throw std::invalid_argument("run.threads: more than one thread needs run.update = two_phase in sync mode");
       }
       pool_ = std::make_unique<core::WorkerPool>(c.run.threads);
+      if (medium_) medium_->use_workers(pool_.get());
     }
   }
 
@@ -296,6 +297,7 @@ class Run {
   const RunOptions& options_;
   core::Time tick_;
   core::Simulator sim_;
+  std::unique_ptr<core::WorkerPool> pool_;  // run.threads > 1; declared before medium_, which uses it
   world::Arena arena_;
   world::Swarm swarm_;
   std::optional<robots::DecayTable> decay_;
@@ -311,7 +313,6 @@ class Run {
   RunResult result_;
   std::uint64_t prev_blocks_ = 0, prev_inacc_ = 0, prev_delivered_ = 0, prev_lost_ = 0;
   robots::CommCounters prev_comm_;
-  std::unique_ptr<core::WorkerPool> pool_;  // run.threads > 1
 };
 
 }  // namespace

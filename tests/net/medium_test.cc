@@ -11,6 +11,7 @@
 #include <set>
 #include <vector>
 
+#include "core/parallel.h"
 #include "core/rng.h"
 
 namespace waggle::net {
@@ -721,9 +722,12 @@ TEST(MediumOcclude, CountersAddUpInAMixedPipeline) {
 // (up to 0.6 m, wider than most), and after moves across cell borders, the
 // medium delivers exactly the links a scan over all nodes finds unblocked.
 // n bodies scattered over a side x side square (some of radius 0, a few
-// large), moved twice; every inbox must match a scan of all pairs.
-void expect_occlusion_matches_scan(int n, double side, std::uint64_t seed) {
+// large), moved twice; every inbox must match a scan of all pairs. With a
+// pool, every send is prepared on its threads first (as a two-phase run does)
+// and deliveries are split across them.
+void expect_occlusion_matches_scan(int n, double side, std::uint64_t seed, core::WorkerPool* pool = nullptr) {
   BodyWorld w("occlude | ideal");
+  if (pool != nullptr) w.medium.use_workers(pool, 1);
   core::Rng rng(seed, "test.occlude.scan");
   std::vector<double> x(n), y(n), rad(n);
   for (int i = 0; i < n; ++i) {
@@ -746,7 +750,12 @@ void expect_occlusion_matches_scan(int n, double side, std::uint64_t seed) {
     for (int i = 0; i < n; ++i) {
       w.medium.port(static_cast<NodeId>(i)).clear_inbox();
     }
-    w.at(w.sim.now() + kTick, [&w, n] {
+    w.at(w.sim.now() + kTick, [&w, n, pool] {
+      if (pool != nullptr) {
+        pool->run(n, [&w](int begin, int end) {
+          for (int i = begin; i < end; ++i) w.medium.port(static_cast<NodeId>(i)).prepare_send();
+        });
+      }
       for (int i = 0; i < n; ++i) {
         w.medium.port(static_cast<NodeId>(i))
             .send(frame_with(static_cast<std::uint8_t>(i & 0xff), static_cast<std::uint8_t>(i >> 8)));
@@ -793,6 +802,39 @@ TEST(MediumOcclude, MatchesAScanOverAllNodes) { expect_occlusion_matches_scan(25
 // A jam: about 90 bodies within reach of each sender, as in a crowded
 // foraging run, so the stage's rings and early exits are all exercised.
 TEST(MediumOcclude, MatchesAScanOverAllNodesInAJam) { expect_occlusion_matches_scan(300, 5, 12); }
+
+TEST(MediumOcclude, PreparedOnThreadsMatchesAScanOverAllNodes) {
+  core::WorkerPool pool(3);
+  expect_occlusion_matches_scan(250, 18, 11, &pool);
+  expect_occlusion_matches_scan(300, 5, 12, &pool);
+}
+
+// A prepared send is an answer for the layout it was made on: a node moved
+// after it makes the send decide its links again.
+TEST(MediumOcclude, APreparedSendIsDecidedAgainAfterAMove) {
+  BodyWorld w("occlude | ideal");
+  core::WorkerPool pool(2);
+  w.medium.use_workers(&pool);
+  RadioPort& s = w.body(0, 0);
+  RadioPort& shadowed = w.body(1.5, 0);
+  RadioPort& blocker = w.body(0.75, 0);
+  w.at(kTick, [&] {
+    s.prepare_send();  // blocked, as the layout stands
+    w.medium.set_position(blocker.id(), 0.75, 0.2);
+    s.send(frame_with(0));
+  });
+  w.sim.run();
+  EXPECT_EQ(shadowed.inbox().size(), 1u);
+  EXPECT_EQ(w.medium.counters().lost_by("occlude"), 0u);
+  w.at(kTick * 2, [&] {
+    s.prepare_send();  // open now
+    w.medium.set_position(blocker.id(), 0.75, 0.0);
+    s.send(frame_with(0));
+  });
+  w.sim.run();
+  EXPECT_EQ(shadowed.inbox().size(), 1u);
+  EXPECT_EQ(w.medium.counters().lost_by("occlude"), 1u);
+}
 
 TEST(MediumOcclude, SameSeedSameRun) {
   auto run = [](const char* spec) {
