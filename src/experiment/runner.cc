@@ -102,7 +102,11 @@ class Run {
         throw std::invalid_argument("run.threads: more than one thread needs run.update = two_phase in sync mode");
       }
       pool_ = std::make_unique<core::WorkerPool>(c.run.threads);
-      if (medium_) medium_->use_workers(pool_.get());
+      // The radio's share goes on the threads with the sensing (below the
+      // split, handing it over costs more than it saves).
+      if (medium_ && static_cast<int>(foragers_.size()) >= 2 * options_.min_robots_per_thread) {
+        medium_->use_workers(pool_.get());
+      }
     }
   }
 
