@@ -320,6 +320,14 @@ class Medium {
   std::uint32_t open_window(std::int64_t at_ns, std::uint64_t ring_key);  // a new window and its event
   void deliver_window(std::uint32_t window);
   void deliver(std::uint32_t batch);
+  // A send's links under a fixed-latency or geometric channel: the nodes in
+  // reach of s into `out` (room for every node and one spare write), less the
+  // links geometric stages block (lost(receiver, stage) for each, in order),
+  // the rest kept in order at the front. Returns (in reach, kept). Reads
+  // positions and layout only; `cause` is scratch of one byte per node.
+  template <class Lost>
+  std::pair<std::size_t, std::size_t> reach(NodeId s, core::Time now, NodeId* out, std::uint8_t* cause,
+                                            Lost&& lost) const;
   void deliver_first(std::uint32_t batch, const Item& first);
   void deliver_item(const Item& it, std::int64_t arrival_ns);
   void release(std::uint32_t batch);
@@ -381,7 +389,7 @@ class Medium {
   std::unique_ptr<TraceWriter> trace_;
   LinkObserver* observer_ = nullptr;
   bool watched_ = false;  // trace_ or observer_: link verdicts are reported
-  core::WorkerPool* pool_ = nullptr;  // deliver_with
+  core::WorkerPool* pool_ = nullptr;  // use_workers
   std::size_t pool_min_links_ = 0;
 };
 

@@ -196,35 +196,46 @@ void Medium::collide_at(NodeId receiver, std::int64_t start_ns, std::int64_t end
   }
 }
 
+template <class Lost>
+std::pair<std::size_t, std::size_t> Medium::reach(NodeId s, core::Time now, NodeId* out, std::uint8_t* cause,
+                                                  Lost&& lost) const {
+  const Pos p = pos_[s];
+  // Receivers are gathered without branches (whether a candidate is in
+  // range is a coin flip to the branch predictor), then appended in bulk.
+  std::size_t k = 0;
+  grid_->for_near(p.x, p.y, [&](NodeId r) {
+    const double dx = pos_[r].x - p.x;
+    const double dy = pos_[r].y - p.y;
+    out[k] = r;
+    k += static_cast<std::size_t>((dx * dx + dy * dy < reach_sq_m2_) & (r != s));
+  });
+  const std::size_t offered = k;
+  if (k > 0 && channel_->geometric()) {
+    // The links the geometric stages drop are lost at the send, in the
+    // order the per-link path meets them; the others stay, in order.
+    channel_->block_links(LinkInput{s, s, 0.0, now, &layout_}, {out, k}, {cause, k});
+    std::size_t kept = 0;
+    for (std::size_t j = 0; j < k; ++j) {
+      if (cause[j] == Stage::kKept) out[kept++] = out[j];
+      else lost(out[j], cause[j]);
+    }
+    k = kept;
+  }
+  return {offered, k};
+}
+
 void Medium::prepare(RadioPort& port) const {
   if (pool_ == nullptr || watched_ || !(channel_->deterministic() || channel_->geometric())) return;
   // Scratch of this thread: room for every node and one spare write.
   thread_local std::vector<NodeId> candidates;
   thread_local std::vector<std::uint8_t> cause;
   candidates.resize(ports_.size() + 1);
-  const NodeId s = port.id();
-  const Pos p = pos_[s];
-  NodeId* out = candidates.data();
-  std::size_t k = 0;
-  grid_->for_near(p.x, p.y, [&](NodeId r) {  // as transmit() does
-    const double dx = pos_[r].x - p.x;
-    const double dy = pos_[r].y - p.y;
-    out[k] = r;
-    k += static_cast<std::size_t>((dx * dx + dy * dy < reach_sq_m2_) & (r != s));
-  });
-  port.prepared_offered_ = k;
-  port.prepared_to_.clear();
+  cause.resize(ports_.size());
   port.prepared_lost_.clear();
-  if (k > 0 && channel_->geometric()) {
-    cause.resize(k);
-    channel_->block_links(LinkInput{s, s, 0.0, sim_.now(), &layout_}, {out, k}, {cause.data(), k});
-    for (std::size_t j = 0; j < k; ++j) {
-      if (cause[j] == Stage::kKept) port.prepared_to_.push_back(out[j]);
-      else port.prepared_lost_.push_back(cause[j]);
-    }
-  } else {
-    port.prepared_to_.assign(out, out + k);
-  }
+  const auto [offered, kept] = reach(port.id(), sim_.now(), candidates.data(), cause.data(),
+                                     [&port](NodeId, std::uint8_t c) { port.prepared_lost_.push_back(c); });
+  port.prepared_offered_ = offered;
+  port.prepared_to_.assign(candidates.data(), candidates.data() + kept);
   port.prepared_at_ns_ = sim_.now().count_ns();
   port.prepared_version_ = layout_.version();
 }
@@ -265,33 +276,14 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
       out = port.prepared_to_.data();
       k = port.prepared_to_.size();
     } else {
-      // Receivers are gathered without branches (whether a candidate is in
-      // range is a coin flip to the branch predictor), then appended in bulk.
-      grid_->for_near(p.x, p.y, [&](NodeId r) {
-        const double dx = pos_[r].x - p.x;
-        const double dy = pos_[r].y - p.y;
-        out[k] = r;
-        k += static_cast<std::size_t>((dx * dx + dy * dy < reach_sq_m2_) & (r != s));
-      });
-      offered = k;
-      if (k > 0 && channel_->geometric()) {
-        // The links the geometric stages drop are lost at the send, in the
-        // order the per-link path meets them; the others stay, in order.
-        channel_->block_links(LinkInput{s, s, 0.0, now, &layout_}, {out, k}, {cause_.data(), k});
-        std::size_t kept = 0;
-        for (std::size_t j = 0; j < k; ++j) {
-          const NodeId r = out[j];
-          const std::uint8_t cause = cause_[j];
-          if (cause == Stage::kKept) {
-            out[kept++] = r;
-            continue;
-          }
-          ++lost_by_stage_[cause];
-          ++counters_.lost;
-          if (watched_) report(LinkEvent{now_ns, s, r, LinkFate::kLost, 0, cause, -1});
-        }
-        k = kept;
-      }
+      const auto [reached, kept] =
+          reach(s, now, out, cause_.data(), [&](NodeId r, std::uint8_t cause) {
+            ++lost_by_stage_[cause];
+            ++counters_.lost;
+            if (watched_) report(LinkEvent{now_ns, s, r, LinkFate::kLost, 0, cause, -1});
+          });
+      offered = reached;
+      k = kept;
     }
     if (k > 0) {
       // 4 bytes per link, the frame once per broadcast: at tens of neighbours
@@ -360,37 +352,31 @@ void Medium::deliver(std::uint32_t b) {
   Batch& batch = batches_[b];
   const core::Time arrived = sim_.now();
   const std::int64_t arrival_ns = arrived.count_ns();
-  if (pool_ != nullptr && !watched_ && batch.receivers.size() >= pool_min_links_) {
-    // Each thread scans every broadcast and fills only its nodes' inboxes, in
-    // broadcast order: the inboxes come out as the loop below fills them.
-    pool_->run(static_cast<int>(ports_.size()), [&](int begin, int end) {
-      const auto lo = static_cast<NodeId>(begin), hi = static_cast<NodeId>(end);
-      for (const Cast& c : batch.casts) {
-        const NodeId* r = batch.receivers.data() + c.first;
-        for (std::uint32_t i = 0; i < c.count; ++i) {
-          if (r[i] < lo || r[i] >= hi) continue;
-          Received& in = ports_[r[i]]->inbox_.emplace_back();
-          in.bytes = c.bytes;
-          in.sender = c.sender;
-          in.arrived = arrived;
-        }
+  // Fills the inboxes of nodes lo..hi-1, broadcast by broadcast.
+  const auto fill = [&](NodeId lo, NodeId hi) {
+    for (const Cast& c : batch.casts) {
+      const NodeId* r = batch.receivers.data() + c.first;
+      for (std::uint32_t i = 0; i < c.count; ++i) {
+        if (r[i] < lo || r[i] >= hi) continue;
+        Received& in = ports_[r[i]]->inbox_.emplace_back();
+        in.bytes = c.bytes;
+        in.sender = c.sender;
+        in.arrived = arrived;
       }
-    });
-    counters_.delivered += batch.receivers.size();
-    for (const Item& it : batch.items) deliver_item(it, arrival_ns);
-    release(b);
-    return;
-  }
-  for (const Cast& c : batch.casts) {
-    const NodeId* r = batch.receivers.data() + c.first;
-    for (std::uint32_t i = 0; i < c.count; ++i) {
-      Received& in = ports_[r[i]]->inbox_.emplace_back();
-      in.bytes = c.bytes;
-      in.sender = c.sender;
-      in.arrived = arrived;
     }
-    counters_.delivered += c.count;
-    if (watched_) {
+  };
+  if (pool_ != nullptr && !watched_ && batch.receivers.size() >= pool_min_links_) {
+    // Each thread fills only its own nodes' inboxes, in broadcast order: the
+    // inboxes come out as one thread fills them.
+    pool_->run(static_cast<int>(ports_.size()),
+               [&](int begin, int end) { fill(static_cast<NodeId>(begin), static_cast<NodeId>(end)); });
+  } else {
+    fill(0, static_cast<NodeId>(ports_.size()));
+  }
+  counters_.delivered += batch.receivers.size();
+  if (watched_) {
+    for (const Cast& c : batch.casts) {
+      const NodeId* r = batch.receivers.data() + c.first;
       for (std::uint32_t i = 0; i < c.count; ++i) {
         report(LinkEvent{c.sent_ns, c.sender, r[i], LinkFate::kDelivered, 0, 0, arrival_ns - c.sent_ns});
       }
