@@ -65,7 +65,7 @@ int sample_command(const std::vector<std::string>& args) {
       "seed", po::value<std::uint64_t>()->default_value(1), "run seed")(
       "frame-bytes", po::value<int>()->default_value(6),
       "length of each frame sent, 0 to 32 (the paper's packet: 6)")(
-      "math", po::value<std::string>()->default_value("libm"),
+      "math", po::value<std::string>()->default_value("portable"),
       "the draws' log and pow: libm or portable (as run.math)")(
       "spec", po::value<std::string>(), "channel spec");
   po::positional_options_description pos;

@@ -3,12 +3,13 @@
 // place, so a run's results can be made independent of the C library.
 //
 // Two implementations sit behind one set of names:
-//   - libm (the default today): std::exp, std::sin, ... as the C library
-//     provides them. glibc picks among builds of these at load time by CPU
+//   - libm (run.math = libm; the model's math before run.math existed, kept
+//     so results made with it can be reproduced): std::exp, std::sin, ... as
+//     the C library provides them. glibc picks among builds of these at load time by CPU
 //     (with and without fused multiply-add), and the builds differ in the last
 //     bit on some inputs, so a run's results can differ between machines, and
 //     between C libraries.
-//   - portable (run.math = portable): fm::portable below. Each function is
+//   - portable (the default, run.math = portable): fm::portable below. Each function is
 //     built from IEEE-754 basic operations only (+ - * / sqrt, exact scaling
 //     by powers of two, exact fmod) in a fixed order, with constants written
 //     out bit for bit, so it returns the same bits on every IEEE-754 machine
@@ -47,7 +48,7 @@ double hypot(double x, double y);
 }  // namespace portable
 
 namespace detail {
-inline thread_local Mode mode = Mode::kLibm;
+inline thread_local Mode mode = Mode::kPortable;
 }
 
 inline Mode mode() { return detail::mode; }

@@ -45,7 +45,7 @@ class WorkerPool {
   std::vector<std::exception_ptr> errors_;  // one per chunk
   const std::function<void(int, int)>* fn_ = nullptr;
   int n_ = 0;
-  fm::Mode math_ = fm::Mode::kLibm;  // the caller's core::fm mode, handed to the threads
+  fm::Mode math_ = fm::Mode::kPortable;  // the caller's core::fm mode, handed to the threads
   std::atomic<std::uint64_t> generation_{0};
   std::atomic<int> pending_{0};
   std::atomic<bool> stop_{false};

@@ -83,8 +83,9 @@ struct RunConfig {
   // Threads inside one run (two-phase update only). Not part of the model:
   // results are byte-identical at any count.
   int threads = 1;
-  // Where the model's transcendental functions come from (core/fmath.h).
-  core::fm::Mode math = core::fm::Mode::kLibm;
+  // Where the model's transcendental functions come from (core/fmath.h):
+  // portable gives the same bits on every IEEE-754 machine.
+  core::fm::Mode math = core::fm::Mode::kPortable;
   std::uint64_t seed = 1;
 };
 

@@ -349,7 +349,7 @@ std::string to_ini(const Scenario& in, IniPurpose purpose) {
   for (const KeySpec& k : key_table()) {
     if (k.name == "scenario.base") continue;
     if (purpose == IniPurpose::kFingerprint && !k.in_fingerprint) continue;
-    if (purpose == IniPurpose::kFingerprint && !k.in_fingerprint_at_default && k.get(s) == k.get(defaults)) continue;
+    if (purpose == IniPurpose::kFingerprint && k.fingerprint_omits && k.get(s) == *k.fingerprint_omits) continue;
     const auto dot = k.name.find('.');
     const std::string sec = k.name.substr(0, dot);
     if (sec != section) {

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -72,10 +73,13 @@ struct KeySpec {
   std::function<void(Scenario&, const std::string& value)> set;
   // The current value, printed as a scenario file would hold it.
   std::function<std::string(const Scenario&)> get;
-  // False for keys added after run fingerprints were fixed: at their default
-  // value they are left out of the fingerprint (to_ini's kFingerprint), so
-  // adding such a key keeps every journalled run and sweep manifest valid.
-  bool in_fingerprint_at_default = true;
+  // For keys added after run fingerprints were fixed: the value that the
+  // model had before the key existed. At that value the key is left out of
+  // the fingerprint (to_ini's kFingerprint), so adding such a key keeps every
+  // journalled run and sweep manifest valid, and a fingerprint without the
+  // key keeps meaning that value even after the key's default changes
+  // (run.math: fingerprints without it are libm runs, its default portable).
+  std::optional<std::string> fingerprint_omits = std::nullopt;
   // False for keys that never change a result (run.threads): never in a
   // fingerprint, so a run journalled at one setting resumes at another.
   bool in_fingerprint = true;
@@ -163,8 +167,8 @@ struct FeasibilityMemo {
 std::vector<std::string> suite_members(const std::string& path);
 
 // The scenario written back as INI text: every key with its resolved value.
-// kFingerprint leaves out the keys that are not in_fingerprint_at_default
-// while they hold their default value, and writes the channel as simulated:
+// kFingerprint leaves out the keys that hold their fingerprint_omits value
+// (what the model did before the key existed), and writes the channel as simulated:
 // channel.occlusion folded into channel.spec (ChannelConfig::effective_spec).
 enum class IniPurpose { kFile, kFingerprint };
 std::string to_ini(const Scenario& s, IniPurpose purpose = IniPurpose::kFile);

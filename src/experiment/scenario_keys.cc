@@ -213,6 +213,13 @@ KeySpec text_key(std::string name, std::string help, F field) {
 
 #define FIELD(expr) [](Scenario & s) -> auto& { return s.expr; }
 
+// A key added after run fingerprints were fixed whose default is what the
+// model did before: at that value it stays out of fingerprints.
+void omit_at_default(KeySpec& k) {
+  static const Scenario defaults;
+  k.fingerprint_omits = k.get(defaults);
+}
+
 std::vector<KeySpec> build_table() {
   constexpr double kBig = 1e9;
   std::vector<KeySpec> t;
@@ -334,7 +341,7 @@ std::vector<KeySpec> build_table() {
                        "in front of channel.spec unless it has one, so a study that sets channel.spec keeps a "
                        "reading's occlusion; none: only channel.spec decides",
                        FIELD(model.channel.occlusion), kOcclusions));
-  t.back().in_fingerprint_at_default = false;
+  omit_at_default(t.back());
 
   t.push_back(int_key<std::int64_t>("run.ticks", "ticks", "length of a run", FIELD(model.run.ticks), 1, 100'000'000));
   t.push_back(int_key<std::int64_t>("run.tick_ms", "ms", "tick length", FIELD(model.run.tick_ms), 1, 3'600'000));
@@ -345,18 +352,18 @@ std::vector<KeySpec> build_table() {
                        "moves of the robots before it) or two_phase (all sense and decide on the state the tick "
                        "began with, then act in id order; what run.threads splits)",
                        FIELD(model.run.update), kUpdateModes));
-  t.back().in_fingerprint_at_default = false;
+  omit_at_default(t.back());
   t.push_back(int_key<int>("run.threads", "threads",
                            "threads inside one run (needs run.update = two_phase); results are the same at any "
                            "count, so it is no part of a run's fingerprint",
                            FIELD(model.run.threads), 1, kMaxThreads));
   t.back().in_fingerprint = false;
   t.push_back(enum_key("run.math",
-                       "the model's exp, log, pow, sin, cos, atan2 and hypot: libm (the C library's, whose last "
-                       "bits can differ between machines and C libraries) or portable (core/fmath.h: the same "
-                       "bits on every IEEE-754 machine)",
+                       "the model's exp, log, pow, sin, cos, atan2 and hypot: portable (core/fmath.h: the same "
+                       "bits on every IEEE-754 machine and C library) or libm (the C library's, whose last bits "
+                       "can differ between machines and C libraries; the model's math before this key existed)",
                        FIELD(model.run.math), kMathModes));
-  t.back().in_fingerprint_at_default = false;
+  t.back().fingerprint_omits = "libm";  // the model's math before the key existed (its default since: portable)
   t.push_back(KeySpec{"run.seed", "", "base seed; run i uses a seed derived from (seed, scenario name, i)",
                       [](Scenario& s, const std::string& v) { s.model.run.seed = parse_uint(v); },
                       [](const Scenario& s) { return std::to_string(s.model.run.seed); }});
@@ -370,14 +377,14 @@ std::vector<KeySpec> build_table() {
                        "record each run for `waggle view` to this file in its run folder ('' = off; the "
                        "format: src/experiment/recording.h)",
                        FIELD(record_path)));
-  t.back().in_fingerprint_at_default = false;
+  omit_at_default(t.back());
   t.push_back(int_key<int>("output.record_every", "ticks", "ticks between recorded frames", FIELD(record_every), 1,
                            100'000'000));
-  t.back().in_fingerprint_at_default = false;
+  omit_at_default(t.back());
   t.push_back(int_key<int>("output.record_beliefs", "robot",
                            "robot whose belief grid is recorded every recorded frame (-1 = none)",
                            FIELD(record_beliefs), -1, 10'000'000));
-  t.back().in_fingerprint_at_default = false;
+  omit_at_default(t.back());
   return t;
 }
 

@@ -192,21 +192,21 @@ TEST(Fmath, BitsArePinned) {
 }
 
 TEST(Fmath, ModeIsPerThreadAndHandedToAWorkerPool) {
-  EXPECT_EQ(mode(), Mode::kLibm);
+  EXPECT_EQ(mode(), Mode::kPortable);  // the default
   const double x = 0.7390851332151607;  // any argument
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(fm::sin(x)), std::bit_cast<std::uint64_t>(portable::sin(x)));
   {
-    const ModeScope scope(Mode::kPortable);
-    EXPECT_EQ(mode(), Mode::kPortable);
-    EXPECT_EQ(std::bit_cast<std::uint64_t>(fm::sin(x)), std::bit_cast<std::uint64_t>(portable::sin(x)));
+    const ModeScope scope(Mode::kLibm);
+    EXPECT_EQ(mode(), Mode::kLibm);
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(fm::sin(x)), std::bit_cast<std::uint64_t>(std::sin(x)));
     WorkerPool pool(3);
     std::vector<int> seen(3, -1);
     pool.run(3, [&](int b, int e) {
       for (int i = b; i < e; ++i) seen[static_cast<std::size_t>(i)] = static_cast<int>(mode());
     });
-    for (int m : seen) EXPECT_EQ(m, static_cast<int>(Mode::kPortable));
+    for (int m : seen) EXPECT_EQ(m, static_cast<int>(Mode::kLibm));
   }
-  EXPECT_EQ(mode(), Mode::kLibm);
-  EXPECT_EQ(std::bit_cast<std::uint64_t>(fm::sin(x)), std::bit_cast<std::uint64_t>(std::sin(x)));
+  EXPECT_EQ(mode(), Mode::kPortable);
 }
 
 }  // namespace

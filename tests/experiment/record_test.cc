@@ -213,7 +213,7 @@ TEST(Recorder, RecordingChangesNoResult) {
     m.run.mode = mode;
     configs.push_back(m);
   }
-  const std::uint64_t golden[] = {0x7834d1af8bef53a6ull, 0xd3534d8674e93dabull, 0xa04bcf17d49fb1ddull};
+  const std::uint64_t golden[] = {0x1a2bf6c12006f7b0ull, 0x9a37a8522456a29full, 0xf5908fc3bad64226ull};
   for (std::size_t i = 0; i < configs.size(); ++i) {
     SCOPED_TRACE(i);
     RunOptions o;

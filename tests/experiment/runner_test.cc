@@ -241,9 +241,28 @@ TEST(Runner, RefusesAGridOver256Cells) {
 }
 
 // Golden values: a fixed scenario and seed. Change them only in a commit that
-// means to change the simulation's outcome, and say why there.
+// means to change the simulation's outcome, and say why there. They are
+// run.math = portable's (the default, core/fmath.h), so they hold on any
+// IEEE-754 machine and C library and may not move with the compiler or the CPU.
 TEST(Runner, GoldenUtilitySet9Seed1) {
   const RunResult r = run_once(short_run("utility", 3000, 1));
+  EXPECT_EQ(r.blocks, 21u);
+  EXPECT_EQ(r.inaccuracies, 11840u);
+  EXPECT_EQ(r.comm.sent, 345177u);
+  EXPECT_EQ(r.comm.integrated, 376478u);
+  EXPECT_EQ(r.comm.rejected_stale, 19720090u);
+  EXPECT_EQ(r.medium.delivered, 22331736u);
+  EXPECT_EQ(r.hash, 0x1a2bf6c12006f7b0ull);
+}
+
+// The same golden run under run.math = libm, the model's math before
+// portable became the default: results made with libm are reproduced by
+// these values on the machines they were made on (Debian 12's glibc 2.36,
+// x86-64 with FMA); another C library or CPU may give other bits.
+TEST(Runner, GoldenUtilitySet9Seed1LibmMath) {
+  ModelConfig m = short_run("utility", 3000, 1);
+  m.run.math = core::fm::Mode::kLibm;
+  const RunResult r = run_once(m);
   EXPECT_EQ(r.blocks, 28u);
   EXPECT_EQ(r.inaccuracies, 14070u);
   EXPECT_EQ(r.comm.sent, 345177u);
@@ -251,38 +270,43 @@ TEST(Runner, GoldenUtilitySet9Seed1) {
   EXPECT_EQ(r.comm.rejected_stale, 18901734u);
   EXPECT_EQ(r.medium.delivered, 21436361u);
   EXPECT_EQ(r.hash, 0x7834d1af8bef53a6ull);
+  EXPECT_EQ(core::fm::mode(), core::fm::Mode::kPortable);  // the run's scope ended with it
 }
 
-// The same golden run under run.math = portable (core/fmath.h): these values
-// hold on any IEEE-754 machine and C library, so they may not move with the
-// compiler or the CPU. A different run from libm's, of the same statistics.
-TEST(Runner, GoldenUtilitySet9Seed1PortableMath) {
-  ModelConfig m = short_run("utility", 3000, 1);
-  m.run.math = core::fm::Mode::kPortable;
-  const RunResult r = run_once(m);
-  EXPECT_EQ(r.blocks, 21u);
-  EXPECT_EQ(r.inaccuracies, 11840u);
-  EXPECT_EQ(r.comm.integrated, 376478u);
-  EXPECT_EQ(r.medium.delivered, 22331736u);
-  EXPECT_EQ(r.hash, 1885872178311133104ull);
-  EXPECT_EQ(core::fm::mode(), core::fm::Mode::kLibm);  // the run's scope ended with it
-  m.comm.controller = "rcs";
+// Every model function the portable math serves: RCS over a power-law field
+// through loss, exponential jitter (log) and log-distance path loss (log10).
+TEST(Runner, GoldenRcsPowerlawLossyChannelSeed1) {
+  ModelConfig m = short_run("rcs", 3000, 1);
   m.channel.spec = "bernoulli(0.2) | delay(exp, 300ms) | logdistance(1.5, 2, 4)";
   m.arena.distribution = "powerlaw";
   const RunResult p = run_once(m);
   EXPECT_EQ(p.blocks, 90u);
-  EXPECT_EQ(p.hash, 4325522368985997540ull);
+  EXPECT_EQ(p.hash, 0x3c0757ad4f6aa0e4ull);
   m.run.math = core::fm::Mode::kLibm;
   EXPECT_NE(run_once(m).hash, p.hash);
 }
 
 TEST(Runner, GoldenRcsAndCrwSeed1) {
   const RunResult rcs = run_once(short_run("rcs", 3000, 1));
+  EXPECT_EQ(rcs.blocks, 60u);
+  EXPECT_EQ(rcs.inaccuracies, 630u);
+  EXPECT_EQ(rcs.comm.integrated, 1677u);
+  EXPECT_EQ(rcs.hash, 0x9a37a8522456a29full);
+  const RunResult crw = run_once(short_run("crw", 3000, 1));
+  EXPECT_EQ(crw.blocks, 27u);
+  EXPECT_EQ(crw.hash, 0xf5908fc3bad64226ull);
+}
+
+TEST(Runner, GoldenRcsAndCrwSeed1LibmMath) {
+  ModelConfig m = short_run("rcs", 3000, 1);
+  m.run.math = core::fm::Mode::kLibm;
+  const RunResult rcs = run_once(m);
   EXPECT_EQ(rcs.blocks, 55u);
   EXPECT_EQ(rcs.inaccuracies, 610u);
   EXPECT_EQ(rcs.comm.integrated, 1673u);
   EXPECT_EQ(rcs.hash, 0xd3534d8674e93dabull);
-  const RunResult crw = run_once(short_run("crw", 3000, 1));
+  m.comm.controller = "crw";
+  const RunResult crw = run_once(m);
   EXPECT_EQ(crw.blocks, 28u);
   EXPECT_EQ(crw.hash, 0xa04bcf17d49fb1ddull);
 }
@@ -388,7 +412,7 @@ TEST(Readings, SpecIsEmptyAndKeepsTheGoldenRun) {
   Scenario s = read_as("set9.ini", "spec");
   EXPECT_EQ(to_ini(s), to_ini(plain));
   s.model.run.ticks = 3000;
-  EXPECT_EQ(run_once(s.model).hash, 0x7834d1af8bef53a6ull);  // GoldenUtilitySet9Seed1
+  EXPECT_EQ(run_once(s.model).hash, 0x1a2bf6c12006f7b0ull);  // GoldenUtilitySet9Seed1
 }
 
 // The default reading's golden run: set 9 under `text`, whose channel is
@@ -399,10 +423,16 @@ TEST(Readings, GoldenTextSet9Seed1) {
   s.model.run.ticks = 2000;
   s.model.run.seed = 1;
   const RunResult r = run_once(s.model);
-  EXPECT_EQ(r.blocks, 18u);
-  EXPECT_EQ(r.medium.delivered, 2636178u);
-  EXPECT_EQ(r.medium.lost_by("occlude"), 9383310u);
-  EXPECT_EQ(r.hash, 0x1dbc0744a9661402ull);
+  EXPECT_EQ(r.blocks, 15u);
+  EXPECT_EQ(r.medium.delivered, 2671826u);
+  EXPECT_EQ(r.medium.lost_by("occlude"), 10609265u);
+  EXPECT_EQ(r.hash, 0xaef04141781078d7ull);
+  s.model.run.math = core::fm::Mode::kLibm;  // as results made before portable became the default
+  const RunResult l = run_once(s.model);
+  EXPECT_EQ(l.blocks, 18u);
+  EXPECT_EQ(l.medium.delivered, 2636178u);
+  EXPECT_EQ(l.medium.lost_by("occlude"), 9383310u);
+  EXPECT_EQ(l.hash, 0x1dbc0744a9661402ull);
 }
 
 // A channel whose only drops are geometric (occlude, range, constant delay)
@@ -579,11 +609,14 @@ TEST(Runner, OcclusionBodiesIsTheOccludeStageInFrontOfAnySpec) {
   EXPECT_EQ(run_once(keyed).medium.lost_by("occlude"), 0u);
 }
 
-// A key added after the fingerprints were fixed leaves them alone at its
-// default (so journalled paper runs and sweep manifests stay valid), and
-// enters them when set.
+// A key added after the fingerprints were fixed leaves them alone at the
+// value the model had before it (so journalled paper runs and sweep
+// manifests stay valid), and enters them at any other. run.math's default
+// has moved since (libm, then portable): a fingerprint without it still
+// means libm, and a default run names portable.
 TEST(Readings, NewKeysAtTheirDefaultLeaveFingerprintsAlone) {
   Scenario s = read_as("set9.ini", "spec");
+  s.model.run.math = core::fm::Mode::kLibm;
   const std::string file = to_ini(s), print = to_ini(s, IniPurpose::kFingerprint);
   EXPECT_NE(file.find("occlusion = none"), std::string::npos);
   EXPECT_EQ(print.find("occlusion"), std::string::npos);
@@ -601,7 +634,7 @@ TEST(Readings, NewKeysAtTheirDefaultLeaveFingerprintsAlone) {
   EXPECT_NE(to_ini(s).find("occlusion = bodies"), std::string::npos);
   EXPECT_NE(to_ini(s, IniPurpose::kFingerprint), print);
   s = read_as("set9.ini", "spec");
-  s.model.run.math = core::fm::Mode::kPortable;
+  EXPECT_EQ(s.model.run.math, core::fm::Mode::kPortable);
   EXPECT_NE(to_ini(s, IniPurpose::kFingerprint).find("math = portable"), std::string::npos);
 }
 
