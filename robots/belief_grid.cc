@@ -117,6 +117,7 @@ void BeliefGrid::write(int i, CellState s, std::uint8_t id, double tau) {
   if (s == CellState::kUnknown && tile(i) == nullptr) return;
   Tile& t = make_tile(i);
   const unsigned o = offset(i);
+  t.claimed &= ~(std::uint64_t{1} << o);
   if ((t.state[o] & kStateMask) == static_cast<std::uint8_t>(CellState::kHasBlock)) {
     const std::uint8_t old = t.id[o];
     if (block_cell_[old] == i) block_cell_[old] = -1;
@@ -146,6 +147,39 @@ void BeliefGrid::set(int i, CellState s, std::uint8_t id, double tau) {
     if (other >= 0 && other != i) write(other, CellState::kEmpty, 0, empty_tau_ == EmptyTau::kObserved ? tau : 0.0);
   }
   write(i, s, id, tau);
+}
+
+void BeliefGrid::store_claim(int i, std::uint8_t id, double tau) {
+  StoredClaim* slot = nullptr;
+  for (StoredClaim& c : claims_) {
+    if (c.id == id) slot = &c;
+  }
+  if (slot == nullptr) slot = &claims_.emplace_back();
+  slot->cell = i;
+  slot->id = id;
+  slot->tau0 = tau;
+  slot->t0 = static_cast<std::int32_t>(now_);
+  slot->forget_at = kNever32;
+}
+
+void BeliefGrid::drop_claim(std::uint8_t id) {
+  std::erase_if(claims_, [id](const StoredClaim& c) { return c.id == id; });
+}
+
+void BeliefGrid::sighted_in_store(int i, std::uint8_t id) {
+  // The block seen (anywhere: here it is an own sighting now) and any other
+  // block claimed in this cell leave the store.
+  std::erase_if(claims_, [i, id](const StoredClaim& c) { return c.id == id || c.cell == i; });
+}
+
+void BeliefGrid::unsighted_in_store(int i) {
+  // Sight corrects a grid cell believed to hold block k: k leaves the store too.
+  if (state(i) != CellState::kHasBlock) return;
+  drop_claim(tile(i)->id[offset(i)]);
+}
+
+void BeliefGrid::prune_claims() {
+  std::erase_if(claims_, [this](const StoredClaim& c) { return c.forget_at <= now_; });
 }
 
 }  // namespace waggle::robots

@@ -23,6 +23,18 @@
 // id: believing block k at a cell moves it from any other cell, which then
 // reads Empty), so selection and target choice never scan the whole grid.
 //
+// Where a claim heard from another robot lands (comm.claims, robots/comm_policy.h):
+// in the grid itself like an own sighting, flagged as claimed (claimed()) until
+// the robot sees the cell; or, under FORDYCA's 65f9cedf receive path, in a
+// separate claim store beside the grid (store_claim()), keyed by block id: a
+// stored claim leaves the cells alone, decays like a belief, is refreshed each
+// time it is heard, and is removed only when the robot sees that block at
+// another cell, sees another block in the claim's cell, picks the block up, or
+// sees empty the grid cell where it had itself seen that block (FORDYCA removes
+// a block from its store by id when sight corrects the block's cell). Seeing
+// the claim's own cell empty does not remove it, and a stored claim is never
+// forgotten (its tau decays; FORDYCA's store drops no entry for a low density).
+//
 // Not thread-safe; one per robot. The DecayTable is shared and must outlive it.
 // REQUIRES: fewer than 2^31 - 1 decay steps (ticks) in a run.
 
@@ -113,8 +125,12 @@ class BeliefGrid {
   std::uint8_t block(int i) const { return state(i) == CellState::kHasBlock ? tile(i)->id[offset(i)] : 0; }
 
   // Line-of-sight observations: a block with id `id` (tau 1), or an empty cell.
-  void observe_block(int i, std::uint8_t id) { set(i, CellState::kHasBlock, id, 1.0); }
+  void observe_block(int i, std::uint8_t id) {
+    if (!claims_.empty()) sighted_in_store(i, id);
+    set(i, CellState::kHasBlock, id, 1.0);
+  }
   void observe_empty(int i) {
+    if (!claims_.empty()) unsighted_in_store(i);
     const Tile* t = tile(i);
     if (empty_tau_ == EmptyTau::kZero && t != nullptr &&
         t->state[offset(i)] == (static_cast<std::uint8_t>(CellState::kEmpty) | kZeroTau))
@@ -132,6 +148,45 @@ class BeliefGrid {
     prune();
     return has_block_;
   }
+
+  // An accepted claim written into the grid (comm.claims = belief): set(), and
+  // the cell is flagged claimed until the next observation of it.
+  void set_claimed(int i, CellState s, std::uint8_t id, double tau) {
+    set(i, s, id, tau);
+    if (s != CellState::kUnknown) make_tile(i).claimed |= std::uint64_t{1} << offset(i);
+  }
+  // True when cell i's belief came from a claim and the robot has not seen the
+  // cell since.
+  bool claimed(int i) const {
+    const Tile* t = tile(i);
+    return t != nullptr && ((t->claimed >> offset(i)) & 1u) != 0;
+  }
+
+  // The claim store (comm.claims = store). One entry per block id.
+  struct StoredClaim {
+    int cell = -1;
+    std::uint8_t id = 0;
+    double tau0 = 0.0;
+    std::int32_t t0 = 0;
+    std::int32_t forget_at = kNever32;
+  };
+  // Stores (or refreshes) the claim that block `id` is at cell i, with tau.
+  void store_claim(int i, std::uint8_t id, double tau);
+  // The stored claims now (forgotten ones are dropped first), in store order.
+  const std::vector<StoredClaim>& stored_claims() {
+    prune_claims();
+    return claims_;
+  }
+  // The stored claim about cell i, or null.
+  const StoredClaim* stored_claim_at(int i) const {
+    for (const StoredClaim& c : claims_) {
+      if (c.cell == i && c.forget_at > now_) return &c;
+    }
+    return nullptr;
+  }
+  double claim_tau(const StoredClaim& c) const { return c.tau0 * decay_->factor(now_ - c.t0); }
+  // Removes the stored claim about block `id` (picked up).
+  void drop_claim(std::uint8_t id);
 
  private:
   // 16 bytes: steps are stored in 32 bits (a run of up to 2^31 - 1 ticks).
@@ -160,6 +215,7 @@ class BeliefGrid {
     std::uint8_t state[kTileCells];
     std::uint8_t id[kTileCells] = {};
     std::int32_t index_pos[kTileCells];  // position in has_block_, -1 if absent
+    std::uint64_t claimed = 0;           // bit o: cell o's belief came from a claim (set_claimed)
   };
 
   // Cell index -> (tile, offset): row y = i / width by a multiply (exact for
@@ -187,6 +243,9 @@ class BeliefGrid {
   void index_remove(int i);
   void prune();
   void write(int i, CellState s, std::uint8_t id, double tau);
+  void sighted_in_store(int i, std::uint8_t id);
+  void unsighted_in_store(int i);
+  void prune_claims();
 
   world::GridGeometry grid_;
   const DecayTable* decay_;
@@ -199,6 +258,7 @@ class BeliefGrid {
   std::vector<Tile> tiles_;
   std::vector<int> has_block_;      // cells believed HasBlock (may hold forgotten ones until prune)
   std::vector<int> block_cell_;     // by block id: the cell believed to hold it, -1 if none
+  std::vector<StoredClaim> claims_;  // the claim store (comm.claims = store); usually a handful
 };
 
 }  // namespace waggle::robots

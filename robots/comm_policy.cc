@@ -36,6 +36,10 @@ Packet CommPolicy::describe(const BeliefGrid& belief, int i) const {
   Packet p;
   p.x = static_cast<std::uint8_t>(c.x);
   p.y = static_cast<std::uint8_t>(c.y);
+  if (!params_.relay && belief.claimed(i)) {
+    p.state = CellState::kUnknown;  // known only from a claim: not passed on
+    return p;
+  }
   p.state = belief.state(i);
   p.entity = belief.block(i);
   p.pheromone = encode_tau(belief.tau(i), params_.tau_encoding);
@@ -44,8 +48,8 @@ Packet CommPolicy::describe(const BeliefGrid& belief, int i) const {
 
 Acceptance CommPolicy::accept(BeliefGrid& belief, const Packet& p) const {
   if (!grid_.contains(p.x, p.y)) return Acceptance::kMalformed;
-  if (p.state == CellState::kHasBlock && p.entity == 0) return Acceptance::kMalformed;
-  if (!controller_->admits(*this, p)) return Acceptance::kMalformed;
+  if (p.state == CellState::kHasBlock && p.entity == 0 && !params_.entity_zero_is_block) return Acceptance::kMalformed;
+  if (!controller_->admits(*this, p)) return Acceptance::kFiltered;
   if (params_.accept_states == AcceptStates::kHasBlock && p.state != CellState::kHasBlock) return Acceptance::kState;
   const double tau_s = tau_of_byte_[p.pheromone];  // == decode_tau(), without a division per frame
   if (tau_s < params_.min_tau) return Acceptance::kMinTau;
@@ -56,7 +60,11 @@ Acceptance CommPolicy::accept(BeliefGrid& belief, const Packet& p) const {
   }
   // Only tenths decodes above 1 (bytes 11..255); a belief's tau stays in [0, 1].
   const double stored = params_.accept_tau == AcceptTau::kReset ? 1.0 : (tau_s < 1.0 ? tau_s : 1.0);
-  belief.set(i, p.state, p.state == CellState::kHasBlock ? p.entity : 0, stored);
+  if (p.state == CellState::kHasBlock && params_.claims == ClaimLanding::kStore) {
+    belief.store_claim(i, p.entity, stored);
+  } else {
+    belief.set_claimed(i, p.state, p.state == CellState::kHasBlock ? p.entity : 0, stored);
+  }
   return Acceptance::kIntegrated;
 }
 
@@ -81,6 +89,7 @@ std::optional<net::Frame> CommPolicy::step(BeliefGrid& belief, std::span<const n
         case Acceptance::kMalformed: ++counters.rejected_malformed; break;
         case Acceptance::kMinTau: ++counters.rejected_min_tau; break;
         case Acceptance::kState: ++counters.rejected_state; break;
+        case Acceptance::kFiltered: ++counters.rejected_filter; break;
       }
     }
   } else {

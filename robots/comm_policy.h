@@ -13,8 +13,10 @@
 //
 // Accept rule, for a packet about cell c with pheromone tau_s (the byte decoded
 // by the run's tau_encoding: byte / 255, or byte / 10 for tenths):
-//   malformed: fails decode (state, reserved byte), cell outside the grid,
-//              HasBlock with entity 0, or refused by the controller's admits();
+//   malformed: fails decode (state, reserved byte), cell outside the grid, or
+//              HasBlock with entity 0 (unless entity_zero = block: FORDYCA's
+//              ids start at 0, so a claim about block 0 is a claim);
+//   filtered:  refused by the controller's admits() (FORDYCA's x != 0 && y != 0);
 //   state:     accept_states kHasBlock (FORDYCA's receive path, which keeps only
 //              state > 2) and the packet is not HasBlock;
 //   min_tau:   tau_s < min_tau;
@@ -25,8 +27,16 @@
 //              back and forth. Option stale_quantized compares in bytes
 //              (byte_s <= round(255 tau_own)), which removes that refresh;
 //
-//   else accepted as the robot's own observation: state, block id, and
-//   tau = min(tau_s, 1) (accept_tau = received) or 1 (reset).
+//   else accepted: state, block id, and tau = min(tau_s, 1) (accept_tau =
+//   received) or 1 (reset), written where comm.claims says: into the belief
+//   grid like an own observation, flagged as claimed until the robot sees the
+//   cell (belief; the branch's ace84533), or, for a block claim, into the
+//   robot's claim store only (store; FORDYCA's 65f9cedf: robots/belief_grid.h).
+//   The stale test reads the grid's cell either way.
+//
+// Relaying (comm.relay): with false, a cell the robot knows only from a claim
+// is described as Unknown (tau 0), so claims are never passed on; a store-only
+// claim is never described in any case (a sender describes grid cells).
 
 #include <array>
 #include <cstdint>
@@ -51,6 +61,10 @@ enum class AcceptTau : std::uint8_t { kReceived, kReset };
 // Which packets are integrated (comm.accept_states): kAny, every state;
 // kHasBlock, block claims only (FORDYCA's receive path).
 enum class AcceptStates : std::uint8_t { kAny, kHasBlock };
+// Where an accepted claim lands (comm.claims): kBelief, the grid cell, as an own
+// sighting (FORDYCA ace84533); kStore, a block claim goes into the robot's claim
+// store only (FORDYCA 65f9cedf; robots/belief_grid.h).
+enum class ClaimLanding : std::uint8_t { kBelief, kStore };
 
 // The scenario's [comm] settings the policy reads, with the model's
 // defaults; the scenario composes them (experiment::CommConfig adds the
@@ -71,6 +85,12 @@ struct CommSettings {
   // any: integrate packets of every state; has_block: block claims only
   // (FORDYCA's receive path).
   AcceptStates accept_states = AcceptStates::kAny;
+  ClaimLanding claims = ClaimLanding::kBelief;
+  // false: a cell known only from a claim is sent as Unknown (never relayed).
+  bool relay = true;
+  // true: a HasBlock claim with entity 0 is a claim about block 0 (FORDYCA's
+  // ids start at 0); false: it is malformed (waggle's ids start at 1, 0 = none).
+  bool entity_zero_is_block = false;
 
   // The first field out of range (its [comm] key), or nothing.
   core::ParamCheck validate() const;
@@ -95,6 +115,7 @@ struct CommCounters {
   std::uint64_t rejected_malformed = 0;
   std::uint64_t rejected_min_tau = 0;
   std::uint64_t rejected_state = 0;     // not a block claim, under AcceptStates::kHasBlock
+  std::uint64_t rejected_filter = 0;    // refused by the controller's admits() (once counted as malformed)
 
   CommCounters& operator+=(const CommCounters& o);
   friend bool operator==(const CommCounters&, const CommCounters&) = default;
@@ -112,11 +133,12 @@ inline constexpr core::U64Field<CommCounters> kCommCounterFields[] = {
     {"rejected_malformed", &CommCounters::rejected_malformed, core::kInRunsCsv},
     {"rejected_min_tau", &CommCounters::rejected_min_tau, core::kInRunsCsv},
     {"rejected_state", &CommCounters::rejected_state, core::kHashedIfNonZero},
+    {"rejected_filter", &CommCounters::rejected_filter, core::kHashedIfNonZero | core::kInRunsCsv},
 };
 static_assert(std::size(kCommCounterFields) * sizeof(std::uint64_t) == sizeof(CommCounters),
               "every CommCounters field is listed in kCommCounterFields");
 
-enum class Acceptance : std::uint8_t { kIntegrated, kStale, kMalformed, kMinTau, kState };
+enum class Acceptance : std::uint8_t { kIntegrated, kStale, kMalformed, kMinTau, kState, kFiltered };
 
 class CommPolicy {
  public:

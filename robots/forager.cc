@@ -1,5 +1,6 @@
 #include "robots/forager.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -40,7 +41,14 @@ core::ParamCheck ForagerSettings::validate() const {
   }
   if (penalty_constant_ticks < 0) return core::param_error("penalty", "constant penalty must be >= 0 ticks");
   if (nest_drop_ticks < 0) return core::param_error("nest_drop_ticks", "must be >= 0");
+  if (auto e = core::check_non_negative("claim_width", claim_width_m)) return e;
+  if (auto e = core::check_positive("arrival_tolerance", arrival_tolerance_m)) return e;
   return std::nullopt;
+}
+
+TripCounters& TripCounters::operator+=(const TripCounters& o) {
+  for (const auto& f : kTripCounterFields) f.of(*this) += f.of(o);
+  return *this;
 }
 
 core::ParamCheck MemorySettings::validate() const {
@@ -177,32 +185,69 @@ void Forager::transmit() {
 
 void Forager::choose_target() {
   target_ = -1;
+  target_claimed_ = false;
   if (belief_) {
     const world::GridGeometry& g = ctx_.arena->grid();
     const double x = ctx_.swarm->x(id_), y = ctx_.swarm->y(id_);
     const double nx = ctx_.arena->nest_x_m(), ny = ctx_.arena->nest_y_m();
+    const double claim_width = params_.claim_width_m > 0.0 ? params_.claim_width_m : params_.block_width_m;
+    const bool exclude = params_.target_exclusion == TargetExclusion::kBlockWidth;
     double best = -1.0;
-    for (int i : belief_->has_block_cells()) {
+    const auto consider = [&](int i, double tau, bool claimed) {
       const world::CellXY c = g.cell_of_index(i);
       const double bx = g.center_x_m(c.x), by = g.center_y_m(c.y);
       const double to_robot = std::max(core::fm::hypot(bx - x, by - y), 1e-9);
-      if (params_.target_exclusion == TargetExclusion::kBlockWidth && to_robot <= params_.block_width_m) continue;
-      const double u = core::fm::hypot(bx - nx, by - ny) / to_robot * core::fm::exp(belief_->tau(i));
+      if (exclude && to_robot <= (claimed ? claim_width : params_.block_width_m)) return;
+      const double u = core::fm::hypot(bx - nx, by - ny) / to_robot * core::fm::exp(tau);
       if (u > best || (u == best && i < target_)) {
         best = u;
         target_ = i;
+        target_claimed_ = claimed;
       }
+    };
+    const std::vector<BeliefGrid::StoredClaim>& stored = belief_->stored_claims();
+    for (int i : belief_->has_block_cells()) {
+      if (!stored.empty()) {
+        // A stored claim about the same block supersedes the grid's belief.
+        const std::uint8_t id = belief_->block(i);
+        if (std::any_of(stored.begin(), stored.end(), [id](const auto& c) { return c.id == id; })) continue;
+      }
+      consider(i, belief_->tau(i), belief_->claimed(i));
     }
+    for (const BeliefGrid::StoredClaim& c : stored) consider(c.cell, belief_->claim_tau(c), true);
   } else {
     target_ = crw_seen_;
   }
+  if (target_ >= 0) ++(target_claimed_ ? trips_.from_claim : trips_.from_sighting);
   state_ = target_ >= 0 ? ForagerState::kToBlock : ForagerState::kExplore;
 }
 
 bool Forager::target_valid() const {
   if (target_ < 0) return false;
-  if (belief_) return belief_->state(target_) == CellState::kHasBlock;
+  if (belief_) {
+    return belief_->state(target_) == CellState::kHasBlock || belief_->stored_claim_at(target_) != nullptr;
+  }
   return ctx_.arena->block_at_index(target_) != 0;
+}
+
+// The robot takes what lies in `cell` (its target's, or one met on the way).
+void Forager::arrive_at(int cell, std::int64_t tick) {
+  world::Arena& arena = *ctx_.arena;
+  const world::BlockId id = arena.take(cell);
+  if (belief_) belief_->observe_empty(cell);
+  const bool on_way = cell != target_;
+  target_ = -1;
+  if (id == 0) {  // the belief was wrong after all: pick the next target
+    ++trips_.nothing_found;
+    state_ = ForagerState::kExplore;
+    return;
+  }
+  ++trips_.picked_up;
+  if (on_way) ++trips_.picked_on_way;
+  if (belief_) belief_->drop_claim(id);
+  carrying_ = id;
+  wait_left_ = manipulation_penalty(params_.penalty, params_.penalty_constant_ticks, tick);
+  state_ = wait_left_ > 0 ? ForagerState::kPickupWait : ForagerState::kToNest;
 }
 
 void Forager::move_along_heading(double speed_mps) {
@@ -303,7 +348,8 @@ void Forager::act(std::int64_t tick) {
       }
       [[fallthrough]];
     case ForagerState::kToBlock: {
-      if (!(target_ == valid_for ? valid_ : target_valid())) {
+      if (params_.retarget == Retarget::kBelieved && !(target_ == valid_for ? valid_ : target_valid())) {
+        ++trips_.abandoned;
         choose_target();
         if (state_ == ForagerState::kExplore) {
           wander(params_.explore_speed_mps);
@@ -312,23 +358,22 @@ void Forager::act(std::int64_t tick) {
       }
       const world::CellXY me = g.cell_of(sw.x(id_), sw.y(id_));
       const int here = g.index(me.x, me.y);
-      // Reaching a block's cell picks the block up, the target's or another
-      // one met on the way (the robot sees it under itself).
-      if (here == target_ || arena.block_at_index(here) != 0) {
-        const world::BlockId id = arena.take(here);
-        if (belief_) belief_->observe_empty(here);
-        target_ = -1;
-        if (id == 0) {  // the belief was wrong after all: pick the next target
-          state_ = ForagerState::kExplore;
-          return;
-        }
-        carrying_ = id;
-        wait_left_ = manipulation_penalty(params_.penalty, params_.penalty_constant_ticks, tick);
-        state_ = wait_left_ > 0 ? ForagerState::kPickupWait : ForagerState::kToNest;
+      const world::CellXY t = g.cell_of_index(target_);
+      const double tx = g.center_x_m(t.x), ty = g.center_y_m(t.y);
+      // Arriving picks the target up; a block met on the way is picked up
+      // too unless pickup_on_way is off (the robot sees it under itself).
+      const bool arrived = params_.arrival == Arrival::kCell
+                               ? here == target_
+                               : core::fm::hypot(tx - sw.x(id_), ty - sw.y(id_)) <= params_.arrival_tolerance_m;
+      if (arrived) {
+        arrive_at(target_, tick);
         return;
       }
-      const world::CellXY t = g.cell_of_index(target_);
-      steer_and_move(g.center_x_m(t.x), g.center_y_m(t.y), params_.max_speed_mps);
+      if (params_.pickup_on_way && arena.block_at_index(here) != 0) {
+        arrive_at(here, tick);
+        return;
+      }
+      steer_and_move(tx, ty, params_.max_speed_mps);
       return;
     }
     case ForagerState::kPickupWait:
@@ -346,6 +391,11 @@ void Forager::act(std::int64_t tick) {
     case ForagerState::kInNest:
       if (nest_ticks_ < params_.nest_drop_ticks) {
         ++nest_ticks_;
+        steer_and_move(arena.nest_x_m(), arena.nest_y_m(), params_.explore_speed_mps);
+        return;
+      }
+      if (params_.nest_drop == NestDrop::kInside && !arena.in_nest(sw.x(id_), sw.y(id_))) {
+        // Pushed out while inside: back in before the drop begins.
         steer_and_move(arena.nest_x_m(), arena.nest_y_m(), params_.explore_speed_mps);
         return;
       }

@@ -40,7 +40,33 @@
 //
 // Target choice: TargetExclusion::kBlockWidth skips believed blocks whose cell
 // centre is within one block width (block_width_m) of the robot, as FORDYCA's
-// block selector does; kNone (default) considers every believed block.
+// block selector does; kNone (default) considers every believed block. A block
+// known only from a claim (a claimed grid cell, or a stored claim) is skipped
+// within claim_width_m instead (FORDYCA makes a claim's block a 1 m cube; 0:
+// the block width). Under comm.claims = store the candidates are the grid's
+// believed blocks and the stored claims, one per block id (a stored claim
+// supersedes the grid's belief about the same id).
+//
+// Trips (the settings FORDYCA's versions differ in; defaults are waggle's own):
+//   retarget  kBelieved: a robot heading for a block checks every tick that it
+//             still believes in it (the grid cell reads HasBlock, or a claim
+//             about that cell is stored) and chooses again if not; kNever: it
+//             commits to the trip until it arrives (FORDYCA ace84533).
+//   arrival   kCell: it arrives when it is in the target's cell; kPoint: when
+//             its centre is within arrival_tolerance_m of the target cell's
+//             centre (FORDYCA's vector controller, 2 cm). Arriving where no
+//             block is counts as nothing found: the robot chooses again (the
+//             grid cell is seen empty, a stored claim stays).
+//   pickup_on_way  true: a block in the robot's cell on the way is picked up
+//             (MODEL: "a robot that reaches a block's cell picks it up");
+//             false: only the target is (FORDYCA).
+// Nest drop (nest_drop): kWhereItStands drops after the in-nest ticks wherever
+// the robot stands then; kInside requires the centre to be in the nest when
+// the drop begins: a robot pushed out steers back in first.
+//
+// Trip diagnostics (TripCounters): trips started from an own sighting or from
+// a claim, ended by a pickup (of the target or, on the way, of another block),
+// by arriving at nothing, or abandoned when the target stopped being believed.
 //
 // Carry avoidance (a robot carrying a block, steering to the nest):
 //   kBlend (default, every robot): blend the heading with twice the unit
@@ -59,11 +85,13 @@
 // avoidance, "robot.comm" (index = id) for Algorithm 1's draws and RCS.
 
 #include <cstdint>
+#include <iterator>
 #include <memory>
 #include <optional>
 #include <span>
 #include <vector>
 
+#include "core/fields.h"
 #include "core/param_check.h"
 #include "core/rng.h"
 #include "net/radio_port.h"
@@ -81,6 +109,9 @@ enum class TargetExclusion { kNone, kBlockWidth };
 // When a tick's observation deposits pheromone (memory.deposit, see above).
 enum class Deposit { kBeforeDecay, kAfterDecay };
 enum class CarryAvoidance { kBlend, kSlide };
+enum class Retarget { kBelieved, kNever };
+enum class Arrival { kCell, kPoint };
+enum class NestDrop { kWhereItStands, kInside };
 
 // The [robots] keys a forager reads, with the model's defaults (the scenario
 // adds the swarm's size, body radius and start region). validate() is their
@@ -96,9 +127,47 @@ struct ForagerSettings {
   int nest_drop_ticks = 25;          // ticks moved inside the nest before the drop
   TargetExclusion target_exclusion = TargetExclusion::kNone;
   CarryAvoidance carry_avoidance = CarryAvoidance::kBlend;
+  double claim_width_m = 0.0;        // exclusion of a claimed block (0: the block width)
+  Retarget retarget = Retarget::kBelieved;
+  Arrival arrival = Arrival::kCell;
+  double arrival_tolerance_m = 0.02; // kPoint
+  bool pickup_on_way = true;
+  NestDrop nest_drop = NestDrop::kWhereItStands;
 
   core::ParamCheck validate() const;
 };
+
+// What became of the trips of one robot (or of a swarm, summed). Not part of a
+// run's outcome hash: they describe the outcome, which B and I already fix.
+struct TripCounters {
+  std::uint64_t from_sighting = 0;   // trips to a block the robot saw itself
+  std::uint64_t from_claim = 0;      // trips to a block known only from a claim
+  std::uint64_t picked_up = 0;       // trips that ended with a block picked up
+  std::uint64_t picked_on_way = 0;   // ... of which a block other than the target
+  std::uint64_t nothing_found = 0;   // trips that arrived where no block was
+  std::uint64_t abandoned = 0;       // trips given up when the target stopped being believed
+  // Sampled at each metrics interval's end (the run fills these): robots
+  // heading for a block, and the distinct cells they head for. Their ratio is
+  // the mean number of robots sharing one target.
+  std::uint64_t sampled_seekers = 0;
+  std::uint64_t sampled_targets = 0;
+
+  TripCounters& operator+=(const TripCounters& o);
+  friend bool operator==(const TripCounters&, const TripCounters&) = default;
+};
+
+inline constexpr core::U64Field<TripCounters> kTripCounterFields[] = {
+    {"trips_from_sighting", &TripCounters::from_sighting, core::kNotHashed | core::kInRunsCsv},
+    {"trips_from_claim", &TripCounters::from_claim, core::kNotHashed | core::kInRunsCsv},
+    {"trips_picked_up", &TripCounters::picked_up, core::kNotHashed | core::kInRunsCsv},
+    {"trips_picked_on_way", &TripCounters::picked_on_way, core::kNotHashed | core::kInRunsCsv},
+    {"trips_nothing_found", &TripCounters::nothing_found, core::kNotHashed | core::kInRunsCsv},
+    {"trips_abandoned", &TripCounters::abandoned, core::kNotHashed | core::kInRunsCsv},
+    {"sampled_seekers", &TripCounters::sampled_seekers, core::kNotHashed | core::kInRunsCsv},
+    {"sampled_targets", &TripCounters::sampled_targets, core::kNotHashed | core::kInRunsCsv},
+};
+static_assert(std::size(kTripCounterFields) * sizeof(std::uint64_t) == sizeof(TripCounters),
+              "every TripCounters field is listed in kTripCounterFields");
 
 // The [memory] section: the belief grid's decay and forgetting (DecayTable),
 // the pheromone of an observed empty cell, and when a tick deposits.
@@ -186,6 +255,7 @@ class Forager {
   std::uint64_t inaccuracies() const { return inaccuracies_; }
   std::uint64_t delivered() const { return delivered_; }
   const CommCounters& comm() const { return comm_; }
+  const TripCounters& trips() const { return trips_; }
   // REQUIRES: a controller that remembers.
   BeliefGrid& belief() { return *belief_; }
   const BeliefGrid& belief() const { return *belief_; }
@@ -196,6 +266,7 @@ class Forager {
   void observe_los(int x0, int x1, int y0, int y1);
   void choose_target();
   bool target_valid() const;
+  void arrive_at(int cell, std::int64_t tick);
   void steer_and_move(double goal_x, double goal_y, double speed_mps);
   void wander(double speed_mps);
   void move_along_heading(double speed_mps);
@@ -212,6 +283,7 @@ class Forager {
   std::unique_ptr<BeliefGrid> belief_;
   ForagerState state_ = ForagerState::kExplore;
   int target_ = -1;        // target cell index (to_block)
+  bool target_claimed_ = false;  // the target is known only from a claim
   std::uint8_t carrying_ = 0;
   int wait_left_ = 0;
   int nest_ticks_ = 0;
@@ -223,6 +295,7 @@ class Forager {
   std::uint64_t inaccuracies_ = 0;
   std::uint64_t delivered_ = 0;
   CommCounters comm_;
+  TripCounters trips_;
   // Between decide() and transmit(): the frame chosen and, with a
   // ReadObserver, what became of each frame read.
   std::optional<net::Frame> pending_;

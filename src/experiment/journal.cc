@@ -14,7 +14,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::string_view kMagic = "waggle-run 1";
+// 2: a "trips" line (robots::TripCounters) after "comm".
+constexpr std::string_view kMagic = "waggle-run 2";
 
 std::string number(double v) {
   char buf[64];
@@ -108,6 +109,8 @@ std::string encode_run(const RunResult& r, std::string_view fingerprint) {
      << ' ' << r.robot_ticks << ' ' << number(r.wall_seconds) << ' ' << hex(r.hash) << '\n';
   os << "comm";
   put(os, robots::kCommCounterFields, r.comm);
+  os << "\ntrips";
+  put(os, robots::kTripCounterFields, r.trips);
   os << "\nmedium";
   put(os, net::kMediumCounterFields, r.medium);
   os << ' ' << r.medium.lost_by_stage.size() << '\n';
@@ -140,6 +143,9 @@ std::optional<RunResult> decode_run(std::string_view text, std::string_view fing
   in.end_of_line();
   if (!in.line("comm")) return std::nullopt;
   for (const auto& f : robots::kCommCounterFields) f.of(r.comm) = in.integer<std::uint64_t>();
+  in.end_of_line();
+  if (!in.line("trips")) return std::nullopt;
+  for (const auto& f : robots::kTripCounterFields) f.of(r.trips) = in.integer<std::uint64_t>();
   in.end_of_line();
   if (!in.line("medium")) return std::nullopt;
   for (const auto& f : net::kMediumCounterFields) f.of(r.medium) = in.integer<std::uint64_t>();

@@ -27,6 +27,7 @@ std::uint8_t verdict_of(robots::Acceptance a) {
     case robots::Acceptance::kMalformed: return kVerdictMalformed;
     case robots::Acceptance::kMinTau: return kVerdictMinTau;
     case robots::Acceptance::kState: return kVerdictState;
+    case robots::Acceptance::kFiltered: return kVerdictFiltered;
   }
   return kVerdictPending;
 }

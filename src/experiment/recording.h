@@ -67,11 +67,12 @@ enum RecordVerdict : std::uint8_t {
   kVerdictState = 5,       // rejected by the accept rule's state test
   kVerdictDiscarded = 6,   // delivered, thrown away by the receive draw (beta_receive)
   kVerdictCollided = 7,
+  kVerdictFiltered = 8,    // refused by the controller's own filter (admits())
   kVerdictLostBase = 16,   // 16 + k: lost by the pipeline's stage k (header "stages")
 };
-// The names the header's "verdicts" table gives codes 0..7.
-inline constexpr const char* kRecordVerdictNames[] = {"pending",  "integrated", "stale",     "malformed",
-                                                      "min_tau",  "state",      "discarded", "collided"};
+// The names the header's "verdicts" table gives codes 0..8.
+inline constexpr const char* kRecordVerdictNames[] = {"pending", "integrated", "stale",    "malformed", "min_tau",
+                                                      "state",   "discarded",  "collided", "filtered"};
 // The names of the robot state codes (robots::ForagerState's order).
 inline constexpr const char* kRecordStateNames[] = {"explore", "to_block", "pickup_wait",
                                                     "to_nest", "in_nest",  "drop_wait"};

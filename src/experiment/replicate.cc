@@ -250,6 +250,7 @@ std::string run_summary_json(const Scenario& s, const RunSpec& spec, const RunRe
          {"performance", number(r.performance)},
          {"delivery_ratio", number(delivery_ratio)},
          {"comm", counters_json(robots::kCommCounterFields, r.comm)},
+         {"trips", counters_json(robots::kTripCounterFields, r.trips)},
          {"medium", medium_json(r.medium)},
          {"events_executed", r.events_executed},
          {"robot_ticks", r.robot_ticks},
@@ -307,6 +308,7 @@ std::string runs_csv(const std::vector<Scenario>& scenarios, const std::vector<R
   for (const auto& f : net::kMediumCounterFields) {
     if (f.has(core::kInRunsCsv)) os << ",medium_" << f.name;
   }
+  for (const auto& f : robots::kTripCounterFields) os << ',' << f.name;
   os << ",events,outcome_hash\n";
   for (const RunRecord& rec : records) {
     const RunResult& r = rec.result;
@@ -318,6 +320,7 @@ std::string runs_csv(const std::vector<Scenario>& scenarios, const std::vector<R
     for (const auto& f : net::kMediumCounterFields) {
       if (f.has(core::kInRunsCsv)) os << ',' << f.of(r.medium);
     }
+    for (const auto& f : robots::kTripCounterFields) os << ',' << f.of(r.trips);
     os << ',' << r.events_executed << ',' << hex64(r.hash) << '\n';
   }
   return os.str();

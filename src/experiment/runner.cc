@@ -148,6 +148,7 @@ class Run {
                                                      : static_cast<double>(result_.blocks) /
                                                            static_cast<double>(result_.inaccuracies);
     result_.comm = comm_total();
+    result_.trips = trip_total();
     if (medium_) result_.medium = medium_->counters();
     result_.events_executed = sim_.executed() - recorder_events_;
     result_.robot_ticks = robot_ticks_;
@@ -237,6 +238,28 @@ class Run {
                      [self, end_tick] { self->sample(end_tick); });
   }
 
+  robots::TripCounters trip_total() const {
+    robots::TripCounters t;
+    for (const robots::Forager& f : foragers_) t += f.trips();
+    t.sampled_seekers = sampled_seekers_;
+    t.sampled_targets = sampled_targets_;
+    return t;
+  }
+
+  // Robots heading for a block now, and the distinct cells they head for.
+  std::pair<std::uint64_t, std::uint64_t> seekers_and_targets() {
+    std::uint64_t seekers = 0, targets = 0;
+    target_marks_.clear();
+    for (const robots::Forager& f : foragers_) {
+      if (f.state() != robots::ForagerState::kToBlock || f.target_cell() < 0) continue;
+      ++seekers;
+      target_marks_.push_back(f.target_cell());
+    }
+    std::sort(target_marks_.begin(), target_marks_.end());
+    targets = static_cast<std::uint64_t>(std::unique(target_marks_.begin(), target_marks_.end()) - target_marks_.begin());
+    return {seekers, targets};
+  }
+
   robots::CommCounters comm_total() const {
     robots::CommCounters c;
     for (const robots::Forager& f : foragers_) c += f.comm();
@@ -260,6 +283,18 @@ class Run {
     row.cum_inaccuracies = inacc;
     row.int_inaccuracies = inacc - prev_inacc_;
     for (const auto& [in_row, in_comm] : kIntervalCommDeltas) row.*in_row = c.*in_comm - prev_comm_.*in_comm;
+    const auto [seekers, targets] = seekers_and_targets();
+    row.seekers = seekers;
+    row.targets = targets;
+    sampled_seekers_ += seekers;
+    sampled_targets_ += targets;
+    const robots::TripCounters t = trip_total();
+    row.trips_from_sighting = t.from_sighting - prev_trips_.from_sighting;
+    row.trips_from_claim = t.from_claim - prev_trips_.from_claim;
+    row.trips_picked_up = t.picked_up - prev_trips_.picked_up;
+    row.trips_nothing_found = t.nothing_found - prev_trips_.nothing_found;
+    row.trips_abandoned = t.abandoned - prev_trips_.abandoned;
+    prev_trips_ = t;
     row.delivered = delivered - prev_delivered_;
     row.lost_or_collided = lost - prev_lost_;
     prev_blocks_ = row.cum_blocks;
@@ -279,7 +314,9 @@ class Run {
     h.add_u64(result_.inaccuracies);
     for (const IntervalRow& r : result_.series) {
       h.add_u64(static_cast<std::uint64_t>(r.tick));
-      for (const auto& f : kIntervalRowFields) h.add_u64(f.of(r));
+      for (const auto& f : kIntervalRowFields) {
+        if (!f.has(core::kNotHashed)) h.add_u64(f.of(r));
+      }
     }
     // Every counter in its table's order, but those added after the golden
     // hashes were fixed only when non-zero, so runs that never use them keep
@@ -317,6 +354,9 @@ class Run {
   RunResult result_;
   std::uint64_t prev_blocks_ = 0, prev_inacc_ = 0, prev_delivered_ = 0, prev_lost_ = 0;
   robots::CommCounters prev_comm_;
+  robots::TripCounters prev_trips_;
+  std::uint64_t sampled_seekers_ = 0, sampled_targets_ = 0;
+  std::vector<int> target_marks_;
 };
 
 }  // namespace

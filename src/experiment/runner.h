@@ -31,6 +31,7 @@
 #include "net/driver.h"
 #include "net/medium.h"
 #include "robots/comm_policy.h"
+#include "robots/forager.h"
 
 namespace waggle::experiment {
 
@@ -96,6 +97,16 @@ struct IntervalRow {
   std::uint64_t rejected_stale = 0;
   std::uint64_t rejected_malformed = 0;
   std::uint64_t rejected_min_tau = 0;
+  // Trip diagnostics (robots::TripCounters), not part of the outcome hash:
+  // trips started and ended within the interval, and at its end the robots
+  // heading for a block and the distinct cells they head for.
+  std::uint64_t trips_from_sighting = 0;
+  std::uint64_t trips_from_claim = 0;
+  std::uint64_t trips_picked_up = 0;
+  std::uint64_t trips_nothing_found = 0;
+  std::uint64_t trips_abandoned = 0;
+  std::uint64_t seekers = 0;
+  std::uint64_t targets = 0;
 };
 
 // IntervalRow's counters (all but tick) as series.csv names them, in its
@@ -114,6 +125,13 @@ inline constexpr core::U64Field<IntervalRow> kIntervalRowFields[] = {
     {"int_rejected_stale", &IntervalRow::rejected_stale},
     {"int_rejected_malformed", &IntervalRow::rejected_malformed},
     {"int_rejected_min_tau", &IntervalRow::rejected_min_tau},
+    {"int_trips_from_sighting", &IntervalRow::trips_from_sighting, core::kNotHashed},
+    {"int_trips_from_claim", &IntervalRow::trips_from_claim, core::kNotHashed},
+    {"int_trips_picked_up", &IntervalRow::trips_picked_up, core::kNotHashed},
+    {"int_trips_nothing_found", &IntervalRow::trips_nothing_found, core::kNotHashed},
+    {"int_trips_abandoned", &IntervalRow::trips_abandoned, core::kNotHashed},
+    {"seekers", &IntervalRow::seekers, core::kNotHashed},
+    {"targets", &IntervalRow::targets, core::kNotHashed},
 };
 static_assert(sizeof(std::int64_t) + std::size(kIntervalRowFields) * sizeof(std::uint64_t) == sizeof(IntervalRow),
               "every IntervalRow counter is listed in kIntervalRowFields");
@@ -137,6 +155,7 @@ struct RunResult {
   double performance = 0.0;        // P = B / I; NaN when I == 0
   std::vector<IntervalRow> series;
   robots::CommCounters comm;       // robot side, whole run
+  robots::TripCounters trips;      // trip diagnostics, whole run (not hashed)
   net::MediumCounters medium;      // radio side, whole run (all zero without communication)
   std::uint64_t events_executed = 0;
   std::uint64_t robot_ticks = 0;

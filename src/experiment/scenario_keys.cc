@@ -152,6 +152,13 @@ constexpr EnumName<TauEncoding> kTauEncodings[] = {
 constexpr EnumName<AcceptStates> kAcceptStates[] = {{AcceptStates::kAny, "any"}, {AcceptStates::kHasBlock, "has_block"}};
 constexpr EnumName<TargetExclusion> kTargetExclusions[] = {{TargetExclusion::kNone, "none"},
                                                            {TargetExclusion::kBlockWidth, "block_width"}};
+constexpr EnumName<robots::Retarget> kRetargets[] = {{robots::Retarget::kBelieved, "believed"},
+                                                    {robots::Retarget::kNever, "never"}};
+constexpr EnumName<robots::Arrival> kArrivals[] = {{robots::Arrival::kCell, "cell"}, {robots::Arrival::kPoint, "point"}};
+constexpr EnumName<robots::NestDrop> kNestDrops[] = {{robots::NestDrop::kWhereItStands, "where_it_stands"},
+                                                    {robots::NestDrop::kInside, "inside"}};
+constexpr EnumName<robots::ClaimLanding> kClaimLandings[] = {{robots::ClaimLanding::kBelief, "belief"},
+                                                            {robots::ClaimLanding::kStore, "store"}};
 constexpr EnumName<Occlusion> kOcclusions[] = {{Occlusion::kNone, "none"}, {Occlusion::kBodies, "bodies"}};
 constexpr EnumName<CarryAvoidance> kCarryAvoidances[] = {{CarryAvoidance::kBlend, "blend"},
                                                          {CarryAvoidance::kSlide, "slide"}};
@@ -209,6 +216,18 @@ KeySpec text_key(std::string name, std::string help, F field) {
   return KeySpec{std::move(name), "", std::move(help),
                  [=](Scenario& s, const std::string& v) { field(s) = text_value(v); },
                  [=](const Scenario& s) { return field(const_cast<Scenario&>(s)); }};
+}
+
+template <class F>
+KeySpec bool_key(std::string name, std::string help, F field) {
+  return KeySpec{std::move(name), "", std::move(help),
+                 [=](Scenario& s, const std::string& v) {
+                   const std::string x = trim(v);
+                   if (x == "true") field(s) = true;
+                   else if (x == "false") field(s) = false;
+                   else throw std::invalid_argument(excerpt(x) + " is not one of: true, false");
+                 },
+                 [=](const Scenario& s) { return std::string(field(const_cast<Scenario&>(s)) ? "true" : "false"); }};
 }
 
 #define FIELD(expr) [](Scenario & s) -> auto& { return s.expr; }
@@ -293,6 +312,38 @@ std::vector<KeySpec> build_table() {
                        "a carrier meeting robots or walls ahead: blend (turn away, as every robot does) or slide "
                        "(drop the goal direction's part into the obstacles and slide along a crowd's edge to the nest)",
                        FIELD(model.robots.carry_avoidance), kCarryAvoidances));
+  t.push_back(real_key("robots.claim_width", "m",
+                       "with target_exclusion = block_width: the exclusion of a block known only from a claim (0: "
+                       "the block width; FORDYCA makes a claim's block a 1 m cube, both versions)",
+                       FIELD(model.robots.claim_width_m), 0, 1000));
+  omit_at_default(t.back());
+  t.push_back(enum_key("robots.retarget",
+                       "a robot heading for a block: believed (checks every tick that it still believes in it, "
+                       "and chooses again if not; FORDYCA 65f9cedf checks that the id is still stored) or never "
+                       "(committed until it arrives; FORDYCA ace84533)",
+                       FIELD(model.robots.retarget), kRetargets));
+  omit_at_default(t.back());
+  t.push_back(enum_key("robots.arrival",
+                       "when a robot has reached its target: cell (it is in the target's cell) or point (its "
+                       "centre is within robots.arrival_tolerance of the cell's centre; FORDYCA's vector "
+                       "controller)",
+                       FIELD(model.robots.arrival), kArrivals));
+  omit_at_default(t.back());
+  t.push_back(real_key("robots.arrival_tolerance", "m",
+                       "arrival = point: the distance that counts as arrived (FORDYCA's kBLOCK_ARRIVAL_TOL, 0.02)",
+                       FIELD(model.robots.arrival_tolerance_m), 0, 1000, true));
+  omit_at_default(t.back());
+  t.push_back(bool_key("robots.pickup_on_way",
+                       "true: a robot heading for a block picks up any block in its cell on the way; false: only "
+                       "its target (FORDYCA's vector controller does not look at the ground while it travels)",
+                       FIELD(model.robots.pickup_on_way)));
+  omit_at_default(t.back());
+  t.push_back(enum_key("robots.nest_drop",
+                       "where the drop may begin after the in-nest ticks: where_it_stands (wherever the robot is "
+                       "then) or inside (its centre in the nest; one pushed out steers back in first: FORDYCA "
+                       "starts the drop only while its ground sensor reads the nest)",
+                       FIELD(model.robots.nest_drop), kNestDrops));
+  omit_at_default(t.back());
 
   t.push_back(real_key("memory.rho", "1/tick", "pheromone decay: tau <- (1 - rho) tau per tick", FIELD(model.memory.rho), 0, 1));
   t.push_back(real_key("memory.forget_below", "", "a belief with 0 < tau below this reverts to Unknown", FIELD(model.memory.forget_below), 0, 1));
@@ -315,6 +366,25 @@ std::vector<KeySpec> build_table() {
   t.push_back(real_key("comm.beta_receive", "", "probability of integrating the tick's received batch", FIELD(model.comm.beta_receive), 0, 1));
   t.push_back(enum_key("comm.accept_tau", "tau given to an accepted cell: received (tau_s) or reset (1.0, FORDYCA)", FIELD(model.comm.accept_tau), kAcceptTau));
   t.push_back(real_key("comm.min_tau", "", "reject packets whose tau is below this (FORDYCA used 0.1)", FIELD(model.comm.min_tau), 0, 1));
+  t.push_back(bool_key("comm.relay",
+                       "true: a robot describes a cell it knows only from a claim like any other (claims are "
+                       "relayed; FORDYCA ace84533); false: such a cell is sent as Unknown (never relayed). A claim "
+                       "in the store (comm.claims = store) is never sent either way",
+                       FIELD(model.comm.relay)));
+  omit_at_default(t.back());
+  t.push_back(enum_key("comm.claims",
+                       "where an accepted block claim lands: belief (the grid cell, like an own sighting, until "
+                       "sight corrects it; FORDYCA ace84533) or store (a per-robot claim store keyed by block id, "
+                       "tau refreshed on every hearing, never corrected by sight of its cell or a failed arrival, "
+                       "never sent; FORDYCA 65f9cedf; robots/belief_grid.h)",
+                       FIELD(model.comm.claims), kClaimLandings));
+  omit_at_default(t.back());
+  t.push_back(bool_key("comm.entity_zero",
+                       "true: a block claim with entity byte 0 is a claim about block 0 (FORDYCA's ids start at 0, "
+                       "ace84533 and 65f9cedf accept it); false: it is malformed (waggle's ids start at 1). Changes "
+                       "nothing in a swarm of waggle's own robots, whose claims never carry 0",
+                       FIELD(model.comm.entity_zero_is_block)));
+  omit_at_default(t.back());
   t.push_back(KeySpec{"comm.stale_quantized", "",
                       "stale test at packet resolution: reject when byte(tau_sent) <= round(255 tau_own) (true/false)",
                       [](Scenario& s, const std::string& v) {

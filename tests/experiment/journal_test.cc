@@ -93,7 +93,7 @@ TEST(Journal, TruncatedOrDamagedRecordIsNotUsed) {
   bad.replace(bad.find("result ") + 7, 1, "x");
   EXPECT_FALSE(decode_run(bad, "fp").has_value()) << "a number that is not one";
   std::string version = text;
-  version.replace(0, std::string("waggle-run 1").size(), "waggle-run 2");
+  version.replace(0, std::string("waggle-run 2").size(), "waggle-run 3");
   EXPECT_FALSE(decode_run(version, "fp").has_value()) << "another format version";
 }
 

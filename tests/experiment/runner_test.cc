@@ -623,7 +623,11 @@ TEST(Readings, NewKeysAtTheirDefaultLeaveFingerprintsAlone) {
   EXPECT_EQ(print, [&] {  // the file form without the new keys' lines
     std::string f = file;
     for (const char* line : {"occlusion = none\n", "update = sequential\n", "threads = 1\n", "math = libm\n", "record = \n",
-                             "record_every = 5\n", "record_beliefs = -1\n"}) {
+                             "record_every = 5\n", "record_beliefs = -1\n",
+                             "claim_width = 0\n", "retarget = believed\n", "arrival = cell\n",
+                             "arrival_tolerance = 0.02\n", "pickup_on_way = true\n",
+                             "nest_drop = where_it_stands\n", "relay = true\n", "claims = belief\n",
+                             "entity_zero = false\n"}) {
       const auto at = f.find(line);
       EXPECT_NE(at, std::string::npos) << line;
       if (at != std::string::npos) f.erase(at, std::string(line).size());

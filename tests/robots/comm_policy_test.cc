@@ -130,8 +130,20 @@ TEST_F(Selection_, FordycaArithmeticLeavesCellZeroZero) {
   // Cell (3, 5): (1 ^ 2) + (-1 ^ 2) = 3 + -3 = 0, where FORDYCA divides by zero: value 0.
   belief.set(kGrid.index(3, 5), CellState::kHasBlock, 3, 1.0);
   EXPECT_EQ(policy.select(belief, rng), kGrid.index(0, 0));
-  // Receivers drop X = 0 or Y = 0, as FORDYCA's validate_messages does.
-  EXPECT_EQ(policy.accept(belief, packet(0, 0, CellState::kEmpty, 0, 255)), Acceptance::kMalformed);
+  // Receivers drop X = 0 or Y = 0, as FORDYCA's validate_messages does:
+  // counted as filtered, not malformed (the packet is well formed).
+  EXPECT_EQ(policy.accept(belief, packet(0, 0, CellState::kEmpty, 0, 255)), Acceptance::kFiltered);
+  CommCounters counters;
+  const net::Frame f = encode(packet(0, 0, CellState::kHasBlock, 4, 255));
+  std::vector<net::Received> inbox{net::Received{}};
+  inbox[0].bytes = f;
+  CommParams listen;
+  listen.beta_receive = 1.0;
+  listen.beta_send = 0.0;
+  const CommPolicy receiver(listen, kGrid, controller_named("fordyca"));
+  (void)receiver.step(belief, inbox, rng, counters);
+  EXPECT_EQ(counters.rejected_filter, 1u);
+  EXPECT_EQ(counters.rejected_malformed, 0u);
 }
 
 TEST_F(Selection_, StepDrawsOnceForTheWholeBatchThenOnceToSend) {

@@ -70,7 +70,7 @@ TEST(ControllerHooks, PolicyCallsSelectAndAdmits) {
   p.y = 7;
   p.state = CellState::kEmpty;
   p.pheromone = 200;
-  EXPECT_EQ(policy.accept(belief, p), Acceptance::kMalformed) << "odd row refused by admits()";
+  EXPECT_EQ(policy.accept(belief, p), Acceptance::kFiltered) << "odd row refused by admits()";
   p.y = 8;
   EXPECT_EQ(policy.accept(belief, p), Acceptance::kIntegrated);
   EXPECT_EQ(policy.accept(belief, p), Acceptance::kStale) << "then the common rule applies";
