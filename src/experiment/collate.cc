@@ -1,5 +1,7 @@
 #include "experiment/collate.h"
 
+#include "robots/forager.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -62,7 +64,39 @@ struct RunValues {
   std::uint64_t blocks = 0;
   std::uint64_t inaccuracies = 0;
   double delivery_ratio = 0.0;  // NaN without radio traffic
+  // The run's diagnostics (summaries written before trips were counted have
+  // none): every robots::TripCounters field, then the robots' integrated claims.
+  std::optional<std::vector<double>> diagnostics;
 };
+
+// The columns of diagnostics.csv, each a per-run value (mean and interval over
+// a point's runs): the trip counters, the robots sharing one target, and the
+// claims integrated.
+std::vector<std::string> diagnostic_names() {
+  std::vector<std::string> n;
+  for (const auto& f : robots::kTripCounterFields) n.emplace_back(f.name);
+  n.emplace_back("robots_per_target");
+  n.emplace_back("integrated");
+  return n;
+}
+
+std::optional<std::vector<double>> read_diagnostics(const nlohmann::json& j) {
+  const auto trips = j.find("trips");
+  const auto comm = j.find("comm");
+  if (trips == j.end() || !trips->is_object() || comm == j.end() || !comm->is_object()) return std::nullopt;
+  std::vector<double> v;
+  for (const auto& f : robots::kTripCounterFields) {
+    const auto x = trips->find(std::string(f.name));
+    if (x == trips->end() || !x->is_number_unsigned()) return std::nullopt;
+    v.push_back(static_cast<double>(x->get<std::uint64_t>()));
+  }
+  const double seekers = v[v.size() - 2], targets = v[v.size() - 1];
+  v.push_back(targets > 0 ? seekers / targets : std::numeric_limits<double>::quiet_NaN());
+  const auto integrated = comm->find("integrated");
+  if (integrated == comm->end() || !integrated->is_number_unsigned()) return std::nullopt;
+  v.push_back(static_cast<double>(integrated->get<std::uint64_t>()));
+  return v;
+}
 
 std::optional<RunValues> read_run(const fs::path& dir, const ManifestRow& row) {
   const std::optional<std::string> file = read_file(dir / "runs" / row.run_id / "summary.json");
@@ -85,6 +119,7 @@ std::optional<RunValues> read_run(const fs::path& dir, const ManifestRow& row) {
     if (!dr->is_number()) return std::nullopt;
     v.delivery_ratio = dr->get<double>();
   }
+  v.diagnostics = read_diagnostics(j);
   return v;
 }
 
@@ -95,6 +130,51 @@ std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
                             p.filename().string() + ")");
   }
   return read_csv_file(p);
+}
+
+// diagnostics.csv and diagnostics.md: per point, each diagnostic's mean and 95%
+// interval over runs. Written only when every run has them.
+void write_diagnostics(const fs::path& dir, const std::vector<std::vector<std::string>>& points,
+                       const std::map<std::string, std::vector<RunValues>>& by_point) {
+  for (const auto& [point, runs] : by_point) {
+    for (const RunValues& r : runs) {
+      if (!r.diagnostics) return;
+    }
+  }
+  const std::vector<std::string> names = diagnostic_names();
+  std::ostringstream csv, md;
+  csv << "point,runs";
+  md << "| point | runs";
+  for (const std::string& n : names) {
+    csv << ',' << n << "_mean," << n << "_ci_low," << n << "_ci_high";
+    md << " | " << n;
+  }
+  csv << '\n';
+  md << " |\n|---|---";
+  for (std::size_t k = 0; k < names.size(); ++k) md << "|---";
+  md << "|\n";
+  for (std::size_t k = 1; k < points.size(); ++k) {
+    const auto it = by_point.find(points[k][0]);
+    const std::vector<RunValues> none;
+    const std::vector<RunValues>& runs = it == by_point.end() ? none : it->second;
+    csv << points[k][0] << ',' << runs.size();
+    md << "| " << points[k][0] << " | " << runs.size();
+    for (std::size_t c = 0; c < names.size(); ++c) {
+      std::vector<double> v;
+      for (const RunValues& r : runs) v.push_back((*r.diagnostics)[c]);
+      const core::Summary s = core::summarize(v);
+      csv << ',' << csv_number(s.mean) << ',' << csv_number(s.ci_low) << ',' << csv_number(s.ci_high);
+      md << " | " << mean_ci(s, names[c] == "robots_per_target" ? 2 : 1);
+    }
+    csv << '\n';
+    md << " |\n";
+  }
+  md << "\nPer run: trips started from an own sighting or a claim, ended by a pickup (on_way: of a block other than "
+        "the target), at nothing, or abandoned; robots heading for a block and the distinct cells they head for, "
+        "summed over the metrics samples, and their ratio, the robots sharing one target; claims integrated. Mean "
+        "± half-width of the 95% Student-t interval over runs.\n";
+  write_file_atomic(dir / "diagnostics.csv", csv.str());
+  write_file_atomic(dir / "diagnostics.md", md.str());
 }
 
 }  // namespace
@@ -265,6 +345,7 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
   md << "\nValues are mean ± half-width of the 95% Student-t confidence interval over runs.\n";
   write_file_atomic(dir / "summary.csv", csv.str());
   write_file_atomic(dir / "summary.md", md.str());
+  write_diagnostics(dir, points, by_point);
 
   CollateOutcome outcome;
   outcome.markdown = md.str();
