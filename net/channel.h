@@ -51,7 +51,7 @@
 //
 // Defaults (ChannelDefaults): a spec without range or logdistance stage gets
 // range(default_range_m) in front; a spec without a delay stage gets
-// delay(const, default_latency) at the end. So "ideal" is the radio of MODEL.md:
+// delay(const, default_latency) at the end. So "ideal" is the radio of docs/model.md:
 // unit disk 2 m, no loss, latency one tick; and "bernoulli(0.1)" is ideal plus
 // 10 % independent loss.
 //
@@ -217,7 +217,7 @@ inline constexpr core::Time kMaxLatency = core::Time::s(1'000'000);
 inline constexpr std::size_t kMaxSpecStages = 253;
 
 struct ChannelDefaults {
-  double range_m = 2.0;                      // MODEL.md: r_k = 2 m
+  double range_m = 2.0;                      // docs/model.md: r_k = 2 m
   core::Time latency = core::Time::ms(200);  // one tick
 };
 

@@ -3,7 +3,7 @@
 // foraging state machine, motion with avoidance, and (for communicating
 // controllers) one step of its CommPolicy per tick through its radio port.
 //
-// Order within a tick (MODEL.md): count inaccuracies, observe the line of
+// Order within a tick (docs/model.md): count inaccuracies, observe the line of
 // sight, decay, communicate, then move.
 //
 // States: explore -> to_block -> pickup_wait -> to_nest -> in_nest (moves on
@@ -11,7 +11,7 @@
 // explore or to_block. The pickup takes the block from the world when the robot
 // reaches its cell and then waits the manipulation penalty; the drop waits the
 // penalty and then hands the block to the world. A robot heading for a block
-// that finds itself on another block's cell picks that one up instead (MODEL:
+// that finds itself on another block's cell picks that one up instead (docs/model.md:
 // "a robot that reaches a block's cell picks it up"), which keeps a robot that
 // is stuck in a crowd on its way to a believed block from ignoring the blocks
 // under it.

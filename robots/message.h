@@ -48,7 +48,7 @@ std::string_view to_string(CellState s);
 // Parses "unknown" / "empty" / "has_block" (also "1".."3"); false if not one of them.
 bool parse_cell_state(std::string_view text, CellState& out);
 
-// How byte 5 carries tau (scenario key comm.tau_encoding; MODEL.md "Readings"):
+// How byte 5 carries tau (scenario key comm.tau_encoding; docs/model.md, section Readings):
 //   kRound:  round(255 tau), decoded as byte / 255 (the default). A relayed
 //            claim can look as fresh as the sighting: round(255 b/255 (1 - rho))
 //            is b for rho <= 1 / 510, so a claim passed around never ages.

@@ -1,5 +1,5 @@
-// The options that distinguish the readings of the paper (MODEL.md,
-// "Readings"): each test builds a scene by hand and fails if its switch does
+// The options that distinguish the readings of the paper (docs/model.md,
+// section Readings): each test builds a scene by hand and fails if its switch does
 // nothing.
 
 #include <gtest/gtest.h>
