@@ -58,7 +58,7 @@
 //             block is counts as nothing found: the robot chooses again (the
 //             grid cell is seen empty, a stored claim stays).
 //   pickup_on_way  true: a block in the robot's cell on the way is picked up
-//             (MODEL: "a robot that reaches a block's cell picks it up");
+//             (docs/model.md: "a robot that reaches a block's cell picks it up");
 //             false: only the target is (FORDYCA).
 // Nest drop (nest_drop): kWhereItStands drops after the in-nest ticks wherever
 // the robot stands then; kInside requires the centre to be in the nest when

@@ -132,7 +132,7 @@ std::vector<std::vector<std::string>> read_csv(const fs::path& p) {
   return read_csv_file(p);
 }
 
-// diagnostics.csv and diagnostics.md: per point, each diagnostic's mean and 95%
+// diagnostics.csv and its Markdown table: per point, each diagnostic's mean and 95%
 // interval over runs. Written only when every run has them.
 void write_diagnostics(const fs::path& dir, const std::vector<std::vector<std::string>>& points,
                        const std::map<std::string, std::vector<RunValues>>& by_point) {
