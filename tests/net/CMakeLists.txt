@@ -46,6 +46,11 @@ waggle_add_test(waggle_bridge_test
   bridge/bridge_test.cc
   LIBS waggle_bridge waggle_net waggle_core Boost::boost Threads::Threads)
 
+# The Python client's packet codec against the vectors the C++ codec is tested on.
+add_test(NAME Codec.PythonClientMatchesVectors
+  COMMAND sh -c "command -v python3 >/dev/null 2>&1 || { echo 'skipped: no python3'; exit 77; }; exec python3 ${CMAKE_CURRENT_SOURCE_DIR}/bridge/codec_test.py ${CMAKE_SOURCE_DIR}")
+set_tests_properties(Codec.PythonClientMatchesVectors PROPERTIES SKIP_RETURN_CODE 77)
+
 # waggle emulate end to end with Python nodes (tests/net/bridge/emulate_test.py):
 # loss and latency between two nodes, a node inside set 9's swarm, garbage
 # and a flood, and the viewer beside the bridge. Skipped (exit 77) without python3.

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
 #include <vector>
 
 namespace waggle::robots {
@@ -182,6 +185,45 @@ TEST(PacketState, NamesParseBack) {
   EXPECT_EQ(out, CellState::kHasBlock);
   EXPECT_FALSE(parse_cell_state("hasblock", out));
   EXPECT_FALSE(parse_cell_state("0", out));
+}
+
+// The codec contract shared with the Python client (tests/net/bridge/codec_test.py):
+// every vector's fields encode to its bytes, and its bytes decode to its fields.
+TEST(PacketVectors, EncodeAndDecodeEveryVector) {
+  std::ifstream in(std::string(WAGGLE_SOURCE_DIR) + "/tests/robots/packet_vectors.csv");
+  ASSERT_TRUE(in) << "tests/robots/packet_vectors.csv";
+  std::string line;
+  int vectors = 0;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (header) {
+      EXPECT_EQ(line, "x,y,state,entity,tau,bytes");
+      header = false;
+      continue;
+    }
+    std::stringstream row(line);
+    std::string x, y, state, entity, tau, hex;
+    ASSERT_TRUE(std::getline(row, x, ',') && std::getline(row, y, ',') && std::getline(row, state, ',') &&
+                std::getline(row, entity, ',') && std::getline(row, tau, ',') && std::getline(row, hex))
+        << line;
+    Packet p;
+    p.x = static_cast<std::uint8_t>(std::stoi(x));
+    p.y = static_cast<std::uint8_t>(std::stoi(y));
+    p.state = static_cast<CellState>(std::stoi(state));
+    p.entity = static_cast<std::uint8_t>(std::stoi(entity));
+    p.pheromone = Packet::quantize_tau(std::stod(tau));
+    EXPECT_EQ(to_hex(encode(p)), hex) << line;
+    const DecodeResult d = decode(encode(p));
+    ASSERT_TRUE(d.ok()) << line;
+    EXPECT_EQ(d.packet().x, p.x);
+    EXPECT_EQ(d.packet().y, p.y);
+    EXPECT_EQ(d.packet().state, p.state);
+    EXPECT_EQ(d.packet().entity, p.entity);
+    EXPECT_EQ(d.packet().pheromone, p.pheromone);
+    ++vectors;
+  }
+  EXPECT_GE(vectors, 10);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@ encode_packet / decode_packet (robots/message.h).
     node.close()                                        # BYE
 """
 
+import math
 import socket
 import struct
 import time
@@ -51,9 +52,22 @@ def header(kind, node):
     return b"WG" + struct.pack("<BBI", VERSION, kind, node)
 
 
+def pheromone_byte(tau):
+    """round(255 tau) rounded half away from zero, as the robots' codec does (C's
+    lround; Python's round() rounds half to even); 0 for tau <= 0 or NaN, 255 for
+    tau >= 1. tests/robots/packet_vectors.csv holds both codecs to this."""
+    if not tau > 0.0:
+        return 0
+    if tau >= 1.0:
+        return 255
+    v = tau * 255.0
+    whole = math.floor(v)
+    return int(whole) + (1 if v - whole >= 0.5 else 0)
+
+
 def encode_packet(x, y, state, entity, tau):
-    """The 6-byte packet: cell (x, y), state, block id, pheromone round(255 tau)."""
-    return bytes([x, y, state, 0, entity, max(0, min(255, int(round(tau * 255))))])
+    """The 6-byte packet: cell (x, y), state, block id, pheromone byte (pheromone_byte)."""
+    return bytes([x, y, state, 0, entity, pheromone_byte(tau)])
 
 
 def decode_packet(data):
