@@ -197,7 +197,8 @@ class Medium {
   // Throw std::runtime_error naming the path if it cannot be opened; opening a
   // second time replaces the first (discarding it).
   //
-  // pcap: one record per transmission (the 6 bytes, link type DLT_USER0),
+  // pcap: one record per transmission (the frame's bytes, up to
+  // kMaxFrameBytes, net/frame.h; link type DLT_USER0),
   // time-stamped with simulated time, readable by tshark and Wireshark.
   void open_pcap(const std::string& path);
   // CSV with header "time_ns,sender,receiver,verdict,cause,latency_ns": one

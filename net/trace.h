@@ -17,7 +17,7 @@
 namespace waggle::net {
 
 // pcap link type of the frames: DLT_USER0 (147), "user-defined", so
-// Wireshark/tshark show the 6 bytes as data.
+// Wireshark/tshark show a frame's bytes (up to kMaxFrameBytes) as data.
 inline constexpr int kPcapLinkType = 147;
 
 class PcapWriter {
