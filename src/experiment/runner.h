@@ -69,9 +69,11 @@ struct RunOptions {
   // run.threads > 1: below twice this many robots a tick senses and decides
   // on the calling thread alone. A thread's share is then too small to pay
   // for handing it over and for moving the robots' data between cores: on a
-  // 2-core machine two threads were no faster up to about 3,000 robots and
-  // 1.57x faster at 10,000 (`waggle bench --threads 2`). Results do not
-  // depend on it (tests set 1 to split even a small swarm).
+  // 2-core machine two threads were no faster up to about 3,000 robots, and
+  // results/bench/speed.csv has them 1.97x faster at 10,000 (set 9 under
+  // run.update = two_phase, 1,000 ticks: 18.55 s against 9.433 s; cases
+  // set9_10000_two_phase_t1 and _t2, `waggle bench --threads 2`). Results do
+  // not depend on it (tests set 1 to split even a small swarm).
   int min_robots_per_thread = 2048;
 };
 
