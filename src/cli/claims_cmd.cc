@@ -85,14 +85,21 @@ int claims_command(const std::vector<std::string>& args) {
   }
   const fs::path out = vm["out"].as<std::string>();
   command += " --out " + out.string();
-  std::error_code ec;
-  if (fs::exists(out, ec)) {
-    std::ifstream in(out);
+  // Replaced only if `waggle claims` wrote it, and never one of the folders' files.
+  std::vector<std::string> inputs;
+  for (const auto& r : results) inputs.push_back((r.dir / "runs.csv").string());
+  experiment::OutputFileRule rule;
+  rule.refusal = "it was not written by `waggle claims`; not replaced";
+  rule.ours = [](const fs::path& p) {
+    std::ifstream in(p);
     std::string first;
     std::getline(in, first);
-    if (first != kClaimsTitle) {  // not ours: not replaced
-      throw UsageError("'" + out.string() + "' exists and was not written by `waggle claims`; not replaced");
-    }
+    return first == kClaimsTitle;
+  };
+  try {
+    experiment::check_output_file("--out", out, inputs, rule);
+  } catch (const OutputError& e) {
+    throw UsageError(e.what());
   }
   try {
     write_file_atomic(out, claims_matrix_markdown(results, command));

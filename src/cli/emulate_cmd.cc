@@ -19,6 +19,7 @@
 #include "cli/command.h"
 #include "cli/interrupt.h"
 #include "cli/run_support.h"
+#include "experiment/output.h"
 #include "experiment/replicate.h"
 #include "experiment/runner.h"
 #include "net/bridge/bridge.h"
@@ -96,6 +97,7 @@ int emulate_command(const std::vector<std::string>& args) {
       ("view-port", po::value<int>()->default_value(0)->value_name("N"), "--view: the page's port (0: a free one)")
       ("record-every", po::value<int>()->default_value(5)->value_name("N"), "--view: ticks between frames")
       ("record-beliefs", po::value<int>()->default_value(-1)->value_name("ID"), "--view: show robot ID's beliefs")
+      ("force", "replace existing --pcap, --trace or --stats files (never an input of the command)")
       ("quiet,q", "print only the listening line and the figures");
   po::options_description hidden;
   hidden.add_options()("scenario", po::value<std::string>());
@@ -134,19 +136,33 @@ int emulate_command(const std::vector<std::string>& args) {
   experiment::ModelConfig cfg = s.model;
   cfg.run.seed = experiment::replication_seed(s.model.run.seed, s.seed_name.empty() ? s.name : s.seed_name, 0);
 
-  // Output files are checked before anything listens or runs.
-  const auto writable = [&vm](const char* option) {
+  // Output files are checked before anything listens or runs: never an
+  // input (the scenario, its bases, the reading), never each other, an
+  // existing file only with --force (experiment::check_output_file).
+  std::vector<std::string> inputs = {vm["scenario"].as<std::string>()};
+  inputs.insert(inputs.end(), s.inputs.begin(), s.inputs.end());
+  experiment::OutputFileRule rule;
+  rule.force = vm.count("force") > 0;
+  std::vector<std::pair<std::string, std::filesystem::path>> outputs;
+  const auto writable = [&](const char* option) {
     if (!vm.count(option)) return std::string();
     const std::string path = vm[option].as<std::string>();
-    std::ofstream probe(path + ".partial");
-    if (!probe) throw UsageError(std::string("--") + option + ": cannot write " + path);
-    probe.close();
-    std::filesystem::remove(path + ".partial");
+    try {
+      experiment::check_output_file(std::string("--") + option, path, inputs, rule);
+    } catch (const experiment::OutputError& e) {
+      throw UsageError(e.what());
+    }
+    outputs.emplace_back(std::string("--") + option, path);
     return path;
   };
   const std::string stats_path = writable("stats");
   const std::string pcap_path = writable("pcap");
   const std::string trace_path = writable("trace");
+  try {
+    experiment::check_distinct_outputs(outputs);
+  } catch (const experiment::OutputError& e) {
+    throw UsageError(e.what());
+  }
 
   static constexpr std::string_view kNotice =
       "\nwaggle emulate: interrupted; ending the run (interrupt again to quit at once)\n";

@@ -48,7 +48,9 @@ void print_help(std::ostream& os, const po::options_description& global) {
     name.resize(std::max<std::size_t>(name.size(), 10), ' ');
     os << "  " << name << "  " << c.summary << "\n";
   }
-  os << "\n" << global << "\n`waggle <command> --help` describes a command's options.\n";
+  os << "\n" << global << "\n`waggle <command> --help` describes a command's options.\n"
+     << "Outputs go only to --out folders waggle made (marked .waggle-output; --force replaces only what it wrote "
+        "there) and to named files that are no input and, unless --force, new or waggle's own.\n";
 }
 
 // An error message as printed: control bytes other than line breaks (which

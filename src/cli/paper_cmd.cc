@@ -128,6 +128,11 @@ int paper_command(const std::vector<std::string>& args) {
   }
   const fs::path dir = output ? output->path() : out;  // the staging folder while replacing
   const RunJournal journal(dir / kPaperJournal);
+  try {
+    add_output_names(dir, {kPaperJournal});  // waggle's, for a later --force
+  } catch (const OutputError& e) {
+    throw UsageError(e.what());
+  }
   // Per-run folders would be 600 small files; runs.csv keeps every run's numbers.
   const std::vector<RunSpec> specs = plan_runs(scenarios, {});
   std::vector<RunRecord> records(specs.size());
@@ -183,6 +188,7 @@ int paper_command(const std::vector<std::string>& args) {
   std::error_code ec;
   fs::remove_all(journal.dir(), ec);
   if (output) output->commit();
+  else record_output_names(out);  // resumed in place: what it wrote there
   if (plot_error) spdlog::warn("{}", *plot_error);
   std::cout << report;
   return 0;

@@ -151,14 +151,27 @@ int sweep_command(const std::vector<std::string>& args) {
   std::vector<std::string> inputs = {file};
   for (const SweepPoint& p : sw.points) inputs.insert(inputs.end(), p.scenario.inputs.begin(), p.scenario.inputs.end());
   const std::string made_by = "waggle sweep " + sw.name;
-  try {
-    SweepFolderOptions fo;
-    fo.force = vm.count("force") > 0;
-    fo.shared = vm.count("shard") > 0 || !only.empty();
-    prepare_sweep_folder(dir, manifest_text, points_text, inputs, made_by, fo);
-  } catch (const OutputError& e) {
-    throw UsageError(e.what());
-  }
+  // Replacing another sweep's folder (--force): the new sweep runs in a
+  // staging folder beside it, swapped in whole at the end.
+  std::optional<OutputDir> staged = [&] {
+    try {
+      SweepFolderOptions fo;
+      fo.force = vm.count("force") > 0;
+      fo.shared = vm.count("shard") > 0 || !only.empty();
+      return prepare_sweep_folder(dir, manifest_text, points_text, inputs, made_by, fo);
+    } catch (const OutputError& e) {
+      throw UsageError(e.what());
+    }
+  }();
+  const fs::path work = staged ? staged->path() : dir;
+  const auto commit = [&staged] {
+    if (!staged) return;
+    try {
+      staged->commit();
+    } catch (const OutputError& e) {
+      throw UsageError(e.what());
+    }
+  };
 
   if (vm.count("plan")) {
     std::error_code ec;
@@ -173,7 +186,8 @@ int sweep_command(const std::vector<std::string>& args) {
       plan << shell_quote(exe) << " sweep " << shell_quote(abs_file) << " --out " << shell_quote(abs_dir) << extra
            << " --run " << r.run_id << " --quiet\n";
     }
-    write_file_atomic(dir / "plan.txt", plan.str());
+    write_file_atomic(work / "plan.txt", plan.str());
+    commit();
     std::cout << plan.str();
     return 0;
   }
@@ -195,7 +209,7 @@ int sweep_command(const std::vector<std::string>& args) {
   std::size_t skipped = 0;
   for (std::size_t k : mine) {
     const ManifestRow& r = manifest[k];
-    if (run_complete(dir, r)) {
+    if (run_complete(work, r)) {
       ++skipped;
       continue;
     }
@@ -203,7 +217,7 @@ int sweep_command(const std::vector<std::string>& args) {
     spec.scenario = point_index[r.point];
     spec.index = r.run;
     spec.seed = r.seed;
-    spec.dir = (dir / "runs" / r.run_id).string();
+    spec.dir = (work / "runs" / r.run_id).string();
     todo.push_back(spec);
   }
   spdlog::info("sweep {}: {} runs here, {} already complete, {} to run, {} job(s)", sw.name, mine.size(), skipped,
@@ -218,8 +232,10 @@ int sweep_command(const std::vector<std::string>& args) {
     const std::size_t complete = complete_runs(records);
     std::cerr << "waggle sweep: "
               << interrupted_message(skipped + complete, mine.size(),
-                                     "finished runs are kept under " + (dir / "runs").string() +
-                                         "; the same command resumes the rest")
+                                     staged ? "'" + dir.string() + "' keeps the old sweep; the new runs are "
+                                              "discarded (run the same command again)"
+                                            : "finished runs are kept under " + (dir / "runs").string() +
+                                                  "; the same command resumes the rest")
               << "\n";
     return kInterruptedExit;
   }
@@ -227,7 +243,8 @@ int sweep_command(const std::vector<std::string>& args) {
   if (vm.count("shard") || !only.empty()) return 0;  // collate when every shard is done
   CollateOptions co;
   co.plot_x = plot_x;
-  const CollateOutcome out = collate_sweep(dir, co);
+  const CollateOutcome out = collate_sweep(work, co);
+  commit();
   if (out.plot_error) spdlog::warn("{}", *out.plot_error);
   std::cout << out.markdown;
   return 0;

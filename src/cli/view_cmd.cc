@@ -197,7 +197,9 @@ int view_command(const std::vector<std::string>& args) {
       ("record-every", po::value<int>()->default_value(5)->value_name("N"), "--live: ticks between frames")
       ("record-beliefs", po::value<int>()->default_value(-1)->value_name("ID"), "--live: show robot ID's beliefs")
       ("export", po::value<std::string>()->value_name("PAGE.html"),
-       "write one self-contained HTML page holding the recording instead of serving it (recordings up to 64 MB)");
+       "write one self-contained HTML page holding the recording instead of serving it (recordings up to 64 MB); "
+       "an existing file is replaced only if it is a page waggle exported, or with --force, never the recording")
+      ("force", "--export: replace an existing file that is not a page waggle exported");
   po::options_description hidden;
   hidden.add_options()("file", po::value<std::string>());
   po::options_description all;
@@ -239,6 +241,20 @@ int view_command(const std::vector<std::string>& args) {
   }
   if (!vm.count("file")) throw UsageError("no recording given (e.g. waggle view out/set9/run_000/rec.wgr)");
   const std::string path = vm["file"].as<std::string>();
+  if (vm.count("export")) {  // before reading anything: the page must never replace its input
+    experiment::OutputFileRule rule;
+    rule.force = vm.count("force") > 0;
+    rule.ours = [](const fs::path& p) { return experiment::file_holds(p, "<title>waggle view</title>"); };
+    try {
+      experiment::check_output_file("--export", vm["export"].as<std::string>(), {path}, rule);
+    } catch (const experiment::OutputError& e) {
+      throw UsageError(e.what());
+    }
+  }
+  {
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) throw UsageError("'" + path + "' is a folder, not a recording");
+  }
 
   std::ifstream in(path, std::ios::binary);
   if (!in) throw UsageError("cannot open recording '" + path + "'");

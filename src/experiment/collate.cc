@@ -179,17 +179,22 @@ void write_diagnostics(const fs::path& dir, const std::vector<std::vector<std::s
 
 }  // namespace
 
-void prepare_sweep_folder(const fs::path& dir, const std::string& manifest_text, const std::string& points_text,
-                          const std::vector<std::string>& inputs, const std::string& made_by,
-                          const SweepFolderOptions& options) {
+// Every name a sweep writes at its folder's top level (the marker lists them,
+// so that --force keeps anything else: experiment/output.h).
+const std::vector<std::string> kSweepOutputNames = {
+    "manifest.csv",  "points.csv",  "runs",     "plan.txt",   "summary.csv",    "summary.md",    "diagnostics.csv",
+    "diagnostics.md", "plot.dat",   "summary.png", "summary.svg", "summary_png.gp", "summary_svg.gp"};
+
+std::optional<OutputDir> prepare_sweep_folder(const fs::path& dir, const std::string& manifest_text,
+                                              const std::string& points_text, const std::vector<std::string>& inputs,
+                                              const std::string& made_by, const SweepFolderOptions& options) {
   // A sweep folder is shared: in-process runs, GNU Parallel plan lines and
   // Slurm shards, in separate processes and on separate hosts, all resume
-  // into it, and a run is complete when its summary.json is there. So
-  // --force does not stage a copy beside the old folder and swap it in, as
-  // `waggle run` does: each process would swap in its own copy and discard
-  // the runs the others finished. It clears the content of a folder waggle
-  // made (the marker is kept) in place, once, from one process: a shard or
-  // a plan line (--shard, --run) may not do it.
+  // into it, and a run is complete when its summary.json is there. So only
+  // one process replaces a folder of another sweep (--force, not a shard or
+  // a plan line): it stages the new sweep beside the old folder and swaps it
+  // in whole when the sweep is done (--plan: when the plan is written), as
+  // `waggle run` does.
   std::error_code ec;
   const bool has_manifest = fs::exists(dir / "manifest.csv", ec);
   const bool reuse = has_manifest && read_file(dir / "manifest.csv") == manifest_text;
@@ -222,10 +227,12 @@ void prepare_sweep_folder(const fs::path& dir, const std::string& manifest_text,
                         "processes may be writing into it): reset it once with `waggle sweep FILE --out DIR " +
                         "--force --plan`, then start the shards");
     }
-    // The manifest goes first, so that a folder cleared halfway is never
-    // taken for the old sweep.
-    fs::remove(dir / "manifest.csv", ec);
-    clear_output_dir(dir);
+    std::optional<OutputDir> staged;
+    staged.emplace(OutputDir::open(dir, true, inputs, made_by));
+    write_file_atomic(staged->path() / "manifest.csv", manifest_text);
+    write_file_atomic(staged->path() / "points.csv", points_text);
+    add_output_names(staged->path(), kSweepOutputNames);
+    return staged;
   } else if (fs::exists(dir, ec)) {
     // Empty, or being created by another process of this sweep.
     if (!has_output_marker(dir)) write_output_marker(dir, made_by);
@@ -236,6 +243,8 @@ void prepare_sweep_folder(const fs::path& dir, const std::string& manifest_text,
   // manifest is left as it is.
   if (!reuse) write_file_atomic(dir / "manifest.csv", manifest_text);
   if (!reuse || read_file(dir / "points.csv") != points_text) write_file_atomic(dir / "points.csv", points_text);
+  add_output_names(dir, kSweepOutputNames);
+  return std::nullopt;
 }
 
 bool run_complete(const fs::path& sweep_dir, const ManifestRow& row) { return read_run(sweep_dir, row).has_value(); }

@@ -46,11 +46,14 @@ struct SweepFolderOptions {
 //  - a new or empty folder (or one another process of this sweep is just
 //    creating) gets the marker, the manifest and the points;
 //  - any other folder is refused, unless `force` and not `shared`, and it is
-//    a folder waggle made holding none of `inputs`: then its content (not
-//    the marker) is cleared in place, the manifest first, so that a folder
-//    cleared halfway is never taken for the old sweep.
+//    a folder waggle made holding none of `inputs` and nothing waggle did not
+//    write: then the new sweep is staged beside it (OutputDir), and the
+//    returned OutputDir's path() is where the sweep runs; its commit() swaps
+//    the new folder in whole. Until then, and if the sweep fails or is
+//    interrupted, the old folder stays as it was.
+// Returns the staging OutputDir, or nothing when the sweep runs in `dir`.
 // Throws OutputError naming the folder and what to do.
-void prepare_sweep_folder(const std::filesystem::path& dir, const std::string& manifest_text,
+std::optional<OutputDir> prepare_sweep_folder(const std::filesystem::path& dir, const std::string& manifest_text,
                           const std::string& points_text, const std::vector<std::string>& inputs,
                           const std::string& made_by, const SweepFolderOptions& options);
 

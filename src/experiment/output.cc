@@ -1,5 +1,6 @@
 #include "experiment/output.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cerrno>
@@ -15,6 +16,8 @@
 #include <system_error>
 
 #include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -164,6 +167,60 @@ void write_output_marker(const fs::path& dir, std::string_view made_by) {
   write_file_atomic(dir / kOutputMarker, line);
 }
 
+namespace {
+
+constexpr std::string_view kOwns = "owns: ";
+
+// The marker's first line and the names it lists.
+std::pair<std::string, std::vector<std::string>> read_marker(const fs::path& dir) {
+  std::pair<std::string, std::vector<std::string>> m;
+  const std::optional<std::string> text = read_file(dir / kOutputMarker);
+  if (!text) return m;
+  std::istringstream in(*text);
+  std::string line;
+  bool first = true;
+  while (std::getline(in, line)) {
+    if (first) {
+      m.first = line;
+      first = false;
+    } else if (line.rfind(kOwns, 0) == 0) {
+      m.second.push_back(line.substr(kOwns.size()));
+    }
+  }
+  return m;
+}
+
+void write_marker_names(const fs::path& dir, std::vector<std::string> names) {
+  auto [first, listed] = read_marker(dir);
+  if (first.empty()) throw OutputError("'" + dir.string() + "' has no " + kOutputMarker + " file");
+  names.insert(names.end(), listed.begin(), listed.end());
+  std::sort(names.begin(), names.end());
+  names.erase(std::unique(names.begin(), names.end()), names.end());
+  if (names == listed) return;
+  std::string text = first + "\n";
+  for (const std::string& n : names) {
+    if (n.empty() || n == kOutputMarker || n.find('\n') != std::string::npos) continue;
+    text += std::string(kOwns) + n + "\n";
+  }
+  write_file_atomic(dir / kOutputMarker, text);
+}
+
+}  // namespace
+
+void add_output_names(const fs::path& dir, const std::vector<std::string>& names) { write_marker_names(dir, names); }
+
+void record_output_names(const fs::path& dir) {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    const std::string n = it->path().filename().string();
+    // Temporary files of an atomic write in progress are nobody's to keep.
+    if (n != kOutputMarker && n.find(".tmp.") == std::string::npos) names.push_back(n);
+  }
+  if (ec) throw OutputError("cannot read '" + dir.string() + "': " + ec.message());
+  write_marker_names(dir, names);
+}
+
 void check_replaceable(const fs::path& dir, const std::vector<std::string>& inputs) {
   const std::string name = dir.string();
   const fs::path canon = canonical_or_absolute(dir);
@@ -193,6 +250,112 @@ void check_replaceable(const fs::path& dir, const std::vector<std::string>& inpu
                       "' (made by another waggle command); move them out or give another --out");
   }
   if (ec) throw OutputError("cannot read '" + name + "': " + ec.message());
+  // What waggle did not write there is the user's: listed, never deleted.
+  const auto owned = read_marker(dir).second;
+  if (owned.empty()) return;  // a marker from before the lists: the folder is waggle's whole
+  std::vector<std::string> foreign;
+  for (fs::directory_iterator d(dir, ec); !ec && d != fs::directory_iterator(); d.increment(ec)) {
+    const std::string n = d->path().filename().string();
+    if (n == kOutputMarker || std::binary_search(owned.begin(), owned.end(), n)) continue;
+    foreign.push_back(n + (d->is_directory() ? "/" : ""));
+  }
+  if (ec) throw OutputError("cannot read '" + name + "': " + ec.message());
+  if (!foreign.empty()) {
+    std::sort(foreign.begin(), foreign.end());
+    std::string list;
+    for (std::size_t k = 0; k < foreign.size() && k < 10; ++k) list += (k ? ", " : "") + foreign[k];
+    if (foreign.size() > 10) list += ", ... (" + std::to_string(foreign.size()) + " in all)";
+    throw OutputError("--force refuses '" + name + "': it holds what waggle did not write there (" + list +
+                      "); move them out or give another --out");
+  }
+}
+
+namespace {
+
+// The same file: equivalent when both exist, else the same canonical path.
+bool same_file(const fs::path& a, const fs::path& b) {
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) {
+    const bool eq = fs::equivalent(a, b, ec);
+    if (!ec) return eq;
+  }
+  return canonical_or_absolute(a) == canonical_or_absolute(b);
+}
+
+}  // namespace
+
+bool file_holds(const fs::path& path, std::string_view needle) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::string head(64 * 1024, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<std::size_t>(in.gcount()));
+  return head.find(needle) != std::string::npos;
+}
+
+void check_output_file(std::string_view option, const fs::path& path, const std::vector<std::string>& inputs,
+                       const OutputFileRule& rule) {
+  const std::string what = std::string(option) + ": '" + path.string() + "'";
+  if (path.empty()) throw OutputError(std::string(option) + ": the file name is empty");
+  for (const std::string& in : inputs) {
+    if (!in.empty() && same_file(path, in)) {
+      throw OutputError(what + " is '" + in + "', an input of this command; it is never overwritten");
+    }
+  }
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (fs::exists(st)) {
+    if (fs::is_directory(st)) throw OutputError(what + " is a folder; give a file name");
+    if (!fs::is_regular_file(st)) throw OutputError(what + " exists and is not a regular file; not replaced");
+    if (!rule.force && !(rule.ours && rule.ours(path))) {
+      throw OutputError(what + " exists and waggle did not write it; " + rule.refusal);
+    }
+  }
+  fs::path parent = path.parent_path();
+  if (parent.empty()) parent = ".";
+  if (fs::is_directory(parent, ec)) {
+    const fs::path probe = parent / (".waggle-probe." + unique_name_part());
+    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0600);
+    if (fd < 0) throw OutputError(what + " cannot be written: " + errno_text(errno));
+    ::close(fd);
+    fs::remove(probe, ec);
+  } else if (fs::exists(parent, ec)) {
+    throw OutputError(what + ": '" + parent.string() + "' is not a folder");
+  }
+}
+
+void remove_dead_staging(const fs::path& dir) {
+  const fs::path abs = canonical_or_absolute(dir);
+  std::string prefix(1, '.');
+  prefix += abs.filename().string();
+  prefix += ".waggle-staging.";
+  prefix += host_part();
+  prefix += '.';
+  std::error_code ec;
+  for (fs::directory_iterator it(abs.parent_path(), ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    const std::string n = it->path().filename().string();
+    if (n.rfind(prefix, 0) != 0) continue;
+    const std::string rest = n.substr(prefix.size());
+    const auto dot = rest.find('.');
+    if (dot == std::string::npos || dot == 0) continue;
+    char* end = nullptr;
+    const long pid = std::strtol(rest.c_str(), &end, 10);
+    if (end != rest.c_str() + dot || pid <= 0) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive, or not ours to judge
+    std::error_code rm;
+    fs::remove_all(it->path(), rm);
+  }
+}
+
+void check_distinct_outputs(const std::vector<std::pair<std::string, fs::path>>& outputs) {
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    for (std::size_t j = i + 1; j < outputs.size(); ++j) {
+      if (!outputs[i].second.empty() && same_file(outputs[i].second, outputs[j].second)) {
+        throw OutputError(outputs[i].first + " and " + outputs[j].first + " name the same file, '" +
+                          outputs[i].second.string() + "'; give each its own");
+      }
+    }
+  }
 }
 
 void clear_output_dir(const fs::path& dir) {
@@ -206,6 +369,27 @@ void clear_output_dir(const fs::path& dir) {
   }
 }
 
+namespace {
+
+// An exclusive advisory lock on the folder `dir`, or OutputError when another
+// process holds it. Returns the descriptor that holds it.
+int lock_folder(const fs::path& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) throw OutputError("cannot open output folder '" + dir.string() + "': " + errno_text(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int e = errno;
+    ::close(fd);
+    if (e == EWOULDBLOCK) {
+      throw OutputError("output folder '" + dir.string() +
+                        "' is being written by another waggle command; wait for it to end, or give another --out");
+    }
+    throw OutputError("cannot lock output folder '" + dir.string() + "': " + errno_text(e));
+  }
+  return fd;
+}
+
+}  // namespace
+
 OutputDir OutputDir::open(const fs::path& dir, bool force, const std::vector<std::string>& inputs,
                           std::string_view made_by) {
   if (dir.empty()) throw OutputError("the output folder name is empty");
@@ -215,6 +399,7 @@ OutputDir OutputDir::open(const fs::path& dir, bool force, const std::vector<std
   const fs::file_status st = fs::status(dir, ec);
   if (fs::exists(st)) {
     if (!fs::is_directory(st)) throw OutputError("output path '" + dir.string() + "' exists and is not a folder");
+    out.lock_fd_ = lock_folder(dir);
     const bool empty = fs::is_empty(dir, ec);
     if (ec) throw OutputError("cannot read output folder '" + dir.string() + "': " + ec.message());
     if (!empty) {
@@ -224,6 +409,7 @@ OutputDir OutputDir::open(const fs::path& dir, bool force, const std::vector<std
                           "made), or another --out");
       }
       check_replaceable(dir, inputs);
+      remove_dead_staging(dir);
       const fs::path abs = canonical_or_absolute(dir);
       try {
         std::string prefix(1, '.');  // appended piecewise: g++ 12 warns (-Wrestrict) on "." + string
@@ -244,6 +430,11 @@ OutputDir OutputDir::open(const fs::path& dir, bool force, const std::vector<std
   }
   fs::create_directories(dir, ec);
   if (ec) throw OutputError("cannot create output folder '" + dir.string() + "': " + ec.message());
+  if (out.lock_fd_ < 0) out.lock_fd_ = lock_folder(dir);
+  if (has_output_marker(dir) && !fs::is_empty(dir, ec)) {
+    // Made and filled by another command between our look and our lock.
+    throw OutputError("output folder '" + dir.string() + "' was filled by another command meanwhile; give another --out");
+  }
   try {
     write_output_marker(dir, made_by);
   } catch (const OutputError& e) {
@@ -253,12 +444,15 @@ OutputDir OutputDir::open(const fs::path& dir, bool force, const std::vector<std
 }
 
 OutputDir::OutputDir(OutputDir&& other) noexcept
-    : target_(std::move(other.target_)), staging_(std::move(other.staging_)), done_(other.done_) {
+    : target_(std::move(other.target_)), staging_(std::move(other.staging_)), done_(other.done_),
+      lock_fd_(other.lock_fd_) {
   other.staging_.clear();
   other.done_ = true;
+  other.lock_fd_ = -1;
 }
 
 OutputDir::~OutputDir() {
+  if (lock_fd_ >= 0) ::close(lock_fd_);  // releases the lock
   if (done_ || staging_.empty()) return;
   std::error_code ec;
   fs::remove_all(staging_, ec);
@@ -266,6 +460,7 @@ OutputDir::~OutputDir() {
 
 void OutputDir::commit() {
   if (done_) return;
+  record_output_names(path());  // what the command wrote, for a later --force
   done_ = true;
   if (staging_.empty()) return;
   const fs::path abs = canonical_or_absolute(target_);

@@ -4,10 +4,12 @@
 // file that looks whole. Failures throw OutputError naming the path.
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "core/stats.h"
@@ -40,12 +42,55 @@ bool has_output_marker(const std::filesystem::path& dir);
 // Writes the marker: "<made_by> output (waggle <version>, commit <commit>) ...".
 void write_output_marker(const std::filesystem::path& dir, std::string_view made_by);
 
+// The marker also lists, one "owns: NAME" line each, the names at the folder's
+// top level that waggle wrote there (record_output_names). A file or folder
+// beside them that the list does not name is the user's, and `--force` refuses
+// to delete it (check_replaceable). A marker written before these lists
+// existed lists nothing, and such a folder is replaced whole as before.
+//
+// Adds to dir's marker every name now at its top level (but the marker).
+void record_output_names(const std::filesystem::path& dir);
+// Adds `names` to dir's marker (names a command will write, declared before it
+// writes them: a sweep's runs/, a paper's journal).
+void add_output_names(const std::filesystem::path& dir, const std::vector<std::string>& names);
+
 // Throws OutputError (naming `dir` and why) unless `--force` may delete what
 // `dir` holds: it must be a folder waggle made (it holds the marker), must not
-// be or contain the current folder, and must not be or contain any of
-// `inputs` (the scenario, suite, sweep and base files the command reads).
-// Paths are compared after std::filesystem::weakly_canonical.
+// be or contain the current folder, must not be or contain any of `inputs`
+// (the scenario, suite, sweep and base files the command reads), and must hold
+// nothing at its top level that its marker does not list as waggle's (when
+// the marker lists names). Paths are compared after
+// std::filesystem::weakly_canonical.
 void check_replaceable(const std::filesystem::path& dir, const std::vector<std::string>& inputs);
+
+// The rule for a single file a command writes (view --export, emulate --stats,
+// --pcap and --trace, claims --out), checked before the command runs:
+//  - never one of `inputs` (the same file under any name: fs::equivalent), and
+//    never a folder, a FIFO or a device;
+//  - an existing file only when `force`, or when `ours` says the command
+//    wrote it before (a page waggle exported, a table waggle claims wrote);
+//  - in a folder that accepts a new file (probed with a file created there
+//    exclusively and removed), when that folder exists.
+// Throws OutputError "<option>: <path> ..." naming what is wrong.
+struct OutputFileRule {
+  bool force = false;
+  // What to tell a user whose existing file is refused (default: use --force).
+  std::string refusal = "use --force to replace it, or another name";
+  // Null: an existing file is replaced only with `force`.
+  std::function<bool(const std::filesystem::path&)> ours;
+};
+void check_output_file(std::string_view option, const std::filesystem::path& path,
+                       const std::vector<std::string>& inputs, const OutputFileRule& rule);
+// Removes the staging folders (".<name>.waggle-staging.<host>.<pid>.*")
+// that a process of this host left beside `dir` when it died without
+// cleaning up (its pid no longer runs). Called by OutputDir::open.
+void remove_dead_staging(const std::filesystem::path& dir);
+// Throws OutputError when two of a command's outputs (option, path) name the
+// same file.
+void check_distinct_outputs(const std::vector<std::pair<std::string, std::filesystem::path>>& outputs);
+// True when the file at `path` begins (in its first 64 KiB) with a line or
+// holds a text that `needle` gives: the signature of a file waggle wrote.
+bool file_holds(const std::filesystem::path& path, std::string_view needle);
 
 // Removes everything in `dir` but the marker (for a marked folder that is
 // reused in place; call check_replaceable first). Throws OutputError.
@@ -59,6 +104,9 @@ void clear_output_dir(const std::filesystem::path& dir);
 //    check_replaceable passes, creates a staging folder beside it
 //    (".<name>.waggle-staging.<host>.<pid>.<random>") holding the marker, and
 //    the command writes there while the old results stay as they were.
+// While it lives, an OutputDir holds an advisory lock (flock) on `dir`: a
+// second command opening the same folder is refused at once, naming it, and
+// the lock goes with the process however it ends.
 // commit() swaps the staging folder in (one atomic exchange where the file
 // system offers it, otherwise rename the old aside, rename the new in) and
 // removes the old results. Destroyed without commit() (the command failed or
@@ -89,6 +137,7 @@ class OutputDir {
   std::filesystem::path target_;
   std::filesystem::path staging_;
   bool done_ = false;  // committed, or kept after a failed commit
+  int lock_fd_ = -1;   // the folder, flock'ed while this object lives
 };
 
 // Runs gnuplot on `script` (a file in `dir`, whose `set output` reads the

@@ -5,6 +5,7 @@ waggle_add_test(cli_test
   cli_test.cc
   sweep_test.cc
   input_test.cc
+  output_paths_test.cc
   ${CMAKE_SOURCE_DIR}/src/cli/interrupt.cc
   LIBS waggle_experiment)
 add_dependencies(cli_test waggle)

@@ -160,6 +160,8 @@ def loss():
 def mixed():
     speed = 5.0
     trace = os.path.join(out_dir, "mixed_trace.csv")
+    if os.path.exists(trace):  # emulate replaces an existing file only with --force
+        os.remove(trace)
     proc, addr, stats = start("set9.ini", "--speed", str(speed), "--ticks", "200", "--seed", "3", "--trace", trace)
     # The start region's middle: the swarm is all around.
     node = wr.Node(addr, x=12.0, y=6.0)

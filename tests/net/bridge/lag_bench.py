@@ -22,7 +22,7 @@ import waggle_radio as wr  # noqa: E402
 ticks = int(seconds * 5)  # 200 ms ticks at speed 1
 stats = out + ".emulator.json"
 proc = subprocess.Popen([waggle, "emulate", os.path.join(source, "scenarios", "set9.ini"), "--ticks", str(ticks),
-                         "--speed", "1", "--stats", stats, "-q"], stdout=subprocess.PIPE, text=True)
+                         "--speed", "1", "--stats", stats, "--force", "-q"], stdout=subprocess.PIPE, text=True)
 line = proc.stdout.readline()
 port = int(re.search(r"on udp 127\.0\.0\.1:(\d+)", line).group(1))
 counts = []
