@@ -178,7 +178,9 @@ TEST(Trips, ACommittedRobotDrivesPastANearerBlock) {
     f.belief().set(s.cell(100, 30), CellState::kHasBlock, 2, 1.0);
     for (std::int64_t t = 0; t < 1000 && f.carrying() == 0; ++t) {
       f.tick(t);
-      if (f.carrying() == 0) ASSERT_EQ(f.target_cell(), s.cell(100, 30)) << "tick " << t;
+      if (f.carrying() == 0) {
+        ASSERT_EQ(f.target_cell(), s.cell(100, 30)) << "tick " << t;
+      }
     }
     EXPECT_EQ(f.carrying(), on_way ? 1 : 2) << "pickup_on_way " << on_way;
     EXPECT_EQ(f.trips().picked_up, 1u);
@@ -201,8 +203,11 @@ TEST(Trips, ACommittedRobotArrivesAtAGhostABelievingOneAbandonsIt) {
       f.tick(t);
       if (f.belief().state(s.cell(50, 30)) == CellState::kEmpty && !reached) {
         reached = true;
-        if (rule == Retarget::kNever) EXPECT_EQ(f.target_cell(), s.cell(50, 30)) << "still committed";
-        else EXPECT_NE(f.target_cell(), s.cell(50, 30)) << "gave up at once";
+        if (rule == Retarget::kNever) {
+          EXPECT_EQ(f.target_cell(), s.cell(50, 30)) << "still committed";
+        } else {
+          EXPECT_NE(f.target_cell(), s.cell(50, 30)) << "gave up at once";
+        }
       }
       if (f.trips().nothing_found + f.trips().abandoned > 0) break;
     }
