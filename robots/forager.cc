@@ -193,16 +193,22 @@ void Forager::choose_target() {
     const double claim_width = params_.claim_width_m > 0.0 ? params_.claim_width_m : params_.block_width_m;
     const bool exclude = params_.target_exclusion == TargetExclusion::kBlockWidth;
     double best = -1.0;
-    const auto consider = [&](int i, double tau, bool claimed) {
+    // from_store: a stored claim (always known only from a claim); a grid
+    // cell's claimed flag is read only where its exclusion needs it, and for
+    // the chosen cell below.
+    const auto consider = [&](int i, double tau, bool from_store) {
       const world::CellXY c = g.cell_of_index(i);
       const double bx = g.center_x_m(c.x), by = g.center_y_m(c.y);
       const double to_robot = std::max(core::fm::hypot(bx - x, by - y), 1e-9);
-      if (exclude && to_robot <= (claimed ? claim_width : params_.block_width_m)) return;
+      if (exclude &&
+          to_robot <= ((from_store || belief_->claimed(i)) ? claim_width : params_.block_width_m)) {
+        return;
+      }
       const double u = core::fm::hypot(bx - nx, by - ny) / to_robot * core::fm::exp(tau);
       if (u > best || (u == best && i < target_)) {
         best = u;
         target_ = i;
-        target_claimed_ = claimed;
+        target_claimed_ = from_store;
       }
     };
     const std::vector<BeliefGrid::StoredClaim>& stored = belief_->stored_claims();
@@ -212,9 +218,10 @@ void Forager::choose_target() {
         const std::uint8_t id = belief_->block(i);
         if (std::any_of(stored.begin(), stored.end(), [id](const auto& c) { return c.id == id; })) continue;
       }
-      consider(i, belief_->tau(i), belief_->claimed(i));
+      consider(i, belief_->tau(i), false);
     }
     for (const BeliefGrid::StoredClaim& c : stored) consider(c.cell, belief_->claim_tau(c), true);
+    if (target_ >= 0 && !target_claimed_) target_claimed_ = belief_->claimed(target_);
   } else {
     target_ = crw_seen_;
   }

@@ -221,14 +221,14 @@ std::optional<OutputDir> prepare_sweep_folder(const fs::path& dir, const std::st
       throw OutputError("'" + dir.string() + "' " + what + "; use --force to discard it (only a folder waggle "
                         "made), or another --out");
     }
-    check_replaceable(dir, inputs);
     if (options.shared) {
+      check_replaceable(dir, inputs);  // what the folder is first, then why a shard may not replace it
       throw OutputError("'" + dir.string() + "' " + what + "; a shard or --run may not discard it (other " +
                         "processes may be writing into it): reset it once with `waggle sweep FILE --out DIR " +
                         "--force --plan`, then start the shards");
     }
     std::optional<OutputDir> staged;
-    staged.emplace(OutputDir::open(dir, true, inputs, made_by));
+    staged.emplace(OutputDir::open(dir, true, inputs, made_by));  // check_replaceable, then the staging folder
     write_file_atomic(staged->path() / "manifest.csv", manifest_text);
     write_file_atomic(staged->path() / "points.csv", points_text);
     add_output_names(staged->path(), kSweepOutputNames);

@@ -385,15 +385,9 @@ std::vector<KeySpec> build_table() {
                        "nothing in a swarm of waggle's own robots, whose claims never carry 0",
                        FIELD(model.comm.entity_zero_is_block)));
   omit_at_default(t.back());
-  t.push_back(KeySpec{"comm.stale_quantized", "",
-                      "stale test at packet resolution: reject when byte(tau_sent) <= round(255 tau_own) (true/false)",
-                      [](Scenario& s, const std::string& v) {
-                        const std::string x = trim(v);
-                        if (x == "true") s.model.comm.stale_quantized = true;
-                        else if (x == "false") s.model.comm.stale_quantized = false;
-                        else throw std::invalid_argument(excerpt(x) + " is not one of: true, false");
-                      },
-                      [](const Scenario& s) { return std::string(s.model.comm.stale_quantized ? "true" : "false"); }});
+  t.push_back(bool_key("comm.stale_quantized",
+                       "stale test at packet resolution: reject when byte(tau_sent) <= round(255 tau_own) (true/false)",
+                       FIELD(model.comm.stale_quantized)));
 
   t.push_back(enum_key("comm.tau_encoding",
                        "pheromone byte: round (round(255 tau); a relayed claim can stay as fresh as the sighting), "

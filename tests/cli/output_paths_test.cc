@@ -14,6 +14,7 @@
 #include <fstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -35,6 +36,34 @@ class OutputPaths : public Cli {
                             q(dir_ / "rec"));
     EXPECT_EQ(r.code, 0) << r.err;
     return dir_ / "rec" / "small" / "run_000" / "rec.wgr";
+  }
+  // Starts `waggle ARGS` in the background (its pid is waggle's own: exec).
+  pid_t spawn(const std::string& args) {
+    const std::string cmd = "cd '" + std::string(WAGGLE_SOURCE_DIR) + "' && exec '" + WAGGLE_BINARY + "' " + args +
+                            " >/dev/null 2>&1 </dev/null";
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    return pid;
+  }
+  // The staging folders beside dir_/NAME (".NAME.waggle-staging.*").
+  std::vector<fs::path> staging(const std::string& name) {
+    std::vector<fs::path> found;
+    for (const auto& e : fs::directory_iterator(dir_)) {
+      if (e.path().filename().string().rfind("." + name + ".waggle-staging.", 0) == 0) found.push_back(e.path());
+    }
+    return found;
+  }
+  // Waits (up to 20 s) until `ready` holds.
+  template <class F>
+  static bool wait_for(F ready) {
+    for (int k = 0; k < 800; ++k) {
+      if (ready()) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(25));
+    }
+    return ready();
   }
 };
 
@@ -133,30 +162,17 @@ TEST_F(OutputPaths, SweepForceReplacesTheOldFolderWholeOrNotAtAll) {
   const std::string manifest = slurp(sw / "manifest.csv");
   // Another sweep into it, interrupted: the old folder is as it was, and no
   // staging folder is left.
-  const std::string cmd = "cd '" + std::string(WAGGLE_SOURCE_DIR) + "' && exec '" + WAGGLE_BINARY + "' sweep " +
-                          q(sweep) + " --set run.ticks=200000 --quiet --force --out " + q(sw) +
-                          " >/dev/null 2>&1 </dev/null";
-  const pid_t pid = ::fork();
+  const pid_t pid = spawn("sweep " + q(sweep) + " --set run.ticks=200000 --quiet --force --out " + q(sw));
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  bool staged = false;
-  for (int k = 0; k < 800 && !staged; ++k) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));
-    for (const auto& e : fs::directory_iterator(dir_)) staged |= e.path().filename().string().find(".S.waggle-staging.") == 0;
-  }
-  EXPECT_TRUE(staged) << "the new sweep runs beside the old folder";
+  EXPECT_TRUE(wait_for([&] { return !staging("S").empty(); })) << "the new sweep runs beside the old folder";
   // Interrupted, best once a run has finished (its interrupt handler is set
   // by then; a slow build may not get that far, see below).
-  bool running = false;
-  for (int k = 0; k < 400 && !running; ++k) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));
-    for (const auto& e : fs::directory_iterator(dir_)) {
-      if (e.path().filename().string().find(".S.waggle-staging.") == 0) running |= fs::exists(e.path() / "runs");
+  wait_for([&] {
+    for (const fs::path& p : staging("S")) {
+      if (fs::exists(p / "runs")) return true;
     }
-  }
+    return false;
+  });
   EXPECT_EQ(slurp(sw / "summary.csv"), summary) << "while it runs, the old results stay";
   ::kill(pid, SIGINT);
   int status = 0;
@@ -167,65 +183,39 @@ TEST_F(OutputPaths, SweepForceReplacesTheOldFolderWholeOrNotAtAll) {
   // folder; a signal before that ended it like kill -9, and the next --force
   // removes what it left (AStagingFolderLeftByAKilledProcessIsRemovedNextTime).
   if (WIFEXITED(status) && WEXITSTATUS(status) == 130) {
-    for (const auto& e : fs::directory_iterator(dir_)) {
-      EXPECT_EQ(e.path().filename().string().find(".S.waggle-staging."), std::string::npos) << e.path();
-    }
+    EXPECT_TRUE(staging("S").empty());
   }
   // Run to the end, it replaces the folder whole and leaves no staging folder.
   const Result r = waggle("sweep " + q(sweep) + " --set run.ticks=300 --quiet --force --out " + q(sw));
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(slurp(sw / "manifest.csv"), manifest);
-  for (const auto& e : fs::directory_iterator(dir_)) {
-    EXPECT_EQ(e.path().filename().string().find(".S.waggle-staging."), std::string::npos) << e.path();
-  }
+  EXPECT_TRUE(staging("S").empty());
 }
 
 TEST_F(OutputPaths, AStagingFolderLeftByAKilledProcessIsRemovedNextTime) {
   const std::string sc = scenario();
   const fs::path out = dir_ / "R";
   ASSERT_EQ(waggle("run " + q(sc) + " --runs 1 --ticks 100 --quiet --out " + q(out)).code, 0);
-  const std::string cmd = "cd '" + std::string(WAGGLE_SOURCE_DIR) + "' && exec '" + WAGGLE_BINARY + "' run " +
-                          q(sc) + " --runs 2 --ticks 200000 --quiet --force --out " + q(out) + " >/dev/null 2>&1 </dev/null";
-  const pid_t pid = ::fork();
+  const pid_t pid = spawn("run " + q(sc) + " --runs 2 --ticks 200000 --quiet --force --out " + q(out));
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  const auto staging = [this] {
-    int n = 0;
-    for (const auto& e : fs::directory_iterator(dir_)) n += e.path().filename().string().find(".R.waggle-staging.") == 0;
-    return n;
-  };
-  for (int k = 0; k < 800 && staging() == 0; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(25));
-  ASSERT_EQ(staging(), 1);
+  wait_for([&] { return !staging("R").empty(); });
+  ASSERT_EQ(staging("R").size(), 1u);
   ::kill(pid, SIGKILL);
   int status = 0;
   ::waitpid(pid, &status, 0);
-  EXPECT_EQ(staging(), 1) << "kill -9 leaves it";
+  EXPECT_EQ(staging("R").size(), 1u) << "kill -9 leaves it";
   const Result r = waggle("run " + q(sc) + " --runs 1 --ticks 100 --quiet --force --out " + q(out));
   EXPECT_EQ(r.code, 0) << r.err;
-  EXPECT_EQ(staging(), 0) << "the next --force removes it";
+  EXPECT_TRUE(staging("R").empty()) << "the next --force removes it";
 }
 
 TEST_F(OutputPaths, TwoForceRunsOnOneFolderAtOnceAreRefusedOneAtATime) {
   const std::string sc = scenario();
   const fs::path out = dir_ / "R";
   ASSERT_EQ(waggle("run " + q(sc) + " --runs 1 --ticks 100 --quiet --out " + q(out)).code, 0);
-  const std::string cmd = "cd '" + std::string(WAGGLE_SOURCE_DIR) + "' && exec '" + WAGGLE_BINARY + "' run " +
-                          q(sc) + " --runs 2 --ticks 200000 --quiet --force --out " + q(out) + " >/dev/null 2>&1 </dev/null";
-  const pid_t pid = ::fork();
+  const pid_t pid = spawn("run " + q(sc) + " --runs 2 --ticks 200000 --quiet --force --out " + q(out));
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  bool staged = false;
-  for (int k = 0; k < 800 && !staged; ++k) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(25));
-    for (const auto& e : fs::directory_iterator(dir_)) staged |= e.path().filename().string().find(".R.waggle-staging.") == 0;
-  }
-  ASSERT_TRUE(staged);
+  ASSERT_TRUE(wait_for([&] { return !staging("R").empty(); }));
   const Result second = waggle("run " + q(sc) + " --runs 1 --ticks 100 --quiet --force --out " + q(out));
   EXPECT_EQ(second.code, 2);
   EXPECT_THAT(second.err, HasSubstr("being written by another waggle command"));

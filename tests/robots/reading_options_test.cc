@@ -10,36 +10,10 @@
 
 #include "robots/comm_policy.h"
 #include "robots/forager.h"
+#include "tests/robots/scene.h"
 
 namespace waggle::robots {
 namespace {
-
-
-// The paper's arena with `blocks` blocks and `robots` robots not yet placed.
-struct Scene {
-  explicit Scene(int blocks, int robots = 1) {
-    world::ArenaParams ap;
-    ap.blocks = blocks;
-    arena = std::make_unique<world::Arena>(ap, 5);
-    swarm = std::make_unique<world::Swarm>(robots, 0.085, 24.0, 12.0, 0.5);
-    params.controller = &controller_named("silent");
-    params.penalty = PenaltyKind::kNone;
-    ctx = ForagerContext{arena.get(), swarm.get(), &decay, nullptr};
-  }
-  Forager& add(int id, double x, double y, double heading = 0.0) {
-    EXPECT_TRUE(swarm->place(id, x, y, heading));
-    foragers.push_back(std::make_unique<Forager>(id, params, ctx, 9, nullptr));
-    return *foragers.back();
-  }
-  int cell(int cx, int cy) const { return arena->grid().index(cx, cy); }
-
-  DecayTable decay{0.001, 1e-4};
-  std::unique_ptr<world::Arena> arena;
-  std::unique_ptr<world::Swarm> swarm;
-  ForagerParams params;
-  ForagerContext ctx;
-  std::vector<std::unique_ptr<Forager>> foragers;
-};
 
 const world::GridGeometry kGrid(24.0, 12.0, 0.2);
 
