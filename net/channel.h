@@ -180,6 +180,19 @@ class NodeLayout {
   virtual std::uint64_t version() const = 0;
 };
 
+// The nodes near one sender, as the medium gathers them once per broadcast
+// for geometric stages (Channel::geometric()), relative to the sender (each
+// coordinate is the node's minus the sender's, in m): every other node with a
+// body (radius > 0) whose squared distance is below reach^2 + the largest
+// radius^2, which holds every body that can block a link of the broadcast;
+// and the relative position of each receiver, in the order of the receivers
+// passed with it. The arrays live as long as the call they are passed to.
+struct Neighbourhood {
+  std::span<const double> bx, by, bd2, br2;  // bodies: position, squared distance and radius
+  std::span<const NodeId> bid;
+  std::span<const double> rx, ry;  // receivers' positions
+};
+
 // What the medium knows of one link when it asks for a verdict.
 struct LinkInput {
   NodeId sender = 0;
@@ -189,6 +202,9 @@ struct LinkInput {
   // The node layout, or null when the link is evaluated without one (then
   // stages that need it, like occlude, let the link through).
   const NodeLayout* layout = nullptr;
+  // For Stage::block_links: the sender's neighbourhood, when the medium has
+  // gathered it (else null, and a stage reads the layout instead).
+  const Neighbourhood* near = nullptr;
 };
 
 // The verdict for one link. The medium presets bytes (the frame sent) and the

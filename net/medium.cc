@@ -106,15 +106,9 @@ Body Medium::Layout::body(NodeId id) const {
 void Medium::Layout::bodies_in_box(double x0_m, double y0_m, double x1_m, double y1_m,
                                    std::vector<Body>& out) const {
   out.clear();
-  // Bounds beyond every position (infinite ones too) clamp to the grid.
-  constexpr double kFar = 4 * kMaxCoordinate_m;
-  x0_m = std::max(x0_m, -kFar);
-  y0_m = std::max(y0_m, -kFar);
-  x1_m = std::min(x1_m, kFar);
-  y1_m = std::min(y1_m, kFar);
   // The cells are the reach wide, most of their nodes outside a short link's
   // box: only those inside are returned.
-  m_.grid_->for_box(x0_m, y0_m, x1_m, y1_m, [&](NodeId n) {
+  for_box(x0_m, y0_m, x1_m, y1_m, [&](NodeId n) {
     const double r = m_.radius_[n];
     const Pos p = m_.pos_[n];
     if (r > 0.0 && p.x >= x0_m && p.x <= x1_m && p.y >= y0_m && p.y <= y1_m)

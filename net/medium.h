@@ -298,6 +298,9 @@ class Medium {
                        std::vector<Body>& out) const override;
     double reach_m() const override { return m_.reach_m_; }
     std::uint64_t version() const override { return m_.layout_version_; }
+    // Calls f(id) for every node in the spatial hash's cells the box touches.
+    template <class F>
+    void for_box(double x0_m, double y0_m, double x1_m, double y1_m, F&& f) const;
 
    private:
     const Medium& m_;
@@ -329,6 +332,11 @@ class Medium {
   template <class Lost>
   std::pair<std::size_t, std::size_t> reach(NodeId s, core::Time now, NodeId* out, std::uint8_t* cause,
                                             Lost&& lost) const;
+  // The part of reach() after the receivers are known: asks the geometric
+  // stages, keeps the unblocked links in order at the front, returns how many.
+  template <class Lost>
+  std::size_t keep_unblocked(const LinkInput& cast, NodeId* out, std::size_t k, std::uint8_t* cause,
+                             Lost&& lost) const;
   void deliver_first(std::uint32_t batch, const Item& first);
   void deliver_item(const Item& it, std::int64_t arrival_ns);
   void release(std::uint32_t batch);

@@ -200,9 +200,52 @@ template <class Lost>
 std::pair<std::size_t, std::size_t> Medium::reach(NodeId s, core::Time now, NodeId* out, std::uint8_t* cause,
                                                   Lost&& lost) const {
   const Pos p = pos_[s];
+  std::size_t k = 0;
+  if (channel_->geometric() && channel_->uses_layout() && max_radius_m_ > 0.0) {
+    // One pass gathers both the receivers and the sender's neighbourhood
+    // (bodies that can block a link of this broadcast: within reach^2 + the
+    // largest radius^2), relative to the sender, for the geometric stages.
+    // The box's cells are visited in the order for_near visits its own, so
+    // the receivers come out in the same order. Scratch of this thread: room
+    // for every node and one spare write.
+    thread_local std::vector<double> rx, ry, bx, by, bd2, br2;
+    thread_local std::vector<NodeId> bid;
+    const std::size_t room = ports_.size() + 1;
+    if (rx.size() < room) {
+      for (auto* v : {&rx, &ry, &bx, &by, &bd2, &br2}) v->resize(room);
+      bid.resize(room);
+    }
+    const double w = reach_m_ + max_radius_m_;
+    const double body_sq = reach_sq_m2_ + max_radius_m_ * max_radius_m_;
+    std::size_t m = 0;
+    layout_.for_box(p.x - w, p.y - w, p.x + w, p.y + w, [&](NodeId r) {
+      const double dx = pos_[r].x - p.x;
+      const double dy = pos_[r].y - p.y;
+      const double d2 = dx * dx + dy * dy;
+      const double rad = radius_[r];
+      out[k] = r;
+      rx[k] = dx;
+      ry[k] = dy;
+      k += static_cast<std::size_t>((d2 < reach_sq_m2_) & (r != s));
+      bx[m] = dx;
+      by[m] = dy;
+      bd2[m] = d2;
+      br2[m] = rad * rad;
+      bid[m] = r;
+      m += static_cast<std::size_t>((d2 < body_sq) & (rad > 0.0) & (r != s));
+    });
+    const std::size_t offered = k;
+    if (k > 0) {
+      const Neighbourhood near{{bx.data(), m}, {by.data(), m}, {bd2.data(), m}, {br2.data(), m},
+                               {bid.data(), m}, {rx.data(), k}, {ry.data(), k}};
+      LinkInput cast{s, s, 0.0, now, &layout_};
+      cast.near = &near;
+      k = keep_unblocked(cast, out, k, cause, lost);
+    }
+    return {offered, k};
+  }
   // Receivers are gathered without branches (whether a candidate is in
   // range is a coin flip to the branch predictor), then appended in bulk.
-  std::size_t k = 0;
   grid_->for_near(p.x, p.y, [&](NodeId r) {
     const double dx = pos_[r].x - p.x;
     const double dy = pos_[r].y - p.y;
@@ -210,18 +253,22 @@ std::pair<std::size_t, std::size_t> Medium::reach(NodeId s, core::Time now, Node
     k += static_cast<std::size_t>((dx * dx + dy * dy < reach_sq_m2_) & (r != s));
   });
   const std::size_t offered = k;
-  if (k > 0 && channel_->geometric()) {
-    // The links the geometric stages drop are lost at the send, in the
-    // order the per-link path meets them; the others stay, in order.
-    channel_->block_links(LinkInput{s, s, 0.0, now, &layout_}, {out, k}, {cause, k});
-    std::size_t kept = 0;
-    for (std::size_t j = 0; j < k; ++j) {
-      if (cause[j] == Stage::kKept) out[kept++] = out[j];
-      else lost(out[j], cause[j]);
-    }
-    k = kept;
-  }
+  if (k > 0 && channel_->geometric()) k = keep_unblocked(LinkInput{s, s, 0.0, now, &layout_}, out, k, cause, lost);
   return {offered, k};
+}
+
+template <class Lost>
+std::size_t Medium::keep_unblocked(const LinkInput& cast, NodeId* out, std::size_t k, std::uint8_t* cause,
+                                   Lost&& lost) const {
+  // The links the geometric stages drop are lost at the send, in the order
+  // the per-link path meets them; the others stay, in order.
+  channel_->block_links(cast, {out, k}, {cause, k});
+  std::size_t kept = 0;
+  for (std::size_t j = 0; j < k; ++j) {
+    if (cause[j] == Stage::kKept) out[kept++] = out[j];
+    else lost(out[j], cause[j]);
+  }
+  return kept;
 }
 
 void Medium::prepare(RadioPort& port) const {

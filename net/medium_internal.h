@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "net/medium.h"
@@ -191,5 +192,13 @@ class Medium::Grid {
   std::vector<std::int64_t> cx_, cy_;
   std::vector<std::uint8_t> hidden_;
 };
+
+template <class F>
+void Medium::Layout::for_box(double x0_m, double y0_m, double x1_m, double y1_m, F&& f) const {
+  // Bounds beyond every position (infinite ones too) clamp to the grid.
+  constexpr double kFar = 4 * kMaxCoordinate_m;
+  m_.grid_->for_box(std::max(x0_m, -kFar), std::max(y0_m, -kFar), std::min(x1_m, kFar), std::min(y1_m, kFar),
+                    std::forward<F>(f));
+}
 
 }  // namespace waggle::net

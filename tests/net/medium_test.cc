@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <set>
 #include <vector>
 
@@ -797,10 +798,135 @@ void expect_occlusion_matches_scan(int n, double side, std::uint64_t seed, core:
   EXPECT_GT(total_delivered, 500u);
 }
 
+// The stage's own predicate, division-free, as a scan over every body: the
+// verdict the angular index must give bit for bit (the index only chooses
+// which bodies to test).
+bool blocked_by_scan(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& rad,
+                     int s, int r) {
+  const double dx = x[r] - x[s], dy = y[r] - y[s];
+  const double len_sq = dx * dx + dy * dy;
+  if (!(len_sq > 0.0)) return false;
+  double max_r2 = 0.0;
+  for (const double v : rad) max_r2 = std::max(max_r2, v * v);
+  const double limit = len_sq + max_r2;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    if (static_cast<int>(k) == s || static_cast<int>(k) == r || !(rad[k] > 0.0)) continue;
+    const double px = x[k] - x[s], py = y[k] - y[s];
+    const double along = px * dx + py * dy;
+    const double cross = px * dy - py * dx;
+    if (px * px + py * py < limit && along > 0.0 && along < len_sq && cross * cross < rad[k] * rad[k] * len_sq)
+      return true;
+  }
+  return false;
+}
+
+// Every node sends once; every inbox must be the scan's. `spec` picks the
+// path: a geometric channel decides a broadcast at once from the medium's
+// neighbourhood, a channel with a random stage asks the stage link by link
+// over the layout.
+void expect_same_links_as_scan(const char* spec, const std::vector<double>& x, const std::vector<double>& y,
+                               const std::vector<double>& rad) {
+  BodyWorld w(spec);
+  const int n = static_cast<int>(x.size());
+  for (int i = 0; i < n; ++i) w.body(x[i], y[i], rad[i]);
+  w.at(w.sim.now() + kTick, [&w, n] {
+    for (int i = 0; i < n; ++i)
+      w.medium.port(static_cast<NodeId>(i)).send(frame_with(static_cast<std::uint8_t>(i & 0xff), static_cast<std::uint8_t>(i >> 8)));
+  });
+  w.sim.run();
+  std::uint64_t blocked = 0, open = 0;
+  for (int r = 0; r < n; ++r) {
+    std::set<int> expected;
+    for (int s = 0; s < n; ++s) {
+      if (s == r) continue;
+      const double dx = x[r] - x[s], dy = y[r] - y[s];
+      if (!(dx * dx + dy * dy < 4.0)) continue;
+      if (blocked_by_scan(x, y, rad, s, r)) ++blocked;
+      else expected.insert(s);
+    }
+    std::set<int> got;
+    for (const Received& m : w.medium.port(static_cast<NodeId>(r)).inbox()) got.insert(m.bytes[0] | (m.bytes[1] << 8));
+    ASSERT_EQ(got, expected) << spec << ": receiver " << r;
+    open += got.size();
+  }
+  EXPECT_EQ(w.medium.counters().lost_by("occlude"), blocked) << spec;
+  EXPECT_GT(blocked, 0u) << spec;
+  EXPECT_GT(open, 0u) << spec;
+}
+
+void expect_both_paths_match_scan(const std::vector<double>& x, const std::vector<double>& y,
+                                  const std::vector<double>& rad) {
+  expect_same_links_as_scan("range(2) | occlude", x, y, rad);
+  expect_same_links_as_scan("range(2) | occlude | bernoulli(0)", x, y, rad);
+}
+
+// Random scenes of several densities, radii from 0 to 0.6 m.
+TEST(MediumOcclude, AngularIndexEqualsTheScanOnRandomScenes) {
+  core::Rng rng(21, "test.occlude.index");
+  for (const auto& [n, side] : {std::pair{60, 12.0}, std::pair{150, 6.0}, std::pair{200, 3.0}}) {
+    std::vector<double> x(n), y(n), rad(n);
+    for (int i = 0; i < n; ++i) {
+      x[i] = rng.uniform(-side / 2, side / 2);
+      y[i] = rng.uniform(-side / 2, side / 2);
+      rad[i] = i % 11 == 0 ? 0.0 : (i % 23 == 0 ? 0.6 : rng.uniform(0.02, 0.15));
+    }
+    expect_both_paths_match_scan(x, y, rad);
+  }
+}
+
+// A jam: foot-bot discs packed touching on a hexagonal lattice round a nest,
+// jiggled by a few millimetres, and a ring of robots outside it.
+TEST(MediumOcclude, AngularIndexEqualsTheScanInAJam) {
+  core::Rng rng(22, "test.occlude.jam");
+  std::vector<double> x, y, rad;
+  const double r = 0.085;
+  for (int row = -6; row <= 6; ++row) {
+    for (int col = -6; col <= 6; ++col) {
+      x.push_back(col * 2 * r + (row % 2 != 0 ? r : 0.0) + rng.uniform(-0.004, 0.004));
+      y.push_back(row * std::sqrt(3.0) * r + rng.uniform(-0.004, 0.004));
+      rad.push_back(r);
+    }
+  }
+  for (int k = 0; k < 40; ++k) {
+    const double a = 2 * std::numbers::pi * k / 40;
+    x.push_back(1.6 * std::cos(a));
+    y.push_back(1.6 * std::sin(a));
+    rad.push_back(r);
+  }
+  expect_both_paths_match_scan(x, y, rad);
+}
+
+// Bodies whose discs just touch a link's line (a hair inside and a hair
+// outside the radius, near both ends of the segment, in every direction),
+// and overlapping bodies (one round the sender): the cases where a margin
+// too small would change a verdict.
+TEST(MediumOcclude, AngularIndexEqualsTheScanAtTangents) {
+  std::vector<double> x = {0.0}, y = {0.0}, rad = {0.085};
+  const double r = 0.085;
+  for (int k = 0; k < 64; ++k) {
+    const double a = 2 * std::numbers::pi * (k + 0.5 * (k % 3)) / 64;
+    const double ux = std::cos(a), uy = std::sin(a);
+    const double len = 1.2 + 0.01 * (k % 7);
+    x.push_back(len * ux);  // a receiver
+    y.push_back(len * uy);
+    rad.push_back(r);
+    const double along = k % 2 == 0 ? 0.3 : len - 0.01;
+    const double off = r * (k % 4 < 2 ? 1.0 - 1e-12 : 1.0 + 1e-12) * (k % 5 < 2 ? 1.0 : -1.0);
+    x.push_back(along * ux - off * uy);  // a body tangent to the line
+    y.push_back(along * uy + off * ux);
+    rad.push_back(r);
+  }
+  x.push_back(0.05);  // overlapping the sender
+  y.push_back(0.02);
+  rad.push_back(0.3);
+  expect_both_paths_match_scan(x, y, rad);
+}
+
 TEST(MediumOcclude, MatchesAScanOverAllNodes) { expect_occlusion_matches_scan(250, 18, 11); }
 
 // A jam: about 90 bodies within reach of each sender, as in a crowded
-// foraging run, so the stage's rings and early exits are all exercised.
+// foraging run, so the angular index's covered sectors and its scans are
+// all exercised.
 TEST(MediumOcclude, MatchesAScanOverAllNodesInAJam) { expect_occlusion_matches_scan(300, 5, 12); }
 
 TEST(MediumOcclude, PreparedOnThreadsMatchesAScanOverAllNodes) {
