@@ -112,6 +112,7 @@ void BeliefGrid::prune() {
 }
 
 void BeliefGrid::write(int i, CellState s, std::uint8_t id, double tau) {
+  ++generation_;
   // Unknown on a tile never made changes nothing (every cell there reads
   // Unknown and none is indexed), so it makes no tile.
   if (s == CellState::kUnknown && tile(i) == nullptr) return;
@@ -150,6 +151,7 @@ void BeliefGrid::set(int i, CellState s, std::uint8_t id, double tau) {
 }
 
 void BeliefGrid::store_claim(int i, std::uint8_t id, double tau) {
+  ++generation_;
   StoredClaim* slot = nullptr;
   for (StoredClaim& c : claims_) {
     if (c.id == id) slot = &c;
@@ -163,10 +165,12 @@ void BeliefGrid::store_claim(int i, std::uint8_t id, double tau) {
 }
 
 void BeliefGrid::drop_claim(std::uint8_t id) {
+  ++generation_;
   std::erase_if(claims_, [id](const StoredClaim& c) { return c.id == id; });
 }
 
 void BeliefGrid::sighted_in_store(int i, std::uint8_t id) {
+  ++generation_;
   // The block seen (anywhere: here it is an own sighting now) and any other
   // block claimed in this cell leave the store.
   std::erase_if(claims_, [i, id](const StoredClaim& c) { return c.id == id || c.cell == i; });
@@ -179,6 +183,7 @@ void BeliefGrid::unsighted_in_store(int i) {
 }
 
 void BeliefGrid::prune_claims() {
+  ++generation_;
   std::erase_if(claims_, [this](const StoredClaim& c) { return c.forget_at <= now_; });
 }
 

@@ -62,6 +62,8 @@ class DecayTable {
   // Smallest k >= 0 with tau0 * factor(k) < forget_below, or kNever if tau0 <= 0
   // or tau never falls below it.
   std::int64_t forget_age(double tau0) const;
+  // forget_age(1.0), computed once.
+  std::int64_t forget_age_one() const { return forget_age_one_; }
   double rho() const { return rho_; }
   double forget_below() const { return forget_below_; }
 
@@ -99,7 +101,13 @@ class BeliefGrid {
   }
 
   // One decay step for every cell (O(1)).
-  void decay() { ++now_; }
+  void decay() {
+    ++now_;
+    ++generation_;
+  }
+  // Changes whenever anything a read could see changes (a write, a decay
+  // step, the claim store): equal generations, equal answers to every query.
+  std::uint64_t generation() const { return generation_; }
 
   CellState state(int i) const {
     const Tile* t = tile(i);
@@ -125,16 +133,32 @@ class BeliefGrid {
   std::uint8_t block(int i) const { return state(i) == CellState::kHasBlock ? tile(i)->id[offset(i)] : 0; }
 
   // Line-of-sight observations: a block with id `id` (tau 1), or an empty cell.
+  // A cell seen again as it is believed (the common case: most of a line of
+  // sight is what the robot saw a tick ago) is refreshed in place, exactly as
+  // set() would leave it.
   void observe_block(int i, std::uint8_t id) {
     if (!claims_.empty()) sighted_in_store(i, id);
+    if (Tile* t = tile(i); t != nullptr && block_cell_[id] == i) {
+      const unsigned o = offset(i);
+      if (t->state[o] == static_cast<std::uint8_t>(CellState::kHasBlock) && t->id[o] == id) {
+        refresh(*t, o);
+        move_to_index_end(*t, o, i);
+        return;
+      }
+    }
     set(i, CellState::kHasBlock, id, 1.0);
   }
   void observe_empty(int i) {
     if (!claims_.empty()) unsighted_in_store(i);
-    const Tile* t = tile(i);
-    if (empty_tau_ == EmptyTau::kZero && t != nullptr &&
-        t->state[offset(i)] == (static_cast<std::uint8_t>(CellState::kEmpty) | kZeroTau))
-      return;
+    if (Tile* t = tile(i); t != nullptr) {
+      const unsigned o = offset(i);
+      if (empty_tau_ == EmptyTau::kZero) {
+        if (t->state[o] == (static_cast<std::uint8_t>(CellState::kEmpty) | kZeroTau)) return;
+      } else if (t->state[o] == static_cast<std::uint8_t>(CellState::kEmpty)) {
+        refresh(*t, o);
+        return;
+      }
+    }
     set(i, CellState::kEmpty, 0, empty_tau_ == EmptyTau::kObserved ? 1.0 : 0.0);
   }
   // Sets a cell's belief (an observation or an accepted packet). HasBlock with
@@ -238,6 +262,28 @@ class BeliefGrid {
     return t == kNoTile ? nullptr : &tiles_[t - 1];
   }
   Tile& make_tile(int i);
+  // What write() does to a cell that keeps its state and id, given tau 1.
+  void refresh(Tile& t, unsigned o) {
+    ++generation_;
+    t.claimed &= ~(std::uint64_t{1} << o);
+    Cell& c = t.cells[o];
+    c.tau0 = 1.0;
+    c.t0 = static_cast<std::int32_t>(now_);
+    const std::int64_t age = decay_->forget_age_one();
+    c.forget_at = age == DecayTable::kNever || now_ + age >= kNever32 ? kNever32 : static_cast<std::int32_t>(now_ + age);
+  }
+  // What write()'s index_remove() then index_add() do to an indexed cell:
+  // it moves to the end of has_block_, the last cell taking its place.
+  void move_to_index_end(Tile& t, unsigned o, int i) {
+    std::int32_t& pos = t.index_pos[o];
+    const auto last = static_cast<std::int32_t>(has_block_.size()) - 1;
+    if (pos == last) return;
+    const int moved = has_block_.back();
+    has_block_[static_cast<std::size_t>(pos)] = moved;
+    tile(moved)->index_pos[offset(moved)] = pos;
+    has_block_.back() = i;
+    pos = last;
+  }
 
   void index_add(int i);
   void index_remove(int i);
@@ -251,6 +297,7 @@ class BeliefGrid {
   const DecayTable* decay_;
   EmptyTau empty_tau_;
   std::int64_t now_ = 0;
+  std::uint64_t generation_ = 0;
   unsigned width_;
   std::uint64_t row_magic_;
   std::size_t tiles_per_row_;

@@ -9,6 +9,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/rng.h"
+
 namespace waggle::robots {
 namespace {
 
@@ -328,6 +330,52 @@ TEST(BeliefGrid, SparseEqualsDenseOverALongRandomWorkload) {
             ASSERT_EQ(sparse.tau(i), dense.tau(i)) << "step " << step << " cell " << i;
           }
         }
+      }
+    }
+  }
+}
+
+// observe_block() and observe_empty() refresh a cell seen as it is believed
+// in place; the grid they leave must be the one set() leaves, the order of
+// the HasBlock index included (random cell selection draws from it). Random
+// sightings, moves of blocks, claims and forgetting over a small patch.
+TEST(BeliefGrid, ObservingInPlaceEqualsSet) {
+  core::Rng pick(3, "test.belief.observe");
+  for (const EmptyTau et : {EmptyTau::kZero, EmptyTau::kObserved}) {
+    const DecayTable t(0.05, 1e-4);  // forgets within 180 steps
+    BeliefGrid fast(kGrid, t, et), slow(kGrid, t, et);
+    for (int step = 0; step < 3000; ++step) {
+      for (int k = 0; k < 12; ++k) {
+        const int i = kGrid.index(20 + static_cast<int>(pick.below(10)), 20 + static_cast<int>(pick.below(6)));
+        const auto what = pick.below(10);
+        if (what < 5) {
+          const auto id = static_cast<std::uint8_t>(1 + pick.below(6));
+          fast.observe_block(i, id);
+          slow.set(i, CellState::kHasBlock, id, 1.0);
+        } else if (what < 9) {
+          fast.observe_empty(i);
+          const bool zero_empty = et == EmptyTau::kZero && slow.state(i) == CellState::kEmpty && slow.tau(i) == 0.0;
+          if (!zero_empty) slow.set(i, CellState::kEmpty, 0, et == EmptyTau::kObserved ? 1.0 : 0.0);
+        } else {
+          const auto id = static_cast<std::uint8_t>(1 + pick.below(6));
+          const double tau = 0.2 + 0.5 * pick.uniform01();
+          fast.set_claimed(i, CellState::kHasBlock, id, tau);
+          slow.set_claimed(i, CellState::kHasBlock, id, tau);
+        }
+      }
+      for (int y = 20; y < 26; ++y) {
+        for (int x = 20; x < 30; ++x) {
+          const int i = kGrid.index(x, y);
+          ASSERT_EQ(fast.state(i), slow.state(i)) << "step " << step;
+          ASSERT_EQ(fast.tau(i), slow.tau(i)) << "step " << step;
+          ASSERT_EQ(fast.block(i), slow.block(i)) << "step " << step;
+          ASSERT_EQ(fast.claimed(i), slow.claimed(i)) << "step " << step;
+        }
+      }
+      ASSERT_EQ(fast.has_block_cells(), slow.has_block_cells()) << "step " << step;
+      if (step % 3 == 0) {
+        fast.decay();
+        slow.decay();
       }
     }
   }

@@ -181,6 +181,74 @@ TEST_F(Selection_, StepDrawsOnceForTheWholeBatchThenOnceToSend) {
   EXPECT_GT(discarded_batches, 60);
 }
 
+// step() judges a copy of a frame already judged at the same belief
+// generation without decoding it again: its verdicts, counters and the
+// belief it leaves must be those of receiving every frame one by one. Inboxes
+// mix runs of copies, copies split by other frames that change the belief,
+// claims about one cell at rising tau, malformed and over-long frames, under
+// both Empty-tau rules and both claim landings.
+TEST(StepCopies, VerdictsEqualReceivingEachFrameInTurn) {
+  core::Rng pick(7, "test.comm.copies");
+  for (const EmptyTau et : {EmptyTau::kZero, EmptyTau::kObserved}) {
+    for (const ClaimLanding landing : {ClaimLanding::kBelief, ClaimLanding::kStore}) {
+      DecayTable decay(0.001, 1e-4);
+      BeliefGrid fast(kGrid, decay, et), slow(kGrid, decay, et);
+      CommParams params;
+      params.beta_receive = 1.0;
+      params.beta_send = 0.0;
+      params.claims = landing;
+      const CommPolicy policy(params, kGrid);
+      std::uint64_t integrated = 0, stale = 0;
+      for (int round = 0; round < 300; ++round) {
+        std::vector<net::Received> inbox;
+        for (int k = 0; k < 24; ++k) {
+          net::Received r;
+          const int kind = static_cast<int>(pick.below(10));
+          if (kind == 0) {
+            r.bytes = net::Frame{0x01, 0x02, 0x03};  // too short
+          } else if (kind == 1) {
+            r.bytes = net::Frame{1, 2, 3, 4, 5, 6, 7, 8, 9};  // longer than the cache's key
+          } else if (kind < 5 && !inbox.empty()) {
+            r.bytes = inbox[static_cast<std::size_t>(pick.below(inbox.size()))].bytes;
+          } else {
+            const int x = 10 + static_cast<int>(pick.below(4)), y = 10 + static_cast<int>(pick.below(3));
+            const bool block = pick.uniform01() < 0.6;
+            r.bytes = encode(packet(x, y, block ? CellState::kHasBlock : CellState::kEmpty,
+                                    block ? 1 + static_cast<int>(pick.below(4)) : 0,
+                                    1 + static_cast<int>(pick.below(255))));
+          }
+          inbox.push_back(r);
+        }
+        core::Rng rng_fast(static_cast<std::uint64_t>(round), "test.comm.copies.step"), rng_slow = rng_fast;
+        CommCounters c;
+        std::vector<Acceptance> verdicts;
+        (void)policy.step(fast, inbox, rng_fast, c, &verdicts);
+        (void)rng_slow.uniform01();
+        ASSERT_EQ(verdicts.size(), inbox.size());
+        for (std::size_t k = 0; k < inbox.size(); ++k) {
+          ASSERT_EQ(verdicts[k], policy.receive(slow, inbox[k].bytes)) << "round " << round << ", frame " << k;
+        }
+        integrated += c.integrated;
+        stale += c.rejected_stale;
+        for (int y = 10; y <= 12; ++y) {
+          for (int x = 10; x <= 13; ++x) {
+            const int i = kGrid.index(x, y);
+            ASSERT_EQ(fast.state(i), slow.state(i));
+            ASSERT_EQ(fast.tau(i), slow.tau(i));
+            ASSERT_EQ(fast.block(i), slow.block(i));
+          }
+        }
+        ASSERT_EQ(fast.has_block_cells(), slow.has_block_cells());
+        ASSERT_EQ(fast.stored_claims().size(), slow.stored_claims().size());
+        fast.decay();
+        slow.decay();
+      }
+      EXPECT_GT(integrated, 100u);
+      EXPECT_GT(stale, 1000u);
+    }
+  }
+}
+
 TEST_F(Selection_, NothingToSendIsCounted) {
   CommParams params;
   params.beta_send = 1.0;
