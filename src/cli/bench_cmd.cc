@@ -7,17 +7,21 @@
 // About 400 lines: the three modes share the row timer and the table printer.
 
 #include <sys/resource.h>
+#include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <boost/program_options.hpp>
@@ -277,6 +281,138 @@ std::string speed_csv(const std::vector<SpeedRow>& rows) {
   return os.str();
 }
 
+// --instructions: instructions executed (valgrind's callgrind, which counts
+// them exactly and the same on a busy machine as on an idle one) per
+// robot-tick, for fixed short workloads. Each case is run as `waggle run` to
+// two tick counts under callgrind; the difference of the two totals, over
+// the robot-ticks between them, leaves set-up, start-up and output out.
+struct InstrCase {
+  std::string name, file, reading;
+};
+
+// Runs `exe run FILE ... --ticks T` under callgrind; its total instruction count.
+std::uint64_t callgrind_total(const std::string& exe, const InstrCase& c, long long ticks,
+                              const std::vector<std::string>& sets) {
+  char dir_template[] = "/tmp/waggle-instr-XXXXXX";
+  if (::mkdtemp(dir_template) == nullptr)
+    throw std::runtime_error(std::string("bench --instructions: cannot make a scratch folder: ") + std::strerror(errno));
+  const std::filesystem::path dir = dir_template;
+  const std::string out_file = (dir / "callgrind.out").string();
+  std::vector<std::string> argv = {"valgrind", "--tool=callgrind", "--callgrind-out-file=" + out_file,
+                                   exe, "run", c.file, "--runs", "1", "--jobs", "1", "--quiet",
+                                   "--ticks", std::to_string(ticks), "--out", (dir / "out").string()};
+  if (!c.reading.empty()) {
+    argv.emplace_back("--reading");
+    argv.push_back(c.reading);
+  }
+  for (const std::string& kv : sets) {
+    argv.emplace_back("--set");
+    argv.push_back(kv);
+  }
+  std::cout.flush();
+  std::fflush(stdout);
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error(std::string("bench: fork: ") + std::strerror(errno));
+  if (pid == 0) {
+    std::vector<char*> cargv;
+    for (std::string& a : argv) cargv.push_back(a.data());
+    cargv.push_back(nullptr);
+    // The run's own output and valgrind's banner are not the bench's.
+    if (std::FILE* devnull = std::fopen("/dev/null", "w")) {
+      ::dup2(::fileno(devnull), 1);
+      ::dup2(::fileno(devnull), 2);
+    }
+    ::execvp("valgrind", cargv.data());
+    ::_exit(127);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  std::uint64_t total = 0;
+  bool found = false;
+  if (std::FILE* f = std::fopen(out_file.c_str(), "r")) {
+    char line[256];
+    unsigned long long v = 0;
+    while (std::fgets(line, sizeof line, f) != nullptr) {
+      if (std::sscanf(line, "totals: %llu", &v) == 1) {
+        total = v;
+        found = true;
+      }
+    }
+    std::fclose(f);
+  }
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) == 127) {
+    throw std::runtime_error("bench --instructions: cannot run valgrind (Debian package valgrind; "
+                             "apt-get install valgrind)");
+  }
+  if (WEXITSTATUS(status) != 0 || !found) {
+    throw std::runtime_error("bench --instructions: `" + exe + " run " + c.file + "` failed under valgrind (exit " +
+                             std::to_string(WEXITSTATUS(status)) + ")");
+  }
+  return total;
+}
+
+int instructions_mode(const std::vector<std::string>& sets, const std::string& against, long long t0, long long t1,
+                      const std::string& record) {
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+  const std::vector<InstrCase> cases = {
+      {"set9_text", "scenarios/set9.ini", "text"},   {"rcs_text", "scenarios/rcs.ini", "text"},
+      {"silent_text", "scenarios/silent.ini", "text"}, {"set9", "scenarios/set9.ini", ""},
+      {"rcs", "scenarios/rcs.ini", ""},               {"silent", "scenarios/silent.ini", ""}};
+  std::vector<Override> overrides(sets.begin(), sets.end());
+  std::printf("instructions per robot-tick, ticks %lld to %lld (valgrind --tool=callgrind)\n", t0, t1);
+  std::printf("%-12s %-8s %14s", "case", "reading", "this build");
+  if (!against.empty()) std::printf(" %14s %8s", "against", "ratio");
+  std::printf("\n");
+  std::ostringstream csv;
+  csv << "case,condition,reading,robots,tick_from,tick_to,instructions_per_robot_tick";
+  if (!against.empty()) csv << ",against_per_robot_tick,against_over_this";
+  csv << "\n";
+  for (const InstrCase& c : cases) {
+    const auto sc = load_scenarios({c.file}, overrides, c.reading);
+    const int robots = sc[0].model.robots.count;
+    const double robot_ticks = static_cast<double>(t1 - t0) * robots;
+    const auto per = [&](const std::string& exe) {
+      const std::uint64_t a = callgrind_total(exe, c, t0, sets), b = callgrind_total(exe, c, t1, sets);
+      return (static_cast<double>(b) - static_cast<double>(a)) / robot_ticks;
+    };
+    const double mine = per(self);
+    std::printf("%-12s %-8s %14.0f", c.name.c_str(), c.reading.empty() ? "(files)" : c.reading.c_str(), mine);
+    char buf[256];
+    std::snprintf(buf, sizeof buf, "%s,%s,%s,%d,%lld,%lld,%.1f", c.name.c_str(), stem_of(c.file).c_str(),
+                  c.reading.empty() ? "files" : c.reading.c_str(), robots, t0, t1, mine);
+    csv << buf;
+    if (!against.empty()) {
+      const double theirs = per(against);
+      std::printf(" %14.0f %8.2f", theirs, theirs / mine);
+      std::snprintf(buf, sizeof buf, ",%.1f,%.3f", theirs, theirs / mine);
+      csv << buf;
+    }
+    csv << "\n";
+    std::printf("\n");
+    std::fflush(stdout);
+  }
+  if (!against.empty()) std::printf("ratio: instructions of %s over this build's (> 1: this build does less)\n", against.c_str());
+  if (!record.empty()) {
+    const std::filesystem::path dir = record;
+    std::filesystem::create_directories(dir);
+    experiment::write_file_atomic(dir / "instructions.csv", csv.str());
+    std::printf("wrote %s\n", (dir / "instructions.csv").string().c_str());
+  }
+  return 0;
+}
+
+// "A,B": two tick counts 0 <= A < B.
+std::pair<long long, long long> parse_window(const std::string& text) {
+  long long a = -1, b = -1;
+  char tail = 0;
+  if (std::sscanf(text.c_str(), "%lld,%lld%c", &a, &b, &tail) != 2 || a < 0 || b <= a || b > 1'000'000) {
+    throw UsageError("--window: '" + text + "' is not two tick counts A,B with 0 <= A < B <= 1000000");
+  }
+  return {a, b};
+}
+
 int bench_command(const std::vector<std::string>& args) {
   po::options_description opts("waggle bench [options]");
   std::vector<std::string> sets;
@@ -302,7 +438,14 @@ int bench_command(const std::vector<std::string>& args) {
        "time both conditions in the paper's arena (files' settings and --reading text), set 9 with per-link "
        "exponential jitter against the ideal channel (5,000 ticks), both at --counts, and set 9 under "
        "run.update = two_phase on 1 and 2 threads at the largest count; write DIR/speed.csv (the README's speed "
-       "table)");
+       "table)")
+      ("instructions", po::bool_switch(),
+       "count instructions per robot-tick (valgrind's callgrind) for set 9, RCS and silent under `text` and the "
+       "files' settings, between the two tick counts of --window; with --record DIR, write DIR/instructions.csv")
+      ("window", po::value<std::string>()->default_value("1000,3000")->value_name("A,B"),
+       "for --instructions: count the instructions of ticks A to B")
+      ("against", po::value<std::string>()->value_name("WAGGLE"),
+       "for --instructions: count the same workloads with another waggle executable too, and print the ratio");
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).run(), vm);
   po::notify(vm);
@@ -319,6 +462,13 @@ int bench_command(const std::vector<std::string>& args) {
   const std::string main_file = vm["scenario"].as<std::string>(), base_file = vm["baseline"].as<std::string>();
   const std::string reading = vm.count("reading") ? vm["reading"].as<std::string>() : "";
   const std::vector<int> counts = parse_counts(vm["counts"].as<std::string>());
+  if (vm["instructions"].as<bool>()) {
+    if (vm.count("ticks")) throw UsageError("--instructions counts the ticks of --window; --ticks does not apply");
+    const auto [t0, t1] = parse_window(vm["window"].as<std::string>());
+    return instructions_mode(sets, vm.count("against") ? vm["against"].as<std::string>() : "", t0, t1,
+                             vm.count("record") ? vm["record"].as<std::string>() : "");
+  }
+  if (vm.count("against")) throw UsageError("--against applies to --instructions only");
   if (vm.count("record")) {
     // The paper's arena under the files' settings and under `text`, then the
     // scale rows; every row in a child process.
