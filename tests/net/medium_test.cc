@@ -799,8 +799,8 @@ void expect_occlusion_matches_scan(int n, double side, std::uint64_t seed, core:
 }
 
 // The stage's own predicate, division-free, as a scan over every body: the
-// verdict the angular index must give bit for bit (the index only chooses
-// which bodies to test).
+// verdict the stage must give bit for bit (its rings only choose the order
+// and the end of the bodies it tests).
 bool blocked_by_scan(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& rad,
                      int s, int r) {
   const double dx = x[r] - x[s], dy = y[r] - y[s];
@@ -861,7 +861,7 @@ void expect_both_paths_match_scan(const std::vector<double>& x, const std::vecto
 }
 
 // Random scenes of several densities, radii from 0 to 0.6 m.
-TEST(MediumOcclude, AngularIndexEqualsTheScanOnRandomScenes) {
+TEST(MediumOcclude, StageEqualsTheScanOnRandomScenes) {
   core::Rng rng(21, "test.occlude.index");
   for (const auto& [n, side] : {std::pair{60, 12.0}, std::pair{150, 6.0}, std::pair{200, 3.0}}) {
     std::vector<double> x(n), y(n), rad(n);
@@ -876,7 +876,7 @@ TEST(MediumOcclude, AngularIndexEqualsTheScanOnRandomScenes) {
 
 // A jam: foot-bot discs packed touching on a hexagonal lattice round a nest,
 // jiggled by a few millimetres, and a ring of robots outside it.
-TEST(MediumOcclude, AngularIndexEqualsTheScanInAJam) {
+TEST(MediumOcclude, StageEqualsTheScanInAJam) {
   core::Rng rng(22, "test.occlude.jam");
   std::vector<double> x, y, rad;
   const double r = 0.085;
@@ -898,9 +898,9 @@ TEST(MediumOcclude, AngularIndexEqualsTheScanInAJam) {
 
 // Bodies whose discs just touch a link's line (a hair inside and a hair
 // outside the radius, near both ends of the segment, in every direction),
-// and overlapping bodies (one round the sender): the cases where a margin
-// too small would change a verdict.
-TEST(MediumOcclude, AngularIndexEqualsTheScanAtTangents) {
+// and overlapping bodies (one round the sender): the cases where a filter
+// that was not exact would change a verdict.
+TEST(MediumOcclude, StageEqualsTheScanAtTangents) {
   std::vector<double> x = {0.0}, y = {0.0}, rad = {0.085};
   const double r = 0.085;
   for (int k = 0; k < 64; ++k) {
@@ -925,8 +925,7 @@ TEST(MediumOcclude, AngularIndexEqualsTheScanAtTangents) {
 TEST(MediumOcclude, MatchesAScanOverAllNodes) { expect_occlusion_matches_scan(250, 18, 11); }
 
 // A jam: about 90 bodies within reach of each sender, as in a crowded
-// foraging run, so the angular index's covered sectors and its scans are
-// all exercised.
+// foraging run, so the stage's rings and early exits are all exercised.
 TEST(MediumOcclude, MatchesAScanOverAllNodesInAJam) { expect_occlusion_matches_scan(300, 5, 12); }
 
 TEST(MediumOcclude, PreparedOnThreadsMatchesAScanOverAllNodes) {
