@@ -40,15 +40,22 @@ namespace {
 // before this scan, 1.06 times as long (paired); the bodies split by
 // octant with the three octants behind the sender skipped, 1.08 times as
 // long (paired: the scans lose their shared early exit).
-// Two doubles in a vector register (SSE2 on x86-64, NEON on AArch64), and
-// the lane masks their comparisons give.
-using V2 = double __attribute__((vector_size(16)));
-using M2 = std::int64_t __attribute__((vector_size(16)));
-inline V2 load2(const double* p) {
-  V2 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
+// Four doubles as one vector (one AVX2 register, two SSE2 or NEON ones),
+// and the lane masks their comparisons give. (Loaded in place: a function
+// returning one would change the ABI between the clones below.)
+using V4 = double __attribute__((vector_size(32)));
+using M4 = std::int64_t __attribute__((vector_size(32)));
+#define WAGGLE_LOAD4(v, p) std::memcpy(&(v), (p), sizeof(V4))
+// The scan is built twice on x86-64, for AVX2 (four doubles a register) and
+// for the baseline (two); the loader picks one for the processor it runs on.
+// Both do the same IEEE operations lane by lane (no fused multiply-add:
+// -ffp-contract=off, and the AVX2 clone does not enable FMA), so the
+// verdicts are the same bit for bit on every machine.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define WAGGLE_SCAN_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define WAGGLE_SCAN_CLONES
+#endif
 
 // What one thread gathered for one sender: the bodies near it, relative to
 // it, ring by ring. Each thread has its own (a two-phase run decides its
@@ -68,6 +75,7 @@ class Gathered {
 
  private:
   static constexpr int kRings = 32;
+  static constexpr std::size_t kPad = 12;  // entries past the last body, blocking nothing
 
   struct Near {  // a possible blocker, relative to the sender
     double d2;   // squared distance from the sender
@@ -140,7 +148,7 @@ class OccludeStage final : public Stage {
 
 bool Gathered::blocked(const Body& r) const { return blocked_at(r.x_m - sx_, r.y_m - sy_, r.id); }
 
-bool Gathered::blocked_at(double dx, double dy, NodeId receiver) const {
+WAGGLE_SCAN_CLONES bool Gathered::blocked_at(double dx, double dy, NodeId receiver) const {
   const double len_sq = dx * dx + dy * dy;
   if (!(len_sq > 0.0)) return false;  // no segment between two nodes at one point
   const double limit = len_sq + max_r2_;
@@ -152,32 +160,33 @@ bool Gathered::blocked_at(double dx, double dy, NodeId receiver) const {
   // Branch-free in fours, nearest first: a jam's nearest bodies block most
   // links. (The receiver itself has along == len_sq; its id is tested as
   // well, in case a compiler contracts the two products differently.)
-  // Whole fours go two bodies to a vector register; the operations are the
-  // scalar ones lane by lane, so the verdict is the same bit for bit.
-  const V2 vdx = {dx, dx}, vdy = {dy, dy}, vlen = {len_sq, len_sq}, vlimit = {limit, limit},
-           vzero = {0.0, 0.0};
-  bool hit = false;
-  std::uint32_t j = 0;
-  while (j + 4 <= e && !hit) {
-    const V2 px0 = load2(&px_[j]), px1 = load2(&px_[j + 2]);
-    const V2 py0 = load2(&py_[j]), py1 = load2(&py_[j + 2]);
-    const V2 along0 = px0 * vdx + py0 * vdy, along1 = px1 * vdx + py1 * vdy;
-    const V2 cross0 = px0 * vdy - py0 * vdx, cross1 = px1 * vdy - py1 * vdx;
-    const M2 m0 = (load2(&d2_[j]) < vlimit) & (along0 > vzero) & (along0 < vlen) &
-                  (cross0 * cross0 < load2(&r2_[j]) * vlen);
-    const M2 m1 = (load2(&d2_[j + 2]) < vlimit) & (along1 > vzero) & (along1 < vlen) &
-                  (cross1 * cross1 < load2(&r2_[j + 2]) * vlen);
-    hit = ((m0[0] != 0) & (id_[j] != receiver)) | ((m0[1] != 0) & (id_[j + 1] != receiver)) |
-          ((m1[0] != 0) & (id_[j + 2] != receiver)) | ((m1[1] != 0) & (id_[j + 3] != receiver));
-    j += 4;
-  }
-  for (; j < e && !hit; ++j) {
-    const double px = px_[j], py = py_[j];
-    const double along = px * dx + py * dy;  // t L^2
-    const double cross = px * dy - py * dx;  // distance L
-    hit = (d2_[j] < limit) & (along > 0.0) & (along < len_sq) & (cross * cross < r2_[j] * len_sq) &
-          (id_[j] != receiver);
-  }
+  // Whole fours go to one vector (two registers without AVX2); the
+  // operations are the scalar ones lane by lane, so the verdict is the same
+  // bit for bit.
+  const V4 vdx = {dx, dx, dx, dx}, vdy = {dy, dy, dy, dy}, vlen = {len_sq, len_sq, len_sq, len_sq},
+           vlimit = {limit, limit, limit, limit}, vzero = {0.0, 0.0, 0.0, 0.0};
+  // The arrays carry kPad entries past the last body that block nothing
+  // (d2 = +inf), and a body past the last ring near enough has d2 >= limit:
+  // reading whole fours beyond either changes no verdict. The first three
+  // fours are read without a branch between them: most blocked links are
+  // blocked there (in set 9's jam 84% of links are blocked, and the scan of
+  // one stops after 8.3 bodies on average), so the one branch after them
+  // mostly goes one way.
+  // Measured against two fours and against four, paired: 0.96 and 1.03.
+  const auto four = [&](std::uint32_t j) {
+    V4 px, py, d2, r2;
+    WAGGLE_LOAD4(px, &px_[j]);
+    WAGGLE_LOAD4(py, &py_[j]);
+    WAGGLE_LOAD4(d2, &d2_[j]);
+    WAGGLE_LOAD4(r2, &r2_[j]);
+    const V4 along = px * vdx + py * vdy;
+    const V4 cross = px * vdy - py * vdx;
+    const M4 m = (d2 < vlimit) & (along > vzero) & (along < vlen) & (cross * cross < r2 * vlen);
+    return ((m[0] != 0) & (id_[j] != receiver)) | ((m[1] != 0) & (id_[j + 1] != receiver)) |
+           ((m[2] != 0) & (id_[j + 2] != receiver)) | ((m[3] != 0) & (id_[j + 3] != receiver));
+  };
+  bool hit = four(0) | four(4) | four(8);
+  for (std::uint32_t j = 12; j < e && !hit; j += 4) hit = four(j);
   return hit;
 }
 
@@ -244,11 +253,11 @@ void Gathered::sort_into_rings(std::size_t m, double far_d2) {
     ++count[k + 1];
   }
   for (int k = 0; k < kRings; ++k) ring_begin_[k + 1] = ring_begin_[k] + count[k + 1];
-  px_.resize(m);
-  py_.resize(m);
-  d2_.resize(m);
-  r2_.resize(m);
-  id_.resize(m);
+  px_.resize(m + kPad);
+  py_.resize(m + kPad);
+  d2_.resize(m + kPad);
+  r2_.resize(m + kPad);
+  id_.resize(m + kPad);
   std::uint32_t at[kRings];
   for (int k = 0; k < kRings; ++k) at[k] = ring_begin_[k];
   for (std::size_t j = 0; j < m; ++j) {
@@ -259,6 +268,11 @@ void Gathered::sort_into_rings(std::size_t m, double far_d2) {
     d2_[i] = b.d2;
     r2_[i] = b.r2;
     id_[i] = b.id;
+  }
+  for (std::size_t i = m; i < m + kPad; ++i) {
+    px_[i] = py_[i] = r2_[i] = 0.0;
+    d2_[i] = kInf;
+    id_[i] = 0;
   }
 }
 
