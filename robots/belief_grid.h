@@ -161,6 +161,46 @@ class BeliefGrid {
     }
     set(i, CellState::kEmpty, 0, empty_tau_ == EmptyTau::kObserved ? 1.0 : 0.0);
   }
+  // One cell of a line of sight at column x, row y (index i): returns the
+  // state believed before, then observes `truth` there (a block id, or 0
+  // for an empty cell) as observe_block() or observe_empty() would, with one
+  // tile lookup and no division for the common case.
+  CellState observe_at(unsigned x, unsigned y, int i, std::uint8_t truth) {
+    if (claims_.empty()) {
+      const std::uint32_t slot = tile_of_[(y / kTileSide) * tiles_per_row_ + x / kTileSide];
+      if (slot != kNoTile) {
+        Tile& t = tiles_[slot - 1];
+        const unsigned o = (y % kTileSide) * kTileSide + x % kTileSide;
+        const std::uint8_t raw = t.state[o];
+        CellState old;
+        if (raw & kZeroTau) {
+          old = static_cast<CellState>(raw & kStateMask);
+        } else {
+          old = static_cast<CellState>(raw);
+          if (old != CellState::kUnknown && t.cells[o].forget_at <= now_) old = CellState::kUnknown;
+        }
+        if (truth != 0) {
+          if (raw == static_cast<std::uint8_t>(CellState::kHasBlock) && t.id[o] == truth && block_cell_[truth] == i) {
+            refresh(t, o);
+            move_to_index_end(t, o, i);
+            return old;
+          }
+        } else if (empty_tau_ == EmptyTau::kZero) {
+          if (raw == (static_cast<std::uint8_t>(CellState::kEmpty) | kZeroTau)) return old;
+        } else if (raw == static_cast<std::uint8_t>(CellState::kEmpty)) {
+          refresh(t, o);
+          return old;
+        }
+        if (truth != 0) set(i, CellState::kHasBlock, truth, 1.0);
+        else set(i, CellState::kEmpty, 0, empty_tau_ == EmptyTau::kObserved ? 1.0 : 0.0);
+        return old;
+      }
+    }
+    const CellState old = state(i);
+    if (truth != 0) observe_block(i, truth);
+    else observe_empty(i);
+    return old;
+  }
   // Sets a cell's belief (an observation or an accepted packet). HasBlock with
   // id k removes k from any other cell it was believed on (that cell becomes
   // Empty, with the Empty tau rule). Unknown clears the cell.

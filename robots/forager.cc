@@ -151,11 +151,9 @@ void Forager::observe_los(int x0, int x1, int y0, int y1) {
     for (int cx = x0; cx <= x1; ++cx) {
       const int i = g.index(cx, cy);
       const world::BlockId truth = arena.block_at_index(i);
-      const CellState s = b.state(i);
+      const CellState s = b.observe_at(static_cast<unsigned>(cx), static_cast<unsigned>(cy), i, truth);
       const bool counts = !kOnEntry || !(row_seen && cx >= los_x0_ && cx <= los_x1_);
       if (counts && s != CellState::kUnknown && (s == CellState::kHasBlock) != (truth != 0)) ++inaccuracies_;
-      if (truth != 0) b.observe_block(i, truth);
-      else b.observe_empty(i);
     }
   }
 }

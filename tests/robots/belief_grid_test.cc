@@ -335,25 +335,28 @@ TEST(BeliefGrid, SparseEqualsDenseOverALongRandomWorkload) {
   }
 }
 
-// observe_block() and observe_empty() refresh a cell seen as it is believed
-// in place; the grid they leave must be the one set() leaves, the order of
+// observe_block(), observe_empty() and observe_at() refresh a cell seen as
+// it is believed in place; the grid they leave must be the one set() leaves, the order of
 // the HasBlock index included (random cell selection draws from it). Random
 // sightings, moves of blocks, claims and forgetting over a small patch.
 TEST(BeliefGrid, ObservingInPlaceEqualsSet) {
   core::Rng pick(3, "test.belief.observe");
   for (const EmptyTau et : {EmptyTau::kZero, EmptyTau::kObserved}) {
     const DecayTable t(0.05, 1e-4);  // forgets within 180 steps
-    BeliefGrid fast(kGrid, t, et), slow(kGrid, t, et);
+    BeliefGrid fast(kGrid, t, et), slow(kGrid, t, et), at(kGrid, t, et);
     for (int step = 0; step < 3000; ++step) {
       for (int k = 0; k < 12; ++k) {
-        const int i = kGrid.index(20 + static_cast<int>(pick.below(10)), 20 + static_cast<int>(pick.below(6)));
+        const int cx = 20 + static_cast<int>(pick.below(10)), cy = 20 + static_cast<int>(pick.below(6));
+        const int i = kGrid.index(cx, cy);
         const auto what = pick.below(10);
         if (what < 5) {
           const auto id = static_cast<std::uint8_t>(1 + pick.below(6));
           fast.observe_block(i, id);
+          ASSERT_EQ(at.observe_at(static_cast<unsigned>(cx), static_cast<unsigned>(cy), i, id), slow.state(i));
           slow.set(i, CellState::kHasBlock, id, 1.0);
         } else if (what < 9) {
           fast.observe_empty(i);
+          ASSERT_EQ(at.observe_at(static_cast<unsigned>(cx), static_cast<unsigned>(cy), i, 0), slow.state(i));
           const bool zero_empty = et == EmptyTau::kZero && slow.state(i) == CellState::kEmpty && slow.tau(i) == 0.0;
           if (!zero_empty) slow.set(i, CellState::kEmpty, 0, et == EmptyTau::kObserved ? 1.0 : 0.0);
         } else {
@@ -361,6 +364,7 @@ TEST(BeliefGrid, ObservingInPlaceEqualsSet) {
           const double tau = 0.2 + 0.5 * pick.uniform01();
           fast.set_claimed(i, CellState::kHasBlock, id, tau);
           slow.set_claimed(i, CellState::kHasBlock, id, tau);
+          at.set_claimed(i, CellState::kHasBlock, id, tau);
         }
       }
       for (int y = 20; y < 26; ++y) {
@@ -370,12 +374,18 @@ TEST(BeliefGrid, ObservingInPlaceEqualsSet) {
           ASSERT_EQ(fast.tau(i), slow.tau(i)) << "step " << step;
           ASSERT_EQ(fast.block(i), slow.block(i)) << "step " << step;
           ASSERT_EQ(fast.claimed(i), slow.claimed(i)) << "step " << step;
+          ASSERT_EQ(at.state(i), slow.state(i)) << "step " << step;
+          ASSERT_EQ(at.tau(i), slow.tau(i)) << "step " << step;
+          ASSERT_EQ(at.block(i), slow.block(i)) << "step " << step;
+          ASSERT_EQ(at.claimed(i), slow.claimed(i)) << "step " << step;
         }
       }
       ASSERT_EQ(fast.has_block_cells(), slow.has_block_cells()) << "step " << step;
+      ASSERT_EQ(at.has_block_cells(), slow.has_block_cells()) << "step " << step;
       if (step % 3 == 0) {
         fast.decay();
         slow.decay();
+        at.decay();
       }
     }
   }
