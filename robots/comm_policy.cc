@@ -81,35 +81,25 @@ std::optional<net::Frame> CommPolicy::step(BeliefGrid& belief, std::span<const n
   counters.received += inbox.size();
   if (verdicts != nullptr) verdicts->clear();
   if (p_receive < params_.beta_receive) {
-    // Copies of one frame are common (a claim relayed by many neighbours). A
-    // frame's verdict is a function of its bytes and the belief alone, so a
-    // copy that comes while the belief's generation is the one an earlier
-    // copy was judged at gets that copy's verdict without decoding or
-    // looking up its cell. An integrated copy changed the belief, so the
-    // next one is judged afresh.
-    struct Seen {
-      std::uint64_t key = 0;  // bytes and length; 0: empty slot (no frame has length 0 here)
-      std::uint64_t generation = 0;
-      Acceptance verdict = Acceptance::kStale;
-    };
-    Seen seen[8];
+    // A copy of the frame just judged, while the belief is as it was when
+    // that one was judged, gets its verdict without decoding or looking up
+    // its cell again: a verdict is a function of the bytes and the belief
+    // alone (an integrated frame changed the belief, so its next copy is
+    // judged afresh). Only the previous frame is kept: a table of several
+    // cost more than it saved (paired, 1.2 times as long under the files'
+    // settings, no faster under text).
+    const net::Frame* last = nullptr;
+    std::uint64_t last_generation = 0;
+    Acceptance last_verdict = Acceptance::kStale;
     for (const net::Received& r : inbox) {
       Acceptance a;
-      const std::size_t n = r.bytes.size();
-      if (n >= 1 && n <= 7) {
-        std::uint64_t key = 0;
-        std::memcpy(&key, r.bytes.data(), 7);  // bytes past the length are zero
-        key |= static_cast<std::uint64_t>(n) << 56;
-        Seen& slot = seen[(key * 0x9E3779B97F4A7C15ull) >> 61];
-        const std::uint64_t g = belief.generation();
-        if (slot.key == key && slot.generation == g) {
-          a = slot.verdict;
-        } else {
-          a = receive(belief, r.bytes);
-          slot = Seen{key, g, a};
-        }
+      if (last != nullptr && belief.generation() == last_generation && r.bytes == *last) {
+        a = last_verdict;
       } else {
+        last_generation = belief.generation();
         a = receive(belief, r.bytes);
+        last = &r.bytes;
+        last_verdict = a;
       }
       if (verdicts != nullptr) verdicts->push_back(a);
       switch (a) {

@@ -181,8 +181,8 @@ TEST_F(Selection_, StepDrawsOnceForTheWholeBatchThenOnceToSend) {
   EXPECT_GT(discarded_batches, 60);
 }
 
-// step() judges a copy of a frame already judged at the same belief
-// generation without decoding it again: its verdicts, counters and the
+// step() gives a copy of the frame just judged, at the same belief
+// generation, that frame's verdict without decoding it again: its verdicts, counters and the
 // belief it leaves must be those of receiving every frame one by one. Inboxes
 // mix runs of copies, copies split by other frames that change the belief,
 // claims about one cell at rising tau, malformed and over-long frames, under
