@@ -5,7 +5,9 @@
 #   bash waggle.sh deps | build | bench
 #   bash waggle.sh speed  time whole runs and the event kernel into results/bench
 #                         (SPEED_RUNS runs a case, default 3; extra arguments go
-#                         to `waggle bench --record`)
+#                         to `waggle bench --record`), then count instructions per
+#                         robot-tick under valgrind (SPEED_AGAINST=PATH: another
+#                         waggle executable counted beside this one)
 #   bash waggle.sh fuzz [SECONDS]   build the libFuzzer targets (clang, in build-fuzz)
 #                                   and run each SECONDS (default 60) from its corpus
 # Environment: BUILD_DIR (default build), JOBS (default: number of cores),
@@ -35,6 +37,9 @@ packages=(
 # from elsewhere (NodeSource) ships its own npm and conflicts with Debian's.
 # The emulator's tests drive external nodes written in Python.
 test_packages=(chromium nodejs python3)
+
+# Only `waggle.sh speed` needs this: callgrind counts instructions.
+speed_packages=(valgrind)
 
 # Only `waggle.sh fuzz` needs these: clang and its libFuzzer runtime.
 fuzz_packages=(clang libclang-rt-14-dev)
@@ -146,12 +151,16 @@ case "$cmd" in
     # The README's speed table: whole runs (waggle bench --record, about 10
     # minutes) and the event kernel against its baselines (Google Benchmark),
     # into results/bench, then the table's numbers refreshed from them.
-    deps; build
+    deps "${packages[@]}" "${speed_packages[@]}"
+    build
     mkdir -p results/bench
     "$build_dir/src/cli/waggle" bench --record results/bench --runs "${SPEED_RUNS:-3}" "$@"
     "$build_dir/tests/bench/waggle_microbench" --benchmark_filter='BM_Hold' --benchmark_repetitions=3 \
       --benchmark_report_aggregates_only=true --benchmark_format=csv > results/bench/kernel.csv.partial
     mv results/bench/kernel.csv.partial results/bench/kernel.csv
+    against=()
+    [ -n "${SPEED_AGAINST:-}" ] && against=(--against "$SPEED_AGAINST")
+    "$build_dir/src/cli/waggle" bench --instructions "${against[@]}" --record results/bench
     "$build_dir/src/cli/waggle" prose README.md
     ;;
   *)
