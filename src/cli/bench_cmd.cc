@@ -293,8 +293,8 @@ struct InstrCase {
 // Runs `exe run FILE ... --ticks T` under callgrind; its total instruction count.
 std::uint64_t callgrind_total(const std::string& exe, const InstrCase& c, long long ticks,
                               const std::vector<std::string>& sets) {
-  char dir_template[] = "/tmp/waggle-instr-XXXXXX";
-  if (::mkdtemp(dir_template) == nullptr)
+  std::string dir_template = (std::filesystem::temp_directory_path() / "waggle-instr-XXXXXX").string();
+  if (::mkdtemp(dir_template.data()) == nullptr)
     throw std::runtime_error(std::string("bench --instructions: cannot make a scratch folder: ") + std::strerror(errno));
   const std::filesystem::path dir = dir_template;
   const std::string out_file = (dir / "callgrind.out").string();

@@ -610,4 +610,44 @@ TEST_F(Cli, BenchTimesAConditionAgainstItsBaselineAndAcrossSwarmSizes) {
   }
 }
 
+// waggle bench --instructions: the workloads under callgrind, per robot-tick
+// between two tick counts. The run itself needs valgrind, which cannot run a
+// sanitised build; the usage errors need neither.
+TEST_F(Cli, BenchInstructionsCountsPerRobotTickAndRefusesBadWindows) {
+  for (const char* bad : {"3,1", "5", "a,b", "-1,4", "0,2000000"}) {
+    const Result r = waggle(std::string("bench --instructions --window '") + bad + "'");
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_THAT(r.err, HasSubstr("--window")) << bad;
+  }
+  Result r = waggle("bench --instructions --ticks 10");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--window"));
+  r = waggle("bench --against /bin/true");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--against applies to --instructions only"));
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "valgrind cannot run a sanitised build";
+#else
+  if (std::system("valgrind --version >/dev/null 2>&1") != 0) GTEST_SKIP() << "no valgrind (apt-get install valgrind)";
+  r = waggle("bench --instructions --window 2,4 --record '" + (dir_ / "instr").string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string csv = slurp(dir_ / "instr" / "instructions.csv");
+  EXPECT_TRUE(csv.starts_with("case,condition,reading,robots,tick_from,tick_to,instructions_per_robot_tick\n"));
+  for (const char* row : {"\nset9_text,set9,text,128,2,4,", "\nrcs_text,rcs,text,128,2,4,", "\nsilent_text,silent,text,128,2,4,",
+                          "\nset9,set9,files,128,2,4,", "\nrcs,rcs,files,128,2,4,", "\nsilent,silent,files,128,2,4,"}) {
+    EXPECT_THAT(csv, HasSubstr(row));
+  }
+  // Every count is a positive number of instructions.
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  int rows = 0;
+  while (std::getline(lines, line)) {
+    ++rows;
+    EXPECT_GT(std::stod(line.substr(line.rfind(',') + 1)), 100.0) << line;
+  }
+  EXPECT_EQ(rows, 6);
+#endif
+}
+
 }  // namespace
