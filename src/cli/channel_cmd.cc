@@ -6,6 +6,7 @@
 #include <boost/program_options.hpp>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -62,7 +63,7 @@ int sample_command(const std::vector<std::string>& args) {
       "distance", po::value<double>()->default_value(1.0), "link length, m")(
       "packets", po::value<std::string>()->default_value("100000"),
       "packets to send over the link, 1 to 100000000")(
-      "seed", po::value<std::uint64_t>()->default_value(1), "run seed")(
+      "seed", po::value<std::string>()->default_value("1"), "run seed, 0 to 18446744073709551615")(
       "frame-bytes", po::value<int>()->default_value(6),
       "length of each frame sent, 0 to 32 (the paper's packet: 6)")(
       "math", po::value<std::string>()->default_value("portable"),
@@ -98,7 +99,14 @@ int sample_command(const std::vector<std::string>& args) {
   if (math != "libm" && math != "portable") throw UsageError("--math must be libm or portable, got \"" + math + "\"");
   const core::fm::ModeScope scope(math == "portable" ? core::fm::Mode::kPortable : core::fm::Mode::kLibm);
   auto c = parse_or_usage(vm["spec"].as<std::string>());
-  c->reset(vm["seed"].as<std::uint64_t>());
+  // Read here, not by Boost: its unsigned parse turns "-1" into 2^64 - 1.
+  const std::string& seed_text = vm["seed"].as<std::string>();
+  std::uint64_t seed = 0;
+  const auto [seed_end, seed_ec] = std::from_chars(seed_text.data(), seed_text.data() + seed_text.size(), seed);
+  if (seed_ec != std::errc() || seed_end != seed_text.data() + seed_text.size() || seed_text.empty()) {
+    throw UsageError("--seed must be a whole number from 0 to 18446744073709551615, got \"" + seed_text + "\"");
+  }
+  c->reset(seed);
   long delivered = 0, corrupted = 0, duplicated = 0, bursts = 0;
   bool prev_lost = false;
   double latency_sum_s = 0;

@@ -531,6 +531,28 @@ TEST_F(Cli, TimingWallSecondsCoversTheWholeRun) {
 }
 
 
+// `channel sample --seed` takes a whole number in the seed's range and refuses
+// anything else on one line (a negative one once wrapped round to 2^64 - 1).
+TEST_F(Cli, ChannelSampleRefusesSeedsOutsideItsRange) {
+  for (const char* bad : {"-1", "18446744073709551616", "1.5", "x", "''"}) {
+    const Result r = waggle(std::string("channel sample ideal --packets 10 --seed ") + bad);
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_THAT(r.err, HasSubstr("--seed must be a whole number from 0 to 18446744073709551615")) << bad;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_EQ(r.out, "") << bad;
+  }
+  for (const char* good : {"0", "18446744073709551615", "7"}) {
+    const Result r = waggle(std::string("channel sample 'bernoulli(0.5)' --packets 100 --seed ") + good);
+    EXPECT_EQ(r.code, 0) << good << ": " << r.err;
+  }
+  // Different seeds, different draws; the same seed, the same ones.
+  const Result a = waggle("channel sample 'bernoulli(0.5)' --packets 1000 --seed 3");
+  const Result b = waggle("channel sample 'bernoulli(0.5)' --packets 1000 --seed 3");
+  const Result c = waggle("channel sample 'bernoulli(0.5)' --packets 1000 --seed 4");
+  EXPECT_EQ(a.out, b.out);
+  EXPECT_NE(a.out, c.out);
+}
+
 // `channel sample` refuses a packet count beyond its cap before sampling, on one
 // line naming --packets and the cap, and says that it does not apply collide.
 TEST_F(Cli, ChannelSampleCapsPacketsAndSaysCollideIsNotApplied) {
