@@ -267,6 +267,9 @@ int view_command(const std::vector<std::string>& args) {
   }
 
   if (vm.count("frame")) {
+    if (vm["frame"].as<long long>() < 0) {
+      throw UsageError("--frame must be a tick >= 0, got " + std::to_string(vm["frame"].as<long long>()));
+    }
     std::cout << frame_json(experiment::read_recording(std::span<const std::uint8_t>(
                                 reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size())),
                             vm["frame"].as<long long>());

@@ -95,6 +95,19 @@ TEST_F(OutputPaths, ViewExportNeverOverwritesItsInputOrAFileWaggleDidNotWrite) {
   EXPECT_THAT(r.err, HasSubstr("is a folder"));
 }
 
+// `view --frame` takes a tick >= 0; a negative one is an error, not the
+// first frame.
+TEST_F(OutputPaths, ViewFrameRefusesANegativeTick) {
+  const fs::path rec = recording();
+  Result r = waggle("view " + q(rec) + " --frame -5");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--frame must be a tick >= 0, got -5"));
+  EXPECT_EQ(r.out, "");
+  r = waggle("view " + q(rec) + " --frame 0");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("\"tick\":0"));
+}
+
 TEST_F(OutputPaths, EmulateOutputsNeverOverwriteItsInputsAndAreCheckedBeforeItRuns) {
   const std::string sc = scenario();
   const std::string before = slurp(sc);
