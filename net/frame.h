@@ -12,6 +12,7 @@
 #include <cassert>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <initializer_list>
 #include <span>
 #include <string>
@@ -50,10 +51,23 @@ class Frame {
   std::span<const std::uint8_t> bytes() const { return {bytes_.data(), size_}; }
   operator std::span<const std::uint8_t>() const { return bytes(); }  // NOLINT
 
-  // Bytes beyond size() are always zero, so the whole array compares.
-  friend bool operator==(const Frame&, const Frame&) = default;
+  // Bytes beyond size() are always zero, so the lengths and the words up to
+  // the length decide: a 6-byte frame is one 8-byte comparison, not a call
+  // to memcmp over the whole array (receivers compare frames in their hot
+  // loop).
+  friend bool operator==(const Frame& a, const Frame& b) {
+    if (a.size_ != b.size_) return false;
+    for (std::size_t k = 0; k < a.size_; k += 8) {
+      std::uint64_t x = 0, y = 0;
+      std::memcpy(&x, a.bytes_.data() + k, 8);
+      std::memcpy(&y, b.bytes_.data() + k, 8);
+      if (x != y) return false;
+    }
+    return true;
+  }
 
  private:
+  static_assert(kMaxFrameBytes % 8 == 0, "operator== reads whole 8-byte words");
   std::array<std::uint8_t, kMaxFrameBytes> bytes_{};
   std::uint8_t size_ = 0;
 };

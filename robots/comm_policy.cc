@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 #include "core/fmath.h"
 
@@ -75,19 +74,6 @@ Acceptance CommPolicy::receive(BeliefGrid& belief, std::span<const std::uint8_t>
   return accept(belief, r.packet());
 }
 
-namespace {
-// a == b, without a call for the common short frame: bytes past a frame's
-// length are zero, so the first eight bytes and the lengths decide it.
-bool same_frame(const net::Frame& a, const net::Frame& b) {
-  if (a.size() != b.size()) return false;
-  if (a.size() > 8) return a == b;
-  std::uint64_t x = 0, y = 0;
-  std::memcpy(&x, a.data(), 8);
-  std::memcpy(&y, b.data(), 8);
-  return x == y;
-}
-}  // namespace
-
 std::optional<net::Frame> CommPolicy::step(BeliefGrid& belief, std::span<const net::Received> inbox, core::Rng& rng,
                                            CommCounters& counters, std::vector<Acceptance>* verdicts) const {
   const double p_receive = rng.uniform01();
@@ -106,7 +92,7 @@ std::optional<net::Frame> CommPolicy::step(BeliefGrid& belief, std::span<const n
     Acceptance last_verdict = Acceptance::kStale;
     for (const net::Received& r : inbox) {
       Acceptance a;
-      if (last != nullptr && belief.generation() == last_generation && same_frame(r.bytes, *last)) {
+      if (last != nullptr && belief.generation() == last_generation && r.bytes == *last) {
         a = last_verdict;
       } else {
         last_generation = belief.generation();
