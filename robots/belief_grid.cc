@@ -112,10 +112,10 @@ void BeliefGrid::prune() {
 }
 
 void BeliefGrid::write(int i, CellState s, std::uint8_t id, double tau) {
-  ++generation_;
   // Unknown on a tile never made changes nothing (every cell there reads
   // Unknown and none is indexed), so it makes no tile.
   if (s == CellState::kUnknown && tile(i) == nullptr) return;
+  ++generation_;
   Tile& t = make_tile(i);
   const unsigned o = offset(i);
   t.claimed &= ~(std::uint64_t{1} << o);
@@ -165,15 +165,13 @@ void BeliefGrid::store_claim(int i, std::uint8_t id, double tau) {
 }
 
 void BeliefGrid::drop_claim(std::uint8_t id) {
-  ++generation_;
-  std::erase_if(claims_, [id](const StoredClaim& c) { return c.id == id; });
+  if (std::erase_if(claims_, [id](const StoredClaim& c) { return c.id == id; }) > 0) ++generation_;
 }
 
 void BeliefGrid::sighted_in_store(int i, std::uint8_t id) {
-  ++generation_;
   // The block seen (anywhere: here it is an own sighting now) and any other
   // block claimed in this cell leave the store.
-  std::erase_if(claims_, [i, id](const StoredClaim& c) { return c.id == id || c.cell == i; });
+  if (std::erase_if(claims_, [i, id](const StoredClaim& c) { return c.id == id || c.cell == i; }) > 0) ++generation_;
 }
 
 void BeliefGrid::unsighted_in_store(int i) {
@@ -183,8 +181,8 @@ void BeliefGrid::unsighted_in_store(int i) {
 }
 
 void BeliefGrid::prune_claims() {
-  ++generation_;
-  std::erase_if(claims_, [this](const StoredClaim& c) { return c.forget_at <= now_; });
+  // Called on every read of the store: only an actual removal is a change.
+  if (std::erase_if(claims_, [this](const StoredClaim& c) { return c.forget_at <= now_; }) > 0) ++generation_;
 }
 
 }  // namespace waggle::robots

@@ -111,13 +111,7 @@ class BeliefGrid {
 
   CellState state(int i) const {
     const Tile* t = tile(i);
-    if (t == nullptr) return CellState::kUnknown;
-    const unsigned o = offset(i);
-    const std::uint8_t raw = t->state[o];
-    if (raw & kZeroTau) return static_cast<CellState>(raw & kStateMask);  // tau 0: never forgotten
-    const auto s = static_cast<CellState>(raw);
-    if (s != CellState::kUnknown && t->cells[o].forget_at <= now_) return CellState::kUnknown;
-    return s;
+    return t == nullptr ? CellState::kUnknown : state_at(*t, offset(i));
   }
   double tau(int i) const {
     const Tile* t = tile(i);
@@ -138,28 +132,13 @@ class BeliefGrid {
   // set() would leave it.
   void observe_block(int i, std::uint8_t id) {
     if (!claims_.empty()) sighted_in_store(i, id);
-    if (Tile* t = tile(i); t != nullptr && block_cell_[id] == i) {
-      const unsigned o = offset(i);
-      if (t->state[o] == static_cast<std::uint8_t>(CellState::kHasBlock) && t->id[o] == id) {
-        refresh(*t, o);
-        move_to_index_end(*t, o, i);
-        return;
-      }
-    }
-    set(i, CellState::kHasBlock, id, 1.0);
+    if (Tile* t = tile(i); t != nullptr && refresh_if_unchanged(*t, offset(i), i, id)) return;
+    set_seen(i, id);
   }
   void observe_empty(int i) {
     if (!claims_.empty()) unsighted_in_store(i);
-    if (Tile* t = tile(i); t != nullptr) {
-      const unsigned o = offset(i);
-      if (empty_tau_ == EmptyTau::kZero) {
-        if (t->state[o] == (static_cast<std::uint8_t>(CellState::kEmpty) | kZeroTau)) return;
-      } else if (t->state[o] == static_cast<std::uint8_t>(CellState::kEmpty)) {
-        refresh(*t, o);
-        return;
-      }
-    }
-    set(i, CellState::kEmpty, 0, empty_tau_ == EmptyTau::kObserved ? 1.0 : 0.0);
+    if (Tile* t = tile(i); t != nullptr && refresh_if_unchanged(*t, offset(i), i, 0)) return;
+    set_seen(i, 0);
   }
   // One cell of a line of sight at column x, row y (index i): returns the
   // state believed before, then observes `truth` there (a block id, or 0
@@ -171,28 +150,8 @@ class BeliefGrid {
       if (slot != kNoTile) {
         Tile& t = tiles_[slot - 1];
         const unsigned o = (y % kTileSide) * kTileSide + x % kTileSide;
-        const std::uint8_t raw = t.state[o];
-        CellState old;
-        if (raw & kZeroTau) {
-          old = static_cast<CellState>(raw & kStateMask);
-        } else {
-          old = static_cast<CellState>(raw);
-          if (old != CellState::kUnknown && t.cells[o].forget_at <= now_) old = CellState::kUnknown;
-        }
-        if (truth != 0) {
-          if (raw == static_cast<std::uint8_t>(CellState::kHasBlock) && t.id[o] == truth && block_cell_[truth] == i) {
-            refresh(t, o);
-            move_to_index_end(t, o, i);
-            return old;
-          }
-        } else if (empty_tau_ == EmptyTau::kZero) {
-          if (raw == (static_cast<std::uint8_t>(CellState::kEmpty) | kZeroTau)) return old;
-        } else if (raw == static_cast<std::uint8_t>(CellState::kEmpty)) {
-          refresh(t, o);
-          return old;
-        }
-        if (truth != 0) set(i, CellState::kHasBlock, truth, 1.0);
-        else set(i, CellState::kEmpty, 0, empty_tau_ == EmptyTau::kObserved ? 1.0 : 0.0);
+        const CellState old = state_at(t, o);
+        if (!refresh_if_unchanged(t, o, i, truth)) set_seen(i, truth);
         return old;
       }
     }
@@ -302,6 +261,37 @@ class BeliefGrid {
     return t == kNoTile ? nullptr : &tiles_[t - 1];
   }
   Tile& make_tile(int i);
+  // The state cell o of tile t reads as now (state() once the tile is found).
+  CellState state_at(const Tile& t, unsigned o) const {
+    const std::uint8_t raw = t.state[o];
+    if (raw & kZeroTau) return static_cast<CellState>(raw & kStateMask);  // tau 0: never forgotten
+    const auto s = static_cast<CellState>(raw);
+    if (s != CellState::kUnknown && t.cells[o].forget_at <= now_) return CellState::kUnknown;
+    return s;
+  }
+  // A sighting of `truth` (a block id, or 0: empty) at cell o of tile t
+  // (index i) that leaves the cell's state and block as they are: refreshed
+  // in place as set() would leave it (an Empty cell of tau 0 needs nothing),
+  // and true. False when the sighting changes the cell: set_seen() does it.
+  bool refresh_if_unchanged(Tile& t, unsigned o, int i, std::uint8_t truth) {
+    const std::uint8_t raw = t.state[o];
+    if (truth != 0) {
+      if (raw != static_cast<std::uint8_t>(CellState::kHasBlock) || t.id[o] != truth || block_cell_[truth] != i)
+        return false;
+      refresh(t, o);
+      move_to_index_end(t, o, i);
+      return true;
+    }
+    if (empty_tau_ == EmptyTau::kZero) return raw == (static_cast<std::uint8_t>(CellState::kEmpty) | kZeroTau);
+    if (raw != static_cast<std::uint8_t>(CellState::kEmpty)) return false;
+    refresh(t, o);
+    return true;
+  }
+  // A sighting written in full: HasBlock with tau 1, or Empty with the Empty tau rule.
+  void set_seen(int i, std::uint8_t truth) {
+    if (truth != 0) set(i, CellState::kHasBlock, truth, 1.0);
+    else set(i, CellState::kEmpty, 0, empty_tau_ == EmptyTau::kObserved ? 1.0 : 0.0);
+  }
   // What write() does to a cell that keeps its state and id, given tau 1.
   void refresh(Tile& t, unsigned o) {
     ++generation_;
