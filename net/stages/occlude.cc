@@ -67,9 +67,12 @@ class Gathered {
   bool blocked(const Body& r) const;
   // Gathers the bodies near `sender` unless this thread already holds them.
   void gather(std::uint64_t stage, const NodeLayout& layout, NodeId sender);
-  // Takes the bodies of a neighbourhood the medium gathered (relative to
-  // the sender at the origin), in rings; forgets what gather() held.
+  // Sorts the bodies of a neighbourhood (relative to the sender at the
+  // origin; its receivers are not read) into rings. The medium's, or the one
+  // gather() made.
   void take(const Neighbourhood& nb, double max_r2);
+  // Forgets what gather() held (take() replaced it).
+  void forget() { stage_ = 0; }
   // Whether a body blocks the link to the receiver at (dx, dy) from the sender.
   bool blocked_at(double dx, double dy, NodeId receiver) const;
 
@@ -77,19 +80,11 @@ class Gathered {
   static constexpr int kRings = 32;
   static constexpr std::size_t kPad = 12;  // entries past the last body, blocking nothing
 
-  struct Near {  // a possible blocker, relative to the sender
-    double d2;   // squared distance from the sender
-    double px, py;
-    double r2;
-    NodeId id;
-    int ring;
-  };
-
   // Reused buffers: no allocation once warmed up.
-  void sort_into_rings(std::size_t m, double far_d2);
-
   std::vector<Body> bodies_;
-  std::vector<Near> tmp_;
+  std::vector<double> gx_, gy_, gd2_, gr2_;  // gather()'s neighbourhood
+  std::vector<NodeId> gid_;
+  std::vector<std::uint8_t> ring_;          // take(): each body's ring
   std::vector<double> px_, py_, d2_, r2_;  // ring by ring
   std::vector<NodeId> id_;
   std::uint32_t ring_begin_[kRings + 1] = {};
@@ -130,6 +125,7 @@ class OccludeStage final : public Stage {
       // of its spatial hash, no call per receiver for its position.
       const Neighbourhood& nb = *cast.near;
       const double max_r = layout.max_radius_m();
+      g.forget();
       g.take(nb, max_r * max_r);
       for (std::size_t j = 0; j < receivers.size(); ++j) {
         if (cause[j] == kKept && g.blocked_at(nb.rx[j], nb.ry[j], receivers[j])) cause[j] = self;
@@ -208,48 +204,40 @@ void Gathered::gather(std::uint64_t stage, const NodeLayout& layout, NodeId send
   const double w = layout.reach_m() + max_r;
   layout.bodies_in_box(sx_ - w, sy_ - w, sx_ + w, sy_ + w, bodies_);
 
-  // Relative positions, squared distances and the farthest one.
-  const std::size_t n = bodies_.size();
-  tmp_.resize(n);
-  double far_d2 = 0.0;
-  std::size_t m = 0;
+  // Relative positions and squared distances, as the medium's neighbourhood has them.
+  gx_.clear();
+  gy_.clear();
+  gd2_.clear();
+  gr2_.clear();
+  gid_.clear();
   for (const Body& b : bodies_) {
     if (b.id == sender) continue;
     const double px = b.x_m - sx_;
     const double py = b.y_m - sy_;
-    const double d2 = px * px + py * py;
-    tmp_[m++] = Near{d2, px, py, b.radius_m * b.radius_m, b.id, 0};
-    if (d2 > far_d2) far_d2 = d2;
+    gx_.push_back(px);
+    gy_.push_back(py);
+    gd2_.push_back(px * px + py * py);
+    gr2_.push_back(b.radius_m * b.radius_m);
+    gid_.push_back(b.id);
   }
-  sort_into_rings(m, far_d2);
+  take(Neighbourhood{gx_, gy_, gd2_, gr2_, gid_, {}, {}}, max_r2_);
 }
 
 void Gathered::take(const Neighbourhood& nb, double max_r2) {
-  stage_ = 0;  // what gather() held is gone
-  sx_ = 0.0;
-  sy_ = 0.0;
   max_r2_ = max_r2;
-  const std::size_t n = nb.bid.size();
-  tmp_.resize(n);
-  double far_d2 = 0.0;
-  for (std::size_t j = 0; j < n; ++j) {
-    const double d2 = nb.bd2[j];
-    tmp_[j] = Near{d2, nb.bx[j], nb.by[j], nb.br2[j], nb.bid[j], 0};
-    far_d2 = d2 > far_d2 ? d2 : far_d2;
-  }
-  sort_into_rings(n, far_d2);
-}
-
-void Gathered::sort_into_rings(std::size_t m, double far_d2) {
+  const std::size_t m = nb.bid.size();
   // Counting sort into kRings rings of equal width in squared distance (out
   // to the farthest body): nearest first, without a square root.
+  double far_d2 = 0.0;
+  for (const double d2 : nb.bd2) far_d2 = d2 > far_d2 ? d2 : far_d2;
   const double scale = far_d2 > 0.0 ? kRings / far_d2 : 0.0;
   scale_ = scale;
   std::uint32_t count[kRings + 1] = {};
+  ring_.resize(m);
   for (std::size_t j = 0; j < m; ++j) {
-    const double q = tmp_[j].d2 * scale;
+    const double q = nb.bd2[j] * scale;
     const int k = q < kRings ? static_cast<int>(q) : kRings - 1;
-    tmp_[j].ring = k;
+    ring_[j] = static_cast<std::uint8_t>(k);
     ++count[k + 1];
   }
   for (int k = 0; k < kRings; ++k) ring_begin_[k + 1] = ring_begin_[k] + count[k + 1];
@@ -261,13 +249,12 @@ void Gathered::sort_into_rings(std::size_t m, double far_d2) {
   std::uint32_t at[kRings];
   for (int k = 0; k < kRings; ++k) at[k] = ring_begin_[k];
   for (std::size_t j = 0; j < m; ++j) {
-    const Near& b = tmp_[j];
-    const std::uint32_t i = at[b.ring]++;
-    px_[i] = b.px;
-    py_[i] = b.py;
-    d2_[i] = b.d2;
-    r2_[i] = b.r2;
-    id_[i] = b.id;
+    const std::uint32_t i = at[ring_[j]]++;
+    px_[i] = nb.bx[j];
+    py_[i] = nb.by[j];
+    d2_[i] = nb.bd2[j];
+    r2_[i] = nb.br2[j];
+    id_[i] = nb.bid[j];
   }
   for (std::size_t i = m; i < m + kPad; ++i) {
     px_[i] = py_[i] = r2_[i] = 0.0;
