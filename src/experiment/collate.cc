@@ -3,6 +3,7 @@
 #include "robots/forager.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -360,37 +361,83 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
   outcome.markdown = md.str();
   if (options.plot_x.empty()) return outcome;
   // One gnuplot data block per group (index i), in order of first appearance.
-  std::vector<std::string> groups;
+  // A variable whose values are not all numbers (channel specs, readings) is
+  // categorical: its values become bars at 0, 1, 2, ... in order of first
+  // appearance, labelled with the value, the groups side by side.
+  std::vector<std::string> groups, categories;
   std::map<std::string, std::string> blocks;
-  std::istringstream lines(dat.str());
-  std::string line;
-  while (std::getline(lines, line)) {
-    const auto tab = line.find('\t');
-    const auto tab2 = line.find('\t', tab + 1);
-    const std::string g = line.substr(tab + 1, tab2 - tab - 1);
+  std::vector<std::array<std::string, 3>> rows;  // x, group, the values after them
+  {
+    std::istringstream lines(dat.str());
+    std::string line;
+    while (std::getline(lines, line)) {
+      const auto tab = line.find('\t');
+      const auto tab2 = line.find('\t', tab + 1);
+      rows.push_back({line.substr(0, tab), line.substr(tab + 1, tab2 - tab - 1), line.substr(tab2)});
+    }
+  }
+  const bool categorical = std::any_of(rows.begin(), rows.end(), [](const auto& r) {
+    char* end = nullptr;
+    const double v = std::strtod(r[0].c_str(), &end);
+    return r[0].empty() || end != r[0].c_str() + r[0].size() || !std::isfinite(v);
+  });
+  for (const auto& [x, g, values] : rows) {
     if (!blocks.count(g)) groups.push_back(g);
-    blocks[g] += line.substr(0, tab) + line.substr(tab2) + "\n";
+    if (categorical) {
+      auto at = std::find(categories.begin(), categories.end(), x);
+      if (at == categories.end()) at = categories.insert(categories.end(), x);
+      blocks[g] += std::to_string(at - categories.begin()) + "\t" + x + values + "\n";
+    } else {
+      blocks[g] += x + values + "\n";
+    }
   }
   std::ostringstream data;
   for (const std::string& g : groups) data << "# " << g << "\n" << blocks[g] << "\n\n";
   write_file_atomic(dir / "plot.dat", data.str());
+  const char* titles[] = {"blocks B", "inaccuracies I", "P = B / I"};
   for (const std::string ext : {"png", "svg"}) {
     std::ostringstream gp;
-    gp << "# B, I and P against " << options.plot_x << ", mean with 95% bands, one line per group.\n"
-       << "set terminal " << (ext == "png" ? "pngcairo" : "svg") << " size 1200,420 font ',9'\n"
-       << gnuplot_output_lines("summary." + ext) << "set multiplot layout 1,3\nset grid\n"
-       << "set xlabel " << gnuplot_quote(options.plot_x) << "\nset key top right font ',8'\n";
-    const char* titles[] = {"blocks B", "inaccuracies I", "P = B / I"};
-    for (int m = 0; m < 3; ++m) {
-      const int c = 2 + 3 * m;
-      gp << "set title " << gnuplot_quote(titles[m]) << "\nplot ";
-      for (std::size_t g = 0; g < groups.size(); ++g) {
-        gp << (g ? ", \\\n     " : "") << "'plot.dat' index " << g << " using 1:" << c + 1 << ":" << c + 2
-           << " with filledcurves fs transparent solid 0.15 noborder lc " << g + 1 << " notitle, '' index " << g
-           << " using 1:" << c << " with linespoints lw 2 pt 7 ps 0.5 lc " << g + 1 << " title "
-           << gnuplot_quote(groups[g]);
+    if (!categorical) {
+      gp << "# B, I and P against " << options.plot_x << ", mean with 95% bands, one line per group.\n"
+         << "set terminal " << (ext == "png" ? "pngcairo" : "svg") << " size 1200,420 font ',9'\n"
+         << gnuplot_output_lines("summary." + ext) << "set multiplot layout 1,3\nset grid\n"
+         << "set xlabel " << gnuplot_quote(options.plot_x) << "\nset key top right font ',8'\n";
+      for (int m = 0; m < 3; ++m) {
+        const int c = 2 + 3 * m;
+        gp << "set title " << gnuplot_quote(titles[m]) << "\nplot ";
+        for (std::size_t g = 0; g < groups.size(); ++g) {
+          gp << (g ? ", \\\n     " : "") << "'plot.dat' index " << g << " using 1:" << c + 1 << ":" << c + 2
+             << " with filledcurves fs transparent solid 0.15 noborder lc " << g + 1 << " notitle, '' index " << g
+             << " using 1:" << c << " with linespoints lw 2 pt 7 ps 0.5 lc " << g + 1 << " title "
+             << gnuplot_quote(groups[g]);
+        }
+        gp << "\n";
       }
-      gp << "\n";
+    } else {
+      // Bars: one per value of the variable and group, the 95% interval as
+      // error bars (x:y:ylow:yhigh:width); columns: index, value, then B, I
+      // and P as above.
+      const double slot = 0.8 / static_cast<double>(groups.size());
+      gp << "# B, I and P for each " << options.plot_x << ", mean with 95% intervals, one bar per group.\n"
+         << "set terminal " << (ext == "png" ? "pngcairo" : "svg") << " size 1100,1350 font ',9'\n"
+         << gnuplot_output_lines("summary." + ext) << "set datafile separator '\\t'\n"
+         << "set multiplot layout 3,1\nset grid ytics\nset lmargin 14\n"
+         << "set xtics rotate by 20 right font ',8' nomirror\nset xrange [-0.6:"
+         << csv_number(static_cast<double>(categories.size()) - 0.4) << "]\nset yrange [0:*]\n"
+         << "set style fill solid 0.45 noborder\n"
+         << "set xlabel " << gnuplot_quote(options.plot_x) << "\nset key inside top right opaque box font ',8'\n";
+      for (int m = 0; m < 3; ++m) {
+        const int c = 3 + 3 * m;
+        gp << "set title " << gnuplot_quote(titles[m]) << "\nplot ";
+        for (std::size_t g = 0; g < groups.size(); ++g) {
+          const double offset = (static_cast<double>(g) - static_cast<double>(groups.size() - 1) / 2.0) * slot;
+          gp << (g ? ", \\\n     " : "") << "'plot.dat' index " << g << " using ($1 + " << csv_number(offset)
+             << "):" << c << ":" << c + 1 << ":" << c + 2 << ":(" << csv_number(slot * 0.9) << ")"
+             << (g == 0 ? ":xtic(2)" : "")
+             << " with boxerrorbars lc " << g + 1 << " title " << gnuplot_quote(groups[g]);
+        }
+        gp << "\n";
+      }
     }
     gp << "unset multiplot\n";
     write_file_atomic(dir / ("summary_" + ext + ".gp"), gp.str());

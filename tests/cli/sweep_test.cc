@@ -20,6 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::ElementsAre;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 TEST(SweepValues, RangesIncludeTheEndAndPrintCleanly) {
   EXPECT_THAT(expand_values("0..0.3 step 0.1"), ElementsAre("0", "0.1", "0.2", "0.3"));
@@ -302,6 +303,25 @@ TEST_F(SweepFiles, FailedGnuplotLeavesNoFigure) {
   fs::remove(dir_ / "a" / "summary.svg");
   ASSERT_EQ(sh("cd '" + a + "' && gnuplot summary_svg.gp >/dev/null 2>&1"), 0);
   EXPECT_TRUE(fs::exists(dir_ / "a" / "summary.svg"));
+}
+
+// A variable whose values are not numbers (a controller, a channel spec) is
+// plotted as bars with their intervals, one per value and group, labelled
+// with the value; a numeric one stays a line against its values.
+TEST_F(SweepFiles, ACategoricalVariableIsPlottedAsLabelledBars) {
+  const std::string a = (dir_ / "a").string();
+  ASSERT_EQ(sh(waggle_cmd() + "sweep '" + small_sweep() + "' --out '" + a + "' --plot comm.controller -q >/dev/null"), 0);
+  const std::string dat = slurp(dir_ / "a" / "plot.dat"), gp = slurp(dir_ / "a" / "summary_png.gp");
+  EXPECT_THAT(dat, HasSubstr("# loss=0\n0\tutility\t"));
+  EXPECT_THAT(dat, HasSubstr("\n1\trcs\t"));
+  EXPECT_THAT(dat, HasSubstr("# loss=0.5\n0\tutility\t"));
+  EXPECT_THAT(gp, HasSubstr("with boxerrorbars"));
+  EXPECT_THAT(gp, HasSubstr(":xtic(2)"));
+  EXPECT_THAT(gp, HasSubstr("title 'loss=0.5'"));
+  if (sh("command -v gnuplot >/dev/null 2>&1") == 0) EXPECT_GT(fs::file_size(dir_ / "a" / "summary.png"), 1000u);
+  ASSERT_EQ(sh(waggle_cmd() + "collate '" + a + "' --plot loss >/dev/null 2>&1"), 0);
+  EXPECT_THAT(slurp(dir_ / "a" / "summary_png.gp"), Not(HasSubstr("boxerrorbars")));
+  EXPECT_THAT(slurp(dir_ / "a" / "plot.dat"), HasSubstr("# comm.controller=utility\n0\t"));
 }
 
 }  // namespace
