@@ -213,6 +213,13 @@ struct SpeedRow {
 // 5.0 k robot-steps/s on the 2-core machine the README's table was made on.
 constexpr double kArgosRobotStepsPerS = 5000.0;
 
+// A reading as the tables print it: spec, the files' settings with no overlay,
+// is "files" (in the CSVs) or "(files)" (on screen), the name of every earlier table.
+std::string reading_label(const std::string& reading, bool screen) {
+  if (reading.empty() || reading == "spec") return screen ? "(files)" : "files";
+  return reading;
+}
+
 void print_header() {
   std::printf("%-14s %-8s %7s %16s %5s %6s %8s %10s %11s %13s %11s %8s %8s\n", "case", "reading", "robots", "arena m",
               "cell", "blocks", "setup s", "wall/run s", "per 50k s", "robot-ticks/s", "events/s", "peak MB",
@@ -225,7 +232,7 @@ void print_row(const SpeedRow& r) {
     std::snprintf(arena, sizeof arena, "%.1f x %.1f", r.arena.width, r.arena.height);
     const Timing& t = r.report.timing;
     std::printf("%-14s %-8s %7d %16s %5.1f %6d %8.3f %10.3f %11.3f %13.3e %11.3e %8.1f %8.2f\n", r.case_name.c_str(),
-                r.reading.empty() ? "(files)" : r.reading.c_str(), r.arena.robots, arena, r.arena.cell, r.arena.blocks,
+                reading_label(r.reading, true).c_str(), r.arena.robots, arena, r.arena.cell, r.arena.blocks,
                 t.median_setup, t.median_wall, t.median_wall * 50'000.0 / static_cast<double>(r.ticks),
                 t.robot_ticks_per_s, t.events_per_s, r.report.peak_rss_mb, r.cost_vs_first);
   }
@@ -241,9 +248,10 @@ SpeedRow timed_row(const std::string& case_name, const std::string& file, int ro
   SpeedRow r;
   r.condition = stem_of(file);
   r.case_name = case_name;
-  r.reading = reading;
+  const Scenario loaded = load_scenarios({file}, keys, reading)[0];
+  r.reading = loaded.reading;  // what it runs under: --reading, else the files' own
   r.arena = scaled_arena(robots);
-  r.ticks = static_cast<long long>(load_scenarios({file}, keys, reading)[0].model.run.ticks);
+  r.ticks = static_cast<long long>(loaded.model.run.ticks);
   r.runs = runs;
   r.report = time_in_child(file, r.arena, keys, runs, reading);
   return r;
@@ -271,7 +279,7 @@ std::string speed_csv(const std::vector<SpeedRow>& rows) {
   for (const SpeedRow& r : rows) {
     const Timing& t = r.report.timing;
     std::snprintf(buf, sizeof buf, "%s,%s,%s,%d,%.6g,%.6g,%.6g,%d,%lld,%d,%.4g,%.4g,%.4g,%.4g,%.4g,%.4g,%.3g,%.4g\n",
-                  r.case_name.c_str(), r.condition.c_str(), r.reading.empty() ? "files" : r.reading.c_str(),
+                  r.case_name.c_str(), r.condition.c_str(), reading_label(r.reading, false).c_str(),
                   r.arena.robots, r.arena.width, r.arena.height, r.arena.cell, r.arena.blocks, r.ticks, r.runs,
                   t.median_setup, t.median_wall, t.median_wall * 50'000.0 / static_cast<double>(r.ticks),
                   t.robot_ticks_per_s, t.events_per_s, r.report.peak_rss_mb, r.cost_vs_first,
@@ -358,8 +366,8 @@ int instructions_mode(const std::vector<std::string>& sets, const std::string& a
   const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
   const std::vector<InstrCase> cases = {
       {"set9_text", "scenarios/set9.ini", "text"},   {"rcs_text", "scenarios/rcs.ini", "text"},
-      {"silent_text", "scenarios/silent.ini", "text"}, {"set9", "scenarios/set9.ini", ""},
-      {"rcs", "scenarios/rcs.ini", ""},               {"silent", "scenarios/silent.ini", ""}};
+      {"silent_text", "scenarios/silent.ini", "text"}, {"set9", "scenarios/set9.ini", "spec"},
+      {"rcs", "scenarios/rcs.ini", "spec"},           {"silent", "scenarios/silent.ini", "spec"}};
   std::vector<Override> overrides(sets.begin(), sets.end());
   std::printf("instructions per robot-tick, ticks %lld to %lld (valgrind --tool=callgrind)\n", t0, t1);
   std::printf("%-12s %-8s %14s", "case", "reading", "this build");
@@ -378,10 +386,10 @@ int instructions_mode(const std::vector<std::string>& sets, const std::string& a
       return (static_cast<double>(b) - static_cast<double>(a)) / robot_ticks;
     };
     const double mine = per(self);
-    std::printf("%-12s %-8s %14.0f", c.name.c_str(), c.reading.empty() ? "(files)" : c.reading.c_str(), mine);
+    std::printf("%-12s %-8s %14.0f", c.name.c_str(), reading_label(c.reading, true).c_str(), mine);
     char buf[256];
     std::snprintf(buf, sizeof buf, "%s,%s,%s,%d,%lld,%lld,%.1f", c.name.c_str(), stem_of(c.file).c_str(),
-                  c.reading.empty() ? "files" : c.reading.c_str(), robots, t0, t1, mine);
+                  reading_label(c.reading, false).c_str(), robots, t0, t1, mine);
     csv << buf;
     if (!against.empty()) {
       const double theirs = per(against);
@@ -424,8 +432,6 @@ int bench_command(const std::vector<std::string>& args) {
        "the condition it is compared with, in the same process")
       ("runs", po::value<int>()->default_value(3)->value_name("N"), "runs of each (the median is reported)")
       ("ticks", po::value<std::string>()->value_name("N"), "ticks per run (default: the file's, 50000)")
-      ("reading", po::value<std::string>()->value_name("NAME"),
-       "time both conditions under this reading (spec, text, fordyca, or a file), as `waggle run --reading`")
       ("set", po::value<std::vector<std::string>>(&sets)->composing()->value_name("KEY=VALUE"), "override a key")
       ("scale", po::bool_switch(), "time both conditions at several swarm sizes at the paper's density "
        "(arena, nest, source and blocks scaled; default 1,000 ticks a run)")
@@ -446,6 +452,7 @@ int bench_command(const std::vector<std::string>& args) {
        "for --instructions: count the instructions of ticks A to B")
       ("against", po::value<std::string>()->value_name("WAGGLE"),
        "for --instructions: count the same workloads with another waggle executable too, and print the ratio");
+  add_reading_option(opts, "the conditions timed: ");
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).run(), vm);
   po::notify(vm);
@@ -460,7 +467,7 @@ int bench_command(const std::vector<std::string>& args) {
   std::vector<Override> overrides(sets.begin(), sets.end());
   if (vm.count("ticks")) add_shorthand(overrides, "--ticks", "run.ticks", vm["ticks"].as<std::string>());
   const std::string main_file = vm["scenario"].as<std::string>(), base_file = vm["baseline"].as<std::string>();
-  const std::string reading = vm.count("reading") ? vm["reading"].as<std::string>() : "";
+  const std::string reading = reading_option(vm);
   const std::vector<int> counts = parse_counts(vm["counts"].as<std::string>());
   if (vm["instructions"].as<bool>()) {
     if (vm.count("ticks")) throw UsageError("--instructions counts the ticks of --window; --ticks does not apply");
@@ -475,9 +482,9 @@ int bench_command(const std::vector<std::string>& args) {
     const std::filesystem::path dir = vm["record"].as<std::string>();
     std::vector<SpeedRow> rows;
     print_header();
-    for (const std::string& rd : {std::string(), std::string("text")}) {
+    for (const std::string& rd : {std::string("spec"), std::string("text")}) {
       for (const std::string& file : {main_file, base_file}) {
-        rows.push_back(timed_row(stem_of(file) + (rd.empty() ? "" : "_" + rd), file, 128, overrides, rd, runs));
+        rows.push_back(timed_row(stem_of(file) + (rd == "spec" ? "" : "_" + rd), file, 128, overrides, rd, runs));
         print_row(rows.back());
       }
     }
@@ -488,13 +495,14 @@ int bench_command(const std::vector<std::string>& args) {
       keys.emplace_back(std::string("channel.spec=") + spec, "--record");
       if (!vm.count("ticks")) keys.emplace_back("run.ticks=5000", "--record");
       const char* suffix = std::string_view(spec) == "ideal" ? "_ideal" : "_exp1s";
-      rows.push_back(timed_row(stem_of(main_file) + suffix, main_file, 128, keys, "", runs));
+      rows.push_back(timed_row(stem_of(main_file) + suffix, main_file, 128, keys, "spec", runs));
       print_row(rows.back());
     }
     std::vector<Override> scale_keys = overrides;
     if (!vm.count("ticks")) add_shorthand(scale_keys, "--ticks", "run.ticks", "1000");
-    scale_rows(main_file, counts, scale_keys, runs, reading, rows);
-    scale_rows(base_file, counts, scale_keys, runs, reading, rows);
+    const std::string scale_reading = reading.empty() ? "spec" : reading;  // the table's rows: the files' settings
+    scale_rows(main_file, counts, scale_keys, runs, scale_reading, rows);
+    scale_rows(base_file, counts, scale_keys, runs, scale_reading, rows);
     // The two-phase update on 1 and 2 threads at the largest count.
     for (int t : {1, 2}) {
       std::vector<Override> keys = scale_keys;
@@ -502,7 +510,7 @@ int bench_command(const std::vector<std::string>& args) {
       keys.emplace_back("run.threads=" + std::to_string(t), "--record");
       rows.push_back(timed_row(stem_of(main_file) + "_" + std::to_string(counts.back()) + "_two_phase_t" +
                                    std::to_string(t),
-                               main_file, counts.back(), keys, reading, runs));
+                               main_file, counts.back(), keys, scale_reading, runs));
       print_row(rows.back());
     }
     std::filesystem::create_directories(dir);
@@ -548,11 +556,12 @@ int bench_command(const std::vector<std::string>& args) {
     return 0;
   }
   const auto scenarios = load_scenarios({vm["scenario"].as<std::string>(), vm["baseline"].as<std::string>()}, overrides,
-                                        vm.count("reading") ? vm["reading"].as<std::string>() : "");
+                                        reading);
 
   const Timing main = time_runs(scenarios[0], runs);
   const Timing base = time_runs(scenarios[1], runs);
   const Scenario& s = scenarios[0];
+  std::printf("reading: %s\n", reading_label(s.reading, true).c_str());
   std::printf("%-10s %8s %12s %14s %12s %14s\n", "condition", "ticks", "wall/run s", "robot-ticks/s", "events/s",
               "events/run");
   for (const auto* p : {&main, &base}) {

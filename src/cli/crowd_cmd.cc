@@ -152,14 +152,9 @@ int crowd_command(const std::vector<std::string>& args) {
        "r: the crowd radius around the most-targeted cell and around a pickup (m, > 0)")
       ("every", po::value<std::int64_t>()->default_value(5000)->value_name("TICKS"),
        "rows of crowd.md's tables over time: one per this many ticks (crowd.csv has every interval)")
-      ("jobs,j", po::value<int>()->default_value(1)->value_name("N"), "runs in parallel")
       ("out,o", po::value<std::string>()->default_value("out/crowd")->value_name("DIR"), "output folder")
-      ("force", "replace an output folder waggle made (not the current folder, nor one holding an input)")
-      ("max-memory", po::value<std::string>()->value_name("SIZE"),
-       "refuse runs whose estimated memory (all jobs together) exceeds SIZE (default: 80% of RAM)")
-      ("reading", po::value<std::string>()->value_name("NAME"),
-       "an overlay scenarios/readings/NAME.ini applied to every scenario after its file, before --set")
-      ("quiet,q", "no progress output and no informational log lines");
+      ("force", "replace an output folder waggle made (not the current folder, nor one holding an input)");
+  add_replication_options(opts, "");
   po::options_description hidden;
   hidden.add_options()("scenario", po::value<std::vector<std::string>>());
   po::options_description all;
@@ -191,8 +186,7 @@ int crowd_command(const std::vector<std::string>& args) {
     return 0;
   }
   if (!vm.count("scenario")) throw UsageError("no scenario file given (e.g. waggle crowd scenarios/set9.ini)");
-  const int jobs = vm["jobs"].as<int>();
-  if (jobs < 1 || jobs > 1024) throw UsageError("--jobs must be in 1..1024");
+  const int jobs = jobs_option(vm);
   const double radius = vm["radius"].as<double>();
   if (!(radius > 0.0) || !std::isfinite(radius) || radius > 1000.0) {
     throw UsageError("--radius must be a distance in metres, > 0 and <= 1000");
@@ -207,8 +201,7 @@ int crowd_command(const std::vector<std::string>& args) {
   if (!vm["radius"].defaulted()) command += " --radius " + csv_number(radius);
   if (!vm["every"].defaulted()) command += " --every " + std::to_string(every);
   command += " --out " + vm["out"].as<std::string>();
-  const std::uint64_t memory_limit =
-      vm.count("max-memory") ? parse_memory_limit(vm["max-memory"].as<std::string>()) : default_memory_limit();
+  const std::uint64_t memory_limit = memory_limit_option(vm);
   const std::vector<Scenario> scenarios =
       load_scenarios(vm["scenario"].as<std::vector<std::string>>(), overrides, reading);
   for (const Scenario& s : scenarios) {

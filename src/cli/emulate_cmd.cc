@@ -87,7 +87,6 @@ int emulate_command(const std::vector<std::string>& args) {
        "simulated time runs X times the wall clock (1: real time)")
       ("ticks", po::value<std::string>()->value_name("N"), "ticks of the run (run.ticks)")
       ("seed", po::value<std::string>()->value_name("N"), "base seed (run.seed)")
-      ("reading", po::value<std::string>()->value_name("NAME"), "read the paper this way (as waggle run)")
       ("set", po::value<std::vector<std::string>>()->composing()->value_name("KEY=VALUE"), "override a key")
       ("pcap", po::value<std::string>()->value_name("FILE"), "write every transmission, external nodes' too")
       ("trace", po::value<std::string>()->value_name("FILE"), "write every link verdict (CSV)")
@@ -99,6 +98,7 @@ int emulate_command(const std::vector<std::string>& args) {
       ("record-beliefs", po::value<int>()->default_value(-1)->value_name("ID"), "--view: show robot ID's beliefs")
       ("force", "replace existing --pcap, --trace or --stats files (never an input of the command)")
       ("quiet,q", "print only the listening line and the figures");
+  add_reading_option(opts);
   po::options_description hidden;
   hidden.add_options()("scenario", po::value<std::string>());
   po::options_description all;
@@ -131,7 +131,7 @@ int emulate_command(const std::vector<std::string>& args) {
     for (const std::string& a : vm["set"].as<std::vector<std::string>>()) overrides.emplace_back(a);
   }
   const experiment::Scenario s =
-      load_scenarios({vm["scenario"].as<std::string>()}, overrides, vm.count("reading") ? vm["reading"].as<std::string>() : "")
+      load_scenarios({vm["scenario"].as<std::string>()}, overrides, reading_option(vm))
           .front();
   experiment::ModelConfig cfg = s.model;
   cfg.run.seed = experiment::replication_seed(s.model.run.seed, s.seed_name.empty() ? s.name : s.seed_name, 0);

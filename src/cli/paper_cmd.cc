@@ -23,10 +23,6 @@ namespace po = boost::program_options;
 namespace fs = std::filesystem;
 using namespace experiment;
 
-// The reading `waggle paper` takes without --reading: the paper as written
-// (its measurements in results/paper/README.md and discussion.md are the reason).
-constexpr const char* kDefaultPaperReading = "text";
-
 // Where `waggle paper` journals finished runs until runs.csv is written.
 constexpr const char* kPaperJournal = ".runs";
 
@@ -49,20 +45,14 @@ int paper_command(const std::vector<std::string>& args) {
       ("seed", po::value<std::string>()->value_name("N"), "base seed (default: the files', 1)")
       ("set", po::value<std::vector<std::string>>(&sets)->composing()->value_name("KEY=VALUE"),
        "override a key in every condition (repeatable)")
-      ("jobs,j", po::value<int>()->default_value(1)->value_name("N"), "runs in parallel")
       ("out,o", po::value<std::string>()->value_name("DIR"),
        "output folder (default: results/paper/READING, e.g. results/paper/text)")
       ("force", "replace an output folder waggle made (not the current folder, nor one holding an input); the "
                 "old results stay until the new ones are complete. Without it, a folder an interrupted "
                 "`waggle paper` left is resumed: its finished runs are kept")
       ("report-only", "run nothing: rebuild report.md, the tables and the figures from --out's runs.csv and "
-                      "blocks_over_time.csv")
-      ("max-memory", po::value<std::string>()->value_name("SIZE"),
-       "refuse runs whose estimated memory (all jobs together) exceeds SIZE, e.g. 16G (default: 80% of RAM)")
-      ("reading", po::value<std::string>()->value_name("NAME"),
-       "read the paper this way: an overlay scenarios/readings/NAME.ini (spec, text, fordyca, or a file) applied "
-       "to every scenario after its file, before --set (default: text, the paper as written)")
-      ("quiet,q", "no progress output and no informational log lines");
+                      "blocks_over_time.csv");
+  add_replication_options(opts, "its name is the default --out's last folder");
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).run(), vm);
   po::notify(vm);
@@ -73,15 +63,27 @@ int paper_command(const std::vector<std::string>& args) {
               << opts << "\n";
     return 0;
   }
-  const int jobs = vm["jobs"].as<int>();
-  if (jobs < 1 || jobs > 1024) throw UsageError("--jobs must be in 1..1024");
+  const int jobs = jobs_option(vm);
   std::vector<Override> overrides;
   std::string command = "waggle paper";
-  const std::string reading =
-      take_run_options(vm, {"runs", "ticks", "seed"}, sets, overrides, command, kDefaultPaperReading);
-  const std::uint64_t memory_limit =
-      vm.count("max-memory") ? parse_memory_limit(vm["max-memory"].as<std::string>()) : default_memory_limit();
+  std::string reading = take_run_options(vm, {"runs", "ticks", "seed"}, sets, overrides, command);
+  const std::uint64_t memory_limit = memory_limit_option(vm);
   const std::vector<Scenario> scenarios = load_scenarios({vm["suite"].as<std::string>()}, overrides, reading);
+  if (reading.empty()) {
+    // The conditions' own reading, written into the command so its line
+    // stays true if the files' default changes. One table, one reading.
+    for (const Scenario& s : scenarios) {
+      if (s.reading != scenarios.front().reading) {
+        throw UsageError("--suite: " + scenarios.front().name + " runs under reading '" + scenarios.front().reading +
+                         "' and " + s.name + " under '" + s.reading + "' (" + s.source +
+                         "); one report needs one reading: give --reading");
+      }
+    }
+    reading = scenarios.empty() || scenarios.front().reading.empty() ? "spec" : scenarios.front().reading;
+    // Where --reading would have been typed: after the shorthands, before --set.
+    const auto at = command.find(" --set ");
+    command.insert(at == std::string::npos ? command.size() : at, " --reading " + reading);
+  }
   if (!vm.count("report-only")) check_memory(scenarios, jobs, memory_limit);
 
   const fs::path out = vm.count("out") ? fs::path(vm["out"].as<std::string>())

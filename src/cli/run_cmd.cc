@@ -32,7 +32,6 @@ int run_command(const std::vector<std::string>& args) {
       ("seed", po::value<std::string>()->value_name("N"), "base seed (run.seed)")
       ("runs", po::value<std::string>()->value_name("N"), "replications per scenario (run.runs)")
       ("ticks", po::value<std::string>()->value_name("N"), "ticks per run (run.ticks)")
-      ("jobs,j", po::value<int>()->default_value(1)->value_name("N"), "runs in parallel")
       ("threads", po::value<std::string>()->value_name("N"),
        "threads inside each run (run.threads; needs run.update = two_phase; results do not depend on it)")
       ("out,o", po::value<std::string>()->default_value("out")->value_name("DIR"), "output folder")
@@ -44,13 +43,8 @@ int run_command(const std::vector<std::string>& args) {
        "record each run to FILE in its run folder, for `waggle view` (output.record)")
       ("record-every", po::value<std::string>()->value_name("N"), "ticks between recorded frames (output.record_every, default 5)")
       ("record-beliefs", po::value<std::string>()->value_name("ID"),
-       "also record robot ID's belief grid (output.record_beliefs, default none)")
-      ("max-memory", po::value<std::string>()->value_name("SIZE"),
-       "refuse runs whose estimated memory (all jobs together) exceeds SIZE, e.g. 16G (default: 80% of RAM)")
-      ("reading", po::value<std::string>()->value_name("NAME"),
-       "read the paper this way: an overlay scenarios/readings/NAME.ini (spec, text, fordyca, or a file) applied "
-       "to every scenario after its file, before --set")
-      ("quiet,q", "no progress output and no informational log lines");
+       "also record robot ID's belief grid (output.record_beliefs, default none)");
+  add_replication_options(opts, "");
   po::options_description hidden;
   hidden.add_options()("scenario", po::value<std::vector<std::string>>());
   po::options_description all;
@@ -74,8 +68,7 @@ int run_command(const std::vector<std::string>& args) {
     return 0;
   }
   if (!vm.count("scenario")) throw UsageError("no scenario file given (e.g. waggle run scenarios/set9.ini)");
-  const int jobs = vm["jobs"].as<int>();
-  if (jobs < 1 || jobs > 1024) throw UsageError("--jobs must be in 1..1024");
+  const int jobs = jobs_option(vm);
 
   std::vector<Override> overrides;
   for (const auto& [option, key] : {std::pair{"channel", "channel.spec"}, {"seed", "run.seed"}, {"runs", "run.runs"},
@@ -85,10 +78,9 @@ int run_command(const std::vector<std::string>& args) {
     if (vm.count(option)) add_shorthand(overrides, std::string("--") + option, key, vm[option].as<std::string>());
   }
   overrides.insert(overrides.end(), sets.begin(), sets.end());
-  const std::uint64_t memory_limit =
-      vm.count("max-memory") ? parse_memory_limit(vm["max-memory"].as<std::string>()) : default_memory_limit();
+  const std::uint64_t memory_limit = memory_limit_option(vm);
   const std::vector<Scenario> scenarios = load_scenarios(vm["scenario"].as<std::vector<std::string>>(), overrides,
-                                                         vm.count("reading") ? vm["reading"].as<std::string>() : "");
+                                                         reading_option(vm));
   check_memory(scenarios, jobs, memory_limit);
 
   const fs::path out = vm["out"].as<std::string>();

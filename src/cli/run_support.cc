@@ -26,23 +26,18 @@ std::vector<experiment::Scenario> load_scenarios(const std::vector<std::string>&
                                                  const std::string& reading) {
   std::vector<experiment::Scenario> out;
   try {
-    std::optional<experiment::Reading> overlay;
+    experiment::ReadingCache cache;
+    const experiment::Reading* chosen = nullptr;
     if (!reading.empty()) {
-      overlay = experiment::load_reading(experiment::resolve_reading(reading, paths.empty() ? "" : paths.front()));
+      const std::string file = experiment::resolve_reading(reading, paths.empty() ? "" : paths.front());
+      chosen = &cache.emplace(file, experiment::load_reading(file)).first->second;
     }
     for (const std::string& p : paths) {
       std::vector<std::string> members = experiment::suite_members(p);
       if (members.empty()) members.push_back(p);
       for (const std::string& m : members) {
         experiment::Scenario s = experiment::load_scenario(m);
-        if (overlay) {
-          // The overlay's conditional sections test the controller the
-          // scenario ends with under the overrides.
-          experiment::Scenario probe = s;
-          experiment::apply_overrides(probe, overrides);
-          experiment::apply_reading(s, *overlay, probe.model.comm.controller);
-        }
-        experiment::apply_overrides(s, overrides);
+        experiment::apply_run_reading(s, chosen, overrides, cache);
         experiment::finalize(s);
         for (const auto& other : out) {
           if (other.name == s.name) {
@@ -66,16 +61,14 @@ void add_shorthand(std::vector<experiment::Override>& out, const std::string& op
 
 std::string take_run_options(const boost::program_options::variables_map& vm,
                              std::initializer_list<const char*> options, const std::vector<std::string>& sets,
-                             std::vector<experiment::Override>& overrides, std::string& command,
-                             const std::string& default_reading) {
+                             std::vector<experiment::Override>& overrides, std::string& command) {
   for (const std::string option : options) {
     if (!vm.count(option)) continue;
     const std::string value = experiment::trim(vm[option].as<std::string>());
     add_shorthand(overrides, "--" + option, "run." + option, value);
     command += " --" + option + " " + value;
   }
-  const std::string reading =
-      vm.count("reading") ? experiment::trim(vm["reading"].as<std::string>()) : default_reading;
+  const std::string reading = reading_option(vm);
   if (!reading.empty()) command += " --reading " + reading;
   for (const std::string& s : sets) command += " --set " + s;
   overrides.insert(overrides.end(), sets.begin(), sets.end());
@@ -197,6 +190,45 @@ void Progress::update(std::size_t done, std::size_t total) {
   } else {
     std::cerr << line << "\n";
   }
+}
+
+namespace {
+
+constexpr const char* kReadingHelp =
+    "an overlay scenarios/readings/NAME.ini (spec, text, fordyca, or a file) laid over every scenario after its "
+    "files, before --set, in place of the reading the files name (scenarios/base.ini: text)";
+
+}  // namespace
+
+void add_reading_option(boost::program_options::options_description& opts, const char* prefix) {
+  namespace po = boost::program_options;
+  opts.add_options()("reading", po::value<std::string>()->value_name("NAME"),
+                     (std::string(prefix) + kReadingHelp).c_str());
+}
+
+void add_replication_options(boost::program_options::options_description& opts, const char* reading_help) {
+  namespace po = boost::program_options;
+  opts.add_options()
+      ("jobs,j", po::value<int>()->default_value(1)->value_name("N"), "runs in parallel")
+      ("max-memory", po::value<std::string>()->value_name("SIZE"),
+       "refuse runs whose estimated memory (all jobs together) exceeds SIZE, e.g. 16G (default: 80% of RAM)")
+      ("reading", po::value<std::string>()->value_name("NAME"),
+       (std::string(kReadingHelp) + (reading_help[0] == '\0' ? "" : "; ") + reading_help).c_str())
+      ("quiet,q", "no progress output and no informational log lines");
+}
+
+int jobs_option(const boost::program_options::variables_map& vm) {
+  const int jobs = vm["jobs"].as<int>();
+  if (jobs < 1 || jobs > 1024) throw UsageError("--jobs must be in 1..1024");
+  return jobs;
+}
+
+std::uint64_t memory_limit_option(const boost::program_options::variables_map& vm) {
+  return vm.count("max-memory") ? parse_memory_limit(vm["max-memory"].as<std::string>()) : default_memory_limit();
+}
+
+std::string reading_option(const boost::program_options::variables_map& vm) {
+  return vm.count("reading") ? experiment::trim(vm["reading"].as<std::string>()) : "";
 }
 
 }  // namespace waggle::cli

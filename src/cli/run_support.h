@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include <boost/program_options/options_description.hpp>
 #include <boost/program_options/variables_map.hpp>
 
 #include "experiment/scenario.h"
@@ -19,9 +20,10 @@ namespace waggle::cli {
 // finalises. Throws UsageError with the scenario error's message.
 // Every scenario is loaded and finalised before any runs, so a bad second file
 // stops the command before the first file's runs start.
-// `reading` ("" = none) names an overlay (`--reading NAME`, resolved by
-// experiment::resolve_reading near the first path), applied to every scenario
-// after its file and before `overrides`.
+// `reading` (`--reading NAME`, resolved by experiment::resolve_reading near the
+// first path) is laid over every scenario after its file and before
+// `overrides`; "" leaves each scenario under the reading its files name
+// (experiment::apply_run_reading; base.ini names text).
 std::vector<experiment::Scenario> load_scenarios(const std::vector<std::string>& paths,
                                                  const std::vector<experiment::Override>& overrides,
                                                  const std::string& reading = "");
@@ -35,13 +37,11 @@ void add_shorthand(std::vector<experiment::Override>& out, const std::string& op
 // For a command that records its own command line (paper, crowd): the
 // shorthands in `options` that were given (each of "runs", "ticks", "seed",
 // for run.runs, run.ticks, run.seed), then --reading, then every --set, each
-// added to `overrides` and, as typed, to `command`. Returns the reading:
-// `default_reading` when --reading is not given ("" = none; a default is
-// written into `command` too, so the line stays true if the default changes).
+// added to `overrides` and, as typed, to `command`. Returns --reading's value
+// ("" when not given: the files' own reading).
 std::string take_run_options(const boost::program_options::variables_map& vm,
                              std::initializer_list<const char*> options, const std::vector<std::string>& sets,
-                             std::vector<experiment::Override>& overrides, std::string& command,
-                             const std::string& default_reading = "");
+                             std::vector<experiment::Override>& overrides, std::string& command);
 
 // The folder name a reading's results go to by default: the preset's name, or
 // a reading file's stem ("path/to/mine.ini" -> "mine").
@@ -78,5 +78,20 @@ std::string format_duration(double seconds);
 
 // --quiet: informational log lines off (warnings and errors still print).
 void quiet_logs();
+
+// The options every command that runs replications shares (run, paper,
+// sweep, crowd), declared once: --jobs, --max-memory, --reading, --quiet.
+// `reading_help` says what a reading replaces in that command. --out and
+// --force stay with each command: their defaults and what they replace differ.
+void add_replication_options(boost::program_options::options_description& opts, const char* reading_help);
+// --reading alone, for the commands that run one scenario (bench, view --live,
+// emulate); `prefix` names the mode it applies to ("--live: ").
+void add_reading_option(boost::program_options::options_description& opts, const char* prefix = "");
+// --jobs, checked: 1..1024.
+int jobs_option(const boost::program_options::variables_map& vm);
+// --max-memory, or 80% of RAM.
+std::uint64_t memory_limit_option(const boost::program_options::variables_map& vm);
+// --reading, trimmed; "" when not given (the files' own reading).
+std::string reading_option(const boost::program_options::variables_map& vm);
 
 }  // namespace waggle::cli

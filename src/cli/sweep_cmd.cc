@@ -63,7 +63,6 @@ int sweep_command(const std::vector<std::string>& args) {
   opts.add_options()
       ("help,h", "show this help")
       ("out,o", po::value<std::string>()->value_name("DIR"), "sweep folder (default: out/<sweep name>)")
-      ("jobs,j", po::value<int>()->default_value(1)->value_name("N"), "runs in parallel")
       ("dry-run", "list the points and the run count, run nothing")
       ("plan", "write DIR/plan.txt (and print it): one command line per run, for GNU Parallel")
       ("shard", po::value<std::string>()->value_name("I/N"), "run only shard I of N (0-based; Slurm job arrays)")
@@ -71,13 +70,8 @@ int sweep_command(const std::vector<std::string>& args) {
       ("set", po::value<std::vector<std::string>>(&sets)->composing()->value_name("KEY=VALUE"),
        "override a key at every point (repeatable)")
       ("plot", po::value<std::string>()->value_name("VAR"), "plot B, I, P against this sweep variable")
-      ("force", "discard the content of a folder waggle made for a different sweep (not from a shard or --run)")
-      ("reading", po::value<std::string>()->value_name("NAME"),
-       "apply a reading overlay (scenarios/readings/NAME.ini) to every point, before --set; it replaces "
-       "the file's own `reading = NAME` (the studies name theirs)")
-      ("max-memory", po::value<std::string>()->value_name("SIZE"),
-       "refuse runs whose estimated memory (all jobs together) exceeds SIZE, e.g. 16G (default: 80% of RAM)")
-      ("quiet,q", "no progress output and no informational log lines");
+      ("force", "discard the content of a folder waggle made for a different sweep (not from a shard or --run)");
+  add_replication_options(opts, "it also replaces a sweep's one-valued `reading` variable (the studies name theirs)");
   po::options_description hidden;
   hidden.add_options()("file", po::value<std::string>());
   po::options_description all;
@@ -95,13 +89,11 @@ int sweep_command(const std::vector<std::string>& args) {
     return 0;
   }
   if (!vm.count("file")) throw UsageError("no sweep file given (e.g. waggle sweep scenarios/studies/loss.ini)");
-  const int jobs = vm["jobs"].as<int>();
-  if (jobs < 1 || jobs > 1024) throw UsageError("--jobs must be in 1..1024");
+  const int jobs = jobs_option(vm);
   const std::string file = vm["file"].as<std::string>();
 
-  const std::string reading = vm.count("reading") ? trim(vm["reading"].as<std::string>()) : "";
-  const std::uint64_t memory_limit =
-      vm.count("max-memory") ? parse_memory_limit(vm["max-memory"].as<std::string>()) : default_memory_limit();
+  const std::string reading = reading_option(vm);
+  const std::uint64_t memory_limit = memory_limit_option(vm);
   Sweep sw;
   try {
     sw = load_sweep(file, sets, reading);

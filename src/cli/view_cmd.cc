@@ -192,7 +192,6 @@ int view_command(const std::vector<std::string>& args) {
        "--live: simulated time runs X times the wall clock (the page can change it)")
       ("ticks", po::value<std::string>()->value_name("N"), "--live: ticks of the run (run.ticks)")
       ("seed", po::value<std::string>()->value_name("N"), "--live: base seed (run.seed)")
-      ("reading", po::value<std::string>()->value_name("NAME"), "--live: read the paper this way (as waggle run)")
       ("set", po::value<std::vector<std::string>>()->composing()->value_name("KEY=VALUE"), "--live: override a key")
       ("record-every", po::value<int>()->default_value(5)->value_name("N"), "--live: ticks between frames")
       ("record-beliefs", po::value<int>()->default_value(-1)->value_name("ID"), "--live: show robot ID's beliefs")
@@ -200,6 +199,7 @@ int view_command(const std::vector<std::string>& args) {
        "write one self-contained HTML page holding the recording instead of serving it (recordings up to 64 MB); "
        "an existing file is replaced only if it is a page waggle exported, or with --force, never the recording")
       ("force", "--export: replace an existing file that is not a page waggle exported");
+  add_reading_option(opts, "--live: ");
   po::options_description hidden;
   hidden.add_options()("file", po::value<std::string>());
   po::options_description all;
@@ -236,7 +236,7 @@ int view_command(const std::vector<std::string>& args) {
     static constexpr std::string_view kLiveNotice =
         "\nwaggle view: interrupted; stopping the live run and the server (interrupt again to quit at once)\n";
     so.stop = &install_interrupt_handler(&kLiveNotice);
-    return live(vm["live"].as<std::string>(), overrides, vm.count("reading") ? vm["reading"].as<std::string>() : "",
+    return live(vm["live"].as<std::string>(), overrides, reading_option(vm),
                 vm["record-every"].as<int>(), vm["record-beliefs"].as<int>(), speed, so);
   }
   if (!vm.count("file")) throw UsageError("no recording given (e.g. waggle view out/set9/run_000/rec.wgr)");

@@ -124,3 +124,71 @@ void apply_reading(Scenario& s, const Reading& r, const std::string& controller)
 }
 
 }  // namespace waggle::experiment
+
+namespace waggle::experiment {
+
+namespace {
+
+// "scenarios/base.ini:12" -> "scenarios/base.ini"; a place that is no file
+// ("--set comm.rho", "sweep.ini: sweep variable x") gives itself.
+std::string file_of(const std::string& where) {
+  const auto colon = where.rfind(':');
+  if (colon == std::string::npos || colon + 1 >= where.size()) return where;
+  for (std::size_t i = colon + 1; i < where.size(); ++i) {
+    if (where[i] < '0' || where[i] > '9') return where;
+  }
+  return where.substr(0, colon);
+}
+
+const Reading& cached(ReadingCache& cache, const std::string& path) {
+  auto it = cache.find(path);
+  if (it == cache.end()) it = cache.emplace(path, load_reading(path)).first;
+  return it->second;
+}
+
+}  // namespace
+
+void apply_run_reading(Scenario& s, const Reading* chosen, const std::vector<Override>& overrides,
+                       ReadingCache& cache) {
+  if (chosen != nullptr) {
+    // The overlay's conditional sections test the controller the scenario
+    // ends with under the overrides.
+    Scenario probe = s;
+    apply_overrides(probe, overrides);
+    apply_reading(s, *chosen, probe.model.comm.controller);
+    s.reading = chosen->name;
+    apply_overrides(s, overrides);
+    return;
+  }
+  apply_overrides(s, overrides);
+  const std::string name = trim(s.reading);
+  if (name.empty() || name == "spec") {  // the files alone
+    s.reading = "spec";
+    return;
+  }
+  const auto decl = s.origin.find("scenario.reading");
+  const std::string where = decl == s.origin.end() ? std::string("scenario.reading") : decl->second.where;
+  const std::string declaring = file_of(where);
+  const Reading* r = nullptr;
+  try {
+    r = &cached(cache, resolve_reading(name, declaring));
+  } catch (const ScenarioError& e) {
+    throw ScenarioError(where + ": scenario.reading: " + e.what());
+  }
+  // The files at or below the one naming the reading: s.inputs lists a file
+  // before its base, so they are the declaring file and every input after it.
+  // A reading named outside any file (--set scenario.reading) sits above them all.
+  std::set<std::string> beneath;
+  const auto at = std::find(s.inputs.begin(), s.inputs.end(), declaring);
+  for (auto i = at == s.inputs.end() ? s.inputs.begin() : at; i != s.inputs.end(); ++i) beneath.insert(*i);
+  for (const Reading::Entry& e : r->entries) {
+    if (!e.only.empty() && std::find(e.only.begin(), e.only.end(), s.model.comm.controller) == e.only.end()) continue;
+    const auto o = s.origin.find(e.key);
+    if (o != s.origin.end() && !beneath.count(file_of(o->second.where))) continue;
+    apply_key(s, e.key, e.value, e.where);
+  }
+  s.inputs.push_back(r->path);
+  s.reading = r->name;
+}
+
+}  // namespace waggle::experiment

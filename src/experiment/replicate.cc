@@ -241,6 +241,7 @@ std::string run_summary_json(const Scenario& s, const RunSpec& spec, const RunRe
           : std::numeric_limits<double>::quiet_NaN();
   Json o{{"scenario", s.name},
          {"source", s.source},
+         {"reading", s.reading.empty() ? std::string("spec") : s.reading},
          {"run_index", spec.index},
          {"seed", std::to_string(spec.seed)},
          {"waggle_version", kVersion},

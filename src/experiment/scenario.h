@@ -32,6 +32,10 @@ struct Scenario {
   std::string name;         // [scenario] name; defaults to the file's stem
   std::string description;  // [scenario] description
   std::string source;       // the file it was read from ("" if built in code)
+  // [scenario] reading: the reading this scenario runs under when the command
+  // names none (base.ini: text); "" and "spec" apply no overlay. After
+  // apply_run_reading(), the reading it ran under.
+  std::string reading;
   ModelConfig model;
   int runs = 50;            // [run] runs
   // Replication seeds derive from (run.seed, seed_name, index); empty means
@@ -208,5 +212,22 @@ std::string resolve_reading(const std::string& name, const std::string& near);
 // Applies the entries that hold for `controller` (see Reading) to `s`, with the
 // overlay's file and line as their origin, and lists the file in s.inputs.
 void apply_reading(Scenario& s, const Reading& r, const std::string& controller);
+
+// Readings already read, by file: the conditions of one command share them.
+using ReadingCache = std::map<std::string, Reading>;
+
+// Puts a loaded scenario under its reading and then applies `overrides`
+// (--set and its shorthands), leaving s.reading the name it ran under:
+// - `chosen` (--reading, a sweep's `reading` variable), when not null, is laid
+//   over everything the files set, as apply_reading does;
+// - otherwise the scenario's own `[scenario] reading` (base.ini names text)
+//   sets defaults beneath the condition: its keys replace only values that
+//   come from the file naming the reading or the files below it (its bases)
+//   or from no file at all; a value a file above it, a sweep or --set gives
+//   stays. So base.ini plus its reading are the defaults every condition
+//   file starts from, and a condition that sets a key itself keeps it.
+// Throws ScenarioError naming where a bad reading name came from.
+void apply_run_reading(Scenario& s, const Reading* chosen, const std::vector<Override>& overrides,
+                       ReadingCache& cache);
 
 }  // namespace waggle::experiment

@@ -244,6 +244,12 @@ std::vector<KeySpec> build_table() {
   std::vector<KeySpec> t;
   t.push_back(text_key("scenario.name", "name of the condition, used in tables and output folders", FIELD(name)));
   t.push_back(text_key("scenario.description", "one line describing the condition", FIELD(description)));
+  t.push_back(text_key("scenario.reading",
+                       "reading the condition runs under when the command gives no --reading: its keys are "
+                       "defaults beneath the files above the one naming it (base.ini: text; spec: none); the "
+                       "resolved values, not the name, make a run's fingerprint",
+                       FIELD(reading)));
+  t.back().in_fingerprint = false;
   // scenario.base is handled by the loader (it names a file, not a value).
   t.push_back(KeySpec{"scenario.base", "", "scenario file this one extends (relative to it)",
                       [](Scenario&, const std::string&) {}, [](const Scenario&) { return std::string(); }});

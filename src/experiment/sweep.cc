@@ -246,6 +246,7 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
     if (!reading_replaced) fixed_reading = load_reading(resolve_reading(reading, path));
   }
   std::map<std::string, Reading> point_readings;  // by the variable's value
+  ReadingCache named_readings;  // those the points' files name (`[scenario] reading`)
   // Each base file (and its chain) is read once: every point of a sweep
   // usually shares one, and the files do not change while the sweep loads.
   std::map<std::string, Scenario> bases;  // by path
@@ -302,14 +303,7 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
       apply_key(s, name, value, path + ": sweep variable " + name);
     }
     const std::vector<Override> point_overrides(overrides.begin(), overrides.end());
-    if (overlay != nullptr) {
-      // The overlay's conditional sections test the controller the point ends
-      // with under the overrides.
-      Scenario probe = s;
-      apply_overrides(probe, point_overrides);
-      apply_reading(s, *overlay, probe.model.comm.controller);
-    }
-    apply_overrides(s, point_overrides);
+    apply_run_reading(s, overlay, point_overrides, named_readings);
     if (p == 0) {
       sw.name = s.name;
       for (const IniEntry& e : body) {

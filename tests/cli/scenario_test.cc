@@ -1,5 +1,6 @@
 #include "experiment/scenario.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -172,6 +173,72 @@ TEST(Scenario, IniTextRoundTrips) {
   for (const KeySpec& k : key_table()) {
     if (k.name.rfind("scenario.", 0) == 0) continue;
     EXPECT_EQ(k.get(back), k.get(s)) << k.name;
+  }
+}
+
+// `[scenario] reading` (base.ini: text) sets defaults beneath the condition
+// files; --reading (`chosen`) is laid over everything, as before.
+TEST_F(ScenarioFiles, TheReadingAFileNamesSetsDefaultsBeneathTheFilesAboveIt) {
+  fs::create_directories(dir_ / "readings");
+  write("readings/r.ini", "[channel]\nocclusion = bodies\n[memory]\nrho = 0.002\n[comm:rcs]\nmin_tau = 0.3\n");
+  write("base.ini", "[scenario]\nreading = r\n[memory]\nrho = 0.001\n[channel]\nocclusion = none\n");
+  const std::string child = write("child.ini", "[scenario]\nbase = base.ini\n[memory]\nrho = 0.005\n");
+  ReadingCache cache;
+  auto read = [&](const std::string& path, const Reading* chosen, const std::vector<Override>& o) {
+    Scenario s = load_scenario(path);
+    apply_run_reading(s, chosen, o, cache);
+    return s;
+  };
+  Scenario s = read(child, nullptr, {});
+  EXPECT_EQ(s.reading, "r");
+  EXPECT_EQ(s.model.channel.occlusion, Occlusion::kBodies);  // base.ini's value, replaced by its reading
+  EXPECT_DOUBLE_EQ(s.model.memory.rho, 0.005);               // the condition's own value stays
+  EXPECT_DOUBLE_EQ(s.model.comm.min_tau, Scenario().model.comm.min_tau);  // [comm:rcs] only
+  EXPECT_THAT(s.origin.at("channel.occlusion").where, HasSubstr("r.ini:2"));
+  EXPECT_TRUE(std::any_of(s.inputs.begin(), s.inputs.end(), [&](const std::string& in) {
+    std::error_code ec;
+    return fs::equivalent(in, dir_ / "readings/r.ini", ec);
+  }));  // an input of the run, so no output may replace it
+  // --set stays over it; a controller named on the command line picks the conditional section.
+  s = read(child, nullptr, {"memory.rho=0.003", "comm.controller=rcs"});
+  EXPECT_DOUBLE_EQ(s.model.memory.rho, 0.003);
+  EXPECT_DOUBLE_EQ(s.model.comm.min_tau, 0.3);
+  // The base file alone takes its reading over its own values.
+  EXPECT_DOUBLE_EQ(read((dir_ / "base.ini").string(), nullptr, {}).model.memory.rho, 0.002);
+  // A chosen reading overrides the condition too, and replaces the named one.
+  const Reading chosen = load_reading(write("readings/c.ini", "[memory]\nrho = 0.004\n"));
+  s = read(child, &chosen, {});
+  EXPECT_EQ(s.reading, "c");
+  EXPECT_DOUBLE_EQ(s.model.memory.rho, 0.004);
+  EXPECT_EQ(s.model.channel.occlusion, Occlusion::kNone);
+  // A condition naming spec runs the files' values as they stand.
+  const std::string plain = write("plain.ini", "[scenario]\nbase = base.ini\nreading = spec\n");
+  s = read(plain, nullptr, {});
+  EXPECT_EQ(s.reading, "spec");
+  EXPECT_EQ(s.model.channel.occlusion, Occlusion::kNone);
+  EXPECT_DOUBLE_EQ(s.model.memory.rho, 0.001);
+  // A name that resolves to nothing is refused with the line that gave it.
+  const std::string bad = write("bad.ini", "[scenario]\nbase = base.ini\nreading = nosuch\n");
+  try {
+    read(bad, nullptr, {});
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_THAT(std::string(e.what()), HasSubstr("bad.ini:3: scenario.reading: --reading 'nosuch': no reading"));
+  }
+}
+
+// One default for every command: each paper condition, loaded the way `waggle
+// run` loads it, equals the same file under --reading text.
+TEST(Scenario, EveryPaperConditionRunsUnderTextWithoutAReadingNamed) {
+  const std::string dir = std::string(WAGGLE_SOURCE_DIR) + "/scenarios/";
+  ReadingCache cache;
+  const Reading text = load_reading(dir + "readings/text.ini");
+  for (const std::string& m : suite_members(dir + "paper.ini")) {
+    Scenario plain = load_scenario(m), chosen = load_scenario(m);
+    apply_run_reading(plain, nullptr, {}, cache);
+    apply_run_reading(chosen, &text, {}, cache);
+    EXPECT_EQ(plain.reading, "text") << m;
+    EXPECT_EQ(to_ini(plain, IniPurpose::kFingerprint), to_ini(chosen, IniPurpose::kFingerprint)) << m;
   }
 }
 

@@ -627,7 +627,7 @@ TEST(Readings, NewKeysAtTheirDefaultLeaveFingerprintsAlone) {
                              "claim_width = 0\n", "retarget = believed\n", "arrival = cell\n",
                              "arrival_tolerance = 0.02\n", "pickup_on_way = true\n",
                              "nest_drop = where_it_stands\n", "relay = true\n", "claims = belief\n",
-                             "entity_zero = false\n"}) {
+                             "entity_zero = false\n", "reading = text\n"}) {
       const auto at = f.find(line);
       EXPECT_NE(at, std::string::npos) << line;
       if (at != std::string::npos) f.erase(at, std::string(line).size());

@@ -166,7 +166,8 @@ async function checkLive(browser) {
   check(code === 0, `live: waggle view --live stops cleanly on SIGINT (exit ${code})`);
 }
 
-// results/view: set 9 and RCS under the default reading (text), the same
+// results/view: set 9 and RCS under the default reading (text, which base.ini
+// names; the README's `waggle run` example gives the same runs), the same
 // seed and 2,000 ticks, robot 0's beliefs recorded; a screenshot of each at
 // tick 1,990 (the last tick's broadcasts arrive after the run ends) and set
 // 9's recording as one exported page.
@@ -175,7 +176,7 @@ async function makeResults(browser) {
   const ticks = 2000, t = 1990;
   for (const name of ["set9", "rcs"]) {
     const out = path.join(outDir, "results_" + name);
-    execFileSync(waggle, ["run", path.join(scenarios, name + ".ini"), "--reading", "text", "--runs", "1", "--ticks", String(ticks),
+    execFileSync(waggle, ["run", path.join(scenarios, name + ".ini"), "--runs", "1", "--ticks", String(ticks),
       "--seed", "1", "--record", "rec.wgr", "--record-beliefs", "0", "--out", out, "-q"], { stdio: ["ignore", "ignore", "inherit"] });
     const file = path.join(out, name, "run_000", "rec.wgr");
     const page = path.join(resultsDir, name + "_text_2000.html");
