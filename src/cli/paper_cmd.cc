@@ -143,7 +143,13 @@ int paper_command(const std::vector<std::string>& args) {
   for (std::size_t k = 0; k < specs.size(); ++k) {
     const Scenario& sc = scenarios[specs[k].scenario];
     records[k].spec = specs[k];
-    if (auto kept = journal.load(sc.name, specs[k].index, run_fingerprint(sc, specs[k].seed))) {
+    std::optional<RunResult> kept;
+    try {
+      kept = journal.load(sc.name, specs[k].index, run_fingerprint(sc, specs[k].seed));
+    } catch (const JournalDamage& e) {
+      throw UsageError(std::string("cannot resume: ") + e.what());
+    }
+    if (kept) {
       records[k].result = std::move(*kept);
       records[k].complete = true;
     } else {

@@ -248,6 +248,58 @@ std::optional<OutputDir> prepare_sweep_folder(const fs::path& dir, const std::st
   return std::nullopt;
 }
 
+namespace {
+
+// points.csv and manifest.csv as a sweep writes them, or CollateInputError
+// naming the file, line and why: a header of their own, every row as wide as
+// it, each point and run id once, each (point, run) once, and every run's
+// point listed. A damaged table is never averaged.
+void check_points_and_manifest(const fs::path& dir, const std::vector<std::vector<std::string>>& points,
+                               const std::vector<std::vector<std::string>>& manifest) {
+  const std::string pfile = (dir / "points.csv").string(), mfile = (dir / "manifest.csv").string();
+  const std::string advice = " (the sweep's bookkeeping is damaged; rerun it with --force)";
+  if (points.front().empty() || points.front()[0] != "point") {
+    throw CollateInputError(pfile + " line 1: not a sweep's points table (its header must begin with 'point')" +
+                            advice);
+  }
+  std::map<std::string, std::size_t> point_line;
+  for (std::size_t k = 1; k < points.size(); ++k) {
+    const std::string where = pfile + " line " + std::to_string(k + 1);
+    if (points[k].size() != points.front().size()) {
+      throw CollateInputError(where + ": " + std::to_string(points[k].size()) + " fields where the header has " +
+                              std::to_string(points.front().size()) + advice);
+    }
+    if (const auto [it, fresh] = point_line.emplace(points[k][0], k + 1); !fresh) {
+      throw CollateInputError(where + ": point '" + points[k][0] + "' again (first on line " +
+                              std::to_string(it->second) + ")" + advice);
+    }
+  }
+  const std::vector<std::string> head = {"run_id", "point", "run", "seed", "fingerprint"};
+  if (manifest.front() != head) {
+    throw CollateInputError(mfile + " line 1: not a sweep manifest (its header must be " +
+                            "run_id,point,run,seed,fingerprint)" + advice);
+  }
+  std::map<std::string, std::size_t> id_line, pair_line;
+  for (std::size_t k = 1; k < manifest.size(); ++k) {
+    const auto& f = manifest[k];
+    const std::string where = mfile + " line " + std::to_string(k + 1);
+    if (f.size() != head.size()) continue;  // reported below with the run's fields
+    if (const auto [it, fresh] = id_line.emplace(f[0], k + 1); !fresh) {
+      throw CollateInputError(where + ": run '" + f[0] + "' again (first on line " + std::to_string(it->second) +
+                              "); a run counts once" + advice);
+    }
+    if (const auto [it, fresh] = pair_line.emplace(f[1] + "\n" + f[2], k + 1); !fresh) {
+      throw CollateInputError(where + ": run " + f[2] + " of point " + f[1] + " again (first on line " +
+                              std::to_string(it->second) + "); a run counts once" + advice);
+    }
+    if (!point_line.count(f[1])) {
+      throw CollateInputError(where + ": point '" + f[1] + "' is not in points.csv" + advice);
+    }
+  }
+}
+
+}  // namespace
+
 bool run_complete(const fs::path& sweep_dir, const ManifestRow& row) { return read_run(sweep_dir, row).has_value(); }
 
 CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options) {
@@ -259,6 +311,7 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
   const auto manifest = read_csv(dir / "manifest.csv");
   const auto points = read_csv(dir / "points.csv");
   if (manifest.empty() || points.empty()) throw IncompleteSweep("'" + dir.string() + "': empty manifest");
+  check_points_and_manifest(dir, points, manifest);
   const std::vector<std::string> vars(points.front().begin() + 1, points.front().end());
   if (!options.plot_x.empty() && std::find(vars.begin(), vars.end(), options.plot_x) == vars.end()) {
     std::string names;

@@ -1,5 +1,6 @@
 #include "experiment/journal.h"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cstdint>
@@ -15,7 +16,18 @@ namespace {
 namespace fs = std::filesystem;
 
 // 2: a "trips" line (robots::TripCounters) after "comm".
-constexpr std::string_view kMagic = "waggle-run 2";
+// 3: a "check" line before "end": FNV-1a 64 of every byte before it.
+constexpr std::string_view kMagicTag = "waggle-run";
+constexpr std::string_view kMagic = "waggle-run 3";
+
+std::uint64_t fnv1a(std::string_view bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
 
 std::string number(double v) {
   char buf[64];
@@ -48,6 +60,7 @@ class Reader {
     if (nl == std::string_view::npos) return ok_ = false;  // every line ends with '\n'
     cur_ = rest_.substr(0, nl);
     rest_.remove_prefix(nl + 1);
+    ++line_;
     if (cur_.substr(0, tag.size()) != tag) return ok_ = false;
     cur_.remove_prefix(tag.size());
     return true;
@@ -84,11 +97,14 @@ class Reader {
     if (!cur_.empty()) ok_ = false;
   }
   bool at_end() const { return rest_.empty(); }
+  // The line read last (1-based), where a failure was found.
+  int line_number() const { return line_; }
 
  private:
   std::string_view rest_;
   std::string_view cur_;
   bool ok_ = true;
+  int line_ = 0;
 };
 
 bool plain_label(std::string_view s) {
@@ -121,61 +137,112 @@ std::string encode_run(const RunResult& r, std::string_view fingerprint) {
     put(os, kIntervalRowFields, row);
     os << '\n';
   }
-  os << "end\n";
-  return os.str();
+  std::string text = os.str();
+  text += "check " + hex(fnv1a(text)) + "\nend\n";
+  return text;
+}
+
+JournalEntry inspect_run(std::string_view text, std::string_view fingerprint) {
+  JournalEntry out;
+  auto damaged = [&](int line, std::string why) {
+    out.kind = JournalEntry::Kind::kDamaged;
+    out.line = line;
+    out.why = std::move(why);
+    return out;
+  };
+  // The format first, then the checksum over everything before its line, so
+  // an edited, truncated or appended-to entry is told apart from a malformed one.
+  const std::string_view first = text.substr(0, text.find('\n'));
+  if (first != kMagic) {
+    if (first.substr(0, kMagicTag.size() + 1) == std::string(kMagicTag) + " ") {
+      return damaged(1, "written in format '" + std::string(first.substr(kMagicTag.size() + 1, 20)) +
+                            "' by another waggle; this one reads '" + std::string(kMagic) + "'");
+    }
+    return damaged(1, "not a waggle run record (no '" + std::string(kMagic) + "' line)");
+  }
+  const auto check = text.rfind("\ncheck ");
+  if (check == std::string_view::npos) return damaged(0, "no checksum line: the record is cut short");
+  const int check_line = 2 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(check), '\n'));
+  {
+    const std::string_view tail = text.substr(check + 1);  // "check <hex>\nend\n"
+    const std::string expect = "check " + hex(fnv1a(text.substr(0, check + 1))) + "\nend\n";
+    if (tail != expect) {
+      if (tail.substr(0, tail.find('\n') + 1) == expect.substr(0, expect.find('\n') + 1)) {
+        return damaged(check_line + 1, "the record does not end with its 'end' line");
+      }
+      return damaged(check_line, "checksum mismatch: the record was changed or cut after it was written");
+    }
+  }
+  Reader in(text.substr(0, check + 1));
+  RunResult r;
+  in.line(kMagic);
+  in.end_of_line();
+  if (!in.line("fingerprint")) return damaged(in.line_number(), "expected the 'fingerprint' line");
+  const std::string_view fp = in.token();
+  in.end_of_line();
+  if (!in.ok()) return damaged(in.line_number(), "malformed 'fingerprint' line");
+  auto fields = [&](const char* tag, auto&& read) -> bool {
+    if (!in.line(tag)) return false;
+    read();
+    in.end_of_line();
+    return in.ok();
+  };
+  const auto bad = [&](const char* what) { return damaged(in.line_number(), std::string("malformed '") + what + "' line"); };
+  if (!fields("result", [&] {
+        r.blocks = in.integer<std::uint64_t>();
+        r.inaccuracies = in.integer<std::uint64_t>();
+        r.performance = in.real();
+        r.events_executed = in.integer<std::uint64_t>();
+        r.robot_ticks = in.integer<std::uint64_t>();
+        r.wall_seconds = in.real();
+        r.hash = in.integer<std::uint64_t>(16);
+      }))
+    return bad("result");
+  if (!fields("comm", [&] { for (const auto& f : robots::kCommCounterFields) f.of(r.comm) = in.integer<std::uint64_t>(); }))
+    return bad("comm");
+  if (!fields("trips", [&] { for (const auto& f : robots::kTripCounterFields) f.of(r.trips) = in.integer<std::uint64_t>(); }))
+    return bad("trips");
+  std::uint32_t stages = 0;
+  if (!fields("medium", [&] {
+        for (const auto& f : net::kMediumCounterFields) f.of(r.medium) = in.integer<std::uint64_t>();
+        stages = in.integer<std::uint32_t>();
+      }) ||
+      stages > 256)
+    return bad("medium");
+  for (std::uint32_t k = 0; k < stages; ++k) {
+    std::string_view label;
+    std::uint64_t lost = 0;
+    if (!fields("stage", [&] {
+          label = in.token();
+          lost = in.integer<std::uint64_t>();
+        }) ||
+        !plain_label(label))
+      return bad("stage");
+    r.medium.lost_by_stage.emplace_back(std::string(label), lost);
+  }
+  std::uint64_t rows = 0;
+  if (!fields("series", [&] { rows = in.integer<std::uint64_t>(); }) || rows > text.size()) return bad("series");
+  r.series.resize(static_cast<std::size_t>(rows));  // a row takes more than one byte
+  for (IntervalRow& row : r.series) {
+    if (!fields("row", [&] {
+          row.tick = in.integer<std::int64_t>();
+          for (const auto& f : kIntervalRowFields) f.of(row) = in.integer<std::uint64_t>();
+        }))
+      return bad("row");
+  }
+  if (!in.at_end()) return damaged(in.line_number() + 1, "lines after the series that the format does not have");
+  if (fp != fingerprint) {
+    out.kind = JournalEntry::Kind::kOtherRun;
+    return out;
+  }
+  out.kind = JournalEntry::Kind::kUsable;
+  out.run = std::move(r);
+  return out;
 }
 
 std::optional<RunResult> decode_run(std::string_view text, std::string_view fingerprint) {
-  Reader in(text);
-  RunResult r;
-  if (!in.line(kMagic)) return std::nullopt;
-  in.end_of_line();
-  if (!in.line("fingerprint") || in.token() != fingerprint) return std::nullopt;
-  in.end_of_line();
-  if (!in.line("result")) return std::nullopt;
-  r.blocks = in.integer<std::uint64_t>();
-  r.inaccuracies = in.integer<std::uint64_t>();
-  r.performance = in.real();
-  r.events_executed = in.integer<std::uint64_t>();
-  r.robot_ticks = in.integer<std::uint64_t>();
-  r.wall_seconds = in.real();
-  r.hash = in.integer<std::uint64_t>(16);
-  in.end_of_line();
-  if (!in.line("comm")) return std::nullopt;
-  for (const auto& f : robots::kCommCounterFields) f.of(r.comm) = in.integer<std::uint64_t>();
-  in.end_of_line();
-  if (!in.line("trips")) return std::nullopt;
-  for (const auto& f : robots::kTripCounterFields) f.of(r.trips) = in.integer<std::uint64_t>();
-  in.end_of_line();
-  if (!in.line("medium")) return std::nullopt;
-  for (const auto& f : net::kMediumCounterFields) f.of(r.medium) = in.integer<std::uint64_t>();
-  const auto stages = in.integer<std::uint32_t>();
-  in.end_of_line();
-  if (!in.ok() || stages > 256) return std::nullopt;
-  for (std::uint32_t k = 0; k < stages; ++k) {
-    if (!in.line("stage")) return std::nullopt;
-    const std::string_view label = in.token();
-    const auto lost = in.integer<std::uint64_t>();
-    in.end_of_line();
-    if (!in.ok() || !plain_label(label)) return std::nullopt;
-    r.medium.lost_by_stage.emplace_back(std::string(label), lost);
-  }
-  if (!in.line("series")) return std::nullopt;
-  const auto rows = in.integer<std::uint64_t>();
-  in.end_of_line();
-  if (!in.ok() || rows > text.size()) return std::nullopt;  // a row takes more than one byte
-  r.series.resize(static_cast<std::size_t>(rows));
-  for (IntervalRow& row : r.series) {
-    if (!in.line("row")) return std::nullopt;
-    row.tick = in.integer<std::int64_t>();
-    for (const auto& f : kIntervalRowFields) f.of(row) = in.integer<std::uint64_t>();
-    in.end_of_line();
-    if (!in.ok()) return std::nullopt;
-  }
-  if (!in.line("end")) return std::nullopt;
-  in.end_of_line();
-  if (!in.ok() || !in.at_end()) return std::nullopt;
-  return r;
+  JournalEntry e = inspect_run(text, fingerprint);
+  return e.kind == JournalEntry::Kind::kUsable ? std::move(e.run) : std::nullopt;
 }
 
 RunJournal::RunJournal(fs::path dir) : dir_(std::move(dir)) {
@@ -195,9 +262,15 @@ void RunJournal::save(const std::string& condition, int index, std::string_view 
 
 std::optional<RunResult> RunJournal::load(const std::string& condition, int index,
                                           std::string_view fingerprint) const {
-  const std::optional<std::string> text = read_file(file(condition, index));
+  const fs::path path = file(condition, index);
+  const std::optional<std::string> text = read_file(path);
   if (!text) return std::nullopt;
-  return decode_run(*text, fingerprint);
+  JournalEntry e = inspect_run(*text, fingerprint);
+  if (e.kind == JournalEntry::Kind::kDamaged) {
+    throw JournalDamage(path.string() + (e.line > 0 ? ":" + std::to_string(e.line) : std::string()) + ": " + e.why +
+                        "; delete it to run that run again, or start over with --force");
+  }
+  return e.kind == JournalEntry::Kind::kUsable ? std::move(e.run) : std::nullopt;
 }
 
 }  // namespace waggle::experiment

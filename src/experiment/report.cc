@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
+#include <map>
 #include <sstream>
 
 #include "experiment/claims.h"
@@ -231,12 +232,62 @@ std::string paper_report_markdown(const std::vector<ConditionStats>& stats, cons
 }
 
 
+namespace {
+
+// A runs table as waggle writes it, or OutputError naming the line and why:
+// every row as wide as the header, a condition name, run indices 0..n-1 once
+// each per condition, a whole seed, B and I whole and >= 0, and P = B / I
+// (NaN, written as such, when I = 0). A damaged table is never averaged.
+void check_runs_table(const std::vector<std::vector<std::string>>& runs, const fs::path& path) {
+  const std::string file = path.string();
+  const std::vector<std::string> head = {"condition", "run", "seed", "B", "I", "P"};
+  if (runs.empty() || runs.front().size() < head.size() ||
+      !std::equal(head.begin(), head.end(), runs.front().begin())) {
+    throw OutputError(file + " line 1: not a waggle runs table (its header must begin condition,run,seed,B,I,P)");
+  }
+  if (runs.size() < 2) throw OutputError(file + ": no runs below the header");
+  std::map<std::string, std::map<std::int64_t, std::size_t>> seen;  // condition -> run -> line
+  for (std::size_t r = 1; r < runs.size(); ++r) {
+    const auto& f = runs[r];
+    const std::string where = file + " line " + std::to_string(r + 1);
+    if (f.size() != runs.front().size()) {
+      throw OutputError(where + ": " + std::to_string(f.size()) + " fields where the header has " +
+                        std::to_string(runs.front().size()));
+    }
+    if (f[0].empty()) throw OutputError(where + ": no condition name");
+    const std::int64_t run = parse_int_field(f[1], where);
+    if (run < 0) throw OutputError(where + ": run index " + f[1] + " is negative");
+    (void)parse_uint_field(f[2], where);
+    const std::int64_t b = parse_int_field(f[3], where), i = parse_int_field(f[4], where);
+    if (b < 0 || i < 0) throw OutputError(where + ": B and I count blocks and inaccuracies and cannot be negative");
+    const double p = parse_double_field(f[5], where);
+    const double want = i > 0 ? static_cast<double>(b) / static_cast<double>(i) : std::nan("");
+    if (i > 0 ? !(std::abs(p - want) <= 1e-12 * std::max(1.0, want)) : !std::isnan(p)) {
+      throw OutputError(where + ": P " + f[5] + " is not B / I (" + f[3] + " / " + f[4] + ")");
+    }
+    if (const auto [it, fresh] = seen[f[0]].emplace(run, r + 1); !fresh) {
+      throw OutputError(where + ": run " + f[1] + " of " + f[0] + " again (first on line " +
+                        std::to_string(it->second) + "); a run counts once");
+    }
+  }
+  for (const auto& [condition, indices] : seen) {
+    std::int64_t expect = 0;
+    for (const auto& [run, line] : indices) {
+      if (run != expect) {
+        throw OutputError(file + " line " + std::to_string(line) + ": " + condition + " has run " +
+                          std::to_string(run) + " but no run " + std::to_string(expect) + ": the table is incomplete");
+      }
+      ++expect;
+    }
+  }
+}
+
+}  // namespace
+
 std::vector<ConditionStats> stats_from_outputs(const fs::path& dir) {
   const auto runs = read_csv_file(dir / "runs.csv");
   const auto series = read_csv_file(dir / "blocks_over_time.csv");
-  if (runs.size() < 2 || runs.front().size() < 6 || runs.front()[3] != "B" || runs.front()[4] != "I") {
-    throw OutputError("'" + (dir / "runs.csv").string() + "' is not a waggle runs table");
-  }
+  check_runs_table(runs, dir / "runs.csv");
   std::vector<std::string> order;
   std::vector<std::vector<double>> b, i, p;
   auto slot = [&](const std::string& name) {

@@ -20,6 +20,7 @@
 
 #include "cli/interrupt.h"
 #include "cli_fixture.h"
+#include "experiment/journal.h"
 #include "experiment/runner.h"
 #include "experiment/scenario.h"
 
@@ -352,6 +353,89 @@ TEST_F(Input, InterruptedPaperResumesToTheSameTables) {
   EXPECT_FALSE(fs::exists(part / ".runs")) << "the journal is removed once the tables are written";
   // A finished folder is not resumed: a second run needs --force.
   EXPECT_EQ(waggle(args + " --out " + q(part)).code, 2);
+}
+
+// Item 5: damaged bookkeeping (runs.csv, manifest.csv, points.csv, a paper's
+// journal) is refused with the file, line and why (exit 2), never averaged
+// and never rerun silently.
+TEST_F(Input, DamagedBookkeepingIsRefusedWithTheFileAndLine) {
+  const std::string args =
+      "paper --suite tests/cli/small_suite.ini --runs 3 --ticks 200 --set robots.count=16 --jobs 2 --quiet";
+  const fs::path paper = dir_ / "paper";
+  ASSERT_EQ(waggle(args + " --out " + q(paper)).code, 0);
+  const std::string runs = slurp(paper / "runs.csv");
+  const auto line = [&](int n) {  // the n-th line of runs.csv, 1-based, with its newline
+    std::size_t at = 0;
+    for (int k = 1; k < n; ++k) at = runs.find('\n', at) + 1;
+    return runs.substr(at, runs.find('\n', at) + 1 - at);
+  };
+  const auto refused = [&](const std::string& table, const std::string& why) {
+    std::ofstream(paper / "runs.csv", std::ios::trunc) << table;
+    for (const std::string& cmd : {"claims " + q(paper), args + " --report-only --out " + q(paper)}) {
+      const Result r = waggle(cmd);
+      EXPECT_EQ(r.code, 2) << cmd << "\n" << r.err;
+      EXPECT_THAT(r.err, HasSubstr((paper / "runs.csv").string() + " line ")) << cmd;
+      EXPECT_THAT(r.err, HasSubstr(why)) << cmd;
+    }
+  };
+  refused(runs + line(2), "line 8: run 0 of set9 again (first on line 2)");
+  std::string negative = runs;
+  {
+    std::string l = line(4);  // set9,2,<seed>,<B>,...
+    std::size_t c = 0;
+    for (int k = 0; k < 3; ++k) c = l.find(',', c) + 1;
+    l = l.substr(0, c) + "-3" + l.substr(l.find(',', c));
+    negative.replace(negative.find(line(4)), line(4).size(), l);
+  }
+  refused(negative, "line 4: B and I count blocks and inaccuracies and cannot be negative");
+  {
+    std::string l = line(5);
+    std::size_t c = 0;
+    for (int k = 0; k < 3; ++k) c = l.find(',', c) + 1;
+    std::string nan = runs;
+    nan.replace(nan.find(l), l.size(), l.substr(0, c) + "nan" + l.substr(l.find(',', c)));
+    refused(nan, "line 5: 'nan' is not an integer");
+  }
+  refused(runs.substr(0, runs.size() - line(7).size()) + "set9,1,1,1,1\n", "line 7: 5 fields where the header has");
+  refused(runs.substr(0, runs.find(line(3))) + runs.substr(runs.find(line(3)) + line(3).size()),
+          "line 3: set9 has run 2 but no run 1");
+  std::ofstream(paper / "runs.csv", std::ios::trunc) << runs;
+  EXPECT_EQ(waggle("claims " + q(paper)).code, 0) << "the table as written";
+
+  // A sweep's manifest and points.
+  const fs::path sweep = dir_ / "sweep";
+  ASSERT_EQ(waggle("sweep tests/cli/sweep_small.ini --quiet --out " + q(sweep)).code, 0);
+  const std::string manifest = slurp(sweep / "manifest.csv"), points = slurp(sweep / "points.csv");
+  const auto collate_refused = [&](const std::string& why) {
+    const Result r = waggle("collate " + q(sweep));
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_THAT(r.err, HasSubstr(why));
+  };
+  const std::string first_run = manifest.substr(manifest.find('\n') + 1, manifest.find('\n', manifest.find('\n') + 1) - manifest.find('\n'));
+  std::ofstream(sweep / "manifest.csv", std::ios::trunc) << manifest << first_run;
+  collate_refused((sweep / "manifest.csv").string() + " line " + std::to_string(std::count(manifest.begin(), manifest.end(), '\n') + 1) + ": run 'p000_r000' again (first on line 2)");
+  std::ofstream(sweep / "manifest.csv", std::ios::trunc) << manifest;
+  const char elf[] = "\x7f" "ELF\x02\x01\x01\0\0\n\x03\0>\0";  // the start of a binary
+  std::ofstream(sweep / "points.csv", std::ios::trunc | std::ios::binary) << std::string(elf, sizeof elf - 1);
+  collate_refused((sweep / "points.csv").string() + " line 1: not a sweep's points table");
+  std::ofstream(sweep / "points.csv", std::ios::trunc) << points.substr(0, points.rfind('\n', points.size() - 2) + 1);
+  collate_refused("is not in points.csv");
+  std::ofstream(sweep / "points.csv", std::ios::trunc) << points;
+  EXPECT_EQ(waggle("collate " + q(sweep)).code, 0);
+
+  // A paper's journal: an entry edited after it was written stops the resume.
+  fs::remove(paper / "runs.csv");
+  fs::create_directories(paper / ".runs");
+  waggle::experiment::RunResult r;
+  r.blocks = 27;
+  std::string entry = waggle::experiment::encode_run(r, "0123456789abcdef");
+  entry.replace(entry.find("result 27"), 9, "result 99");
+  std::ofstream(paper / ".runs" / "set9.r0.run", std::ios::binary) << entry;
+  const Result resumed = waggle(args + " --out " + q(paper));
+  EXPECT_EQ(resumed.code, 2) << resumed.err;
+  EXPECT_THAT(resumed.err, HasSubstr("cannot resume: " + (paper / ".runs" / "set9.r0.run").string() + ":"));
+  EXPECT_THAT(resumed.err, HasSubstr("checksum mismatch"));
+  EXPECT_FALSE(fs::exists(paper / "runs.csv")) << "nothing published from a damaged journal";
 }
 
 TEST(Interrupt, SecondSignalEndsTheProcessAtOnce) {

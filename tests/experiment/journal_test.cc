@@ -93,8 +93,54 @@ TEST(Journal, TruncatedOrDamagedRecordIsNotUsed) {
   bad.replace(bad.find("result ") + 7, 1, "x");
   EXPECT_FALSE(decode_run(bad, "fp").has_value()) << "a number that is not one";
   std::string version = text;
-  version.replace(0, std::string("waggle-run 2").size(), "waggle-run 3");
+  version.replace(0, std::string("waggle-run 3").size(), "waggle-run 2");
   EXPECT_FALSE(decode_run(version, "fp").has_value()) << "another format version";
+}
+
+// Item 5 of the second round of lost-file defects: a journal entry edited,
+// cut or of another format is damaged, with its line and why, never taken
+// (B 27 -> 99 was published on resume) and never silently run again.
+TEST(Journal, DamagedBookkeepingIsRefusedWithItsLineAndWhy) {
+  const std::string text = encode_run(lossy_run(), "fp");
+  EXPECT_EQ(inspect_run(text, "fp").kind, JournalEntry::Kind::kUsable);
+  EXPECT_EQ(inspect_run(text, "other").kind, JournalEntry::Kind::kOtherRun);
+  // An edited number, fingerprint or series row: the checksum no longer matches.
+  for (const std::string& edit : {std::string("result "), std::string("fingerprint "), std::string("row ")}) {
+    std::string bad = text;
+    const auto at = bad.find(edit) + edit.size();
+    bad[at] = bad[at] == '9' ? '8' : '9';
+    const JournalEntry e = inspect_run(bad, "fp");
+    EXPECT_EQ(e.kind, JournalEntry::Kind::kDamaged) << edit;
+    EXPECT_NE(e.why.find("checksum mismatch"), std::string::npos) << e.why;
+    EXPECT_GT(e.line, 3) << "the checksum's line";
+  }
+  // Cut anywhere, or with bytes appended: damaged, not another run's.
+  for (std::size_t n = 0; n < text.size(); n += 11) {
+    EXPECT_EQ(inspect_run(text.substr(0, n), "fp").kind, JournalEntry::Kind::kDamaged) << n;
+  }
+  EXPECT_EQ(inspect_run(text + "x\n", "fp").kind, JournalEntry::Kind::kDamaged);
+  const JournalEntry old = inspect_run("waggle-run 2\nfingerprint fp\n", "fp");
+  EXPECT_EQ(old.kind, JournalEntry::Kind::kDamaged);
+  EXPECT_NE(old.why.find("format '2'"), std::string::npos) << old.why;
+  EXPECT_EQ(inspect_run(std::string("\x7f""ELF\x02\x01", 6), "fp").why.find("not a waggle run record"), 0u);
+
+  // RunJournal::load refuses the file by name and line.
+  const fs::path dir = fs::temp_directory_path() / ("waggle_journal_damage_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const RunJournal j(dir);
+  j.save("set9", 0, "fp", lossy_run());
+  std::string edited = text;
+  edited.replace(edited.find("result ") + 7, 1, "9");
+  std::ofstream(dir / "set9.r0.run", std::ios::binary | std::ios::trunc) << edited;
+  try {
+    (void)j.load("set9", 0, "fp");
+    ADD_FAILURE() << "an edited entry was used";
+  } catch (const JournalDamage& e) {
+    EXPECT_NE(std::string(e.what()).find((dir / "set9.r0.run").string() + ":"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("checksum mismatch"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(j.load("set9", 1, "fp").has_value()) << "a missing entry is a run still to make";
+  fs::remove_all(dir);
 }
 
 TEST(Journal, SavesAndLoadsByConditionAndIndex) {
