@@ -25,7 +25,8 @@ void rename_into_place(const std::string& partial, const std::string& path) {
 
 // ---------------------------------------------------------------------------
 
-PcapWriter::PcapWriter(const std::string& path) : path_(path), partial_(path + ".partial") {
+PcapWriter::PcapWriter(const std::string& path)
+    : path_(path), partial_(path + ".partial"), held_(partial_) {
   pcap_t* p =
       pcap_open_dead_with_tstamp_precision(kPcapLinkType, 65535, PCAP_TSTAMP_PRECISION_NANO);
   if (p == nullptr)
@@ -77,11 +78,13 @@ void PcapWriter::commit() {
   }
   committed_ = true;
   rename_into_place(partial_, path_);
+  held_.release();
 }
 
 // ---------------------------------------------------------------------------
 
-TraceWriter::TraceWriter(const std::string& path) : path_(path), partial_(path + ".partial") {
+TraceWriter::TraceWriter(const std::string& path)
+    : path_(path), partial_(path + ".partial"), held_(partial_) {
   file_ = std::fopen(partial_.c_str(), "w");
   if (file_ == nullptr)
     throw std::runtime_error("cannot open trace file " + path + ": " + errno_text());
@@ -120,6 +123,7 @@ void TraceWriter::commit() {
     throw std::runtime_error("cannot write trace file " + path_ + ": write failed");
   }
   rename_into_place(partial_, path_);
+  held_.release();
 }
 
 }  // namespace waggle::net

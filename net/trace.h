@@ -12,6 +12,7 @@
 #include <string>
 #include <string_view>
 
+#include "core/partial_files.h"
 #include "net/frame.h"
 
 namespace waggle::net {
@@ -41,6 +42,7 @@ class PcapWriter {
   void close_handles();
   std::string path_;
   std::string partial_;
+  core::PartialFile held_;  // removed by a second Ctrl-C too
   void* pcap_ = nullptr;    // pcap_t*
   void* dumper_ = nullptr;  // pcap_dumper_t*
   std::uint64_t records_ = 0;
@@ -66,6 +68,7 @@ class TraceWriter {
  private:
   std::string path_;
   std::string partial_;
+  core::PartialFile held_;  // removed by a second Ctrl-C too
   std::FILE* file_ = nullptr;
   std::uint64_t rows_ = 0;
   bool committed_ = false;

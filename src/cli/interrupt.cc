@@ -4,6 +4,8 @@
 
 #include <unistd.h>
 
+#include "core/partial_files.h"
+
 namespace waggle::cli {
 namespace {
 
@@ -18,7 +20,9 @@ static_assert(std::atomic<const std::string_view*>::is_always_lock_free, "read f
 
 extern "C" void on_interrupt(int sig) {
   if (g_stop.exchange(true)) {
-    // The second signal: the default action, now.
+    // The second signal: the default action, now, without the files still
+    // being written under their temporary names.
+    core::remove_partial_files_now();
     std::signal(sig, SIG_DFL);
     std::raise(sig);
     return;

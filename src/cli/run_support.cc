@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <optional>
 
 #include <unistd.h>
@@ -21,9 +22,25 @@
 
 namespace waggle::cli {
 
+void check_each_key_once(const std::vector<experiment::Override>& overrides) {
+  std::map<std::string, std::string> seen;  // key -> as typed
+  for (const experiment::Override& o : overrides) {
+    const auto eq = o.assignment.find('=');
+    if (eq == std::string::npos) continue;  // reported as malformed when applied
+    const std::string key = experiment::trim(o.assignment.substr(0, eq));
+    const std::string typed =
+        o.where.empty() ? "--set " + o.assignment : o.where + " " + experiment::trim(o.assignment.substr(eq + 1));
+    if (const auto [it, fresh] = seen.emplace(key, typed); !fresh) {
+      throw UsageError(key + " is given twice on the command line (" + it->second + ", then " + typed +
+                       "); give it once");
+    }
+  }
+}
+
 std::vector<experiment::Scenario> load_scenarios(const std::vector<std::string>& paths,
                                                  const std::vector<experiment::Override>& overrides,
                                                  const std::string& reading) {
+  check_each_key_once(overrides);
   std::vector<experiment::Scenario> out;
   try {
     experiment::ReadingCache cache;

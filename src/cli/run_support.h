@@ -28,6 +28,11 @@ std::vector<experiment::Scenario> load_scenarios(const std::vector<std::string>&
                                                  const std::vector<experiment::Override>& overrides,
                                                  const std::string& reading = "");
 
+// One key, one value on a command line: `--ticks 100 --set run.ticks=150`
+// (or two --set of one key) is a UsageError naming both, rather than the last
+// silently winning. load_scenarios() checks its overrides with it.
+void check_each_key_once(const std::vector<experiment::Override>& overrides);
+
 // The shorthand options shared by run and paper (--seed, --runs, --ticks,
 // --channel, --pcap, --trace), as overrides labelled with the option, so a bad
 // value is reported as that option's (`--seed -1` is refused like `seed = -1`).

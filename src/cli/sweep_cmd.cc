@@ -96,6 +96,7 @@ int sweep_command(const std::vector<std::string>& args) {
   const std::uint64_t memory_limit = memory_limit_option(vm);
   Sweep sw;
   try {
+    check_each_key_once(std::vector<Override>(sets.begin(), sets.end()));
     sw = load_sweep(file, sets, reading);
   } catch (const ScenarioError& e) {
     throw UsageError(e.what());

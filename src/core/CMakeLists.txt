@@ -6,6 +6,7 @@ add_library(waggle_core
   number.cc
   parallel.cc
   fmath.cc
+  partial_files.cc
 )
 target_include_directories(waggle_core PUBLIC ${CMAKE_SOURCE_DIR}/src ${CMAKE_BINARY_DIR}/generated ${PCG_INCLUDE_DIR})
 target_link_libraries(waggle_core PUBLIC waggle_options Threads::Threads)

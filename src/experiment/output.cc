@@ -390,6 +390,33 @@ int lock_folder(const fs::path& dir) {
 
 }  // namespace
 
+namespace {
+
+// fs::create_directories, except that a failure (a name too long, a parent
+// that is a file) removes the folders it made on the way, so a refused
+// --out leaves nothing behind.
+void create_folder_and_parents(const fs::path& dir) {
+  std::error_code ec;
+  std::vector<fs::path> missing;  // deepest first
+  for (fs::path p = dir; !p.empty(); p = p.parent_path()) {
+    if (fs::exists(p, ec)) break;
+    missing.push_back(p);
+    if (p == p.parent_path()) break;
+  }
+  std::vector<fs::path> made;
+  for (auto it = missing.rbegin(); it != missing.rend(); ++it) {
+    if (!fs::create_directory(*it, ec) && ec) {
+      const std::string why = ec.message();
+      for (auto m = made.rbegin(); m != made.rend(); ++m) fs::remove(*m, ec);  // only empty folders go
+      throw OutputError("cannot create output folder '" + dir.string() + "': " + why);
+    }
+    made.push_back(*it);
+  }
+  if (!fs::is_directory(dir, ec)) throw OutputError("cannot create output folder '" + dir.string() + "': not a folder");
+}
+
+}  // namespace
+
 OutputDir OutputDir::open(const fs::path& dir, bool force, const std::vector<std::string>& inputs,
                           std::string_view made_by) {
   if (dir.empty()) throw OutputError("the output folder name is empty");
@@ -428,8 +455,7 @@ OutputDir OutputDir::open(const fs::path& dir, bool force, const std::vector<std
       return out;
     }
   }
-  fs::create_directories(dir, ec);
-  if (ec) throw OutputError("cannot create output folder '" + dir.string() + "': " + ec.message());
+  create_folder_and_parents(dir);
   if (out.lock_fd_ < 0) out.lock_fd_ = lock_folder(dir);
   if (has_output_marker(dir) && !fs::is_empty(dir, ec)) {
     // Made and filled by another command between our look and our lock.

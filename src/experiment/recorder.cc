@@ -91,6 +91,7 @@ Recorder::Recorder(const std::string& path, const ModelConfig& config, std::vect
     : Recorder(config, every, belief_robot) {
   path_ = path;
   partial_ = path + ".partial";
+  partial_guard_ = core::PartialFile(partial_);
   file_ = std::fopen(partial_.c_str(), "wb");
   if (file_ == nullptr) throw std::runtime_error("cannot open recording " + path + ": " + std::strerror(errno));
   write(FrameEncoder::file_start(header_json(config, stages, every, belief_robot)));
@@ -348,6 +349,7 @@ void Recorder::finish(std::uint64_t blocks, std::uint64_t inaccuracies, std::uin
   if (std::rename(partial_.c_str(), path_.c_str()) != 0) {
     throw std::runtime_error("cannot write recording " + path_ + ": rename failed: " + std::strerror(errno));
   }
+  partial_guard_.release();
   finished_ = true;
 }
 

@@ -23,6 +23,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "core/partial_files.h"
 #include "experiment/config.h"
 #include "experiment/recording.h"
 #include "net/link_observer.h"
@@ -89,6 +90,7 @@ class Recorder final : public net::LinkObserver, public robots::ReadObserver {
   void record_beliefs(std::int64_t ticks_done, const robots::BeliefGrid& belief, std::string& out);
 
   std::string path_, partial_;
+  core::PartialFile partial_guard_;  // removed by a second Ctrl-C too
   std::FILE* file_ = nullptr;
   Sink sink_;
   bool finished_ = false;

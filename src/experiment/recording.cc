@@ -319,6 +319,13 @@ Recording read_recording(std::span<const std::uint8_t> bytes) {
   if (!h.contains("format") || h["format"] != "waggle-recording") {
     throw RecordingError("recording: the header's \"format\" is not \"waggle-recording\"");
   }
+  // The run's timing: a page plays ticks at tick_ms each and reads frames
+  // every record_every ticks; a zero in any would divide by zero there.
+  for (const char* key : {"ticks", "tick_ms", "record_every"}) {
+    if (header_uint(h, nullptr, key, 4'000'000'000u) == 0) {
+      throw RecordingError(std::string("recording: header ") + key + " is 0; it must be at least 1");
+    }
+  }
   rec.robots = header_uint(h, "robots", "count", 10'000'000);
   rec.blocks = header_uint(h, "arena", "blocks", 255);
   rec.cols = header_uint(h, "arena", "cols", 256);

@@ -53,6 +53,7 @@ RunResult run_spec(const Scenario& s, const RunSpec& spec, bool write_files, con
   RunOptions opts;
   opts.stop = stop;
   opts.crowd_radius_m = crowd_radius_m;
+  bool made_dir = false;
   if (!spec.dir.empty() && write_files) {
     if (!s.pcap_path.empty()) opts.pcap_path = (fs::path(spec.dir) / s.pcap_path).string();
     if (!s.trace_path.empty()) opts.trace_path = (fs::path(spec.dir) / s.trace_path).string();
@@ -61,11 +62,22 @@ RunResult run_spec(const Scenario& s, const RunSpec& spec, bool write_files, con
     opts.record_beliefs = s.record_beliefs;
     if (!opts.pcap_path.empty() || !opts.trace_path.empty() || !opts.record_path.empty()) {
       std::error_code ec;
-      fs::create_directories(spec.dir, ec);
+      made_dir = fs::create_directories(spec.dir, ec);
       if (ec) throw OutputError("cannot create run folder '" + spec.dir + "': " + ec.message());
     }
   }
-  RunResult r = run_once(cfg, opts);  // r.wall_seconds covers building the world too
+  RunResult r;
+  try {
+    r = run_once(cfg, opts);  // r.wall_seconds covers building the world too
+  } catch (...) {
+    // Abandoned (an interrupt) or failed: its capture files are gone, and a
+    // run folder made for them goes too, so no empty run_NNN is left.
+    if (made_dir) {
+      std::error_code ec;
+      if (fs::is_empty(spec.dir, ec) && !ec) fs::remove(spec.dir, ec);
+    }
+    throw;
+  }
   if (!spec.dir.empty() && write_files) {
     write_file_atomic(fs::path(spec.dir) / "series.csv", series_csv(r));
     // Timings differ between runs of the same seed, so they have their own

@@ -203,9 +203,20 @@ std::string where_of(const Scenario& s, const std::string& field) {
   if (const auto it = s.origin.find(field); it != s.origin.end()) return it->second.where;
   const Scenario::KeyOrigin* latest = nullptr;
   std::string key;
+  // A group's check also reads keys outside its prefix: the nest and the
+  // source must fit the arena, so a narrower arena is blamed when it was set
+  // last, not the nest's own keys.
+  static const std::map<std::string, std::vector<std::string>> also = {
+      {"arena.nest", {"arena.width", "arena.height"}},
+      {"arena.source", {"arena.width", "arena.height"}},
+  };
+  std::vector<std::string> prefixes = {field};
+  if (const auto a = also.find(field); a != also.end()) prefixes.insert(prefixes.end(), a->second.begin(), a->second.end());
   if (!field.empty()) {
     for (const auto& [name, o] : s.origin) {
-      if (name.rfind(field, 0) != 0) continue;
+      const std::string& n = name;  // a structured binding cannot be captured before C++20's clang 16
+      if (std::none_of(prefixes.begin(), prefixes.end(), [&](const std::string& p) { return n.rfind(p, 0) == 0; }))
+        continue;
       if (latest == nullptr || o.order > latest->order) {
         latest = &o;
         key = name;

@@ -23,6 +23,7 @@
 #include "experiment/journal.h"
 #include "experiment/runner.h"
 #include "experiment/scenario.h"
+#include "net/trace.h"
 
 namespace {
 
@@ -138,6 +139,38 @@ TEST(MemoryEstimate, GrowsWithTheBeliefGrid) {
   EXPECT_LT(paper, 40e6);  // 128 grids of 7,200 cells
   c.comm.controller = "crw";  // no memory, no grid
   EXPECT_LT(waggle::experiment::estimate_run_bytes(c), 10e6);
+}
+
+// Item 7: a key given by its shorthand and by --set (or by two --set) is
+// refused, not won silently by the last.
+TEST_F(Input, AKeyGivenTwiceOnTheCommandLineIsRefused) {
+  const std::string sc = scenario("s.ini", "");
+  expect_refused("run " + q(sc) + " --ticks 100 --set run.ticks=150",
+                 "run.ticks is given twice on the command line (--ticks 100, then --set run.ticks=150); give it once");
+  expect_refused("run " + q(sc) + " --set comm.beta_send=0.3 --set comm.beta_send=0.6",
+                 "comm.beta_send is given twice on the command line (--set comm.beta_send=0.3, then --set "
+                 "comm.beta_send=0.6)");
+  expect_refused("paper --suite tests/cli/small_suite.ini --runs 2 --set run.runs=3", "run.runs is given twice");
+  expect_refused("sweep tests/cli/sweep_small.ini --set run.ticks=10 --set run.ticks=20", "run.ticks is given twice");
+}
+
+// Item 7: an arena made too narrow for its nest is blamed where the width
+// was set, not on base.ini's nest_height.
+TEST_F(Input, AnArenaTooSmallForItsNestBlamesTheArena) {
+  const std::string sc = scenario("s.ini", "");
+  expect_refused("run " + q(sc) + " --set arena.width=1", "--set arena.width: arena.nest: the nest rectangle must lie");
+  expect_refused("run " + q(sc) + " --set arena.nest_width=100", "--set arena.nest_width: arena.nest:");
+}
+
+// Item 7: an --out that cannot be made (a 256-character name) leaves none of
+// the parent folders it would have made.
+TEST_F(Input, AnOutFolderThatCannotBeMadeLeavesNoParentBehind) {
+  const std::string sc = scenario("s.ini", "");
+  const fs::path out = dir_ / "made" / "sub" / std::string(256, 'x');
+  const Result r = waggle("run " + q(sc) + " --runs 1 --ticks 10 --quiet --out " + q(out));
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("cannot create output folder"));
+  EXPECT_FALSE(fs::exists(dir_ / "made")) << "a parent folder was left behind";
 }
 
 // --- capture paths and names ---
@@ -310,6 +343,8 @@ TEST_F(Input, InterruptAbandonsRunsInFlightAndRemovesPartialFiles) {
     EXPECT_THAT(e.path().string(), Not(HasSubstr(".tmp"))) << e.path();
   }
   EXPECT_FALSE(fs::exists(out / "table.md")) << "tables of an interrupted command";
+  // Item 7: no empty run folder is left for the runs that were abandoned.
+  EXPECT_FALSE(fs::exists(out / "small/run_000")) << "an empty run folder";
 }
 
 // An interrupted `waggle paper` keeps a journal of its finished runs; the same
@@ -436,6 +471,33 @@ TEST_F(Input, DamagedBookkeepingIsRefusedWithTheFileAndLine) {
   EXPECT_THAT(resumed.err, HasSubstr("cannot resume: " + (paper / ".runs" / "set9.r0.run").string() + ":"));
   EXPECT_THAT(resumed.err, HasSubstr("checksum mismatch"));
   EXPECT_FALSE(fs::exists(paper / "runs.csv")) << "nothing published from a damaged journal";
+}
+
+// Item 7: the second interrupt, which ends the process at once, first removes
+// the capture files still being written (tx.pcap.partial was left behind).
+TEST(Interrupt, SecondSignalRemovesTheFilesStillBeingWritten) {
+  const fs::path dir = fs::temp_directory_path() / ("waggle_second_signal_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    waggle::net::PcapWriter pcap((dir / "tx.pcap").string());
+    waggle::net::TraceWriter trace((dir / "links.csv").string());
+    if (!fs::exists(dir / "tx.pcap.partial") || !fs::exists(dir / "links.csv.partial")) ::_exit(5);
+    waggle::cli::install_interrupt_handler();
+    ::raise(SIGINT);
+    ::raise(SIGINT);
+    ::_exit(4);  // not reached
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "exit code " << WEXITSTATUS(status);
+  EXPECT_EQ(WTERMSIG(status), SIGINT);
+  EXPECT_FALSE(fs::exists(dir / "tx.pcap.partial"));
+  EXPECT_FALSE(fs::exists(dir / "links.csv.partial"));
+  EXPECT_FALSE(fs::exists(dir / "tx.pcap")) << "nothing half-written under the final name";
+  fs::remove_all(dir);
 }
 
 TEST(Interrupt, SecondSignalEndsTheProcessAtOnce) {

@@ -318,7 +318,9 @@ TEST_F(SweepFiles, ACategoricalVariableIsPlottedAsLabelledBars) {
   EXPECT_THAT(gp, HasSubstr("with boxerrorbars"));
   EXPECT_THAT(gp, HasSubstr(":xtic(2)"));
   EXPECT_THAT(gp, HasSubstr("title 'loss=0.5'"));
-  if (sh("command -v gnuplot >/dev/null 2>&1") == 0) EXPECT_GT(fs::file_size(dir_ / "a" / "summary.png"), 1000u);
+  if (sh("command -v gnuplot >/dev/null 2>&1") == 0) {
+    EXPECT_GT(fs::file_size(dir_ / "a" / "summary.png"), 1000u);
+  }
   ASSERT_EQ(sh(waggle_cmd() + "collate '" + a + "' --plot loss >/dev/null 2>&1"), 0);
   EXPECT_THAT(slurp(dir_ / "a" / "summary_png.gp"), Not(HasSubstr("boxerrorbars")));
   EXPECT_THAT(slurp(dir_ / "a" / "plot.dat"), HasSubstr("# comm.controller=utility\n0\t"));

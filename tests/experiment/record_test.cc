@@ -36,7 +36,7 @@ fs::path temp_dir() {
 std::vector<std::uint8_t> bytes_of(const std::string& s) { return {s.begin(), s.end()}; }
 
 std::string small_header() {
-  return R"({"format":"waggle-recording","robots":{"count":2},"arena":{"blocks":1,"cols":4,"rows":3},"stages":["bernoulli"]})";
+  return R"({"format":"waggle-recording","ticks":10,"tick_ms":200,"record_every":1,"robots":{"count":2},"arena":{"blocks":1,"cols":4,"rows":3},"stages":["bernoulli"]})";
 }
 
 std::string small_file(bool compress = false) {
@@ -145,6 +145,27 @@ TEST(Recording, RefusesAnotherVersionAndBadHeaders) {
     std::string out = FrameEncoder::file_start(header);
     FrameEncoder::end(out, EndFrame{});
     EXPECT_THROW((void)read_recording(bytes_of(out)), RecordingError) << header;
+  }
+}
+
+// Item 7: a header whose ticks, tick_ms or record_every is 0 (a page would
+// divide by it) or missing is refused, naming the key.
+TEST(Recording, AHeaderWithZeroTicksTickMsOrRecordEveryIsRefused) {
+  for (const char* key : {"\"ticks\":10", "\"tick_ms\":200", "\"record_every\":1"}) {
+    for (const bool drop : {false, true}) {
+      std::string header = small_header();
+      const std::string k(key);
+      const std::string zero = k.substr(0, k.find(':') + 1) + "0";
+      header.replace(header.find(k), k.size() + (drop ? 1 : 0), drop ? "" : zero);
+      std::string out = FrameEncoder::file_start(header);
+      FrameEncoder::end(out, EndFrame{});
+      try {
+        (void)read_recording(bytes_of(out));
+        ADD_FAILURE() << header;
+      } catch (const RecordingError& e) {
+        EXPECT_NE(std::string(e.what()).find(k.substr(1, k.find('"', 1) - 1)), std::string::npos) << e.what();
+      }
+    }
   }
 }
 
