@@ -69,7 +69,7 @@ build() {
 
 # The libFuzzer targets of tests/fuzz and their corpora, one name each:
 # tests/fuzz/corpus/NAME, tests/fuzz/NAME.dict (if any), build-fuzz/tests/fuzz/fuzz_NAME.
-fuzz_targets=(packet channel scenario sweep record bridge)
+fuzz_targets=(packet channel scenario sweep record bridge bookkeeping)
 
 fuzz() {
   local seconds=${1:-60}

@@ -248,12 +248,6 @@ std::optional<OutputDir> prepare_sweep_folder(const fs::path& dir, const std::st
   return std::nullopt;
 }
 
-namespace {
-
-// points.csv and manifest.csv as a sweep writes them, or CollateInputError
-// naming the file, line and why: a header of their own, every row as wide as
-// it, each point and run id once, each (point, run) once, and every run's
-// point listed. A damaged table is never averaged.
 void check_points_and_manifest(const fs::path& dir, const std::vector<std::vector<std::string>>& points,
                                const std::vector<std::vector<std::string>>& manifest) {
   const std::string pfile = (dir / "points.csv").string(), mfile = (dir / "manifest.csv").string();
@@ -297,8 +291,6 @@ void check_points_and_manifest(const fs::path& dir, const std::vector<std::vecto
     }
   }
 }
-
-}  // namespace
 
 bool run_complete(const fs::path& sweep_dir, const ManifestRow& row) { return read_run(sweep_dir, row).has_value(); }
 

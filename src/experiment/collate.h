@@ -57,6 +57,13 @@ std::optional<OutputDir> prepare_sweep_folder(const std::filesystem::path& dir, 
                           const std::string& points_text, const std::vector<std::string>& inputs,
                           const std::string& made_by, const SweepFolderOptions& options);
 
+// points.csv and manifest.csv of the sweep folder `dir` as a sweep writes them
+// (rows as csv_parse gives them, neither empty), or CollateInputError naming
+// the file, line and why: a header of their own, every row as wide as it, each
+// point and run id once, each (point, run) once, and every run's point listed.
+void check_points_and_manifest(const std::filesystem::path& dir, const std::vector<std::vector<std::string>>& points,
+                               const std::vector<std::vector<std::string>>& manifest);
+
 // True when runs/<run_id>/summary.json exists, is whole, and carries `fingerprint`.
 bool run_complete(const std::filesystem::path& sweep_dir, const ManifestRow& row);
 

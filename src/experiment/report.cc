@@ -232,12 +232,6 @@ std::string paper_report_markdown(const std::vector<ConditionStats>& stats, cons
 }
 
 
-namespace {
-
-// A runs table as waggle writes it, or OutputError naming the line and why:
-// every row as wide as the header, a condition name, run indices 0..n-1 once
-// each per condition, a whole seed, B and I whole and >= 0, and P = B / I
-// (NaN, written as such, when I = 0). A damaged table is never averaged.
 void check_runs_table(const std::vector<std::vector<std::string>>& runs, const fs::path& path) {
   const std::string file = path.string();
   const std::vector<std::string> head = {"condition", "run", "seed", "B", "I", "P"};
@@ -281,8 +275,6 @@ void check_runs_table(const std::vector<std::vector<std::string>>& runs, const f
     }
   }
 }
-
-}  // namespace
 
 std::vector<ConditionStats> stats_from_outputs(const fs::path& dir) {
   const auto runs = read_csv_file(dir / "runs.csv");

@@ -53,6 +53,13 @@ std::string ratios_csv(const std::vector<ConditionStats>& stats);
 // intervals), in the order conditions first appear. The in-process
 // reproduction writes those files first and reports from them, so a report
 // regenerated from the files is identical to the original. Throws OutputError.
+// A runs table as waggle writes it (`rows` as csv_parse gives them, `path` for
+// messages), or OutputError naming the line and why: every row as wide as the
+// header, a condition name, run indices 0..n-1 once each per condition, a
+// whole seed, B and I whole and >= 0, and P = B / I (NaN when I = 0). A
+// damaged table is never averaged.
+void check_runs_table(const std::vector<std::vector<std::string>>& rows, const std::filesystem::path& path);
+
 std::vector<ConditionStats> stats_from_outputs(const std::filesystem::path& dir);
 
 // Writes report.md, table3.csv and the figures into `dir` from
