@@ -10,5 +10,5 @@ add_library(waggle_net
   trace.cc
 )
 target_include_directories(waggle_net PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(waggle_net PUBLIC waggle_core Eigen3::Eigen PRIVATE PkgConfig::PCAP)
+target_link_libraries(waggle_net PUBLIC waggle_core PRIVATE PkgConfig::PCAP)
 add_subdirectory(bridge)

@@ -8,4 +8,4 @@ add_library(waggle_robots
   ${waggle_controllers}
 )
 target_include_directories(waggle_robots PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(waggle_robots PUBLIC waggle_world waggle_net waggle_core Eigen3::Eigen)
+target_link_libraries(waggle_robots PUBLIC waggle_world waggle_net waggle_core PRIVATE Eigen3::Eigen)

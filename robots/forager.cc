@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include <Eigen/Core>
+
 #include "core/fmath.h"
 
 namespace waggle::robots {
@@ -256,46 +258,44 @@ void Forager::arrive_at(int cell, std::int64_t tick) {
 }
 
 void Forager::move_along_heading(double speed_mps) {
+  using Vec = Eigen::Vector2d;
   world::Swarm& sw = *ctx_.swarm;
-  const double x = sw.x(id_), y = sw.y(id_), r = sw.radius_m();
+  const Vec pos(sw.x(id_), sw.y(id_));
+  const double r = sw.radius_m();
   const double sense = params_.sense_m;
   double h = sw.heading(id_);
-  const double hx = core::fm::cos(h), hy = core::fm::sin(h);
-  double ax = 0.0, ay = 0.0;
+  const Vec dir(core::fm::cos(h), core::fm::sin(h));
+  // The avoidance force: away from each wall within sensing range ahead, and
+  // from each robot within it ahead (its unit direction).
+  Vec away = Vec::Zero();
   bool obstacle = false;
-  if (x - r < sense && hx < 0) { ax += 1.0; obstacle = true; }
-  if (sw.width_m() - x - r < sense && hx > 0) { ax -= 1.0; obstacle = true; }
-  if (y - r < sense && hy < 0) { ay += 1.0; obstacle = true; }
-  if (sw.height_m() - y - r < sense && hy > 0) { ay -= 1.0; obstacle = true; }
+  if (pos.x() - r < sense && dir.x() < 0) { away.x() += 1.0; obstacle = true; }
+  if (sw.width_m() - pos.x() - r < sense && dir.x() > 0) { away.x() -= 1.0; obstacle = true; }
+  if (pos.y() - r < sense && dir.y() < 0) { away.y() += 1.0; obstacle = true; }
+  if (sw.height_m() - pos.y() - r < sense && dir.y() > 0) { away.y() -= 1.0; obstacle = true; }
   const double reach = 2.0 * r + sense;
-  sw.for_each_near(x, y, reach, id_, [&](int j) {
-    const double dx = sw.x(j) - x, dy = sw.y(j) - y;
-    const double d2 = dx * dx + dy * dy;
+  sw.for_each_near(pos.x(), pos.y(), reach, id_, [&](int j) {
+    const Vec to(sw.x(j) - pos.x(), sw.y(j) - pos.y());
+    const double d2 = to.squaredNorm();
     if (d2 >= reach * reach || d2 <= 0.0) return;
-    if (dx * hx + dy * hy <= 0.0) return;  // behind: no threat
-    const double d = std::sqrt(d2);
-    ax -= dx / d;
-    ay -= dy / d;
+    if (to.dot(dir) <= 0.0) return;  // behind: no threat
+    away -= to / std::sqrt(d2);
     obstacle = true;
   });
   avoided_ = obstacle;
   const bool slide = obstacle && carrying_ != 0 && params_.carry_avoidance == CarryAvoidance::kSlide;
   if (obstacle) {
-    const double an = core::fm::hypot(ax, ay);
-    double vx = hx, vy = hy;
+    const double an = core::fm::hypot(away.x(), away.y());
+    Vec v = dir;
     if (slide) {
       // Slide: drop the goal direction's component into the obstacles.
       if (an > 0) {
-        const double nx = ax / an, ny = ay / an;
-        const double into = hx * nx + hy * ny;
-        if (into < 0) {
-          vx -= into * nx;
-          vy -= into * ny;
-        }
-        const double cross = nx * vy - ny * vx;  // > 0: v lies to the left of n
-        if (core::fm::hypot(vx, vy) < kSlideHeadOn) {
-          vx = -ny * slide_side_;  // along the edge, on the current side
-          vy = nx * slide_side_;
+        const Vec n = away / an;
+        const double into = dir.dot(n);
+        if (into < 0) v -= into * n;
+        const double cross = n.x() * v.y() - n.y() * v.x();  // > 0: v lies to the left of n
+        if (core::fm::hypot(v.x(), v.y()) < kSlideHeadOn) {
+          v = Vec(-n.y() * slide_side_, n.x() * slide_side_);  // along the edge, on the current side
         } else {
           slide_side_ = cross > 0 ? 1 : -1;
         }
@@ -303,16 +303,15 @@ void Forager::move_along_heading(double speed_mps) {
     } else if (an > 0) {
       // Turn away: blend the heading with twice the unit escape direction, and
       // jitter so that two robots facing each other do not mirror forever.
-      vx += 2.0 * ax / an;
-      vy += 2.0 * ay / an;
+      v += 2.0 * away / an;
     }
-    h = core::fm::atan2(vy, vx) + motion_rng_.uniform(-heading_noise_rad_, heading_noise_rad_);
+    h = core::fm::atan2(v.y(), v.x()) + motion_rng_.uniform(-heading_noise_rad_, heading_noise_rad_);
     if (speed_mps > params_.explore_speed_mps) speed_mps = params_.explore_speed_mps;
   }
   const double step = speed_mps * params_.tick_s;
   // The heading is unchanged unless something was avoided: reuse its cos/sin.
-  const double cx = obstacle ? core::fm::cos(h) : hx, cy = obstacle ? core::fm::sin(h) : hy;
-  const double moved = sw.move(id_, step * cx, step * cy);
+  const Vec way = obstacle ? Vec(core::fm::cos(h), core::fm::sin(h)) : dir;
+  const double moved = sw.move(id_, step * way.x(), step * way.y());
   if (moved == 0.0) {
     if (slide) slide_side_ = -slide_side_;
     h += motion_rng_.uniform(-0.5 * std::numbers::pi, 0.5 * std::numbers::pi);

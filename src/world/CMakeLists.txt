@@ -7,4 +7,4 @@ add_library(waggle_world
   ${waggle_distributions}
 )
 target_include_directories(waggle_world PUBLIC ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(waggle_world PUBLIC waggle_core Eigen3::Eigen)
+target_link_libraries(waggle_world PUBLIC waggle_core)
