@@ -20,18 +20,15 @@ static_assert(std::atomic<int>::is_always_lock_free, "read from a signal handler
 // Constant-initialised (no guard a signal handler could run into).
 std::array<Slot, PartialFile::kSlots> g_slots;
 
-std::array<Slot, PartialFile::kSlots>& slots() { return g_slots; }
-
 }  // namespace
 
 PartialFile::PartialFile(const std::string& path) {
   if (path.empty() || path.size() >= kPathMax) return;
-  auto& table = slots();
-  for (std::size_t k = 0; k < table.size(); ++k) {
+  for (std::size_t k = 0; k < g_slots.size(); ++k) {
     int expect = 0;
-    if (!table[k].state.compare_exchange_strong(expect, 1)) continue;
-    std::memcpy(table[k].path, path.c_str(), path.size() + 1);
-    table[k].state.store(2, std::memory_order_release);
+    if (!g_slots[k].state.compare_exchange_strong(expect, 1)) continue;
+    std::memcpy(g_slots[k].path, path.c_str(), path.size() + 1);
+    g_slots[k].state.store(2, std::memory_order_release);
     slot_ = static_cast<int>(k);
     return;
   }
@@ -48,12 +45,12 @@ PartialFile& PartialFile::operator=(PartialFile&& o) noexcept {
 
 void PartialFile::release() noexcept {
   if (slot_ < 0) return;
-  slots()[static_cast<std::size_t>(slot_)].state.store(0, std::memory_order_release);
+  g_slots[static_cast<std::size_t>(slot_)].state.store(0, std::memory_order_release);
   slot_ = -1;
 }
 
 void remove_partial_files_now() noexcept {
-  for (Slot& s : slots()) {
+  for (Slot& s : g_slots) {
     if (s.state.load(std::memory_order_acquire) == 2) ::unlink(s.path);
   }
 }
