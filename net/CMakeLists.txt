@@ -6,6 +6,7 @@ add_library(waggle_net
   channel_parser.cc
   ${waggle_stages}
   medium.cc
+  medium_counters.cc
   medium_delivery.cc
   trace.cc
 )

@@ -48,8 +48,6 @@ void Stage::add_link(std::size_t /*link*/, core::Rng /*rng*/) {}
 
 // Helpers shared by the stages (net/stages/stage_kit.h).
 
-std::string fmt_num(double v) { return core::format_number(v); }
-
 core::Time add_latency(core::Time latency, core::Time d) {
   std::int64_t sum = 0;
   if (__builtin_add_overflow(latency.count_ns(), d.count_ns(), &sum) ||

@@ -264,9 +264,8 @@ class Stage {
   // evaluate() per link.
   virtual bool geometric() const { return false; }
   // For a geometric() stage: the links of one broadcast, from `cast.sender`
-  // at `cast.now` to receivers[j] (cast's receiver and distance are unused). For each j whose cause[j] is kKept, sets it to
-  // `self` when the stage drops the link (what apply() does to a delivered
-  // verdict). The default drops nothing.
+  // at `cast.now` to receivers[j] (cast's receiver and distance are unused). For each j whose cause[j] is kKept, sets
+  // it to `self` when the stage drops the link (what apply() does to a delivered verdict). The default drops nothing.
   static constexpr std::uint8_t kKept = 0xFF;
   virtual void block_links(const LinkInput& cast, std::span<const NodeId> receivers, std::uint8_t self,
                            std::span<std::uint8_t> cause);

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 
+#include "core/number.h"
 #include "net/channel.h"
 #include "net/stages/stage_kit.h"
 
@@ -215,8 +216,8 @@ double StageArgs::real(std::size_t pos, std::string_view key, std::optional<doub
   const bool above = bounds.hi_open ? !(v < bounds.hi) : !(v <= bounds.hi);
   if (below || above) {
     bad(*a, "parameter \"" + std::string(key) + "\" = " + std::string(a->value) +
-                " is out of range " + (bounds.lo_open ? "(" : "[") + fmt_num(bounds.lo) + ", " +
-                (std::isinf(bounds.hi) ? std::string("inf") : fmt_num(bounds.hi)) +
+                " is out of range " + (bounds.lo_open ? "(" : "[") + core::format_number(bounds.lo) + ", " +
+                (std::isinf(bounds.hi) ? std::string("inf") : core::format_number(bounds.hi)) +
                 (bounds.hi_open ? ")" : "]"));
   }
   return v;

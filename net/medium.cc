@@ -14,19 +14,6 @@ namespace waggle::net {
 SendStatus RadioPort::send(const Frame& frame) { return medium_->transmit(*this, frame); }
 void RadioPort::prepare_send() { medium_->prepare(*this); }
 
-std::uint64_t MediumCounters::lost_by(std::string_view stage_name) const {
-  std::uint64_t n = 0;
-  for (const auto& [label, count] : lost_by_stage) {
-    const std::string_view l(label);
-    if (l == stage_name ||
-        (l.size() > stage_name.size() && l.substr(0, stage_name.size()) == stage_name &&
-         l[stage_name.size()] == '#')) {
-      n += count;
-    }
-  }
-  return n;
-}
-
 // ---------------------------------------------------------------------------
 
 Medium::Medium(core::Simulator& sim, std::unique_ptr<Channel> channel, std::uint64_t run_seed,

@@ -300,7 +300,8 @@ class BeliefGrid {
     c.tau0 = 1.0;
     c.t0 = static_cast<std::int32_t>(now_);
     const std::int64_t age = decay_->forget_age_one();
-    c.forget_at = age == DecayTable::kNever || now_ + age >= kNever32 ? kNever32 : static_cast<std::int32_t>(now_ + age);
+    c.forget_at =
+        age == DecayTable::kNever || now_ + age >= kNever32 ? kNever32 : static_cast<std::int32_t>(now_ + age);
   }
   // What write()'s index_remove() then index_add() do to an indexed cell:
   // it moves to the end of has_block_, the last cell taking its place.

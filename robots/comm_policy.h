@@ -152,7 +152,9 @@ class CommPolicy {
 
   // The cell (index) to describe, or nullopt if there is nothing to send: the
   // controller's select().
-  std::optional<int> select(BeliefGrid& belief, core::Rng& rng) const { return controller_->select(*this, belief, rng); }
+  std::optional<int> select(BeliefGrid& belief, core::Rng& rng) const {
+    return controller_->select(*this, belief, rng);
+  }
 
   // The packet describing the robot's belief about cell `i`.
   Packet describe(const BeliefGrid& belief, int i) const;

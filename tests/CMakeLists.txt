@@ -9,7 +9,7 @@ function(waggle_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-foreach(dir core net world robots experiment cli layers view docs)
+foreach(dir core net world robots experiment analysis cli layers view docs)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

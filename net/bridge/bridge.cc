@@ -127,8 +127,9 @@ struct Bridge::Impl {
       while (i < nodes.size() && nodes[i].active) ++i;
       id = robots + static_cast<std::uint32_t>(i);
     } else if (id < robots) {
-      return refuse(from, ErrorCode::kIdTaken, id, "node " + std::to_string(id) + " is a simulated robot (robots are 0.." +
-                                                       std::to_string(robots - 1) + ")");
+      return refuse(
+          from, ErrorCode::kIdTaken, id,
+          "node " + std::to_string(id) + " is a simulated robot (robots are 0.." + std::to_string(robots - 1) + ")");
     } else if (id - robots < nodes.size() && nodes[id - robots].active && !(nodes[id - robots].from == from)) {
       return refuse(from, ErrorCode::kIdTaken, id, "node " + std::to_string(id) + " is held by another address");
     } else if (id - robots > nodes.size()) {
@@ -138,7 +139,8 @@ struct Bridge::Impl {
     const std::size_t i = id - robots;
     if (i == nodes.size()) {
       if (nodes.size() >= kMaxExternalNodes) {
-        return refuse(from, ErrorCode::kFull, id, "the bridge holds at most " + std::to_string(kMaxExternalNodes) + " nodes");
+        return refuse(from, ErrorCode::kFull, id,
+                      "the bridge holds at most " + std::to_string(kMaxExternalNodes) + " nodes");
       }
       RadioPort& port = medium->add_node();
       Node n;

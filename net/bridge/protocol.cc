@@ -69,7 +69,8 @@ Decoded decode_request(std::span<const std::uint8_t> d) {
     return refuse(ErrorCode::kBadMagic, 0, "not a waggle bridge datagram (it must begin with \"WG\")");
   }
   if (d.size() < kHeaderBytes) {
-    return refuse(ErrorCode::kShort, 0, "a datagram of " + std::to_string(d.size()) + " bytes is shorter than the 8-byte header");
+    return refuse(ErrorCode::kShort, 0,
+                  "a datagram of " + std::to_string(d.size()) + " bytes is shorter than the 8-byte header");
   }
   const std::uint32_t node = get_u32(d.data() + 4);
   if (d[2] != kVersion) {

@@ -9,7 +9,7 @@ class BernoulliStage final : public RandomStage {
  public:
   explicit BernoulliStage(double p) : p_(p) {}
   std::string_view name() const override { return "bernoulli"; }
-  std::string describe() const override { return "bernoulli(" + fmt_num(p_) + ")"; }
+  std::string describe() const override { return "bernoulli(" + core::format_number(p_) + ")"; }
   void apply(const LinkInput&, std::size_t link, std::uint8_t self, Verdict& v) override {
     if (rngs_[link].uniform01() < p_) drop(v, self);
   }

@@ -15,7 +15,7 @@ class CorruptStage final : public RandomStage {
   CorruptStage(double p, int bits) : p_(p), bits_(bits) {}
   std::string_view name() const override { return "corrupt"; }
   std::string describe() const override {
-    return "corrupt(" + fmt_num(p_) + ", " + std::to_string(bits_) + ")";
+    return "corrupt(" + core::format_number(p_) + ", " + std::to_string(bits_) + ")";
   }
   void apply(const LinkInput&, std::size_t link, std::uint8_t, Verdict& v) override {
     core::Rng& rng = rngs_[link];

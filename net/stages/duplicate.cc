@@ -10,7 +10,7 @@ class DuplicateStage final : public RandomStage {
   DuplicateStage(double p, core::Time extra) : p_(p), extra_(extra) {}
   std::string_view name() const override { return "duplicate"; }
   std::string describe() const override {
-    return "duplicate(" + fmt_num(p_) + ", " + fmt_time(extra_) + ")";
+    return "duplicate(" + core::format_number(p_) + ", " + fmt_time(extra_) + ")";
   }
   void apply(const LinkInput&, std::size_t link, std::uint8_t, Verdict& v) override {
     if (rngs_[link].uniform01() < p_) {

@@ -10,8 +10,8 @@ class GilbertStage final : public RandomStage {
   GilbertStage(double p, double r, double h, double k) : p_(p), r_(r), h_(h), k_(k) {}
   std::string_view name() const override { return "gilbert"; }
   std::string describe() const override {
-    return "gilbert(" + fmt_num(p_) + ", " + fmt_num(r_) + ", " + fmt_num(h_) + ", " + fmt_num(k_) +
-           ")";
+    return "gilbert(" + core::format_number(p_) + ", " + core::format_number(r_) + ", " + core::format_number(h_) +
+           ", " + core::format_number(k_) + ")";
   }
   void add_link(std::size_t link, core::Rng rng) override {
     // The first draw of the link's stream sets its state from the stationary law.
@@ -51,11 +51,11 @@ std::unique_ptr<Stage> make_gilbert(StageArgs& a) {
     const double r = 1.0 / burst;
     const double p = loss * r / (1.0 - loss);
     if (p > 1.0) {
-      a.fail_stage("gilbert: loss " + fmt_num(loss) + " with burst " + fmt_num(burst) +
-                   " needs P(good->bad) = " + fmt_num(p) + " > 1; raise the burst length");
+      a.fail_stage("gilbert: loss " + core::format_number(loss) + " with burst " + core::format_number(burst) +
+                   " needs P(good->bad) = " + core::format_number(p) + " > 1; raise the burst length");
     }
     if (!(p > 0.0)) {  // loss * r underflowed: a chain that never turns bad
-      a.fail_stage("gilbert: loss " + fmt_num(loss) + " with burst " + fmt_num(burst) +
+      a.fail_stage("gilbert: loss " + core::format_number(loss) + " with burst " + core::format_number(burst) +
                    " gives P(good->bad) = 0; raise the loss or lower the burst length");
     }
     a.finish();

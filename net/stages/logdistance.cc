@@ -18,8 +18,8 @@ class LogDistanceStage final : public RandomStage {
   }
   std::string_view name() const override { return "logdistance"; }
   std::string describe() const override {
-    return "logdistance(" + fmt_num(d50_m_) + ", " + fmt_num(n_) + ", " + fmt_num(sigma_db_) +
-           ", " + fmt_num(max_m_) + ")";
+    return "logdistance(" + core::format_number(d50_m_) + ", " + core::format_number(n_) + ", " +
+           core::format_number(sigma_db_) + ", " + core::format_number(max_m_) + ")";
   }
   double reach_m() const override { return max_m_; }
   bool stateful() const override { return sigma_db_ > 0.0; }

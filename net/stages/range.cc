@@ -9,7 +9,7 @@ class RangeStage final : public Stage {
  public:
   explicit RangeStage(double r_m) : r_m_(r_m), r_sq_(r_m * r_m) {}
   std::string_view name() const override { return "range"; }
-  std::string describe() const override { return "range(" + fmt_num(r_m_) + ")"; }
+  std::string describe() const override { return "range(" + core::format_number(r_m_) + ")"; }
   double reach_m() const override { return r_m_; }
   bool fixed() const override { return true; }
   void apply(const LinkInput& in, std::size_t, std::uint8_t self, Verdict& v) override {

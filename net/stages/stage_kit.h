@@ -22,6 +22,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/number.h"
 #include "core/rng.h"
 #include "core/time.h"
 #include "net/channel.h"
@@ -30,8 +31,6 @@ namespace waggle::net {
 
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// A number as every waggle file writes it (core/number.h).
-std::string fmt_num(double v);
 inline std::string fmt_time(core::Time t) { return t.to_string(); }
 
 // latency + d, saturating at kMaxLatency (and never overflowing, whatever a

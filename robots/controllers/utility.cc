@@ -29,6 +29,7 @@ class Utility final : public Controller {
 }  // namespace
 
 extern const ControllerEntry kController_utility{
-    "utility", "the paper's method, sends the believed block of largest tau / distance to the nest", instance_of<Utility>};
+    "utility", "the paper's method, sends the believed block of largest tau / distance to the nest",
+    instance_of<Utility>};
 
 }  // namespace waggle::robots

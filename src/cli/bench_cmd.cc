@@ -28,16 +28,17 @@
 
 #include "cli/command.h"
 #include "cli/run_support.h"
-#include "experiment/config.h"
 #include "experiment/output.h"
 #include "experiment/replicate.h"
 #include "experiment/runner.h"
+#include "scenario/config.h"
 
 namespace waggle::cli {
 namespace {
 
 namespace po = boost::program_options;
 using namespace experiment;
+using namespace scenario;
 
 struct Timing {
   double median_wall = 0.0;
@@ -303,7 +304,8 @@ std::uint64_t callgrind_total(const std::string& exe, const InstrCase& c, long l
                               const std::vector<std::string>& sets) {
   std::string dir_template = (std::filesystem::temp_directory_path() / "waggle-instr-XXXXXX").string();
   if (::mkdtemp(dir_template.data()) == nullptr)
-    throw std::runtime_error(std::string("bench --instructions: cannot make a scratch folder: ") + std::strerror(errno));
+    throw std::runtime_error(std::string("bench --instructions: cannot make a scratch folder: ") +
+                             std::strerror(errno));
   const std::filesystem::path dir = dir_template;
   const std::string out_file = (dir / "callgrind.out").string();
   std::vector<std::string> argv = {"valgrind", "--tool=callgrind", "--callgrind-out-file=" + out_file,
@@ -401,7 +403,8 @@ int instructions_mode(const std::vector<std::string>& sets, const std::string& a
     std::printf("\n");
     std::fflush(stdout);
   }
-  if (!against.empty()) std::printf("ratio: instructions of %s over this build's (> 1: this build does less)\n", against.c_str());
+  if (!against.empty())
+    std::printf("ratio: instructions of %s over this build's (> 1: this build does less)\n", against.c_str());
   if (!record.empty()) {
     const std::filesystem::path dir = record;
     std::filesystem::create_directories(dir);
@@ -520,8 +523,8 @@ int bench_command(const std::vector<std::string>& args) {
   }
   if (vm.count("threads")) {
     const int n = vm["threads"].as<int>();
-    if (n < 2 || n > experiment::kMaxThreads) {
-      throw UsageError("--threads must be in 2.." + std::to_string(experiment::kMaxThreads));
+    if (n < 2 || n > scenario::kMaxThreads) {
+      throw UsageError("--threads must be in 2.." + std::to_string(scenario::kMaxThreads));
     }
     if (!vm.count("ticks")) add_shorthand(overrides, "--ticks", "run.ticks", "1000");
     overrides.emplace_back("run.update=two_phase", "--threads");

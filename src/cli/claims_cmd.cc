@@ -11,8 +11,9 @@
 
 #include <boost/program_options.hpp>
 
+#include "analysis/claims.h"
+#include "analysis/report.h"
 #include "cli/command.h"
-#include "experiment/claims.h"
 #include "experiment/output.h"
 
 namespace waggle::cli {
@@ -21,6 +22,7 @@ namespace {
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
 using namespace experiment;
+using namespace analysis;
 
 int claims_command(const std::vector<std::string>& args) {
   std::vector<std::string> folders;

@@ -15,6 +15,7 @@
 #include "cli/command.h"
 #include "cli/interrupt.h"
 #include "cli/run_support.h"
+#include "core/number.h"
 #include "core/stats.h"
 #include "experiment/crowd.h"
 #include "experiment/output.h"
@@ -26,6 +27,7 @@ namespace {
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
 using namespace experiment;
+using namespace scenario;
 
 // Per condition: each run's rows, and each run's whole-run sum.
 struct ConditionCrowd {
@@ -73,7 +75,8 @@ std::string crowd_csv(const std::vector<ConditionCrowd>& conds) {
     os << csv_quote(name) << ',' << tick << ',' << per_run.size();
     for (int k = 0; k < kCrowdMeasures; ++k) {
       const core::Summary s = over_runs(per_run, k);
-      os << ',' << csv_number(s.mean) << ',' << csv_number(s.ci_low) << ',' << csv_number(s.ci_high);
+      os << ',' << core::format_number(s.mean) << ',' << core::format_number(s.ci_low) << ','
+         << core::format_number(s.ci_high);
     }
     os << '\n';
   };
@@ -198,7 +201,7 @@ int crowd_command(const std::vector<std::string>& args) {
   std::string command = "waggle crowd";
   for (const std::string& f : vm["scenario"].as<std::vector<std::string>>()) command += " " + f;
   const std::string reading = take_run_options(vm, {"seed", "runs", "ticks"}, sets, overrides, command);
-  if (!vm["radius"].defaulted()) command += " --radius " + csv_number(radius);
+  if (!vm["radius"].defaulted()) command += " --radius " + core::format_number(radius);
   if (!vm["every"].defaulted()) command += " --every " + std::to_string(every);
   command += " --out " + vm["out"].as<std::string>();
   const std::uint64_t memory_limit = memory_limit_option(vm);

@@ -38,7 +38,8 @@ void split_listen(const std::string& text, std::string& address, unsigned short&
     throw UsageError("--listen must be ADDR:PORT (for example 127.0.0.1:47800), got '" + text + "'");
   }
   address = text.substr(0, colon);
-  if (address.size() > 2 && address.front() == '[' && address.back() == ']') address = address.substr(1, address.size() - 2);
+  if (address.size() > 2 && address.front() == '[' && address.back() == ']')
+    address = address.substr(1, address.size() - 2);
   const std::string p = text.substr(colon + 1);
   if (p.find_first_not_of("0123456789") != std::string::npos || p.size() > 5 || std::stoi(p) > 65535) {
     throw UsageError("--listen: the port must be a number in 0..65535, got '" + p + "'");
@@ -123,17 +124,17 @@ int emulate_command(const std::vector<std::string>& args) {
   split_listen(vm["listen"].as<std::string>(), bo.address, bo.port);
   bo.speed = speed;
 
-  std::vector<experiment::Override> overrides;
+  std::vector<scenario::Override> overrides;
   for (const auto& [option, key] : {std::pair{"ticks", "run.ticks"}, {"seed", "run.seed"}}) {
     if (vm.count(option)) add_shorthand(overrides, std::string("--") + option, key, vm[option].as<std::string>());
   }
   if (vm.count("set")) {
     for (const std::string& a : vm["set"].as<std::vector<std::string>>()) overrides.emplace_back(a);
   }
-  const experiment::Scenario s =
+  const scenario::Scenario s =
       load_scenarios({vm["scenario"].as<std::string>()}, overrides, reading_option(vm))
           .front();
-  experiment::ModelConfig cfg = s.model;
+  scenario::ModelConfig cfg = s.model;
   cfg.run.seed = experiment::replication_seed(s.model.run.seed, s.seed_name.empty() ? s.name : s.seed_name, 0);
 
   // Output files are checked before anything listens or runs: never an

@@ -6,7 +6,7 @@
 #include <boost/program_options.hpp>
 
 #include "cli/command.h"
-#include "experiment/scenario.h"
+#include "scenario/scenario.h"
 
 namespace waggle::cli {
 namespace {
@@ -21,14 +21,14 @@ int keys_command(const std::vector<std::string>& args) {
     std::cout << "Lists every scenario key (section.key) with its default, unit and meaning.\n\n" << opts << "\n";
     return 0;
   }
-  const experiment::Scenario defaults;
+  const scenario::Scenario defaults;
   if (vm.count("ini")) {
-    std::cout << experiment::to_ini(defaults);
+    std::cout << scenario::to_ini(defaults);
     return 0;
   }
   std::cout << std::left << std::setw(26) << "key" << std::setw(16) << "default" << std::setw(10) << "unit"
             << "meaning\n";
-  for (const auto& k : experiment::key_table()) {
+  for (const auto& k : scenario::key_table()) {
     if (k.name == "scenario.base") {
       std::cout << std::setw(26) << k.name << std::setw(16) << "(none)" << std::setw(10) << "" << k.help << "\n";
       continue;

@@ -14,7 +14,7 @@
 #include <spdlog/spdlog.h>
 
 #include "cli/command.h"
-#include "experiment/scenario.h"
+#include "scenario/scenario.h"
 #include "waggle/version.h"
 
 namespace po = boost::program_options;
@@ -123,7 +123,7 @@ int run_main(int argc, char** argv) {
   if (!vm.count("command")) {
     std::vector<std::string> stray = po::collect_unrecognized(parsed.options, po::exclude_positional);
     if (!stray.empty()) {
-      std::cerr << "waggle: unknown option " << experiment::excerpt(stray.front()) << " (see waggle --help)\n";
+      std::cerr << "waggle: unknown option " << scenario::excerpt(stray.front()) << " (see waggle --help)\n";
       return 2;
     }
     print_help(vm.count("help") ? std::cout : std::cerr, global);
@@ -140,7 +140,7 @@ int run_main(int argc, char** argv) {
   const auto& cmds = commands();
   const auto it = std::find_if(cmds.begin(), cmds.end(), [&](const Command& c) { return name == c.name; });
   if (it == cmds.end()) {
-    std::cerr << "waggle: unknown command " << experiment::excerpt(name) << " (see waggle --help)\n";
+    std::cerr << "waggle: unknown command " << scenario::excerpt(name) << " (see waggle --help)\n";
     return 2;
   }
   try {

@@ -8,13 +8,13 @@
 #include <boost/program_options.hpp>
 #include <spdlog/spdlog.h>
 
+#include "analysis/report.h"
 #include "cli/command.h"
 #include "cli/interrupt.h"
 #include "cli/run_support.h"
 #include "experiment/journal.h"
 #include "experiment/output.h"
 #include "experiment/replicate.h"
-#include "experiment/report.h"
 
 namespace waggle::cli {
 namespace {
@@ -22,6 +22,8 @@ namespace {
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
 using namespace experiment;
+using namespace scenario;
+using namespace analysis;
 
 // Where `waggle paper` journals finished runs until runs.csv is written.
 constexpr const char* kPaperJournal = ".runs";

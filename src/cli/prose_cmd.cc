@@ -1,5 +1,5 @@
 // waggle prose: the numbers a Markdown file quotes, recomputed from the result
-// files they come from (experiment/prose.h has the marker syntax). Without
+// files they come from (analysis/prose.h has the marker syntax). Without
 // --check each file is rewritten with its values refreshed; with --check
 // nothing is written and any value that disagrees with its source is listed.
 
@@ -12,9 +12,9 @@
 
 #include <boost/program_options.hpp>
 
+#include "analysis/prose.h"
 #include "cli/command.h"
 #include "experiment/output.h"
-#include "experiment/prose.h"
 
 namespace waggle::cli {
 namespace {
@@ -22,6 +22,7 @@ namespace {
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
 using namespace experiment;
+using namespace analysis;
 
 // The Markdown files named: a file as given, a folder's *.md files (recursively,
 // in name order).
@@ -63,7 +64,7 @@ int prose_command(const std::vector<std::string>& args) {
   if (vm.count("help")) {
     std::cout << "Recomputes the numbers a Markdown file quotes from the CSV files they come from. A value\n"
                  "is marked `<!--= EXPR ; FORMAT -->value<!--/-->`, EXPR naming cells such as\n"
-                 "summary.csv[point=p002].B_mean (see src/experiment/prose.h). A folder means its *.md files.\n\n"
+                 "summary.csv[point=p002].B_mean (see src/analysis/prose.h). A folder means its *.md files.\n\n"
               << opts << "\n";
     return 0;
   }
@@ -109,6 +110,7 @@ int prose_command(const std::vector<std::string>& args) {
 
 }  // namespace
 
-WAGGLE_COMMAND("prose", "recompute (or --check) the numbers a Markdown file quotes from the result files", prose_command);
+WAGGLE_COMMAND("prose", "recompute (or --check) the numbers a Markdown file quotes from the result files",
+               prose_command);
 
 }  // namespace waggle::cli

@@ -19,31 +19,33 @@ namespace {
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
 using namespace experiment;
+using namespace scenario;
 
 int run_command(const std::vector<std::string>& args) {
   po::options_description opts("waggle run SCENARIO... [options]");
   std::vector<std::string> sets;
-  opts.add_options()
-      ("help,h", "show this help")
-      ("help-config", "list every scenario key (same as `waggle keys`)")
-      ("set", po::value<std::vector<std::string>>(&sets)->composing()->value_name("KEY=VALUE"),
-       "override a scenario key (repeatable), e.g. --set comm.beta_send=0.3")
-      ("channel", po::value<std::string>()->value_name("SPEC"), "shorthand for --set channel.spec=SPEC")
-      ("seed", po::value<std::string>()->value_name("N"), "base seed (run.seed)")
-      ("runs", po::value<std::string>()->value_name("N"), "replications per scenario (run.runs)")
-      ("ticks", po::value<std::string>()->value_name("N"), "ticks per run (run.ticks)")
-      ("threads", po::value<std::string>()->value_name("N"),
-       "threads inside each run (run.threads; needs run.update = two_phase; results do not depend on it)")
-      ("out,o", po::value<std::string>()->default_value("out")->value_name("DIR"), "output folder")
-      ("force", "replace an output folder waggle made (not the current folder, nor one holding an input); the "
-                "old results stay until the new ones are complete")
-      ("pcap", po::value<std::string>()->value_name("FILE"), "write each run's transmissions to FILE in its run folder")
-      ("trace", po::value<std::string>()->value_name("FILE"), "write each run's link verdicts to FILE in its run folder")
-      ("record", po::value<std::string>()->value_name("FILE"),
-       "record each run to FILE in its run folder, for `waggle view` (output.record)")
-      ("record-every", po::value<std::string>()->value_name("N"), "ticks between recorded frames (output.record_every, default 5)")
-      ("record-beliefs", po::value<std::string>()->value_name("ID"),
-       "also record robot ID's belief grid (output.record_beliefs, default none)");
+  opts.add_options()("help,h", "show this help")("help-config", "list every scenario key (same as `waggle keys`)")(
+      "set", po::value<std::vector<std::string>>(&sets)->composing()->value_name("KEY=VALUE"),
+      "override a scenario key (repeatable), e.g. --set comm.beta_send=0.3")(
+      "channel", po::value<std::string>()->value_name("SPEC"), "shorthand for --set channel.spec=SPEC")(
+      "seed", po::value<std::string>()->value_name("N"), "base seed (run.seed)")(
+      "runs", po::value<std::string>()->value_name("N"), "replications per scenario (run.runs)")(
+      "ticks", po::value<std::string>()->value_name("N"), "ticks per run (run.ticks)")(
+      "threads", po::value<std::string>()->value_name("N"),
+      "threads inside each run (run.threads; needs run.update = two_phase; results do not depend on it)")(
+      "out,o", po::value<std::string>()->default_value("out")->value_name("DIR"), "output folder")(
+      "force",
+      "replace an output folder waggle made (not the current folder, nor one holding an input); the "
+      "old results stay until the new ones are complete")("pcap", po::value<std::string>()->value_name("FILE"),
+                                                          "write each run's transmissions to FILE in its run folder")(
+      "trace", po::value<std::string>()->value_name("FILE"),
+      "write each run's link verdicts to FILE in its run folder")(
+      "record", po::value<std::string>()->value_name("FILE"),
+      "record each run to FILE in its run folder, for `waggle view` (output.record)")(
+      "record-every", po::value<std::string>()->value_name("N"),
+      "ticks between recorded frames (output.record_every, default 5)")(
+      "record-beliefs", po::value<std::string>()->value_name("ID"),
+      "also record robot ID's belief grid (output.record_beliefs, default none)");
   add_replication_options(opts, "");
   po::options_description hidden;
   hidden.add_options()("scenario", po::value<std::vector<std::string>>());
@@ -71,9 +73,15 @@ int run_command(const std::vector<std::string>& args) {
   const int jobs = jobs_option(vm);
 
   std::vector<Override> overrides;
-  for (const auto& [option, key] : {std::pair{"channel", "channel.spec"}, {"seed", "run.seed"}, {"runs", "run.runs"},
-                                    {"ticks", "run.ticks"}, {"threads", "run.threads"}, {"pcap", "output.pcap"}, {"trace", "output.trace"},
-                                    {"record", "output.record"}, {"record-every", "output.record_every"},
+  for (const auto& [option, key] : {std::pair{"channel", "channel.spec"},
+                                    {"seed", "run.seed"},
+                                    {"runs", "run.runs"},
+                                    {"ticks", "run.ticks"},
+                                    {"threads", "run.threads"},
+                                    {"pcap", "output.pcap"},
+                                    {"trace", "output.trace"},
+                                    {"record", "output.record"},
+                                    {"record-every", "output.record_every"},
                                     {"record-beliefs", "output.record_beliefs"}}) {
     if (vm.count(option)) add_shorthand(overrides, std::string("--") + option, key, vm[option].as<std::string>());
   }

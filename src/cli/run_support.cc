@@ -17,19 +17,21 @@
 #include <spdlog/spdlog.h>
 
 #include "cli/command.h"
+#include "core/text.h"
 #include "experiment/output.h"
 #include "experiment/runner.h"
+#include "scenario/feasibility.h"
 
 namespace waggle::cli {
 
-void check_each_key_once(const std::vector<experiment::Override>& overrides) {
+void check_each_key_once(const std::vector<scenario::Override>& overrides) {
   std::map<std::string, std::string> seen;  // key -> as typed
-  for (const experiment::Override& o : overrides) {
+  for (const scenario::Override& o : overrides) {
     const auto eq = o.assignment.find('=');
     if (eq == std::string::npos) continue;  // reported as malformed when applied
-    const std::string key = experiment::trim(o.assignment.substr(0, eq));
+    const std::string key = core::trim(o.assignment.substr(0, eq));
     const std::string typed =
-        o.where.empty() ? "--set " + o.assignment : o.where + " " + experiment::trim(o.assignment.substr(eq + 1));
+        o.where.empty() ? "--set " + o.assignment : o.where + " " + core::trim(o.assignment.substr(eq + 1));
     if (const auto [it, fresh] = seen.emplace(key, typed); !fresh) {
       throw UsageError(key + " is given twice on the command line (" + it->second + ", then " + typed +
                        "); give it once");
@@ -37,51 +39,51 @@ void check_each_key_once(const std::vector<experiment::Override>& overrides) {
   }
 }
 
-std::vector<experiment::Scenario> load_scenarios(const std::vector<std::string>& paths,
-                                                 const std::vector<experiment::Override>& overrides,
+std::vector<scenario::Scenario> load_scenarios(const std::vector<std::string>& paths,
+                                                 const std::vector<scenario::Override>& overrides,
                                                  const std::string& reading) {
   check_each_key_once(overrides);
-  std::vector<experiment::Scenario> out;
+  std::vector<scenario::Scenario> out;
   try {
-    experiment::ReadingCache cache;
-    const experiment::Reading* chosen = nullptr;
+    scenario::ReadingCache cache;
+    const scenario::Reading* chosen = nullptr;
     if (!reading.empty()) {
-      const std::string file = experiment::resolve_reading(reading, paths.empty() ? "" : paths.front());
-      chosen = &cache.emplace(file, experiment::load_reading(file)).first->second;
+      const std::string file = scenario::resolve_reading(reading, paths.empty() ? "" : paths.front());
+      chosen = &cache.emplace(file, scenario::load_reading(file)).first->second;
     }
     for (const std::string& p : paths) {
-      std::vector<std::string> members = experiment::suite_members(p);
+      std::vector<std::string> members = scenario::suite_members(p);
       if (members.empty()) members.push_back(p);
       for (const std::string& m : members) {
-        experiment::Scenario s = experiment::load_scenario(m);
-        experiment::apply_run_reading(s, chosen, overrides, cache);
-        experiment::finalize(s);
+        scenario::Scenario s = scenario::load_scenario(m);
+        scenario::apply_run_reading(s, chosen, overrides, cache);
+        scenario::finalize(s);
         for (const auto& other : out) {
           if (other.name == s.name) {
-            throw experiment::ScenarioError(m + ": scenario name '" + s.name + "' is used twice (also by " +
+            throw scenario::ScenarioError(m + ": scenario name '" + s.name + "' is used twice (also by " +
                                             other.source + ")");
           }
         }
         out.push_back(std::move(s));
       }
     }
-  } catch (const experiment::ScenarioError& e) {
+  } catch (const scenario::ScenarioError& e) {
     throw UsageError(e.what());
   }
   return out;
 }
 
-void add_shorthand(std::vector<experiment::Override>& out, const std::string& option, const std::string& key,
+void add_shorthand(std::vector<scenario::Override>& out, const std::string& option, const std::string& key,
                    const std::string& value) {
   out.emplace_back(key + "=" + value, option);
 }
 
 std::string take_run_options(const boost::program_options::variables_map& vm,
                              std::initializer_list<const char*> options, const std::vector<std::string>& sets,
-                             std::vector<experiment::Override>& overrides, std::string& command) {
+                             std::vector<scenario::Override>& overrides, std::string& command) {
   for (const std::string option : options) {
     if (!vm.count(option)) continue;
-    const std::string value = experiment::trim(vm[option].as<std::string>());
+    const std::string value = core::trim(vm[option].as<std::string>());
     add_shorthand(overrides, "--" + option, "run." + option, value);
     command += " --" + option + " " + value;
   }
@@ -98,12 +100,12 @@ std::string reading_folder_name(const std::string& reading) {
 }
 
 std::uint64_t parse_memory_limit(const std::string& text) {
-  const std::string t = experiment::trim(text);
+  const std::string t = core::trim(text);
   if (t == "none") return std::numeric_limits<std::uint64_t>::max();
   char* end = nullptr;
   errno = 0;
   const double v = std::strtod(t.c_str(), &end);
-  std::string unit = experiment::trim(end == nullptr ? "" : end);
+  std::string unit = core::trim(end == nullptr ? "" : end);
   for (char& c : unit) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   if (unit.size() == 3 && unit.substr(1) == "IB") unit = unit.substr(0, 1);
   if (unit.size() == 2 && unit[1] == 'B') unit = unit.substr(0, 1);
@@ -114,7 +116,7 @@ std::uint64_t parse_memory_limit(const std::string& text) {
   else if (unit == "G") scale = 1024.0 * 1024 * 1024;
   else if (unit == "T") scale = 1024.0 * 1024 * 1024 * 1024;
   if (end == t.c_str() || errno == ERANGE || scale == 0 || !(v > 0) || !(v * scale < 1.8e19)) {
-    throw UsageError("--max-memory " + experiment::excerpt(t) + ": expected a size such as 8G, 512M or none");
+    throw UsageError("--max-memory " + scenario::excerpt(t) + ": expected a size such as 8G, 512M or none");
   }
   return static_cast<std::uint64_t>(v * scale);
 }
@@ -134,11 +136,11 @@ std::string format_bytes(std::uint64_t bytes) {
   return buf;
 }
 
-void check_memory(const std::vector<experiment::Scenario>& scenarios, int jobs, std::uint64_t limit) {
-  std::vector<std::pair<std::uint64_t, const experiment::Scenario*>> per_run;
+void check_memory(const std::vector<scenario::Scenario>& scenarios, int jobs, std::uint64_t limit) {
+  std::vector<std::pair<std::uint64_t, const scenario::Scenario*>> per_run;
   std::size_t total_runs = 0;
   for (const auto& s : scenarios) {
-    per_run.emplace_back(experiment::estimate_run_bytes(s.model), &s);
+    per_run.emplace_back(scenario::estimate_run_bytes(s.model), &s);
     total_runs += static_cast<std::size_t>(s.runs);
   }
   std::sort(per_run.begin(), per_run.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
@@ -245,7 +247,7 @@ std::uint64_t memory_limit_option(const boost::program_options::variables_map& v
 }
 
 std::string reading_option(const boost::program_options::variables_map& vm) {
-  return vm.count("reading") ? experiment::trim(vm["reading"].as<std::string>()) : "";
+  return vm.count("reading") ? core::trim(vm["reading"].as<std::string>()) : "";
 }
 
 }  // namespace waggle::cli

@@ -12,7 +12,7 @@
 #include <boost/program_options/options_description.hpp>
 #include <boost/program_options/variables_map.hpp>
 
-#include "experiment/scenario.h"
+#include "scenario/scenario.h"
 
 namespace waggle::cli {
 
@@ -20,23 +20,23 @@ namespace waggle::cli {
 // finalises. Throws UsageError with the scenario error's message.
 // Every scenario is loaded and finalised before any runs, so a bad second file
 // stops the command before the first file's runs start.
-// `reading` (`--reading NAME`, resolved by experiment::resolve_reading near the
+// `reading` (`--reading NAME`, resolved by scenario::resolve_reading near the
 // first path) is laid over every scenario after its file and before
 // `overrides`; "" leaves each scenario under the reading its files name
-// (experiment::apply_run_reading; base.ini names text).
-std::vector<experiment::Scenario> load_scenarios(const std::vector<std::string>& paths,
-                                                 const std::vector<experiment::Override>& overrides,
+// (scenario::apply_run_reading; base.ini names text).
+std::vector<scenario::Scenario> load_scenarios(const std::vector<std::string>& paths,
+                                                 const std::vector<scenario::Override>& overrides,
                                                  const std::string& reading = "");
 
 // One key, one value on a command line: `--ticks 100 --set run.ticks=150`
 // (or two --set of one key) is a UsageError naming both, rather than the last
 // silently winning. load_scenarios() checks its overrides with it.
-void check_each_key_once(const std::vector<experiment::Override>& overrides);
+void check_each_key_once(const std::vector<scenario::Override>& overrides);
 
 // The shorthand options shared by run and paper (--seed, --runs, --ticks,
 // --channel, --pcap, --trace), as overrides labelled with the option, so a bad
 // value is reported as that option's (`--seed -1` is refused like `seed = -1`).
-void add_shorthand(std::vector<experiment::Override>& out, const std::string& option, const std::string& key,
+void add_shorthand(std::vector<scenario::Override>& out, const std::string& option, const std::string& key,
                    const std::string& value);
 
 // For a command that records its own command line (paper, crowd): the
@@ -46,7 +46,7 @@ void add_shorthand(std::vector<experiment::Override>& out, const std::string& op
 // ("" when not given: the files' own reading).
 std::string take_run_options(const boost::program_options::variables_map& vm,
                              std::initializer_list<const char*> options, const std::vector<std::string>& sets,
-                             std::vector<experiment::Override>& overrides, std::string& command);
+                             std::vector<scenario::Override>& overrides, std::string& command);
 
 // The folder name a reading's results go to by default: the preset's name, or
 // a reading file's stem ("path/to/mine.ini" -> "mine").
@@ -59,7 +59,7 @@ std::uint64_t default_memory_limit();
 std::string format_bytes(std::uint64_t bytes);
 // Refuses (UsageError) when the runs that can be in memory at once, the
 // `jobs` largest, would need more than `limit` bytes by estimate_run_bytes.
-void check_memory(const std::vector<experiment::Scenario>& scenarios, int jobs, std::uint64_t limit);
+void check_memory(const std::vector<scenario::Scenario>& scenarios, int jobs, std::uint64_t limit);
 
 // Progress on stderr: a rewritten line on a terminal, a plain log line at most
 // every 10 s (and at the end) otherwise, nothing when quiet.

@@ -15,13 +15,13 @@
 #include <boost/program_options.hpp>
 #include <spdlog/spdlog.h>
 
+#include "analysis/collate.h"
 #include "cli/command.h"
 #include "cli/interrupt.h"
 #include "cli/run_support.h"
-#include "experiment/collate.h"
 #include "experiment/output.h"
 #include "experiment/replicate.h"
-#include "experiment/sweep.h"
+#include "scenario/sweep.h"
 
 namespace waggle::cli {
 namespace {
@@ -29,6 +29,8 @@ namespace {
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
 using namespace experiment;
+using namespace scenario;
+using namespace analysis;
 
 std::string self_path() {
   char buf[PATH_MAX];
@@ -128,7 +130,8 @@ int sweep_command(const std::vector<std::string>& args) {
       known |= v.name == plot_x;
       names += (names.empty() ? "" : ", ") + v.name;
     }
-    if (!known) throw UsageError("--plot '" + plot_x + "': not a variable of this sweep (its variables: " + names + ")");
+    if (!known)
+      throw UsageError("--plot '" + plot_x + "': not a variable of this sweep (its variables: " + names + ")");
   }
   std::size_t shard_index = 0, shard_count = 1;
   if (vm.count("shard")) parse_shard(vm["shard"].as<std::string>(), shard_index, shard_count);

@@ -22,10 +22,10 @@
 #include "cli/command.h"
 #include "cli/interrupt.h"
 #include "cli/run_support.h"
-#include "experiment/replicate.h"
-#include "experiment/runner.h"
 #include "experiment/output.h"
 #include "experiment/recording.h"
+#include "experiment/replicate.h"
+#include "experiment/runner.h"
 #include "view/page.h"
 #include "view/server.h"
 
@@ -57,9 +57,10 @@ std::string frame_json(const experiment::Recording& rec, long long t) {
   const auto header = nlohmann::json::parse(rec.header_json);
   for (const auto& b : f.broadcasts) {
     for (const auto& l : b.links) {
-      const std::string name = l.verdict >= experiment::kVerdictLostBase
-                                   ? "lost:" + header["stages"][l.verdict - experiment::kVerdictLostBase].get<std::string>()
-                                   : experiment::kRecordVerdictNames[l.verdict];
+      const std::string name =
+          l.verdict >= experiment::kVerdictLostBase
+              ? "lost:" + header["stages"][l.verdict - experiment::kVerdictLostBase].get<std::string>()
+              : experiment::kRecordVerdictNames[l.verdict];
       ++verdicts[name];
       ++links;
     }
@@ -100,13 +101,13 @@ std::string frame_json(const experiment::Recording& rec, long long t) {
 // --live: runs replication 0 of `scenario` on a thread, recording into
 // `feed`, paced so that simulated time runs `speed` times the wall clock
 // (the page can pause, step and change the speed), and serves it.
-int live(const std::string& scenario_path, const std::vector<experiment::Override>& overrides,
+int live(const std::string& scenario_path, const std::vector<scenario::Override>& overrides,
          const std::string& reading, int every, int beliefs, double speed, view::ServeOptions so) {
-  std::vector<experiment::Override> all = overrides;
+  std::vector<scenario::Override> all = overrides;
   all.emplace_back("output.record_every=" + std::to_string(every), "--record-every");
   all.emplace_back("output.record_beliefs=" + std::to_string(beliefs), "--record-beliefs");
-  const experiment::Scenario s = load_scenarios({scenario_path}, all, reading).front();
-  experiment::ModelConfig cfg = s.model;
+  const scenario::Scenario s = load_scenarios({scenario_path}, all, reading).front();
+  scenario::ModelConfig cfg = s.model;
   cfg.run.seed = experiment::replication_seed(s.model.run.seed, s.seed_name.empty() ? s.name : s.seed_name, 0);
   view::Feed feed = view::Feed::live(speed);
   std::atomic<bool> stop{false};  // set when the server stops (Ctrl-C): the run is abandoned
@@ -139,8 +140,9 @@ int live(const std::string& scenario_path, const std::vector<experiment::Overrid
           origin_tick = ticks_done;
           origin_speed = v;
         }
-        const auto due = origin + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(
-                                      static_cast<double>(ticks_done - origin_tick) * static_cast<double>(cfg.run.tick_ms) / 1000.0 / v));
+        const auto due = origin + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                      std::chrono::duration<double>(static_cast<double>(ticks_done - origin_tick) *
+                                                                    static_cast<double>(cfg.run.tick_ms) / 1000.0 / v));
         const auto now = std::chrono::steady_clock::now();
         if (now >= due) break;
         feed.wait_command(static_cast<int>(std::min<std::int64_t>(
@@ -223,7 +225,7 @@ int view_command(const std::vector<std::string>& args) {
     if (vm.count("export") || vm.count("frame")) throw UsageError("--export and --frame read a recording, not --live");
     const double speed = vm["speed"].as<double>();
     if (!(speed > 0 && speed <= 1e6)) throw UsageError("--speed must be in (0, 1e6]");
-    std::vector<experiment::Override> overrides;
+    std::vector<scenario::Override> overrides;
     for (const auto& [option, key] : {std::pair{"ticks", "run.ticks"}, {"seed", "run.seed"}}) {
       if (vm.count(option)) add_shorthand(overrides, std::string("--") + option, key, vm[option].as<std::string>());
     }

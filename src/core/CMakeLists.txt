@@ -4,6 +4,7 @@ add_library(waggle_core
   rng.cc
   stats.cc
   number.cc
+  text.cc
   parallel.cc
   fmath.cc
   partial_files.cc

@@ -162,7 +162,8 @@ JournalEntry inspect_run(std::string_view text, std::string_view fingerprint) {
   }
   const auto check = text.rfind("\ncheck ");
   if (check == std::string_view::npos) return damaged(0, "no checksum line: the record is cut short");
-  const int check_line = 2 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(check), '\n'));
+  const int check_line =
+      2 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(check), '\n'));
   {
     const std::string_view tail = text.substr(check + 1);  // "check <hex>\nend\n"
     const std::string expect = "check " + hex(fnv1a(text.substr(0, check + 1))) + "\nend\n";
@@ -187,7 +188,9 @@ JournalEntry inspect_run(std::string_view text, std::string_view fingerprint) {
     in.end_of_line();
     return in.ok();
   };
-  const auto bad = [&](const char* what) { return damaged(in.line_number(), std::string("malformed '") + what + "' line"); };
+  const auto bad = [&](const char* what) {
+    return damaged(in.line_number(), std::string("malformed '") + what + "' line");
+  };
   if (!fields("result", [&] {
         r.blocks = in.integer<std::uint64_t>();
         r.inaccuracies = in.integer<std::uint64_t>();
@@ -198,9 +201,13 @@ JournalEntry inspect_run(std::string_view text, std::string_view fingerprint) {
         r.hash = in.integer<std::uint64_t>(16);
       }))
     return bad("result");
-  if (!fields("comm", [&] { for (const auto& f : robots::kCommCounterFields) f.of(r.comm) = in.integer<std::uint64_t>(); }))
+  if (!fields("comm", [&] {
+        for (const auto& f : robots::kCommCounterFields) f.of(r.comm) = in.integer<std::uint64_t>();
+      }))
     return bad("comm");
-  if (!fields("trips", [&] { for (const auto& f : robots::kTripCounterFields) f.of(r.trips) = in.integer<std::uint64_t>(); }))
+  if (!fields("trips", [&] {
+        for (const auto& f : robots::kTripCounterFields) f.of(r.trips) = in.integer<std::uint64_t>();
+      }))
     return bad("trips");
   std::uint32_t stages = 0;
   if (!fields("medium", [&] {

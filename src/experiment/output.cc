@@ -227,9 +227,10 @@ void check_replaceable(const fs::path& dir, const std::vector<std::string>& inpu
   std::error_code ec;
   const fs::path cwd = canonical_or_absolute(fs::current_path(ec));
   if (!ec && same_or_inside(cwd, canon)) {
-    throw OutputError("--force refuses '" + name + "': it is " +
-                      (cwd == canon ? std::string("the current folder") : std::string("a folder holding the current folder")) +
-                      "; give --out a folder of its own");
+    throw OutputError(
+        "--force refuses '" + name + "': it is " +
+        (cwd == canon ? std::string("the current folder") : std::string("a folder holding the current folder")) +
+        "; give --out a folder of its own");
   }
   for (const std::string& in : inputs) {
     if (same_or_inside(canonical_or_absolute(in), canon)) {
@@ -459,7 +460,8 @@ OutputDir OutputDir::open(const fs::path& dir, bool force, const std::vector<std
   if (out.lock_fd_ < 0) out.lock_fd_ = lock_folder(dir);
   if (has_output_marker(dir) && !fs::is_empty(dir, ec)) {
     // Made and filled by another command between our look and our lock.
-    throw OutputError("output folder '" + dir.string() + "' was filled by another command meanwhile; give another --out");
+    throw OutputError("output folder '" + dir.string() +
+                      "' was filled by another command meanwhile; give another --out");
   }
   try {
     write_output_marker(dir, made_by);

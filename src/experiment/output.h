@@ -152,8 +152,6 @@ std::string gnuplot_output_lines(const std::string& output);
 // True when gnuplot can be run.
 bool have_gnuplot();
 
-// A number as CSV text: core::format_number (NaN as "nan").
-std::string csv_number(double v);
 // A JSON string (nlohmann-json): ill-formed UTF-8 becomes U+FFFD.
 std::string json_string(std::string_view s);
 
@@ -164,8 +162,6 @@ std::string mean_ci(const core::Summary& s, int digits);
 // Quoted for a POSIX shell ('...'), and for gnuplot ('...' with '' inside).
 std::string shell_quote(std::string_view s);
 std::string gnuplot_quote(std::string_view s);
-// Leading and trailing white space removed.
-std::string trim(std::string_view s);
 
 // A whole field of a file waggle wrote, read back as a number: decimal, as
 // csv_number writes it ("nan", "inf" and "-inf" too, for the double). Throws

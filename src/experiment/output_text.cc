@@ -49,8 +49,6 @@ std::uint64_t parse_uint_field(std::string_view field, const std::string& where)
   return parse_field<std::uint64_t>(field, where, "a non-negative integer");
 }
 
-std::string csv_number(double v) { return core::format_number(v); }
-
 // Valid UTF-8 is copied; every ill-formed sequence becomes U+FFFD (nlohmann's
 // replace handler: one per maximal ill-formed subpart), so the output is
 // always valid JSON whatever bytes a scenario file holds.
@@ -87,13 +85,6 @@ std::string gnuplot_quote(std::string_view s) {
     else out += c;
   }
   return out + "'";
-}
-
-std::string trim(std::string_view s) {
-  const auto b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string_view::npos) return "";
-  const auto e = s.find_last_not_of(" \t\r\n");
-  return std::string(s.substr(b, e - b + 1));
 }
 
 std::string csv_quote(const std::string& f) {

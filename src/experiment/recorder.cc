@@ -10,10 +10,12 @@
 #include <nlohmann/json.hpp>
 
 #include "core/fmath.h"
+#include "experiment/interval.h"
 #include "waggle/version.h"
-#include "experiment/runner.h"
 
 namespace waggle::experiment {
+
+using scenario::ModelConfig;
 namespace {
 
 std::uint64_t broadcast_key(std::int64_t ticks_done, net::NodeId sender) {

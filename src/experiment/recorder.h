@@ -24,10 +24,10 @@
 #include <vector>
 
 #include "core/partial_files.h"
-#include "experiment/config.h"
 #include "experiment/recording.h"
 #include "net/link_observer.h"
 #include "robots/forager.h"
+#include "scenario/config.h"
 
 namespace waggle::experiment {
 
@@ -41,12 +41,13 @@ class Recorder final : public net::LinkObserver, public robots::ReadObserver {
   // Opens "<path>.partial" (std::runtime_error naming the path if it cannot)
   // and writes the header. `stages` are the channel's stage labels (empty
   // without a radio); `belief_robot` < 0 records no beliefs.
-  Recorder(const std::string& path, const ModelConfig& config, std::vector<std::string> stages, int every,
+  Recorder(const std::string& path, const scenario::ModelConfig& config, std::vector<std::string> stages, int every,
            int belief_robot);
   // The same, writing to `sink` as the bytes are final instead of a file
   // (a live stream); finish() ends with the end frame.
   using Sink = std::function<void(std::string_view bytes)>;
-  Recorder(Sink sink, const ModelConfig& config, std::vector<std::string> stages, int every, int belief_robot);
+  Recorder(Sink sink, const scenario::ModelConfig& config, std::vector<std::string> stages, int every,
+           int belief_robot);
   ~Recorder() override;
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
@@ -80,7 +81,7 @@ class Recorder final : public net::LinkObserver, public robots::ReadObserver {
     std::uint32_t link = 0;
   };
   // What both public constructors share: the settings, checked.
-  Recorder(const ModelConfig& config, int every, int belief_robot);
+  Recorder(const scenario::ModelConfig& config, int every, int belief_robot);
   Held& held_for(std::int64_t ticks_done);
   Held* find_held(std::int64_t ticks_done);
   void resolve(const LinkRef& ref, std::uint8_t verdict);

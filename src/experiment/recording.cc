@@ -34,7 +34,9 @@ void put_varint(std::string& out, std::uint64_t v) {
   out.push_back(static_cast<char>(v));
 }
 
-int bits_for(std::size_t palette) { return palette <= 1 ? 0 : palette <= 2 ? 1 : palette <= 4 ? 2 : palette <= 16 ? 4 : 8; }
+int bits_for(std::size_t palette) {
+  return palette <= 1 ? 0 : palette <= 2 ? 1 : palette <= 4 ? 2 : palette <= 16 ? 4 : 8;
+}
 
 // A broadcast's links, sorted by receiver: u32 n, then (n > 0) the receivers
 // as a bitmask over the robots (form 0: no receiver twice) or as LEB128
@@ -59,7 +61,8 @@ void put_links(std::string& out, std::vector<RecordedLink> links, std::size_t ro
   if (!repeats && mask_bytes <= list.size()) {
     put<std::uint8_t>(out, 0);
     std::string mask(mask_bytes, '\0');
-    for (const RecordedLink& l : links) mask[l.receiver / 8] = static_cast<char>(mask[l.receiver / 8] | (1 << (l.receiver % 8)));
+    for (const RecordedLink& l : links)
+      mask[l.receiver / 8] = static_cast<char>(mask[l.receiver / 8] | (1 << (l.receiver % 8)));
     out += mask;
   } else {
     put<std::uint8_t>(out, 1);
@@ -119,7 +122,8 @@ class Cursor {
   }
   // Fails unless `n` items of `item_bytes` each fit in what is left.
   void need_items(std::uint64_t n, std::size_t item_bytes, const char* what) {
-    if (n > (b_.size() - at_) / item_bytes) fail(std::string(what) + ": " + std::to_string(n) + " do not fit in the frame");
+    if (n > (b_.size() - at_) / item_bytes)
+      fail(std::string(what) + ": " + std::to_string(n) + " do not fit in the frame");
   }
   std::uint64_t varint(const char* what) {
     std::uint64_t v = 0;
@@ -148,7 +152,8 @@ class Cursor {
 std::uint32_t header_uint(const nlohmann::json& h, const char* section, const char* key, std::uint64_t max) {
   const nlohmann::json* v = &h;
   if (section != nullptr) {
-    if (!h.contains(section) || !h[section].is_object()) throw RecordingError(std::string("recording: header has no \"") + section + "\" object");
+    if (!h.contains(section) || !h[section].is_object())
+      throw RecordingError(std::string("recording: header has no \"") + section + "\" object");
     v = &h[section];
   }
   if (!v->contains(key) || !(*v)[key].is_number_unsigned() || (*v)[key].get<std::uint64_t>() > max) {
@@ -169,7 +174,8 @@ std::vector<RecordedLink> get_links(Cursor& c, std::uint32_t robots, std::uint32
     for (std::uint32_t r = 0; r < robots; ++r) {
       if ((mask[r / 8] >> (r % 8)) & 1) links.push_back(RecordedLink{r, 0, 0});
     }
-    if (links.size() != n) c.fail("the receiver mask holds " + std::to_string(links.size()) + " receivers, not " + std::to_string(n));
+    if (links.size() != n)
+      c.fail("the receiver mask holds " + std::to_string(links.size()) + " receivers, not " + std::to_string(n));
     for (std::uint32_t r = robots; r < ((robots + 7) / 8) * 8; ++r) {
       if ((mask[r / 8] >> (r % 8)) & 1) c.fail("the receiver mask names robot " + std::to_string(r));
     }
@@ -190,7 +196,8 @@ std::vector<RecordedLink> get_links(Cursor& c, std::uint32_t robots, std::uint32
   for (auto& [v, fl] : palette) {
     v = c.get<std::uint8_t>("palette");
     fl = c.get<std::uint8_t>("palette");
-    const bool known = v < std::size(kRecordVerdictNames) || (v >= kVerdictLostBase && static_cast<std::uint32_t>(v - kVerdictLostBase) < stages);
+    const bool known = v < std::size(kRecordVerdictNames) ||
+                       (v >= kVerdictLostBase && static_cast<std::uint32_t>(v - kVerdictLostBase) < stages);
     if (!known) c.fail("link verdict " + std::to_string(v) + " is not a known code");
     if (fl > 3) c.fail("link flags " + std::to_string(fl));
   }
@@ -310,8 +317,8 @@ Recording read_recording(std::span<const std::uint8_t> bytes) {
   }
   const auto hlen = head.get<std::uint32_t>("header length");
   if (hlen > kMaxHeaderBytes || hlen > bytes.size() - 16) {
-    throw RecordingError("recording: header length " + std::to_string(hlen) + " runs past the end of the file or over " +
-                         std::to_string(kMaxHeaderBytes) + " bytes");
+    throw RecordingError("recording: header length " + std::to_string(hlen) +
+                         " runs past the end of the file or over " + std::to_string(kMaxHeaderBytes) + " bytes");
   }
   rec.header_json.assign(reinterpret_cast<const char*>(bytes.data() + 16), hlen);
   const nlohmann::json h = nlohmann::json::parse(rec.header_json, nullptr, /*allow_exceptions=*/false);
@@ -342,7 +349,8 @@ Recording read_recording(std::span<const std::uint8_t> bytes) {
   std::int64_t last_tick = -1;
   while (at < bytes.size()) {
     if (ended) throw RecordingError("recording: byte " + std::to_string(at) + ": a frame after the end frame");
-    if (bytes.size() - at < 5) throw RecordingError("recording: byte " + std::to_string(at) + ": the file ends inside a frame's length");
+    if (bytes.size() - at < 5)
+      throw RecordingError("recording: byte " + std::to_string(at) + ": the file ends inside a frame's length");
     std::uint32_t len;
     std::memcpy(&len, bytes.data() + at, 4);
     const std::uint8_t raw_type = bytes[at + 4];
@@ -355,7 +363,8 @@ Recording read_recording(std::span<const std::uint8_t> bytes) {
     std::uint8_t type = raw_type;
     if ((raw_type & kCompressed) != 0) {
       type = raw_type & static_cast<std::uint8_t>(~kCompressed);
-      if (len < 4) throw RecordingError("recording: byte " + std::to_string(at) + ": a compressed frame without its length");
+      if (len < 4)
+        throw RecordingError("recording: byte " + std::to_string(at) + ": a compressed frame without its length");
       std::uint32_t raw_len;
       std::memcpy(&raw_len, payload.data(), 4);
       if (raw_len > kMaxRecordFrameBytes) {
@@ -395,15 +404,18 @@ Recording read_recording(std::span<const std::uint8_t> bytes) {
           r.heading = c.get<float>("robot");
           r.state = c.get<std::uint8_t>("robot");
           r.carrying = c.get<std::uint8_t>("robot");
-          if (r.state >= std::size(kRecordStateNames)) c.fail("robot state " + std::to_string(r.state) + " is not a known state");
-          if (r.carrying > rec.blocks) c.fail("a robot carries block " + std::to_string(r.carrying) + " of " + std::to_string(rec.blocks));
+          if (r.state >= std::size(kRecordStateNames))
+            c.fail("robot state " + std::to_string(r.state) + " is not a known state");
+          if (r.carrying > rec.blocks)
+            c.fail("a robot carries block " + std::to_string(r.carrying) + " of " + std::to_string(rec.blocks));
         }
         const auto nb = c.get<std::uint16_t>("block count");
         if (nb != rec.blocks) c.fail(std::to_string(nb) + " blocks, the header says " + std::to_string(rec.blocks));
         f.block_cells.resize(nb);
         for (std::int32_t& cell : f.block_cells) {
           cell = c.get<std::int32_t>("block cell");
-          if (cell < -1 || static_cast<std::int64_t>(cell) >= static_cast<std::int64_t>(cells)) c.fail("block cell " + std::to_string(cell) + " outside the grid");
+          if (cell < -1 || static_cast<std::int64_t>(cell) >= static_cast<std::int64_t>(cells))
+            c.fail("block cell " + std::to_string(cell) + " outside the grid");
         }
         const auto nc = c.get<std::uint32_t>("broadcast count");
         c.need_items(nc, 21, "broadcasts");

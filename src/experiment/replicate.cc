@@ -12,11 +12,18 @@
 #include <boost/asio/thread_pool.hpp>
 #include <nlohmann/json.hpp>
 
+#include "core/number.h"
 #include "core/rng.h"
 #include "experiment/output.h"
 #include "waggle/version.h"
 
 namespace waggle::experiment {
+
+using scenario::IniPurpose;
+using scenario::KeySpec;
+using scenario::key_table;
+using scenario::ModelConfig;
+using scenario::Scenario;
 
 namespace fs = std::filesystem;
 
@@ -292,10 +299,10 @@ std::string conditions_csv(const std::vector<ConditionStats>& stats) {
   for (const ConditionStats& c : stats) {
     os << c.name << ',' << c.runs;
     for (const core::Summary* s : {&c.blocks, &c.inaccuracies, &c.performance}) {
-      os << ',' << csv_number(s->mean) << ',' << csv_number(s->sd) << ',' << csv_number(s->ci_low) << ','
-         << csv_number(s->ci_high);
+      os << ',' << core::format_number(s->mean) << ',' << core::format_number(s->sd) << ','
+         << core::format_number(s->ci_low) << ',' << core::format_number(s->ci_high);
     }
-    os << ',' << c.performance.n_nan << ',' << csv_number(c.ratio_of_means) << '\n';
+    os << ',' << c.performance.n_nan << ',' << core::format_number(c.ratio_of_means) << '\n';
   }
   return os.str();
 }
@@ -326,7 +333,7 @@ std::string runs_csv(const std::vector<Scenario>& scenarios, const std::vector<R
   for (const RunRecord& rec : records) {
     const RunResult& r = rec.result;
     os << scenarios[rec.spec.scenario].name << ',' << rec.spec.index << ',' << rec.spec.seed << ',' << r.blocks
-       << ',' << r.inaccuracies << ',' << csv_number(r.performance);
+       << ',' << r.inaccuracies << ',' << core::format_number(r.performance);
     for (const auto& f : robots::kCommCounterFields) {
       if (f.has(core::kInRunsCsv)) os << ',' << f.of(r.comm);
     }
@@ -344,8 +351,8 @@ std::string blocks_over_time_csv(const std::vector<ConditionStats>& stats) {
   os << "condition,tick,cum_blocks_mean,cum_blocks_ci_low,cum_blocks_ci_high\n";
   for (const ConditionStats& c : stats) {
     for (std::size_t k = 0; k < c.ticks.size(); ++k) {
-      os << c.name << ',' << c.ticks[k] << ',' << csv_number(c.cum_blocks[k].mean) << ','
-         << csv_number(c.cum_blocks[k].ci_low) << ',' << csv_number(c.cum_blocks[k].ci_high) << '\n';
+      os << c.name << ',' << c.ticks[k] << ',' << core::format_number(c.cum_blocks[k].mean) << ','
+         << core::format_number(c.cum_blocks[k].ci_low) << ',' << core::format_number(c.cum_blocks[k].ci_high) << '\n';
     }
   }
   return os.str();

@@ -14,7 +14,7 @@
 
 #include "core/stats.h"
 #include "experiment/runner.h"
-#include "experiment/scenario.h"
+#include "scenario/scenario.h"
 
 namespace waggle::experiment {
 
@@ -55,12 +55,12 @@ struct ExecuteOptions {
 
 // Every run of every scenario, in (scenario, index) order, outputs under
 // out_dir/<scenario name>/run_<index>/ (when out_dir is not empty).
-std::vector<RunSpec> plan_runs(const std::vector<Scenario>& scenarios, const std::filesystem::path& out_dir);
+std::vector<RunSpec> plan_runs(const std::vector<scenario::Scenario>& scenarios, const std::filesystem::path& out_dir);
 
 // Runs `specs` on `jobs` threads. Results come back in the order of `specs`.
 // The first exception a run throws is rethrown after the pool drains. Without
 // an interrupt every record is complete.
-std::vector<RunRecord> execute(const std::vector<Scenario>& scenarios, const std::vector<RunSpec>& specs,
+std::vector<RunRecord> execute(const std::vector<scenario::Scenario>& scenarios, const std::vector<RunSpec>& specs,
                                const ExecuteOptions& options);
 
 // How many of `records` are complete (after an interrupt, fewer than all).
@@ -80,31 +80,31 @@ struct ConditionStats {
   robots::CommCounters comm_mean;  // mean per run (integer division), for tables
 };
 
-ConditionStats condition_stats(const Scenario& s, const std::vector<const RunResult*>& runs);
+ConditionStats condition_stats(const scenario::Scenario& s, const std::vector<const RunResult*>& runs);
 // One ConditionStats per scenario, from the records of execute().
-std::vector<ConditionStats> condition_stats(const std::vector<Scenario>& scenarios,
+std::vector<ConditionStats> condition_stats(const std::vector<scenario::Scenario>& scenarios,
                                             const std::vector<RunRecord>& records);
 
 // A fingerprint of what a run computes: its resolved scenario and seed. A
 // finished run's summary.json carries it, so a resumed sweep can tell its own
 // outputs from those of a changed sweep file.
-std::string run_fingerprint(const Scenario& s, std::uint64_t seed);
+std::string run_fingerprint(const scenario::Scenario& s, std::uint64_t seed);
 
 // Text of the per-run files.
 std::string series_csv(const RunResult& r);
 // summary.json: what the run computed, byte-identical for equal (scenario,
 // seed) at any --jobs; its config holds the resolved keys (run.seed the base
 // seed), "seed" the run's derived seed.
-std::string run_summary_json(const Scenario& s, const RunSpec& spec, const RunResult& r);
+std::string run_summary_json(const scenario::Scenario& s, const RunSpec& spec, const RunResult& r);
 // timing.json: wall time (the whole run, from building the world to tearing
 // it down), events and robot ticks per second. Differs between runs.
-std::string run_timing_json(const Scenario& s, const RunSpec& spec, const RunResult& r);
+std::string run_timing_json(const scenario::Scenario& s, const RunSpec& spec, const RunResult& r);
 
 // Text of the per-condition files.
 std::string conditions_csv(const std::vector<ConditionStats>& stats);
 std::string conditions_markdown(const std::vector<ConditionStats>& stats);
 // One line per run: scenario, index, seed, B, I, P, counters, hash.
-std::string runs_csv(const std::vector<Scenario>& scenarios, const std::vector<RunRecord>& records);
+std::string runs_csv(const std::vector<scenario::Scenario>& scenarios, const std::vector<RunRecord>& records);
 // Per condition and interval: tick, mean cumulative blocks, CI.
 std::string blocks_over_time_csv(const std::vector<ConditionStats>& stats);
 

@@ -21,6 +21,10 @@
 #include "world/swarm.h"
 
 namespace waggle::experiment {
+
+using scenario::ModelConfig;
+using scenario::TickMode;
+using scenario::UpdateMode;
 namespace {
 
 robots::ForagerParams forager_params(const ModelConfig& c) {
@@ -59,7 +63,8 @@ class Run {
       net::ChannelDefaults defaults;
       defaults.range_m = c.channel.range_m;
       defaults.latency = tick_;
-      medium_ = std::make_unique<net::Medium>(sim_, net::parse_channel(c.channel.effective_spec(), defaults), c.run.seed, tick_);
+      medium_ = std::make_unique<net::Medium>(sim_, net::parse_channel(c.channel.effective_spec(), defaults),
+                                              c.run.seed, tick_);
       medium_->coalesce_deliveries(o.coalesce_deliveries && c.run.mode == TickMode::kSync && o.driver == nullptr);
       if (!o.pcap_path.empty()) medium_->open_pcap(o.pcap_path);
       if (!o.trace_path.empty()) medium_->open_trace(o.trace_path);
@@ -73,9 +78,10 @@ class Run {
       if (medium_) {
         for (const auto& [label, n] : medium_->counters().lost_by_stage) stages.push_back(label);
       }
-      recorder_ = o.record_path.empty()
-                      ? std::make_unique<Recorder>(o.record_sink, c, std::move(stages), o.record_every, o.record_beliefs)
-                      : std::make_unique<Recorder>(o.record_path, c, std::move(stages), o.record_every, o.record_beliefs);
+      recorder_ =
+          o.record_path.empty()
+              ? std::make_unique<Recorder>(o.record_sink, c, std::move(stages), o.record_every, o.record_beliefs)
+              : std::make_unique<Recorder>(o.record_path, c, std::move(stages), o.record_every, o.record_beliefs);
       if (medium_ && policy_) medium_->observe_links(recorder_.get());  // silent robots are not on it
     }
     core::Rng start(c.run.seed, "world.robots");
@@ -174,7 +180,8 @@ class Run {
     if (interrupted()) return;
     const std::int64_t k = tick_index_++;
     if (medium_ && policy_) {
-      for (int i = 0; i < swarm_.size(); ++i) medium_->set_position(static_cast<net::NodeId>(i), swarm_.x(i), swarm_.y(i));
+      for (int i = 0; i < swarm_.size(); ++i)
+        medium_->set_position(static_cast<net::NodeId>(i), swarm_.x(i), swarm_.y(i));
     }
     if (config_.run.update == UpdateMode::kTwoPhase) {
       // Sense and decide on the state the tick began with (each robot touches
@@ -256,7 +263,8 @@ class Run {
       target_marks_.push_back(f.target_cell());
     }
     std::sort(target_marks_.begin(), target_marks_.end());
-    targets = static_cast<std::uint64_t>(std::unique(target_marks_.begin(), target_marks_.end()) - target_marks_.begin());
+    targets =
+        static_cast<std::uint64_t>(std::unique(target_marks_.begin(), target_marks_.end()) - target_marks_.begin());
     return {seekers, targets};
   }
 
@@ -360,67 +368,6 @@ class Run {
 };
 
 }  // namespace
-
-void check_feasible(const ModelConfig& c) {
-  const auto fail = [](const std::string& field, const std::string& why) {
-    throw std::invalid_argument(field + ": " + why);
-  };
-  std::optional<world::GridGeometry> grid;
-  try {
-    grid.emplace(c.arena.width_m, c.arena.height_m, c.arena.cell_m);
-  } catch (const std::invalid_argument& e) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf, " (arena.width %g m, arena.height %g m, arena.cell %g m)", c.arena.width_m,
-                  c.arena.height_m, c.arena.cell_m);
-    fail("arena", std::string(e.what()).substr(std::string("arena: ").size()) + buf);
-  }
-  try {
-    const world::Arena arena(c.arena, c.run.seed);
-  } catch (const std::invalid_argument& e) {
-    std::string why = e.what();
-    if (why.rfind("arena: ", 0) == 0) why = why.substr(7);
-    fail("arena", why);
-  }
-
-  const RobotConfig& r = c.robots;
-  const double rad = r.radius_m;
-  const double x0 = std::max(r.start_x0_m, rad), x1 = std::min(r.start_x1_m, grid->width_m() - rad);
-  const double y0 = std::max(r.start_y0_m, rad), y1 = std::min(r.start_y1_m, grid->height_m() - rad);
-  if (!(x0 <= x1 && y0 <= y1)) {
-    fail("robots", "robots of radius " + std::to_string(rad) +
-                       " m cannot start in the start region: their centres must be at least one radius from the "
-                       "walls");
-  }
-  const double area = (x1 - x0 + 2 * rad) * (y1 - y0 + 2 * rad);
-  const double covered = r.count * std::numbers::pi * rad * rad;
-  if (covered > kMaxStartCoverage * area) {
-    char buf[320];
-    std::snprintf(buf, sizeof buf,
-                  "%d robots of radius %g m would cover %.0f%% of the start region's %.4g m^2; random placement "
-                  "without overlap needs at most %.0f%% (enlarge robots.start_*, or lower robots.count or "
-                  "robots.radius)",
-                  r.count, rad, 100.0 * covered / area, area, 100.0 * kMaxStartCoverage);
-    fail("robots", buf);
-  }
-  if (c.run.ticks > kMaxRunMs / c.run.tick_ms) {
-    fail("run", "run.ticks x run.tick_ms = " + std::to_string(c.run.ticks) + " x " + std::to_string(c.run.tick_ms) +
-                    " ms exceeds " + std::to_string(kMaxRunMs) + " ms (simulated time is 64-bit nanoseconds)");
-  }
-}
-
-std::uint64_t estimate_run_bytes(const ModelConfig& c) {
-  const auto cells = static_cast<std::uint64_t>(std::ceil(c.arena.width_m / c.arena.cell_m - 1e-9)) *
-                     static_cast<std::uint64_t>(std::ceil(c.arena.height_m / c.arena.cell_m - 1e-9));
-  const auto n = static_cast<std::uint64_t>(c.robots.count);
-  const robots::Controller& controller = robots::controller_named(c.comm.controller);
-  const bool memory = controller.remembers();
-  const bool radio = controller.talks();
-  std::uint64_t per_robot = sizeof(robots::Forager) + 6 * sizeof(double) + 4 * 64;  // body, index, events
-  if (memory) per_robot += robots::BeliefGrid::memory_bytes(static_cast<int>(std::min<std::uint64_t>(cells, 1u << 30)));
-  if (radio) per_robot += 256;  // node record, position, inbox
-  const std::uint64_t world = cells * 8 + 1024 * 1024;
-  return n * per_robot + world;
-}
 
 RunResult run_once(const ModelConfig& config, const RunOptions& options) {
   // The clock covers the whole run: building the world, the belief grids and

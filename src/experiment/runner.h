@@ -26,12 +26,13 @@
 #include <vector>
 
 #include "core/fields.h"
-#include "experiment/config.h"
 #include "experiment/crowd.h"
+#include "experiment/interval.h"
 #include "net/driver.h"
-#include "net/medium.h"
+#include "net/medium_counters.h"
 #include "robots/comm_policy.h"
 #include "robots/forager.h"
+#include "scenario/config.h"
 
 namespace waggle::experiment {
 
@@ -82,62 +83,6 @@ struct RunAbandoned : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// One row per sampled interval; cum_* are totals since the start, the rest are
-// counts within the interval.
-struct IntervalRow {
-  std::int64_t tick = 0;  // ticks done at the end of the interval
-  std::uint64_t cum_blocks = 0;
-  std::uint64_t int_blocks = 0;
-  std::uint64_t cum_inaccuracies = 0;
-  std::uint64_t int_inaccuracies = 0;
-  std::uint64_t sent = 0;               // robots' packets handed to the radio
-  std::uint64_t nothing_to_send = 0;
-  std::uint64_t delivered = 0;          // frames the medium appended to inboxes
-  std::uint64_t lost_or_collided = 0;   // frames lost by stages or collisions (CSV column "lost")
-  std::uint64_t discarded_receive = 0;  // frames dropped by a failed receive draw
-  std::uint64_t integrated = 0;
-  std::uint64_t rejected_stale = 0;
-  std::uint64_t rejected_malformed = 0;
-  std::uint64_t rejected_min_tau = 0;
-  // Trip diagnostics (robots::TripCounters), not part of the outcome hash:
-  // trips started and ended within the interval, and at its end the robots
-  // heading for a block and the distinct cells they head for.
-  std::uint64_t trips_from_sighting = 0;
-  std::uint64_t trips_from_claim = 0;
-  std::uint64_t trips_picked_up = 0;
-  std::uint64_t trips_nothing_found = 0;
-  std::uint64_t trips_abandoned = 0;
-  std::uint64_t seekers = 0;
-  std::uint64_t targets = 0;
-};
-
-// IntervalRow's counters (all but tick) as series.csv names them, in its
-// column order (core/fields.h).
-inline constexpr core::U64Field<IntervalRow> kIntervalRowFields[] = {
-    {"cum_blocks", &IntervalRow::cum_blocks},
-    {"int_blocks", &IntervalRow::int_blocks},
-    {"cum_inaccuracies", &IntervalRow::cum_inaccuracies},
-    {"int_inaccuracies", &IntervalRow::int_inaccuracies},
-    {"int_sent", &IntervalRow::sent},
-    {"int_nothing_to_send", &IntervalRow::nothing_to_send},
-    {"int_delivered", &IntervalRow::delivered},
-    {"int_lost", &IntervalRow::lost_or_collided},
-    {"int_discarded_receive", &IntervalRow::discarded_receive},
-    {"int_integrated", &IntervalRow::integrated},
-    {"int_rejected_stale", &IntervalRow::rejected_stale},
-    {"int_rejected_malformed", &IntervalRow::rejected_malformed},
-    {"int_rejected_min_tau", &IntervalRow::rejected_min_tau},
-    {"int_trips_from_sighting", &IntervalRow::trips_from_sighting, core::kNotHashed},
-    {"int_trips_from_claim", &IntervalRow::trips_from_claim, core::kNotHashed},
-    {"int_trips_picked_up", &IntervalRow::trips_picked_up, core::kNotHashed},
-    {"int_trips_nothing_found", &IntervalRow::trips_nothing_found, core::kNotHashed},
-    {"int_trips_abandoned", &IntervalRow::trips_abandoned, core::kNotHashed},
-    {"seekers", &IntervalRow::seekers, core::kNotHashed},
-    {"targets", &IntervalRow::targets, core::kNotHashed},
-};
-static_assert(sizeof(std::int64_t) + std::size(kIntervalRowFields) * sizeof(std::uint64_t) == sizeof(IntervalRow),
-              "every IntervalRow counter is listed in kIntervalRowFields");
-
 // The robots' counters whose change over an interval is a series column:
 // (IntervalRow field, CommCounters field).
 inline constexpr std::pair<std::uint64_t IntervalRow::*, std::uint64_t robots::CommCounters::*>
@@ -171,25 +116,9 @@ struct RunResult {
   std::vector<CrowdRow> crowd;
 };
 
-// What the world and radio constructors would refuse, checked without
-// running: the arena a whole number of cells, enough candidate cells for the
-// blocks, room in the start region to place the robots at random without
-// overlap (at most kMaxStartCoverage of its area covered), and a run short
-// enough for 64-bit nanoseconds. Throws std::invalid_argument "field: why",
-// field being a key or a key prefix ("arena", "robots", "run").
-void check_feasible(const ModelConfig& config);
-inline constexpr double kMaxStartCoverage = 0.4;  // random sequential placement jams near 0.547
-inline constexpr std::int64_t kMaxRunMs = 1'000'000'000'000;  // 10^12 ms, about 31.7 years
-
-// Bytes one run of `config` holds at its peak (belief grids, world, radio,
-// event records), within about 10%; trace and pcap files go to disk and are
-// not counted. Per-link channel state (gilbert) grows with the links used and
-// is counted for every pair in range only roughly.
-std::uint64_t estimate_run_bytes(const ModelConfig& config);
-
 // Runs `config` once with seed config.run.seed. Throws std::invalid_argument
 // for a configuration the world, radio or channel refuses (e.g. a grid over
 // 256 cells a side, a bad channel spec), and std::runtime_error for trace I/O.
-RunResult run_once(const ModelConfig& config, const RunOptions& options = {});
+RunResult run_once(const scenario::ModelConfig& config, const RunOptions& options = {});
 
 }  // namespace waggle::experiment

@@ -202,7 +202,8 @@ void serve(Feed& feed, const ServeOptions& options) {
   }
   acceptor.non_blocking(true);
   const tcp::endpoint bound = acceptor.local_endpoint();
-  const std::string host = bound.address().is_v6() ? "[" + bound.address().to_string() + "]" : bound.address().to_string();
+  const std::string host =
+      bound.address().is_v6() ? "[" + bound.address().to_string() + "]" : bound.address().to_string();
   if (options.on_listening) options.on_listening("http://" + host + ":" + std::to_string(bound.port()) + "/");
   std::atomic<int> active{0};
   while (options.stop == nullptr || !options.stop->load()) {

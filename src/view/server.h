@@ -40,7 +40,8 @@ class Feed {
  public:
   static Feed whole(std::string bytes);
   static Feed live(double speed);
-  Feed(Feed&& other) noexcept : bytes_(std::move(other.bytes_)), done_(other.done_), live_(other.live_), speed_(other.speed_) {}
+  Feed(Feed&& other) noexcept
+      : bytes_(std::move(other.bytes_)), done_(other.done_), live_(other.live_), speed_(other.speed_) {}
 
   bool is_live() const { return live_; }
   void append(std::string_view bytes);

@@ -5,13 +5,13 @@
 
 #include <benchmark/benchmark.h>
 
-#include "experiment/config.h"
 #include "experiment/runner.h"
+#include "scenario/config.h"
 
 namespace {
 
 void BM_RunOnce(benchmark::State& state) {
-  waggle::experiment::ModelConfig c;
+  waggle::scenario::ModelConfig c;
   const char* const kinds[] = {"crw", "utility", "rcs", "silent"};
   c.comm.controller = kinds[state.range(0)];
   c.comm.beta_send = 0.9;

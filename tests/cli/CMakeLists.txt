@@ -7,11 +7,11 @@ waggle_add_test(cli_test
   input_test.cc
   output_paths_test.cc
   ${CMAKE_SOURCE_DIR}/src/cli/interrupt.cc
-  LIBS waggle_experiment)
+  LIBS waggle_analysis)
 add_dependencies(cli_test waggle)
 target_compile_definitions(cli_test PRIVATE WAGGLE_BINARY="$<TARGET_FILE:waggle>")
 
 # Every number the README and the committed results' Markdown files quote with
-# a source marker (experiment/prose.h) agrees with the file it names.
+# a source marker (analysis/prose.h) agrees with the file it names.
 add_test(NAME prose_numbers_agree_with_results
   COMMAND waggle prose --check ${CMAKE_SOURCE_DIR}/README.md ${CMAKE_SOURCE_DIR}/results)

@@ -50,8 +50,8 @@ class Cli : public ::testing::Test {
   // The same with `env` (shell assignments, "A=1 B=2 ") in front.
   Result waggle_env(const std::string& env, const std::string& args) {
     const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = "cd '" + std::string(WAGGLE_SOURCE_DIR) + "' && " + env + "'" + WAGGLE_BINARY + "' " + args +
-                            " >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
+    const std::string cmd = "cd '" + std::string(WAGGLE_SOURCE_DIR) + "' && " + env + "'" + WAGGLE_BINARY + "' " +
+                            args + " >'" + out.string() + "' 2>'" + err.string() + "' </dev/null";
     const int status = std::system(cmd.c_str());
     Result r;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -225,7 +225,8 @@ TEST_F(Cli, PaperReportRegeneratesIdenticallyFromItsFiles) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_THAT(r.out, HasSubstr("| set9 |"));
   EXPECT_THAT(r.out, HasSubstr("995.22")) << "the paper's value beside ours";
-  for (const char* f : {"report.md", "table3.csv", "conditions.csv", "ratios.csv", "runs.csv", "blocks_over_time.csv"}) {
+  for (const char* f :
+       {"report.md", "table3.csv", "conditions.csv", "ratios.csv", "runs.csv", "blocks_over_time.csv"}) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   const std::string report = slurp(out / "report.md"), table = slurp(out / "table3.csv");
@@ -431,7 +432,8 @@ TEST_F(Cli, ForceKeepsOldResultsWhenNewRunFails) {
   ASSERT_EQ(waggle("run " + q(sc) + " --runs 2 --quiet --out " + q(out)).code, 0);
   const std::string runs = slurp(out / "runs.csv"), summary = slurp(out / "small/run_001/summary.json");
   ASSERT_FALSE(runs.empty());
-  const Result r = shell_in(dir_, dir_, kFailLargeWrites, "run " + q(sc) + " --runs 2 --seed 9 --quiet --force --out o");
+  const Result r =
+      shell_in(dir_, dir_, kFailLargeWrites, "run " + q(sc) + " --runs 2 --seed 9 --quiet --force --out o");
   EXPECT_NE(r.code, 0) << "the new run was to fail writing its summaries";
   EXPECT_EQ(slurp(out / "runs.csv"), runs);
   EXPECT_EQ(slurp(out / "small/run_001/summary.json"), summary);
@@ -525,7 +527,8 @@ TEST_F(Cli, TimingWallSecondsCoversTheWholeRun) {
                           "--set robots.start_y0=1 --set robots.start_y1=50 --max-memory none --quiet --out " + q(out));
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_EQ(r.code, 0) << r.err;
-  const double wall = std::strtod(json_value(slurp(out / "small/run_000/timing.json"), "wall_seconds").c_str(), nullptr);
+  const double wall =
+      std::strtod(json_value(slurp(out / "small/run_000/timing.json"), "wall_seconds").c_str(), nullptr);
   EXPECT_GT(wall, 0.3 * elapsed) << "wall_seconds " << wall << " for a process of " << elapsed << " s";
   EXPECT_LE(wall, elapsed);
 }
@@ -609,10 +612,11 @@ TEST_F(Cli, BenchTimesAConditionAgainstItsBaselineAndAcrossSwarmSizes) {
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string csv = slurp(dir_ / "bench" / "speed.csv");
   EXPECT_TRUE(csv.starts_with("case,condition,reading,robots,"));
-  for (const char* row : {"\nset9,set9,files,128,24,12,0.2,75,20,1,", "\nsilent,silent,files,128,",
-                          "\nset9_text,set9,text,128,", "\nsilent_text,silent,text,128,", "\nset9_32,set9,files,32,",
-                          "\nsilent_32,silent,files,32,", "\nset9_ideal,set9,files,128,", "\nset9_exp1s,set9,files,128,",
-                          "\nset9_32_two_phase_t1,set9,files,32,", "\nset9_32_two_phase_t2,set9,files,32,"}) {
+  for (const char* row :
+       {"\nset9,set9,files,128,24,12,0.2,75,20,1,", "\nsilent,silent,files,128,", "\nset9_text,set9,text,128,",
+        "\nsilent_text,silent,text,128,", "\nset9_32,set9,files,32,", "\nsilent_32,silent,files,32,",
+        "\nset9_ideal,set9,files,128,", "\nset9_exp1s,set9,files,128,", "\nset9_32_two_phase_t1,set9,files,32,",
+        "\nset9_32_two_phase_t2,set9,files,32,"}) {
     EXPECT_THAT(csv, HasSubstr(row));
   }
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 11);
@@ -655,8 +659,9 @@ TEST_F(Cli, BenchInstructionsCountsPerRobotTickAndRefusesBadWindows) {
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string csv = slurp(dir_ / "instr" / "instructions.csv");
   EXPECT_TRUE(csv.starts_with("case,condition,reading,robots,tick_from,tick_to,instructions_per_robot_tick\n"));
-  for (const char* row : {"\nset9_text,set9,text,128,2,4,", "\nrcs_text,rcs,text,128,2,4,", "\nsilent_text,silent,text,128,2,4,",
-                          "\nset9,set9,files,128,2,4,", "\nrcs,rcs,files,128,2,4,", "\nsilent,silent,files,128,2,4,"}) {
+  for (const char* row :
+       {"\nset9_text,set9,text,128,2,4,", "\nrcs_text,rcs,text,128,2,4,", "\nsilent_text,silent,text,128,2,4,",
+        "\nset9,set9,files,128,2,4,", "\nrcs,rcs,files,128,2,4,", "\nsilent,silent,files,128,2,4,"}) {
     EXPECT_THAT(csv, HasSubstr(row));
   }
   // Every count is a positive number of instructions.

@@ -22,13 +22,14 @@
 #include "cli_fixture.h"
 #include "experiment/journal.h"
 #include "experiment/runner.h"
-#include "experiment/scenario.h"
 #include "net/trace.h"
+#include "scenario/feasibility.h"
+#include "scenario/scenario.h"
 
 namespace {
 
 using namespace waggle_cli_test;
-using waggle::experiment::ScenarioError;
+using waggle::scenario::ScenarioError;
 
 class Input : public Cli {
  protected:
@@ -53,7 +54,8 @@ class Input : public Cli {
 
 TEST_F(Input, ArenaNotWholeCellsIsRefusedBeforeOutput) {
   const std::string sc = scenario("c13.ini", "[arena]\ncell = 13\n");
-  expect_refused("run " + q(sc), "c13.ini:13 (arena.cell): arena: width_m and height_m must be whole multiples of cell_m");
+  expect_refused("run " + q(sc),
+                 "c13.ini:13 (arena.cell): arena: width_m and height_m must be whole multiples of cell_m");
 }
 
 TEST_F(Input, TooFewSourceCellsIsRefusedBeforeOutput) {
@@ -91,9 +93,10 @@ TEST_F(Input, SweepDryRunRefusesAPointTheSweepCannotRun) {
 // Sweep points that share a world are checked once (FeasibilityMemo); a
 // point whose world differs in one key is checked again.
 TEST_F(Input, SweepPointsSharingAWorldAreCheckedOnceAndAChangedOneAgain) {
-  const std::string sw = write("sw.ini", "[scenario]\nbase = " + base() +
-                                             "\nname = src\n[run]\nticks = 100\nruns = 1\n"
-                                             "[sweep]\ncomm.beta_send = 0.1, 0.2, 0.3\narena.source_x1 = 22.4, 20.05\n");
+  const std::string sw =
+      write("sw.ini", "[scenario]\nbase = " + base() +
+                          "\nname = src\n[run]\nticks = 100\nruns = 1\n"
+                          "[sweep]\ncomm.beta_send = 0.1, 0.2, 0.3\narena.source_x1 = 22.4, 20.05\n");
   const Result r = waggle("sweep " + q(sw) + " --dry-run");
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_THAT(r.err, HasSubstr("sweep variable arena.source_x1: arena: the block distribution has 0 candidate cells"));
@@ -128,17 +131,17 @@ TEST_F(Input, MemoryEstimateRefusesOverTheLimit) {
 }
 
 TEST(MemoryEstimate, GrowsWithTheBeliefGrid) {
-  waggle::experiment::ModelConfig c;
-  const std::uint64_t paper = waggle::experiment::estimate_run_bytes(c);
+  waggle::scenario::ModelConfig c;
+  const std::uint64_t paper = waggle::scenario::estimate_run_bytes(c);
   c.arena.width_m = c.arena.height_m = 51.2;
   c.robots.count = 1152;
-  const std::uint64_t big = waggle::experiment::estimate_run_bytes(c);
+  const std::uint64_t big = waggle::scenario::estimate_run_bytes(c);
   // 1,152 dense 256 x 256 grids: measured 1.6 GB at the peak of such a run.
   EXPECT_GT(big, 1.4e9);
   EXPECT_LT(big, 1.9e9);
   EXPECT_LT(paper, 40e6);  // 128 grids of 7,200 cells
   c.comm.controller = "crw";  // no memory, no grid
-  EXPECT_LT(waggle::experiment::estimate_run_bytes(c), 10e6);
+  EXPECT_LT(waggle::scenario::estimate_run_bytes(c), 10e6);
 }
 
 // Item 7: a key given by its shorthand and by --set (or by two --set) is
@@ -242,21 +245,21 @@ TEST_F(Input, NegativeSeedOptionIsRefusedLikeTheKey) {
 }
 
 TEST(ScenarioKeys, StaleQuantizedTakesOnlyTrueOrFalse) {
-  waggle::experiment::Scenario s;
-  EXPECT_THROW(waggle::experiment::apply_overrides(s, {"comm.stale_quantized=1"}), ScenarioError);
-  EXPECT_THROW(waggle::experiment::apply_overrides(s, {"comm.stale_quantized=yes"}), ScenarioError);
-  waggle::experiment::apply_overrides(s, {"comm.stale_quantized=true"});
+  waggle::scenario::Scenario s;
+  EXPECT_THROW(waggle::scenario::apply_overrides(s, {"comm.stale_quantized=1"}), ScenarioError);
+  EXPECT_THROW(waggle::scenario::apply_overrides(s, {"comm.stale_quantized=yes"}), ScenarioError);
+  waggle::scenario::apply_overrides(s, {"comm.stale_quantized=true"});
   EXPECT_TRUE(s.model.comm.stale_quantized);
 }
 
 TEST(ScenarioKeys, TextValuesThatAFileCannotHoldAreRefused) {
   // Found by the scenario fuzz target: --set output.pcap='# x' was accepted,
   // and the scenario written back (to_ini) read as an empty capture name.
-  waggle::experiment::Scenario s;
-  EXPECT_THROW(waggle::experiment::apply_overrides(s, {"output.pcap=# Study"}), ScenarioError);
-  EXPECT_THROW(waggle::experiment::apply_overrides(s, {"scenario.description=a # b"}), ScenarioError);
-  EXPECT_THROW(waggle::experiment::apply_overrides(s, {"scenario.description=a\tb"}), ScenarioError);
-  waggle::experiment::apply_overrides(s, {"scenario.description=fine, with spaces"});
+  waggle::scenario::Scenario s;
+  EXPECT_THROW(waggle::scenario::apply_overrides(s, {"output.pcap=# Study"}), ScenarioError);
+  EXPECT_THROW(waggle::scenario::apply_overrides(s, {"scenario.description=a # b"}), ScenarioError);
+  EXPECT_THROW(waggle::scenario::apply_overrides(s, {"scenario.description=a\tb"}), ScenarioError);
+  waggle::scenario::apply_overrides(s, {"scenario.description=fine, with spaces"});
   EXPECT_EQ(s.description, "fine, with spaces");
 }
 
@@ -446,9 +449,12 @@ TEST_F(Input, DamagedBookkeepingIsRefusedWithTheFileAndLine) {
     EXPECT_EQ(r.code, 2) << r.err;
     EXPECT_THAT(r.err, HasSubstr(why));
   };
-  const std::string first_run = manifest.substr(manifest.find('\n') + 1, manifest.find('\n', manifest.find('\n') + 1) - manifest.find('\n'));
+  const std::string first_run =
+      manifest.substr(manifest.find('\n') + 1, manifest.find('\n', manifest.find('\n') + 1) - manifest.find('\n'));
   std::ofstream(sweep / "manifest.csv", std::ios::trunc) << manifest << first_run;
-  collate_refused((sweep / "manifest.csv").string() + " line " + std::to_string(std::count(manifest.begin(), manifest.end(), '\n') + 1) + ": run 'p000_r000' again (first on line 2)");
+  collate_refused((sweep / "manifest.csv").string() + " line " +
+                  std::to_string(std::count(manifest.begin(), manifest.end(), '\n') + 1) +
+                  ": run 'p000_r000' again (first on line 2)");
   std::ofstream(sweep / "manifest.csv", std::ios::trunc) << manifest;
   const char elf[] = "\x7f" "ELF\x02\x01\x01\0\0\n\x03\0>\0";  // the start of a binary
   std::ofstream(sweep / "points.csv", std::ios::trunc | std::ios::binary) << std::string(elf, sizeof elf - 1);

@@ -1,4 +1,4 @@
-#include "experiment/scenario.h"
+#include "scenario/scenario.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -10,6 +10,8 @@
 
 namespace waggle::experiment {
 namespace {
+
+using namespace scenario;
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;

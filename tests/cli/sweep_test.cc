@@ -1,4 +1,4 @@
-#include "experiment/sweep.h"
+#include "scenario/sweep.h"
 
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -12,10 +12,13 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "experiment/collate.h"
+#include "analysis/collate.h"
 
 namespace waggle::experiment {
 namespace {
+
+using namespace scenario;
+using namespace analysis;
 
 namespace fs = std::filesystem;
 using ::testing::ElementsAre;
@@ -91,7 +94,8 @@ TEST_F(SweepFiles, ReadingIsASweepVariableOrAnOptionNotBoth) {
   EXPECT_EQ(load_sweep(one).points[0].scenario.model.memory.empty_tau, EmptyTau::kObserved);
   const Sweep as_spec = load_sweep(one, {}, readings + "spec.ini");
   EXPECT_EQ(as_spec.points[0].scenario.model.memory.empty_tau, EmptyTau::kZero);
-  EXPECT_EQ(as_spec.points[1].assignment.front(), (std::pair<std::string, std::string>("reading", readings + "spec.ini")));
+  EXPECT_EQ(as_spec.points[1].assignment.front(),
+            (std::pair<std::string, std::string>("reading", readings + "spec.ini")));
   // The overrides still come last.
   const Sweep over = load_sweep(write("[sweep]\ncomm.beta_send = 0.3, 0.9\n"), {"memory.empty_tau=zero"},
                                 readings + "text.ini");
@@ -310,7 +314,8 @@ TEST_F(SweepFiles, FailedGnuplotLeavesNoFigure) {
 // with the value; a numeric one stays a line against its values.
 TEST_F(SweepFiles, ACategoricalVariableIsPlottedAsLabelledBars) {
   const std::string a = (dir_ / "a").string();
-  ASSERT_EQ(sh(waggle_cmd() + "sweep '" + small_sweep() + "' --out '" + a + "' --plot comm.controller -q >/dev/null"), 0);
+  ASSERT_EQ(sh(waggle_cmd() + "sweep '" + small_sweep() + "' --out '" + a + "' --plot comm.controller -q >/dev/null"),
+            0);
   const std::string dat = slurp(dir_ / "a" / "plot.dat"), gp = slurp(dir_ / "a" / "summary_png.gp");
   EXPECT_THAT(dat, HasSubstr("# loss=0\n0\tutility\t"));
   EXPECT_THAT(dat, HasSubstr("\n1\trcs\t"));

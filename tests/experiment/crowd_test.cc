@@ -10,6 +10,8 @@
 namespace waggle::experiment {
 namespace {
 
+using namespace scenario;
+
 ModelConfig small(const char* c) {
   ModelConfig m;
   m.comm.controller = c;

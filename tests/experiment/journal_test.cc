@@ -15,6 +15,8 @@
 namespace waggle::experiment {
 namespace {
 
+using namespace scenario;
+
 namespace fs = std::filesystem;
 
 // A real run with a lossy channel, so every counter and the per-stage list

@@ -1,6 +1,7 @@
 // Output helpers: JSON strings, atomic writes, and output folders that
 // `--force` may replace.
 
+#include "core/number.h"
 #include "experiment/output.h"
 
 #include <sys/stat.h>
@@ -93,7 +94,7 @@ TEST(Csv, ParseReadsBackWhatQuoteWrites) {
 
 TEST(NumberFields, ReadBackWhatCsvNumberWritesAndRefuseTheRest) {
   for (double v : {0.0, 1.0, -2.5, 0.1, 1e-300, 12345678.9, 3.0e15}) {
-    EXPECT_EQ(parse_double_field(csv_number(v), "f"), v) << csv_number(v);
+    EXPECT_EQ(parse_double_field(core::format_number(v), "f"), v) << core::format_number(v);
   }
   EXPECT_TRUE(std::isnan(parse_double_field("nan", "f")));
   EXPECT_EQ(parse_double_field("inf", "f"), HUGE_VAL);
@@ -126,9 +127,11 @@ TEST(JsonString, ReplacesInvalidUtf8) {
   EXPECT_EQ(json_string("a\x80z"), "\"a\xef\xbf\xbdz\"") << "a stray continuation byte";
   EXPECT_EQ(json_string("\xc0\xaf"), "\"\xef\xbf\xbd\xef\xbf\xbd\"") << "overlong '/'";
   EXPECT_EQ(json_string("\xe0\x80\xaf"), "\"\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\"") << "overlong 3-byte form";
-  EXPECT_EQ(json_string("\xf0\x80\x80\xaf"), "\"\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\"") << "overlong 4-byte form";
+  EXPECT_EQ(json_string("\xf0\x80\x80\xaf"), "\"\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\"")
+      << "overlong 4-byte form";
   EXPECT_EQ(json_string("\xed\xa0\x80"), "\"\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\"") << "a surrogate, U+D800";
-  EXPECT_EQ(json_string("\xf4\x90\x80\x80"), "\"\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\"") << "above U+10FFFF";
+  EXPECT_EQ(json_string("\xf4\x90\x80\x80"), "\"\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\xef\xbf\xbd\"")
+      << "above U+10FFFF";
   EXPECT_EQ(json_string("x\xe2\x82"), "\"x\xef\xbf\xbd\"") << "a truncated sequence is one replacement";
   EXPECT_EQ(json_string("\xe2\x82y"), "\"\xef\xbf\xbdy\"");
   EXPECT_EQ(json_string("\xed\x9f\xbf"), "\"\xed\x9f\xbf\"") << "U+D7FF, just below the surrogates";

@@ -22,6 +22,8 @@
 namespace waggle::experiment {
 namespace {
 
+using namespace scenario;
+
 namespace fs = std::filesystem;
 
 fs::path temp_dir() {
@@ -139,9 +141,10 @@ TEST(Recording, RefusesAnotherVersionAndBadHeaders) {
   std::string magic = small_file();
   magic[0] = 'X';
   EXPECT_THROW((void)read_recording(bytes_of(magic)), RecordingError);
-  for (const char* header : {"[1,2]", "{\"format\":\"other\"}", "not json",
-                             R"({"format":"waggle-recording","robots":{"count":-1},"arena":{"blocks":1,"cols":4,"rows":3},"stages":[]})",
-                             R"({"format":"waggle-recording","robots":{"count":2},"arena":{"blocks":1,"cols":4},"stages":[]})"}) {
+  for (const char* header :
+       {"[1,2]", "{\"format\":\"other\"}", "not json",
+        R"({"format":"waggle-recording","robots":{"count":-1},"arena":{"blocks":1,"cols":4,"rows":3},"stages":[]})",
+        R"({"format":"waggle-recording","robots":{"count":2},"arena":{"blocks":1,"cols":4},"stages":[]})"}) {
     std::string out = FrameEncoder::file_start(header);
     FrameEncoder::end(out, EndFrame{});
     EXPECT_THROW((void)read_recording(bytes_of(out)), RecordingError) << header;
@@ -301,8 +304,9 @@ TEST(Recorder, TicksAndSamplesAgreeWithTheSeries) {
 // (integrated, stale, discarded by the receive draw).
 TEST(Recorder, EveryLinkVerdictAddsUpToTheCounters) {
   const fs::path dir = temp_dir();
-  for (const char* spec : {"ideal", "range(2) | bernoulli(0.2) | gilbert(loss=0.3, burst=4) | corrupt(0.05) | delay(exp, 0.3s)",
-                           "range(1.5) | duplicate(0.2, 30ms) | delay(uniform, 0.1s, 0.5s) | collide(20ms)"}) {
+  for (const char* spec :
+       {"ideal", "range(2) | bernoulli(0.2) | gilbert(loss=0.3, burst=4) | corrupt(0.05) | delay(exp, 0.3s)",
+        "range(1.5) | duplicate(0.2, 30ms) | delay(uniform, 0.1s, 0.5s) | collide(20ms)"}) {
     SCOPED_TRACE(spec);
     ModelConfig m = short_run("utility", 300, 2);
     m.channel.spec = spec;

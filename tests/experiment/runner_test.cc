@@ -19,12 +19,14 @@
 #include <vector>
 
 #include "experiment/replicate.h"
-#include "experiment/scenario.h"
 #include "robots/controller.h"
+#include "scenario/scenario.h"
 #include "world/distribution.h"
 
 namespace waggle::experiment {
 namespace {
+
+using namespace scenario;
 
 ModelConfig short_run(const char* c, std::int64_t ticks, std::uint64_t seed) {
   ModelConfig m;
@@ -69,7 +71,8 @@ TEST(Runner, SeriesAddsUpToTheTotals) {
   // Every delivered frame read by the end was integrated, rejected or discarded;
   // frames delivered after a robot's last tick stay unread.
   const auto& c = r.comm;
-  EXPECT_EQ(c.received, c.discarded_receive + c.integrated + c.rejected_stale + c.rejected_malformed + c.rejected_min_tau);
+  EXPECT_EQ(c.received,
+            c.discarded_receive + c.integrated + c.rejected_stale + c.rejected_malformed + c.rejected_min_tau);
   EXPECT_LE(c.received, r.medium.delivered);
   EXPECT_GE(c.received + 128u * 64u, r.medium.delivered);
   EXPECT_DOUBLE_EQ(r.performance, static_cast<double>(r.blocks) / static_cast<double>(r.inaccuracies));
@@ -622,12 +625,11 @@ TEST(Readings, NewKeysAtTheirDefaultLeaveFingerprintsAlone) {
   EXPECT_EQ(print.find("occlusion"), std::string::npos);
   EXPECT_EQ(print, [&] {  // the file form without the new keys' lines
     std::string f = file;
-    for (const char* line : {"occlusion = none\n", "update = sequential\n", "threads = 1\n", "math = libm\n", "record = \n",
-                             "record_every = 5\n", "record_beliefs = -1\n",
-                             "claim_width = 0\n", "retarget = believed\n", "arrival = cell\n",
-                             "arrival_tolerance = 0.02\n", "pickup_on_way = true\n",
-                             "nest_drop = where_it_stands\n", "relay = true\n", "claims = belief\n",
-                             "entity_zero = false\n", "reading = text\n"}) {
+    for (const char* line :
+         {"occlusion = none\n", "update = sequential\n", "threads = 1\n", "math = libm\n", "record = \n",
+          "record_every = 5\n", "record_beliefs = -1\n", "claim_width = 0\n", "retarget = believed\n",
+          "arrival = cell\n", "arrival_tolerance = 0.02\n", "pickup_on_way = true\n", "nest_drop = where_it_stands\n",
+          "relay = true\n", "claims = belief\n", "entity_zero = false\n", "reading = text\n"}) {
       const auto at = f.find(line);
       EXPECT_NE(at, std::string::npos) << line;
       if (at != std::string::npos) f.erase(at, std::string(line).size());

@@ -14,10 +14,12 @@
 #include "core/parallel.h"
 #include "experiment/replicate.h"
 #include "experiment/runner.h"
-#include "experiment/scenario.h"
+#include "scenario/scenario.h"
 
 namespace waggle::experiment {
 namespace {
+
+using namespace scenario;
 
 namespace fs = std::filesystem;
 
@@ -101,7 +103,8 @@ TEST(Threads, EveryControllerGivesTheSameRunAtOneTwoAndFourThreads) {
 }
 
 TEST(Threads, ALossyJitteredOccludedChannelGivesTheSameRun) {
-  for (const char* spec : {"occlude | range(2) | bernoulli(0.2) | delay(exp, 300ms)", "range(2) | collide(airtime=50ms)"}) {
+  for (const char* spec :
+       {"occlude | range(2) | bernoulli(0.2) | delay(exp, 300ms)", "range(2) | collide(airtime=50ms)"}) {
     SCOPED_TRACE(spec);
     ModelConfig m = two_phase("utility", 1200, 1);
     m.channel.spec = spec;

@@ -17,10 +17,10 @@
 #include <string_view>
 #include <vector>
 
-#include "experiment/collate.h"
+#include "analysis/collate.h"
+#include "analysis/report.h"
 #include "experiment/journal.h"
 #include "experiment/output.h"
-#include "experiment/report.h"
 
 namespace {
 
@@ -35,6 +35,8 @@ void check(bool ok, const char* what) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace waggle::experiment;
+  using namespace waggle::scenario;
+  using namespace waggle::analysis;
   if (size == 0) return 0;
   const std::string_view text(reinterpret_cast<const char*>(data) + 1, size - 1);
   switch (data[0] % 3) {

@@ -48,7 +48,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     switch (r.type) {
       case Type::kHello: again = encode_hello(r.node, r.x_m, r.y_m); break;
       case Type::kMove: again = encode_move(r.node, r.x_m, r.y_m); break;
-      case Type::kSend: again = encode_send(r.node, std::span<const std::uint8_t>(r.frame.data(), r.frame.size())); break;
+      case Type::kSend:
+        again = encode_send(r.node, std::span<const std::uint8_t>(r.frame.data(), r.frame.size()));
+        break;
       case Type::kBye: again = encode_bye(r.node); break;
       default: check(false, "only client types are accepted");
     }

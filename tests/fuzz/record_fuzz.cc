@@ -52,7 +52,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   FrameEncoder::end(out, r.end);
   Recording again;
   try {
-    again = read_recording(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(out.data()), out.size()));
+    again =
+        read_recording(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(out.data()), out.size()));
   } catch (const RecordingError& e) {
     __builtin_printf("%s\n", e.what());
     check(false, "an accepted recording, written again, is refused");

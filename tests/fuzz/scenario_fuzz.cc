@@ -1,5 +1,5 @@
-// Fuzz target: the scenario reader (experiment::load_scenario, apply_overrides
-// and finalize, src/experiment/scenario.h).
+// Fuzz target: the scenario reader (scenario::load_scenario, apply_overrides
+// and finalize, src/scenario/scenario.h).
 //
 // The input is a scenario file (see fuzz_files.h for the format and where base
 // files resolve). Bad input must end in ScenarioError; any other exception, a
@@ -11,15 +11,15 @@
 #include <string>
 #include <vector>
 
-#include "experiment/scenario.h"
 #include "fuzz_files.h"
+#include "scenario/scenario.h"
 
 namespace {
 
 // apply_overrides takes its items as a type built from "key=value" text.
 template <class T>
-void apply_all(waggle::experiment::Scenario& s, const std::vector<std::string>& assignments,
-               void (*apply)(waggle::experiment::Scenario&, const std::vector<T>&)) {
+void apply_all(waggle::scenario::Scenario& s, const std::vector<std::string>& assignments,
+               void (*apply)(waggle::scenario::Scenario&, const std::vector<T>&)) {
   apply(s, std::vector<T>(assignments.begin(), assignments.end()));
 }
 
@@ -32,31 +32,31 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string path = scratch.write("fuzz.ini", in.file);
 
   try {
-    (void)experiment::suite_members(path);
-  } catch (const experiment::ScenarioError&) {
+    (void)scenario::suite_members(path);
+  } catch (const scenario::ScenarioError&) {
   }
 
-  experiment::Scenario s;
+  scenario::Scenario s;
   try {
-    s = experiment::load_scenario(path);
-    apply_all(s, in.overrides, &experiment::apply_overrides);
-    experiment::finalize(s);
-  } catch (const experiment::ScenarioError&) {
+    s = scenario::load_scenario(path);
+    apply_all(s, in.overrides, &scenario::apply_overrides);
+    scenario::finalize(s);
+  } catch (const scenario::ScenarioError&) {
     return 0;  // the expected outcome for bad input
   }
 
   // The resolved scenario, written back, reads the same.
-  const std::string ini = experiment::to_ini(s);
+  const std::string ini = scenario::to_ini(s);
   const std::string again_path = scratch.write("resolved.ini", ini);
-  experiment::Scenario again;
+  scenario::Scenario again;
   try {
-    again = experiment::load_scenario(again_path);
-    experiment::finalize(again);
-  } catch (const experiment::ScenarioError& e) {
+    again = scenario::load_scenario(again_path);
+    scenario::finalize(again);
+  } catch (const scenario::ScenarioError& e) {
     fuzz::fail("to_ini output loads", ini + "\n" + e.what());
   }
-  if (experiment::to_ini(again) != ini) {
-    fuzz::fail("to_ini round trip", ini + "\n---\n" + experiment::to_ini(again));
+  if (scenario::to_ini(again) != ini) {
+    fuzz::fail("to_ini round trip", ini + "\n---\n" + scenario::to_ini(again));
   }
   return 0;
 }

@@ -1,5 +1,5 @@
-// Fuzz target: the sweep reader (experiment::load_sweep and expand_values,
-// src/experiment/sweep.h).
+// Fuzz target: the sweep reader (scenario::load_sweep and expand_values,
+// src/scenario/sweep.h).
 //
 // The input is a sweep file (see fuzz_files.h for the format and where base
 // files resolve). Bad input must end in ScenarioError (std::invalid_argument
@@ -13,9 +13,10 @@
 #include <string_view>
 #include <vector>
 
+#include "core/text.h"
 #include "experiment/output.h"
-#include "experiment/sweep.h"
 #include "fuzz_files.h"
+#include "scenario/sweep.h"
 
 namespace {
 
@@ -23,21 +24,21 @@ namespace {
 void expand_line(std::string_view line) {
   std::vector<std::string> values;
   try {
-    values = waggle::experiment::expand_values(std::string(line));
+    values = waggle::scenario::expand_values(std::string(line));
   } catch (const std::invalid_argument&) {
     return;
   }
   if (values.empty()) waggle::fuzz::fail("expand_values gives values", std::string(line));
   for (const std::string& v : values) {
-    if (waggle::experiment::trim(v).empty()) waggle::fuzz::fail("expand_values gives no blank item", std::string(line));
+    if (waggle::core::trim(v).empty()) waggle::fuzz::fail("expand_values gives no blank item", std::string(line));
   }
 }
 
 // load_sweep takes its overrides as a type built from "key=value" text, and
 // a reading name ("" = none).
 template <class T>
-waggle::experiment::Sweep load_with(const std::string& path, const std::vector<std::string>& assignments,
-                                    waggle::experiment::Sweep (*load)(const std::string&, const std::vector<T>&,
+waggle::scenario::Sweep load_with(const std::string& path, const std::vector<std::string>& assignments,
+                                    waggle::scenario::Sweep (*load)(const std::string&, const std::vector<T>&,
                                                                       const std::string&)) {
   return load(path, std::vector<T>(assignments.begin(), assignments.end()), "");
 }
@@ -62,21 +63,22 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
 
   const std::string path = scratch.write("fuzz.ini", in.file);
-  experiment::Sweep sw;
+  scenario::Sweep sw;
   try {
-    sw = load_with(path, in.overrides, &experiment::load_sweep);
-  } catch (const experiment::ScenarioError&) {
+    sw = load_with(path, in.overrides, &scenario::load_sweep);
+  } catch (const scenario::ScenarioError&) {
     return 0;  // the expected outcome for bad input
   }
 
   if (sw.variables.empty() || sw.points.empty()) fuzz::fail("a sweep has variables and points", std::string(in.file));
   for (std::size_t p = 0; p < sw.points.size(); ++p) {
-    const experiment::SweepPoint& pt = sw.points[p];
+    const scenario::SweepPoint& pt = sw.points[p];
     char id[32];
     std::snprintf(id, sizeof id, "p%03zu", p);
     if (pt.id != id) fuzz::fail("point ids count up from p000", pt.id);
     if (pt.assignment.size() != sw.variables.size()) fuzz::fail("a point assigns every variable", pt.id);
-    if (pt.scenario.name != sw.name + "." + pt.id) fuzz::fail("a point's scenario is named sweep.point", pt.scenario.name);
+    if (pt.scenario.name != sw.name + "." + pt.id)
+      fuzz::fail("a point's scenario is named sweep.point", pt.scenario.name);
     if (pt.scenario.runs != sw.runs) fuzz::fail("every point has the sweep's runs", pt.id);
     if (pt.scenario.seed_name != sw.name) fuzz::fail("every point shares the sweep's seeds", pt.id);
   }

@@ -831,7 +831,8 @@ void expect_same_links_as_scan(const char* spec, const std::vector<double>& x, c
   for (int i = 0; i < n; ++i) w.body(x[i], y[i], rad[i]);
   w.at(w.sim.now() + kTick, [&w, n] {
     for (int i = 0; i < n; ++i)
-      w.medium.port(static_cast<NodeId>(i)).send(frame_with(static_cast<std::uint8_t>(i & 0xff), static_cast<std::uint8_t>(i >> 8)));
+      w.medium.port(static_cast<NodeId>(i))
+          .send(frame_with(static_cast<std::uint8_t>(i & 0xff), static_cast<std::uint8_t>(i >> 8)));
   });
   w.sim.run();
   std::uint64_t blocked = 0, open = 0;

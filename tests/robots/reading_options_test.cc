@@ -103,8 +103,10 @@ TEST(AcceptStates, HasBlockIntegratesBlockClaimsOnly) {
 
   // step() counts the state rejections, and every frame adds up.
   const std::vector<net::Received> inbox = {
-      net::Received{.bytes = encode(claim(8, 8, CellState::kEmpty, 0, 250)), .corrupted = false, .sender = 0, .arrived = {}},
-      net::Received{.bytes = encode(claim(8, 9, CellState::kHasBlock, 4, 250)), .corrupted = false, .sender = 0, .arrived = {}},
+      net::Received{
+          .bytes = encode(claim(8, 8, CellState::kEmpty, 0, 250)), .corrupted = false, .sender = 0, .arrived = {}},
+      net::Received{
+          .bytes = encode(claim(8, 9, CellState::kHasBlock, 4, 250)), .corrupted = false, .sender = 0, .arrived = {}},
   };
   p.beta_receive = 1.0;
   p.beta_send = 0.0;

@@ -22,7 +22,8 @@ void candidates(const Arena& arena, core::Rng& rng, std::vector<int>& out) {
   if (p.powerlaw_clusters < 1) throw std::invalid_argument("arena: powerlaw_clusters must be >= 1");
   std::vector<double> w(static_cast<std::size_t>(p.powerlaw_clusters));
   double total = 0.0;
-  for (std::size_t k = 0; k < w.size(); ++k) total += (w[k] = core::fm::pow(static_cast<double>(k + 1), -p.powerlaw_exponent));
+  for (std::size_t k = 0; k < w.size(); ++k)
+    total += (w[k] = core::fm::pow(static_cast<double>(k + 1), -p.powerlaw_exponent));
   std::vector<char> taken(static_cast<std::size_t>(n), 0);
   std::vector<std::pair<double, int>> by_distance;
   const std::size_t first = out.size();

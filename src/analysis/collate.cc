@@ -1,5 +1,6 @@
-#include "experiment/collate.h"
+#include "analysis/collate.h"
 
+#include "core/number.h"
 #include "robots/forager.h"
 
 #include <algorithm>
@@ -17,7 +18,33 @@
 #include "experiment/output.h"
 #include "experiment/replicate.h"
 
-namespace waggle::experiment {
+namespace waggle::analysis {
+
+using experiment::OutputDir;
+using experiment::OutputError;
+using experiment::add_output_names;
+using experiment::check_replaceable;
+using experiment::csv_quote;
+using experiment::fixed;
+using experiment::gnuplot_output_lines;
+using experiment::gnuplot_quote;
+using experiment::has_output_marker;
+using experiment::have_gnuplot;
+using experiment::kOutputMarker;
+using experiment::mean_ci;
+using experiment::parse_int_field;
+using experiment::parse_uint_field;
+using experiment::read_csv_file;
+using experiment::read_file;
+using experiment::replication_seed;
+using experiment::run_fingerprint;
+using experiment::run_gnuplot;
+using experiment::write_file_atomic;
+using experiment::write_output_marker;
+using scenario::Sweep;
+using scenario::SweepPoint;
+using scenario::SweepVariable;
+using scenario::run_id;
 
 namespace fs = std::filesystem;
 
@@ -164,7 +191,8 @@ void write_diagnostics(const fs::path& dir, const std::vector<std::vector<std::s
       std::vector<double> v;
       for (const RunValues& r : runs) v.push_back((*r.diagnostics)[c]);
       const core::Summary s = core::summarize(v);
-      csv << ',' << csv_number(s.mean) << ',' << csv_number(s.ci_low) << ',' << csv_number(s.ci_high);
+      csv << ',' << core::format_number(s.mean) << ',' << core::format_number(s.ci_low) << ','
+          << core::format_number(s.ci_high);
       md << " | " << mean_ci(s, names[c] == "robots_per_target" ? 2 : 1);
     }
     csv << '\n';
@@ -321,7 +349,8 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
     ManifestRow row;
     try {
       const std::int64_t run = parse_int_field(f[2], where);
-      if (run < 0 || run > std::numeric_limits<int>::max()) throw OutputError(where + ": run index '" + f[2] + "' is out of range");
+      if (run < 0 || run > std::numeric_limits<int>::max())
+        throw OutputError(where + ": run index '" + f[2] + "' is out of range");
       row = ManifestRow{f[0], f[1], static_cast<int>(run), parse_uint_field(f[3], where), f[4]};
     } catch (const OutputError& e) {
       throw CollateInputError(std::string(e.what()) + " (the manifest is damaged; rerun the sweep with --force)");
@@ -375,11 +404,11 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
     }
     csv << ',' << runs.size();
     for (const core::Summary* s : {&sb, &si, &sp}) {
-      csv << ',' << csv_number(s->mean) << ',' << csv_number(s->sd) << ',' << csv_number(s->ci_low) << ','
-          << csv_number(s->ci_high);
+      csv << ',' << core::format_number(s->mean) << ',' << core::format_number(s->sd) << ','
+          << core::format_number(s->ci_low) << ',' << core::format_number(s->ci_high);
     }
-    csv << ',' << csv_number(si.mean > 0 ? sb.mean / si.mean : std::numeric_limits<double>::quiet_NaN()) << ','
-        << csv_number(sd.mean) << '\n';
+    csv << ',' << core::format_number(si.mean > 0 ? sb.mean / si.mean : std::numeric_limits<double>::quiet_NaN()) << ','
+        << core::format_number(sd.mean) << '\n';
     md << " | " << runs.size() << " | " << mean_ci(sb, 1) << " | " << mean_ci(si, 1) << " | " << mean_ci(sp, 4)
        << " | " << (sd.n == 0 ? std::string("–") : fixed(sd.mean, 3)) << " |\n";
     // Plot data: x, group label, B, B lo, B hi, I..., P...
@@ -391,10 +420,11 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
       }
       auto lo = [](const core::Summary& s) { return std::isnan(s.ci_low) ? s.mean : s.ci_low; };
       auto hi = [](const core::Summary& s) { return std::isnan(s.ci_high) ? s.mean : s.ci_high; };
-      dat << x << '\t' << (group.empty() ? "all" : group) << '\t' << csv_number(sb.mean) << '\t'
-          << csv_number(lo(sb)) << '\t' << csv_number(hi(sb)) << '\t' << csv_number(si.mean) << '\t'
-          << csv_number(lo(si)) << '\t' << csv_number(hi(si)) << '\t' << csv_number(sp.mean) << '\t'
-          << csv_number(lo(sp)) << '\t' << csv_number(hi(sp)) << '\n';
+      dat << x << '\t' << (group.empty() ? "all" : group) << '\t' << core::format_number(sb.mean) << '\t'
+          << core::format_number(lo(sb)) << '\t' << core::format_number(hi(sb)) << '\t' << core::format_number(si.mean)
+          << '\t' << core::format_number(lo(si)) << '\t' << core::format_number(hi(si)) << '\t'
+          << core::format_number(sp.mean) << '\t' << core::format_number(lo(sp)) << '\t' << core::format_number(hi(sp))
+          << '\n';
     }
   }
   md << "\nValues are mean ± half-width of the 95% Student-t confidence interval over runs.\n";
@@ -468,7 +498,7 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
          << gnuplot_output_lines("summary." + ext) << "set datafile separator '\\t'\n"
          << "set multiplot layout 3,1\nset grid ytics\nset lmargin 14\n"
          << "set xtics rotate by 20 right font ',8' nomirror\nset xrange [-0.6:"
-         << csv_number(static_cast<double>(categories.size()) - 0.4) << "]\nset yrange [0:*]\n"
+         << core::format_number(static_cast<double>(categories.size()) - 0.4) << "]\nset yrange [0:*]\n"
          << "set style fill solid 0.45 noborder\n"
          << "set xlabel " << gnuplot_quote(options.plot_x) << "\nset key inside top right opaque box font ',8'\n";
       for (int m = 0; m < 3; ++m) {
@@ -476,8 +506,8 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
         gp << "set title " << gnuplot_quote(titles[m]) << "\nplot ";
         for (std::size_t g = 0; g < groups.size(); ++g) {
           const double offset = (static_cast<double>(g) - static_cast<double>(groups.size() - 1) / 2.0) * slot;
-          gp << (g ? ", \\\n     " : "") << "'plot.dat' index " << g << " using ($1 + " << csv_number(offset)
-             << "):" << c << ":" << c + 1 << ":" << c + 2 << ":(" << csv_number(slot * 0.9) << ")"
+          gp << (g ? ", \\\n     " : "") << "'plot.dat' index " << g << " using ($1 + " << core::format_number(offset)
+             << "):" << c << ":" << c + 1 << ":" << c + 2 << ":(" << core::format_number(slot * 0.9) << ")"
              << (g == 0 ? ":xtic(2)" : "")
              << " with boxerrorbars lc " << g + 1 << " title " << gnuplot_quote(groups[g]);
         }
@@ -500,4 +530,4 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
   return outcome;
 }
 
-}  // namespace waggle::experiment
+}  // namespace waggle::analysis

@@ -2,7 +2,7 @@
 // language it evaluates are one feature with one header and one test file;
 // the Evaluator class is most of it.
 
-#include "experiment/prose.h"
+#include "analysis/prose.h"
 
 #include <cctype>
 #include <cmath>
@@ -11,9 +11,14 @@
 #include <optional>
 
 #include "core/number.h"
+#include "core/text.h"
 #include "experiment/output.h"
 
-namespace waggle::experiment {
+namespace waggle::analysis {
+
+using experiment::OutputError;
+using experiment::parse_double_field;
+using experiment::read_csv_file;
 namespace {
 
 namespace fs = std::filesystem;
@@ -179,8 +184,8 @@ class Evaluator {
         fail(what);
       }
       const bool negate = eq > 0 && item[eq - 1] == '!';
-      r.select.push_back(Cond{std::string(trim(item.substr(0, negate ? eq - 1 : eq))),
-                              std::string(trim(item.substr(eq + 1))), negate});
+      r.select.push_back(Cond{std::string(core::trim(item.substr(0, negate ? eq - 1 : eq))),
+                              std::string(core::trim(item.substr(eq + 1))), negate});
       a = b + 1;
     }
     expect('.');
@@ -293,7 +298,7 @@ class Evaluator {
 
 Format parse_format(const std::string& text, const std::string& where) {
   Format f;
-  std::string t = trim(text);
+  std::string t = core::trim(text);
   if (t.empty()) return f;
   std::size_t at = 0;
   if (t[0] == ',') {
@@ -420,13 +425,13 @@ ProseResult render_prose(const std::string& text, const fs::path& path) {
     // The format follows the last ';' (an expression has none; '|' would
     // split a Markdown table's cell).
     const std::size_t bar = marker.rfind(';');
-    const std::string expr = trim(marker.substr(0, bar == std::string::npos ? marker.size() : bar));
+    const std::string expr = core::trim(marker.substr(0, bar == std::string::npos ? marker.size() : bar));
     const Format format = parse_format(bar == std::string::npos ? "" : marker.substr(bar + 1), where);
     if (expr.empty()) throw ProseError(where + ": an empty expression");
 
     ProseValue v;
     v.line = line;
-    v.expression = trim(marker);
+    v.expression = core::trim(marker);
     v.found = text.substr(value_at, close - value_at);
     if (expr.rfind("pm(", 0) == 0 && expr.back() == ')') {
       Evaluator e(std::string_view(expr).substr(3, expr.size() - 4), dir, tables, where);
@@ -446,4 +451,4 @@ ProseResult render_prose(const std::string& text, const fs::path& path) {
   return out;
 }
 
-}  // namespace waggle::experiment
+}  // namespace waggle::analysis

@@ -14,7 +14,7 @@
 #include "robots/message.h"
 #include "world/arena.h"
 
-namespace waggle::experiment {
+namespace waggle::scenario {
 
 enum class TickMode { kSync, kAsync };
 // How a sync tick orders its robots. kSequential: each robot perceives,
@@ -102,4 +102,4 @@ struct ModelConfig {
   void validate() const;
 };
 
-}  // namespace waggle::experiment
+}  // namespace waggle::scenario

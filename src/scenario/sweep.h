@@ -30,9 +30,9 @@
 #include <utility>
 #include <vector>
 
-#include "experiment/scenario.h"
+#include "scenario/scenario.h"
 
-namespace waggle::experiment {
+namespace waggle::scenario {
 
 struct SweepVariable {
   std::string name;                 // "loss", "base" or a key like "comm.beta_send"
@@ -76,4 +76,4 @@ std::vector<std::string> expand_values(const std::string& text);
 // Stable id of run `index` of point `point_id`: "p003_r012".
 std::string run_id(const std::string& point_id, int index);
 
-}  // namespace waggle::experiment
+}  // namespace waggle::scenario

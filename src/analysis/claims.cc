@@ -1,14 +1,17 @@
 // The paper's claims checked on one set of runs, and the reading x claim
 // matrix over several (see claims.h).
 
-#include "experiment/claims.h"
+#include "analysis/claims.h"
 
 #include <cmath>
 #include <sstream>
 
 #include "experiment/output.h"
 
-namespace waggle::experiment {
+namespace waggle::analysis {
+
+using experiment::ConditionStats;
+using experiment::fixed;
 
 const char* claim_verdict_text(ClaimVerdict v) {
   switch (v) {
@@ -226,4 +229,4 @@ std::string claims_matrix_markdown(const std::vector<NamedResults>& results,
   return os.str();
 }
 
-}  // namespace waggle::experiment
+}  // namespace waggle::analysis

@@ -33,7 +33,7 @@
 #include <string>
 #include <vector>
 
-namespace waggle::experiment {
+namespace waggle::analysis {
 
 // A malformed marker or expression, or a reference that does not resolve;
 // what() starts with "<file>:<line>: ".
@@ -59,4 +59,4 @@ struct ProseResult {
 // against path's folder).
 ProseResult render_prose(const std::string& text, const std::filesystem::path& path);
 
-}  // namespace waggle::experiment
+}  // namespace waggle::analysis

@@ -2,8 +2,10 @@
 // apply_key, which sets one key from its text. About 400 lines: one entry per
 // key, which is what keeps every key documented and checked in one place.
 
-#include "experiment/scenario.h"
-#include "experiment/scenario_keys.h"
+#include "core/number.h"
+#include "core/text.h"
+#include "scenario/scenario.h"
+#include "scenario/scenario_keys.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -19,13 +21,11 @@
 #include <boost/program_options.hpp>
 
 #include "core/time.h"
-#include "experiment/output.h"
-#include "experiment/runner.h"
 #include "net/channel.h"
 #include "robots/controller.h"
 #include "world/distribution.h"
 
-namespace waggle::experiment {
+namespace waggle::scenario {
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
@@ -33,7 +33,7 @@ namespace fs = std::filesystem;
 namespace {
 
 double parse_double(const std::string& text) {
-  const std::string t = trim(text);
+  const std::string t = core::trim(text);
   if (t.empty()) throw std::invalid_argument("expected a number, got an empty value");
   errno = 0;
   char* end = nullptr;
@@ -45,7 +45,7 @@ double parse_double(const std::string& text) {
 }
 
 std::int64_t parse_int(const std::string& text) {
-  const std::string t = trim(text);
+  const std::string t = core::trim(text);
   if (t.empty()) throw std::invalid_argument("expected an integer, got an empty value");
   errno = 0;
   char* end = nullptr;
@@ -57,7 +57,7 @@ std::int64_t parse_int(const std::string& text) {
 }
 
 std::uint64_t parse_uint(const std::string& text) {
-  const std::string t = trim(text);
+  const std::string t = core::trim(text);
   if (t.empty() || t[0] == '-') throw std::invalid_argument("expected a non-negative integer, got " + excerpt(t));
   errno = 0;
   char* end = nullptr;
@@ -71,8 +71,8 @@ std::uint64_t parse_uint(const std::string& text) {
 void check_range(double v, double lo, double hi, bool lo_open = false) {
   if (v < lo || v > hi || (lo_open && v == lo)) {
     std::ostringstream os;
-    os << "value " << csv_number(v) << " is out of range " << (lo_open ? "(" : "[") << csv_number(lo) << ", "
-       << csv_number(hi) << "]";
+    os << "value " << core::format_number(v) << " is out of range " << (lo_open ? "(" : "[") << core::format_number(lo)
+       << ", " << core::format_number(hi) << "]";
     throw std::invalid_argument(os.str());
   }
 }
@@ -85,7 +85,7 @@ struct EnumName {
 
 template <class E>
 E parse_enum(const std::string& text, const std::vector<EnumName<E>>& names) {
-  const std::string t = trim(text);
+  const std::string t = core::trim(text);
   std::string choices;
   for (const auto& n : names) {
     if (t == n.name) return n.value;
@@ -99,7 +99,7 @@ E parse_enum(const std::string& text, const std::vector<EnumName<E>>& names) {
 // world/distribution.h); an unknown name is refused with the registered ones.
 template <class Registry>
 std::string parse_registry_name(const std::string& text, Registry registry) {
-  const std::string t = trim(text);
+  const std::string t = core::trim(text);
   std::string names;
   for (const auto* e : registry) {
     if (e->name == t) return t;
@@ -144,17 +144,20 @@ constexpr EnumName<core::fm::Mode> kMathModes[] = {{core::fm::Mode::kLibm, "libm
                                                   {core::fm::Mode::kPortable, "portable"}};
 constexpr EnumName<UpdateMode> kUpdateModes[] = {{UpdateMode::kSequential, "sequential"},
                                                  {UpdateMode::kTwoPhase, "two_phase"}};
-constexpr EnumName<Deposit> kDeposits[] = {{Deposit::kBeforeDecay, "before_decay"}, {Deposit::kAfterDecay, "after_decay"}};
+constexpr EnumName<Deposit> kDeposits[] = {{Deposit::kBeforeDecay, "before_decay"},
+                                           {Deposit::kAfterDecay, "after_decay"}};
 constexpr EnumName<InaccuracyCount> kInaccuracyCounts[] = {{InaccuracyCount::kPerTick, "per_tick"},
                                                            {InaccuracyCount::kOnEntry, "on_entry"}};
 constexpr EnumName<TauEncoding> kTauEncodings[] = {
     {TauEncoding::kRound, "round"}, {TauEncoding::kFloor, "floor"}, {TauEncoding::kTenths, "tenths"}};
-constexpr EnumName<AcceptStates> kAcceptStates[] = {{AcceptStates::kAny, "any"}, {AcceptStates::kHasBlock, "has_block"}};
+constexpr EnumName<AcceptStates> kAcceptStates[] = {{AcceptStates::kAny, "any"},
+                                                    {AcceptStates::kHasBlock, "has_block"}};
 constexpr EnumName<TargetExclusion> kTargetExclusions[] = {{TargetExclusion::kNone, "none"},
                                                            {TargetExclusion::kBlockWidth, "block_width"}};
 constexpr EnumName<robots::Retarget> kRetargets[] = {{robots::Retarget::kBelieved, "believed"},
                                                     {robots::Retarget::kNever, "never"}};
-constexpr EnumName<robots::Arrival> kArrivals[] = {{robots::Arrival::kCell, "cell"}, {robots::Arrival::kPoint, "point"}};
+constexpr EnumName<robots::Arrival> kArrivals[] = {{robots::Arrival::kCell, "cell"},
+                                                   {robots::Arrival::kPoint, "point"}};
 constexpr EnumName<robots::NestDrop> kNestDrops[] = {{robots::NestDrop::kWhereItStands, "where_it_stands"},
                                                     {robots::NestDrop::kInside, "inside"}};
 constexpr EnumName<robots::ClaimLanding> kClaimLandings[] = {{robots::ClaimLanding::kBelief, "belief"},
@@ -175,7 +178,7 @@ KeySpec real_key(std::string name, std::string unit, std::string help, F field, 
                    check_range(x, lo, hi, lo_open);
                    field(s) = x;
                  },
-                 [=](const Scenario& s) { return csv_number(field(const_cast<Scenario&>(s))); }};
+                 [=](const Scenario& s) { return core::format_number(field(const_cast<Scenario&>(s))); }};
 }
 
 template <class T, class F>
@@ -203,7 +206,7 @@ KeySpec enum_key(std::string name, std::string help, F field, const EnumName<E> 
 // A text value must survive being written back to a scenario file (to_ini,
 // run fingerprints): the INI reader ends a value at '#' and at a line break.
 std::string text_value(const std::string& v) {
-  const std::string t = trim(v);
+  const std::string t = core::trim(v);
   for (char c : t) {
     if (c == '#') throw std::invalid_argument("cannot hold '#' (scenario files read it as the start of a comment)");
     if (static_cast<unsigned char>(c) < 0x20) throw std::invalid_argument("cannot hold a control character");
@@ -222,7 +225,7 @@ template <class F>
 KeySpec bool_key(std::string name, std::string help, F field) {
   return KeySpec{std::move(name), "", std::move(help),
                  [=](Scenario& s, const std::string& v) {
-                   const std::string x = trim(v);
+                   const std::string x = core::trim(v);
                    if (x == "true") field(s) = true;
                    else if (x == "false") field(s) = false;
                    else throw std::invalid_argument(excerpt(x) + " is not one of: true, false");
@@ -256,29 +259,47 @@ std::vector<KeySpec> build_table() {
 
   t.push_back(real_key("arena.width", "m", "arena width (x)", FIELD(model.arena.width_m), 0, kBig, true));
   t.push_back(real_key("arena.height", "m", "arena height (y)", FIELD(model.arena.height_m), 0, kBig, true));
-  t.push_back(real_key("arena.cell", "m", "grid cell side; at most 256 cells a side", FIELD(model.arena.cell_m), 0, kBig, true));
-  t.push_back(real_key("arena.nest_center_x", "m", "nest centre x (robots know it: the light)", FIELD(model.arena.nest_center_x_m), 0, kBig));
+  t.push_back(real_key("arena.cell", "m", "grid cell side; at most 256 cells a side", FIELD(model.arena.cell_m), 0,
+                       kBig, true));
+  t.push_back(real_key("arena.nest_center_x", "m", "nest centre x (robots know it: the light)",
+                       FIELD(model.arena.nest_center_x_m), 0, kBig));
   t.push_back(real_key("arena.nest_center_y", "m", "nest centre y", FIELD(model.arena.nest_center_y_m), 0, kBig));
-  t.push_back(real_key("arena.nest_width", "m", "nest rectangle width", FIELD(model.arena.nest_width_m), 0, kBig, true));
-  t.push_back(real_key("arena.nest_height", "m", "nest rectangle height", FIELD(model.arena.nest_height_m), 0, kBig, true));
+  t.push_back(
+      real_key("arena.nest_width", "m", "nest rectangle width", FIELD(model.arena.nest_width_m), 0, kBig, true));
+  t.push_back(
+      real_key("arena.nest_height", "m", "nest rectangle height", FIELD(model.arena.nest_height_m), 0, kBig, true));
   t.push_back(KeySpec{"arena.distribution", "", registry_help("block distribution", world::distribution_registry()),
-                      [](Scenario& s, const std::string& v) { s.model.arena.distribution = parse_registry_name(v, world::distribution_registry()); },
+                      [](Scenario& s, const std::string& v) {
+                        s.model.arena.distribution = parse_registry_name(v, world::distribution_registry());
+                      },
                       [](const Scenario& s) { return s.model.arena.distribution; }});
-  t.push_back(real_key("arena.source_x0", "m", "single source: cells with centre x in [x0, x1)", FIELD(model.arena.source_x0_m), 0, kBig));
-  t.push_back(real_key("arena.source_x1", "m", "single source: upper x bound (exclusive)", FIELD(model.arena.source_x1_m), 0, kBig));
-  t.push_back(real_key("arena.source_y0", "m", "single source: cells with centre y in [y0, y1)", FIELD(model.arena.source_y0_m), 0, kBig));
-  t.push_back(real_key("arena.source_y1", "m", "single source: upper y bound (exclusive)", FIELD(model.arena.source_y1_m), 0, kBig));
-  t.push_back(int_key<int>("arena.blocks", "blocks", "number of blocks (ids 1..N, N <= 255); constant over a run", FIELD(model.arena.blocks), 1, 255));
-  t.push_back(int_key<int>("arena.powerlaw_clusters", "clusters", "powerlaw: number of clusters", FIELD(model.arena.powerlaw_clusters), 1, 255));
-  t.push_back(real_key("arena.powerlaw_exponent", "", "powerlaw: exponent of the cluster size law", FIELD(model.arena.powerlaw_exponent), 0, 100, true));
+  t.push_back(real_key("arena.source_x0", "m", "single source: cells with centre x in [x0, x1)",
+                       FIELD(model.arena.source_x0_m), 0, kBig));
+  t.push_back(real_key("arena.source_x1", "m", "single source: upper x bound (exclusive)",
+                       FIELD(model.arena.source_x1_m), 0, kBig));
+  t.push_back(real_key("arena.source_y0", "m", "single source: cells with centre y in [y0, y1)",
+                       FIELD(model.arena.source_y0_m), 0, kBig));
+  t.push_back(real_key("arena.source_y1", "m", "single source: upper y bound (exclusive)",
+                       FIELD(model.arena.source_y1_m), 0, kBig));
+  t.push_back(int_key<int>("arena.blocks", "blocks", "number of blocks (ids 1..N, N <= 255); constant over a run",
+                           FIELD(model.arena.blocks), 1, 255));
+  t.push_back(int_key<int>("arena.powerlaw_clusters", "clusters", "powerlaw: number of clusters",
+                           FIELD(model.arena.powerlaw_clusters), 1, 255));
+  t.push_back(real_key("arena.powerlaw_exponent", "", "powerlaw: exponent of the cluster size law",
+                       FIELD(model.arena.powerlaw_exponent), 0, 100, true));
 
   t.push_back(int_key<int>("robots.count", "robots", "number of robots", FIELD(model.robots.count), 1, 100'000));
   t.push_back(real_key("robots.radius", "m", "body radius (discs)", FIELD(model.robots.radius_m), 0, 10, true));
-  t.push_back(real_key("robots.max_speed", "m/s", "top speed (carrying to the nest)", FIELD(model.robots.max_speed_mps), 0, 100, true));
-  t.push_back(real_key("robots.explore_speed", "m/s", "speed of the exploring random walk", FIELD(model.robots.explore_speed_mps), 0, 100, true));
-  t.push_back(real_key("robots.heading_noise", "deg", "bound of the per-tick heading change while exploring", FIELD(model.robots.heading_noise_deg), 0, 180));
-  t.push_back(real_key("robots.sense", "m", "obstacle sensing distance beyond the body", FIELD(model.robots.sense_m), 0, 10));
-  t.push_back(int_key<int>("robots.los_cells", "cells", "line of sight: N x N cells centred on the robot (odd)", FIELD(model.robots.los_cells), 1, 51));
+  t.push_back(real_key("robots.max_speed", "m/s", "top speed (carrying to the nest)", FIELD(model.robots.max_speed_mps),
+                       0, 100, true));
+  t.push_back(real_key("robots.explore_speed", "m/s", "speed of the exploring random walk",
+                       FIELD(model.robots.explore_speed_mps), 0, 100, true));
+  t.push_back(real_key("robots.heading_noise", "deg", "bound of the per-tick heading change while exploring",
+                       FIELD(model.robots.heading_noise_deg), 0, 180));
+  t.push_back(
+      real_key("robots.sense", "m", "obstacle sensing distance beyond the body", FIELD(model.robots.sense_m), 0, 10));
+  t.push_back(int_key<int>("robots.los_cells", "cells", "line of sight: N x N cells centred on the robot (odd)",
+                           FIELD(model.robots.los_cells), 1, 51));
   t.push_back(real_key("robots.start_x0", "m", "start region x lower bound", FIELD(model.robots.start_x0_m), 0, kBig));
   t.push_back(real_key("robots.start_x1", "m", "start region x upper bound", FIELD(model.robots.start_x1_m), 0, kBig));
   t.push_back(real_key("robots.start_y0", "m", "start region y lower bound", FIELD(model.robots.start_y0_m), 0, kBig));
@@ -287,7 +308,7 @@ std::vector<KeySpec> build_table() {
       "robots.penalty", "ticks",
       "manipulation penalty on pickup and drop: sine (floor(50 sin(2 pi 0.01 t) + 50), >= 1), constant N, none",
       [](Scenario& s, const std::string& v) {
-        const std::string x = trim(v);
+        const std::string x = core::trim(v);
         if (x == "sine") {
           s.model.robots.penalty = PenaltyKind::kSine;
         } else if (x == "none") {
@@ -309,7 +330,8 @@ std::vector<KeySpec> build_table() {
         }
         return "?";
       }});
-  t.push_back(int_key<int>("robots.nest_drop_ticks", "ticks", "ticks moved inside the nest before dropping", FIELD(model.robots.nest_drop_ticks), 0, 1'000'000));
+  t.push_back(int_key<int>("robots.nest_drop_ticks", "ticks", "ticks moved inside the nest before dropping",
+                           FIELD(model.robots.nest_drop_ticks), 0, 1'000'000));
   t.push_back(enum_key("robots.target_exclusion",
                        "none: any believed block can be the target; block_width: skip blocks within one block width "
                        "of the robot, as FORDYCA's block selector does",
@@ -351,9 +373,14 @@ std::vector<KeySpec> build_table() {
                        FIELD(model.robots.nest_drop), kNestDrops));
   omit_at_default(t.back());
 
-  t.push_back(real_key("memory.rho", "1/tick", "pheromone decay: tau <- (1 - rho) tau per tick", FIELD(model.memory.rho), 0, 1));
-  t.push_back(real_key("memory.forget_below", "", "a belief with 0 < tau below this reverts to Unknown", FIELD(model.memory.forget_below), 0, 1));
-  t.push_back(enum_key("memory.empty_tau", "tau of an observed empty cell: zero (FORDYCA) or observed (1, decays; the paper: every cell's pheromone decays \"after n time steps ... in which robot k does not see the given cell\")", FIELD(model.memory.empty_tau), kEmptyTau));
+  t.push_back(real_key("memory.rho", "1/tick", "pheromone decay: tau <- (1 - rho) tau per tick",
+                       FIELD(model.memory.rho), 0, 1));
+  t.push_back(real_key("memory.forget_below", "", "a belief with 0 < tau below this reverts to Unknown",
+                       FIELD(model.memory.forget_below), 0, 1));
+  t.push_back(enum_key("memory.empty_tau",
+                       "tau of an observed empty cell: zero (FORDYCA) or observed (1, decays; the paper: every cell's "
+                       "pheromone decays \"after n time steps ... in which robot k does not see the given cell\")",
+                       FIELD(model.memory.empty_tau), kEmptyTau));
   t.push_back(enum_key("memory.deposit",
                        "order within a tick: before_decay (observe, then decay: a cell in view carries 1 - rho when "
                        "the robot communicates) or after_decay (the paper's Eq. 1, tau(t+1) = (1 - rho) tau(t) + "
@@ -368,10 +395,14 @@ std::vector<KeySpec> build_table() {
   t.push_back(KeySpec{"comm.controller", "", registry_help("the robots' controller", robots::controller_registry()),
                       [](Scenario& s, const std::string& v) { s.model.comm.controller = parse_controller(v); },
                       [](const Scenario& s) { return s.model.comm.controller; }});
-  t.push_back(real_key("comm.beta_send", "", "probability of sending a packet in a tick", FIELD(model.comm.beta_send), 0, 1));
-  t.push_back(real_key("comm.beta_receive", "", "probability of integrating the tick's received batch", FIELD(model.comm.beta_receive), 0, 1));
-  t.push_back(enum_key("comm.accept_tau", "tau given to an accepted cell: received (tau_s) or reset (1.0, FORDYCA)", FIELD(model.comm.accept_tau), kAcceptTau));
-  t.push_back(real_key("comm.min_tau", "", "reject packets whose tau is below this (FORDYCA used 0.1)", FIELD(model.comm.min_tau), 0, 1));
+  t.push_back(
+      real_key("comm.beta_send", "", "probability of sending a packet in a tick", FIELD(model.comm.beta_send), 0, 1));
+  t.push_back(real_key("comm.beta_receive", "", "probability of integrating the tick's received batch",
+                       FIELD(model.comm.beta_receive), 0, 1));
+  t.push_back(enum_key("comm.accept_tau", "tau given to an accepted cell: received (tau_s) or reset (1.0, FORDYCA)",
+                       FIELD(model.comm.accept_tau), kAcceptTau));
+  t.push_back(real_key("comm.min_tau", "", "reject packets whose tau is below this (FORDYCA used 0.1)",
+                       FIELD(model.comm.min_tau), 0, 1));
   t.push_back(bool_key("comm.relay",
                        "true: a robot describes a cell it knows only from a claim like any other (claims are "
                        "relayed; FORDYCA ace84533); false: such a cell is sent as Unknown (never relayed). A claim "
@@ -404,8 +435,11 @@ std::vector<KeySpec> build_table() {
                        "packets integrated: any state, or has_block (block claims only: FORDYCA keeps state > 2)",
                        FIELD(model.comm.accept_states), kAcceptStates));
 
-  t.push_back(text_key("channel.spec", "channel model: ideal, or stages like 'range(2) | bernoulli(0.1) | delay(const, 200ms)'", FIELD(model.channel.spec)));
-  t.push_back(real_key("channel.range", "m", "radio range used by 'ideal'", FIELD(model.channel.range_m), 0, kBig, true));
+  t.push_back(text_key("channel.spec",
+                       "channel model: ideal, or stages like 'range(2) | bernoulli(0.1) | delay(const, 200ms)'",
+                       FIELD(model.channel.spec)));
+  t.push_back(
+      real_key("channel.range", "m", "radio range used by 'ideal'", FIELD(model.channel.range_m), 0, kBig, true));
   t.push_back(enum_key("channel.occlusion",
                        "bodies: robot bodies block links (ARGoS's range-and-bearing default), an occlude stage put "
                        "in front of channel.spec unless it has one, so a study that sets channel.spec keeps a "
@@ -415,8 +449,10 @@ std::vector<KeySpec> build_table() {
 
   t.push_back(int_key<std::int64_t>("run.ticks", "ticks", "length of a run", FIELD(model.run.ticks), 1, 100'000'000));
   t.push_back(int_key<std::int64_t>("run.tick_ms", "ms", "tick length", FIELD(model.run.tick_ms), 1, 3'600'000));
-  t.push_back(int_key<std::int64_t>("run.sample_every", "ticks", "metrics sampling interval", FIELD(model.run.sample_every_ticks), 1, 100'000'000));
-  t.push_back(enum_key("run.mode", "sync (one tick event for all robots) or async (each robot its own phase)", FIELD(model.run.mode), kTickModes));
+  t.push_back(int_key<std::int64_t>("run.sample_every", "ticks", "metrics sampling interval",
+                                    FIELD(model.run.sample_every_ticks), 1, 100'000'000));
+  t.push_back(enum_key("run.mode", "sync (one tick event for all robots) or async (each robot its own phase)",
+                       FIELD(model.run.mode), kTickModes));
   t.push_back(enum_key("run.update",
                        "sync ticks: sequential (each robot perceives, talks and acts in turn, seeing this tick's "
                        "moves of the robots before it) or two_phase (all sense and decide on the state the tick "
@@ -439,8 +475,10 @@ std::vector<KeySpec> build_table() {
                       [](const Scenario& s) { return std::to_string(s.model.run.seed); }});
   t.push_back(int_key<int>("run.runs", "runs", "number of replications", FIELD(runs), 1, 100'000));
 
-  t.push_back(text_key("output.pcap", "write each run's transmissions to this pcap file in its run folder ('' = off)", FIELD(pcap_path)));
-  t.push_back(text_key("output.trace", "write each run's link verdicts to this CSV in its run folder ('' = off)", FIELD(trace_path)));
+  t.push_back(text_key("output.pcap", "write each run's transmissions to this pcap file in its run folder ('' = off)",
+                       FIELD(pcap_path)));
+  t.push_back(text_key("output.trace", "write each run's link verdicts to this CSV in its run folder ('' = off)",
+                       FIELD(trace_path)));
   // Added after run fingerprints were fixed: at their defaults they stay out
   // of them, so journalled runs and sweeps resume.
   t.push_back(text_key("output.record",
@@ -496,4 +534,4 @@ void apply_key(Scenario& s, const std::string& key, const std::string& value, co
   s.origin[key] = Scenario::KeyOrigin{where, ++s.settings};
 }
 
-}  // namespace waggle::experiment
+}  // namespace waggle::scenario

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "experiment/report.h"
+#include "analysis/ratios.h"
 
-namespace waggle::experiment {
+namespace waggle::analysis {
 
 // The paper's claims, each tested on one set of runs by the 95% interval of
 // a ratio of means (ratio_of_means):
@@ -35,7 +35,7 @@ struct ClaimCheck {
 };
 // The five checks, in the order above. A claim whose conditions are missing
 // from `stats` is kNotTested.
-std::vector<ClaimCheck> check_claims(const std::vector<ConditionStats>& stats);
+std::vector<ClaimCheck> check_claims(const std::vector<experiment::ConditionStats>& stats);
 // The same ratios from the paper's Table 3 (point values, no intervals).
 std::vector<ClaimCheck> paper_claims();
 
@@ -43,7 +43,7 @@ std::vector<ClaimCheck> paper_claims();
 struct NamedResults {
   std::string name;
   std::filesystem::path dir;
-  std::vector<ConditionStats> stats;
+  std::vector<experiment::ConditionStats> stats;
 };
 // The first line of claims_matrix_markdown's text.
 inline constexpr const char* kClaimsTitle = "# The paper's claims under each reading";
@@ -52,4 +52,4 @@ inline constexpr const char* kClaimsTitle = "# The paper's claims under each rea
 std::string claims_matrix_markdown(const std::vector<NamedResults>& results,
                                    const std::string& command);
 
-}  // namespace waggle::experiment
+}  // namespace waggle::analysis

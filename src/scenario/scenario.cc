@@ -1,4 +1,4 @@
-#include "experiment/scenario.h"
+#include "scenario/scenario.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -13,14 +13,14 @@
 
 #include <boost/program_options.hpp>
 
+#include "core/text.h"
 #include "core/time.h"
-#include "experiment/output.h"
-#include "experiment/runner.h"
 #include "net/channel.h"
 #include "robots/controller.h"
+#include "scenario/feasibility.h"
 #include "world/distribution.h"
 
-namespace waggle::experiment {
+namespace waggle::scenario {
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
@@ -89,10 +89,10 @@ std::vector<IniEntry> read_ini_entries(const std::string& path) {
     std::string line, section;
     std::map<std::string, int> first;
     for (int n = 1; std::getline(scan, line); ++n) {
-      std::string s = trim(line);
+      std::string s = core::trim(line);
       if (s.empty() || s[0] == '#' || s[0] == ';') continue;
       if (s.front() == '[' && s.back() == ']') {
-        section = trim(s.substr(1, s.size() - 2));
+        section = core::trim(s.substr(1, s.size() - 2));
         continue;
       }
       const auto eq = s.find('=');
@@ -100,7 +100,7 @@ std::vector<IniEntry> read_ini_entries(const std::string& path) {
         throw ScenarioError(path + ":" + std::to_string(n) + ": expected 'key = value' or '[section]', got " +
                             excerpt(s));
       }
-      const std::string key = trim(s.substr(0, eq));
+      const std::string key = core::trim(s.substr(0, eq));
       const std::string full = section.empty() ? key : section + "." + key;
       if (const auto [it, fresh] = first.emplace(full, n); !fresh) {
         throw ScenarioError(path + ":" + std::to_string(n) + ": " + excerpt(full) + " is given twice (first on line " +
@@ -139,8 +139,9 @@ void load_into(Scenario& s, const std::string& path, std::set<std::string>& chai
   // The base first, so this file's values override it.
   for (const IniLine& e : entries) {
     if (e.key == "scenario.base") {
-      const fs::path base = fs::path(path).parent_path() / trim(e.value);
-      if (trim(e.value).empty()) throw ScenarioError(path + ":" + std::to_string(e.line) + ": scenario.base is empty");
+      const fs::path base = fs::path(path).parent_path() / core::trim(e.value);
+      if (core::trim(e.value).empty())
+        throw ScenarioError(path + ":" + std::to_string(e.line) + ": scenario.base is empty");
       std::error_code base_ec;  // a name too long for the file system is "no such file", not a throw
       if (!fs::exists(base, base_ec)) {
         throw ScenarioError(path + ":" + std::to_string(e.line) + ": scenario.base: no such file " +
@@ -177,7 +178,7 @@ void apply_overrides(Scenario& s, const std::vector<Override>& overrides) {
       throw ScenarioError((o.where.empty() ? "--set" : o.where) + " " + excerpt(a) +
                           ": expected key=value (e.g. --set comm.beta_send=0.3)");
     }
-    const std::string key = trim(a.substr(0, eq));
+    const std::string key = core::trim(a.substr(0, eq));
     apply_key(s, key, a.substr(eq + 1), o.where.empty() ? "--set " + key : o.where);
   }
 }
@@ -211,7 +212,8 @@ std::string where_of(const Scenario& s, const std::string& field) {
       {"arena.source", {"arena.width", "arena.height"}},
   };
   std::vector<std::string> prefixes = {field};
-  if (const auto a = also.find(field); a != also.end()) prefixes.insert(prefixes.end(), a->second.begin(), a->second.end());
+  if (const auto a = also.find(field); a != also.end())
+    prefixes.insert(prefixes.end(), a->second.begin(), a->second.end());
   if (!field.empty()) {
     for (const auto& [name, o] : s.origin) {
       const std::string& n = name;  // a structured binding cannot be captured before C++20's clang 16
@@ -324,7 +326,8 @@ std::vector<std::string> suite_members(const std::string& path) {
       const fs::path member = fs::path(path).parent_path() / w;
       std::error_code ec;
       if (!fs::exists(member, ec)) {
-        throw ScenarioError(path + ":" + std::to_string(e.line) + ": suite.scenarios: no such file '" + member.string() + "'");
+        throw ScenarioError(path + ":" + std::to_string(e.line) + ": suite.scenarios: no such file '" +
+                            member.string() + "'");
       }
       out.push_back(member.string());
     }
@@ -332,10 +335,12 @@ std::vector<std::string> suite_members(const std::string& path) {
   if (is_suite && out.empty()) throw ScenarioError(path + ": suite.scenarios lists no scenario");
   for (const IniLine& e : entries) {
     if (is_suite && e.key.rfind("suite.", 0) != 0) {
-      throw ScenarioError(path + ":" + std::to_string(e.line) + ": a suite file holds only [suite] keys, got '" + e.key + "'");
+      throw ScenarioError(path + ":" + std::to_string(e.line) + ": a suite file holds only [suite] keys, got '" +
+                          e.key + "'");
     }
     if (e.key.rfind("suite.", 0) == 0 && e.key != "suite.scenarios") {
-      throw ScenarioError(path + ":" + std::to_string(e.line) + ": unknown key '" + e.key + "' (a suite has only suite.scenarios)");
+      throw ScenarioError(path + ":" + std::to_string(e.line) + ": unknown key '" + e.key +
+                          "' (a suite has only suite.scenarios)");
     }
   }
   return out;
@@ -372,4 +377,4 @@ std::string to_ini(const Scenario& in, IniPurpose purpose) {
   return os.str();
 }
 
-}  // namespace waggle::experiment
+}  // namespace waggle::scenario

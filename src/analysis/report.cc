@@ -1,4 +1,4 @@
-#include "experiment/report.h"
+#include "analysis/report.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,89 +8,31 @@
 #include <map>
 #include <sstream>
 
-#include "experiment/claims.h"
+#include "analysis/claims.h"
+#include "core/number.h"
 #include "experiment/output.h"
 
-namespace waggle::experiment {
+namespace waggle::analysis {
+
+using experiment::ConditionStats;
+using experiment::OutputError;
+using experiment::fixed;
+using experiment::gnuplot_output_lines;
+using experiment::gnuplot_quote;
+using experiment::have_gnuplot;
+using experiment::mean_ci;
+using experiment::parse_double_field;
+using experiment::parse_int_field;
+using experiment::parse_uint_field;
+using experiment::read_csv_file;
+using experiment::run_gnuplot;
+using experiment::write_file_atomic;
 
 namespace fs = std::filesystem;
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 }  // namespace
-
-const ConditionStats* find_condition(const std::vector<ConditionStats>& stats, const std::string& name) {
-  for (const auto& c : stats) {
-    if (c.name == name) return &c;
-  }
-  return nullptr;
-}
-
-std::vector<const ConditionStats*> utility_sets(const std::vector<ConditionStats>& stats) {
-  std::vector<const ConditionStats*> out;
-  for (int k = 1; k <= 9; ++k) {
-    if (const ConditionStats* c = find_condition(stats, "set" + std::to_string(k))) out.push_back(c);
-  }
-  return out;
-}
-
-std::string ratio_text(const Ratio& r) {
-  if (std::isnan(r.value)) return "NaN";
-  // Two decimals, or two significant digits for a ratio below 0.1 (so that
-  // 0.0031 does not read as 0.00).
-  const double a = std::fabs(r.value);
-  const int digits = a > 0.0 && a < 0.1 ? 1 - static_cast<int>(std::floor(std::log10(a))) : 2;
-  if (std::isnan(r.ci_low) || std::isnan(r.ci_high)) return fixed(r.value, digits);  // no interval
-  return fixed(r.value, digits) + " [" + fixed(r.ci_low, digits) + ", " + fixed(r.ci_high, digits) + "]";
-}
-
-const std::vector<PaperRow>& paper_table3() {
-  static const std::vector<PaperRow> rows = {
-      {"set1", 995.88, 1469.956, 0.6775}, {"set2", 991.26, 1469.595, 0.6745}, {"set3", 972.54, 1470.362, 0.6614},
-      {"set4", 975.94, 1485.119, 0.6571}, {"set5", 989.76, 1468.137, 0.6742}, {"set6", 1002, 1447.042, 0.6924},
-      {"set7", 979.82, 1453.959, 0.6739}, {"set8", 989.7, 1475.9, 0.6706},    {"set9", 995.22, 1502.555, 0.6624},
-      {"rcs", 637.44, 3554.704, 0.1793},  {"crw", 373.52, 0, kNaN},
-  };
-  return rows;
-}
-
-const PaperRow* paper_row(const std::string& condition) {
-  for (const PaperRow& r : paper_table3()) {
-    if (condition == r.condition) return &r;
-  }
-  return nullptr;
-}
-
-Ratio ratio_of_means(const core::Summary& a, const core::Summary& b) {
-  Ratio r;
-  if (a.n == 0 || b.n == 0 || b.mean == 0.0) {
-    r.value = r.ci_low = r.ci_high = kNaN;
-    return r;
-  }
-  r.value = a.mean / b.mean;
-  if (a.n < 2 || b.n < 2) {
-    r.ci_low = r.ci_high = kNaN;
-    return r;
-  }
-  // Delta method: var(A/B) ~ (A/B)^2 (var A / A^2 + var B / B^2), the variances
-  // being those of the means. The critical value is Student's t at the
-  // Welch-Satterthwaite degrees of freedom of the two relative variances
-  // (rounded down), as for a difference of two means with unequal variances.
-  const double va = a.mean != 0.0 ? (a.sd * a.sd / static_cast<double>(a.n)) / (a.mean * a.mean) : 0.0;
-  const double vb = (b.sd * b.sd / static_cast<double>(b.n)) / (b.mean * b.mean);
-  const double se = std::fabs(r.value) * std::sqrt(va + vb);
-  if (!(se > 0.0)) {
-    r.ci_low = r.ci_high = se == 0.0 ? r.value : kNaN;
-    return r;
-  }
-  const double dof = (va + vb) * (va + vb) /
-                     (va * va / static_cast<double>(a.n - 1) + vb * vb / static_cast<double>(b.n - 1));
-  const double t = core::student_t_critical(0.95, static_cast<std::size_t>(std::max(1.0, std::floor(dof))));
-  r.ci_low = r.value - t * se;
-  r.ci_high = r.value + t * se;
-  return r;
-}
 
 namespace {
 
@@ -132,8 +74,8 @@ std::string ratios_csv(const std::vector<ConditionStats>& stats) {
   std::ostringstream os;
   os << "condition,ratio,value,ci_low,ci_high,paper\n";
   auto row = [&](const std::string& condition, const char* name, const Ratio& r, double paper) {
-    os << condition << ',' << name << ',' << csv_number(r.value) << ',' << csv_number(r.ci_low) << ','
-       << csv_number(r.ci_high) << ',' << csv_number(paper) << '\n';
+    os << condition << ',' << name << ',' << core::format_number(r.value) << ',' << core::format_number(r.ci_low) << ','
+       << core::format_number(r.ci_high) << ',' << core::format_number(paper) << '\n';
   };
   const ConditionStats* rcs = find_condition(stats, "rcs");
   const ConditionStats* crw = find_condition(stats, "crw");
@@ -157,13 +99,13 @@ std::string paper_table_csv(const std::vector<ConditionStats>& stats) {
         "P_mean,P_ci_low,P_ci_high,B_over_I_of_means,P_paper\n";
   for (const ConditionStats& c : stats) {
     const PaperRow* p = paper_row(c.name);
-    os << c.name << ',' << c.runs << ',' << csv_number(c.blocks.mean) << ',' << csv_number(c.blocks.ci_low) << ','
-       << csv_number(c.blocks.ci_high) << ',' << (p ? csv_number(p->blocks) : "") << ','
-       << csv_number(c.inaccuracies.mean) << ',' << csv_number(c.inaccuracies.ci_low) << ','
-       << csv_number(c.inaccuracies.ci_high) << ',' << (p ? csv_number(p->inaccuracies) : "") << ','
-       << csv_number(c.performance.mean) << ',' << csv_number(c.performance.ci_low) << ','
-       << csv_number(c.performance.ci_high) << ',' << csv_number(c.ratio_of_means) << ','
-       << (p ? csv_number(p->performance) : "") << '\n';
+    os << c.name << ',' << c.runs << ',' << core::format_number(c.blocks.mean) << ','
+       << core::format_number(c.blocks.ci_low) << ',' << core::format_number(c.blocks.ci_high) << ','
+       << (p ? core::format_number(p->blocks) : "") << ',' << core::format_number(c.inaccuracies.mean) << ','
+       << core::format_number(c.inaccuracies.ci_low) << ',' << core::format_number(c.inaccuracies.ci_high) << ','
+       << (p ? core::format_number(p->inaccuracies) : "") << ',' << core::format_number(c.performance.mean) << ','
+       << core::format_number(c.performance.ci_low) << ',' << core::format_number(c.performance.ci_high) << ','
+       << core::format_number(c.ratio_of_means) << ',' << (p ? core::format_number(p->performance) : "") << '\n';
   }
   return os.str();
 }
@@ -347,9 +289,9 @@ std::optional<std::string> plot_paper_figures(const fs::path& dir, const std::ve
   int idx = 0;
   for (const ConditionStats& c : stats) {
     if (c.performance.n == 0) continue;  // CRW: P undefined (I = 0)
-    perf << idx++ << ' ' << c.name << ' ' << csv_number(c.performance.mean) << ' '
-         << csv_number(std::isnan(c.performance.ci_low) ? c.performance.mean : c.performance.ci_low) << ' '
-         << csv_number(std::isnan(c.performance.ci_high) ? c.performance.mean : c.performance.ci_high) << '\n';
+    perf << idx++ << ' ' << c.name << ' ' << core::format_number(c.performance.mean) << ' '
+         << core::format_number(std::isnan(c.performance.ci_low) ? c.performance.mean : c.performance.ci_low) << ' '
+         << core::format_number(std::isnan(c.performance.ci_high) ? c.performance.mean : c.performance.ci_high) << '\n';
   }
   write_file_atomic(dir / "fig3_performance.dat", perf.str());
 
@@ -358,16 +300,17 @@ std::optional<std::string> plot_paper_figures(const fs::path& dir, const std::ve
     blocks << "# " << c.name << "\n";
     for (std::size_t k = 0; k < c.ticks.size(); ++k) {
       const core::Summary& s = c.cum_blocks[k];
-      blocks << c.ticks[k] << ' ' << csv_number(s.mean) << ' '
-             << csv_number(std::isnan(s.ci_low) ? s.mean : s.ci_low) << ' '
-             << csv_number(std::isnan(s.ci_high) ? s.mean : s.ci_high) << '\n';
+      blocks << c.ticks[k] << ' ' << core::format_number(s.mean) << ' '
+             << core::format_number(std::isnan(s.ci_low) ? s.mean : s.ci_low) << ' '
+             << core::format_number(std::isnan(s.ci_high) ? s.mean : s.ci_high) << '\n';
     }
     blocks << "\n\n";
   }
   write_file_atomic(dir / "blocks_over_time.dat", blocks.str());
 
   for (const char* ext : {"png", "svg"}) {
-    const std::string term = std::string(ext) == "png" ? "pngcairo size 900,520 font ',10'" : "svg size 900,520 font ',10'";
+    const std::string term =
+        std::string(ext) == "png" ? "pngcairo size 900,520 font ',10'" : "svg size 900,520 font ',10'";
     std::ostringstream gp;
     gp << "# Figure 3 of the paper: P = B / I per condition, mean of runs with 95% intervals.\n"
        << "set terminal " << term << "\n" << gnuplot_output_lines("fig3_performance." + std::string(ext))
@@ -415,4 +358,4 @@ std::optional<std::string> plot_paper_figures(const fs::path& dir, const std::ve
   return std::nullopt;
 }
 
-}  // namespace waggle::experiment
+}  // namespace waggle::analysis

@@ -1,4 +1,4 @@
-#include "experiment/sweep.h"
+#include "scenario/sweep.h"
 
 #include <cerrno>
 #include <cmath>
@@ -10,9 +10,10 @@
 #include <set>
 #include <stdexcept>
 
-#include "experiment/output.h"
+#include "core/number.h"
+#include "core/text.h"
 
-namespace waggle::experiment {
+namespace waggle::scenario {
 
 namespace fs = std::filesystem;
 
@@ -47,7 +48,7 @@ std::vector<std::string> split_list(const std::string& text) {
     if (c == '(') ++depth;
     if (c == ')') --depth;
     if (c == ',' && depth == 0) {
-      items.push_back(quoted_item ? cur : trim(cur));
+      items.push_back(quoted_item ? cur : core::trim(cur));
       cur.clear();
       quoted_item = false;
       continue;
@@ -56,9 +57,9 @@ std::vector<std::string> split_list(const std::string& text) {
   }
   if (quote != 0) throw std::invalid_argument("unterminated quote in list");
   if (depth != 0) throw std::invalid_argument("unbalanced parentheses in list");
-  items.push_back(quoted_item ? cur : trim(cur));
+  items.push_back(quoted_item ? cur : core::trim(cur));
   for (const std::string& it : items) {
-    if (trim(it).empty()) throw std::invalid_argument("empty item in list '" + trim(text) + "'");
+    if (core::trim(it).empty()) throw std::invalid_argument("empty item in list '" + core::trim(text) + "'");
   }
   return items;
 }
@@ -76,7 +77,7 @@ std::string substitute(const std::string& value, const std::vector<std::pair<std
     out += value.substr(i, open - i);
     const std::size_t close = value.find('}', open);
     if (close == std::string::npos) throw ScenarioError(where + ": unterminated '${' in '" + value + "'");
-    const std::string name = trim(value.substr(open + 2, close - open - 2));
+    const std::string name = core::trim(value.substr(open + 2, close - open - 2));
     bool found = false;
     for (const auto& [n, v] : vars) {
       if (n == name) {
@@ -95,18 +96,18 @@ std::string substitute(const std::string& value, const std::vector<std::pair<std
 }  // namespace
 
 std::vector<std::string> expand_values(const std::string& text) {
-  const std::string t = trim(text);
+  const std::string t = core::trim(text);
   if (t.empty()) throw std::invalid_argument("no values");
   // Range form: lo..hi step s
   const std::size_t dots = t.find("..");
   if (dots != std::string::npos && t.find('(') == std::string::npos && t.find(',') == std::string::npos) {
-    const std::string lo_s = trim(t.substr(0, dots));
-    std::string rest = trim(t.substr(dots + 2));
+    const std::string lo_s = core::trim(t.substr(0, dots));
+    std::string rest = core::trim(t.substr(dots + 2));
     std::string hi_s = rest, step_s = "1";
     const std::size_t st = rest.find("step");
     if (st != std::string::npos) {
-      hi_s = trim(rest.substr(0, st));
-      step_s = trim(rest.substr(st + 4));
+      hi_s = core::trim(rest.substr(0, st));
+      step_s = core::trim(rest.substr(st + 4));
     }
     double lo, hi, step;
     if (!parse_number(lo_s, lo)) throw std::invalid_argument("range start '" + lo_s + "' is not a number");
@@ -123,7 +124,7 @@ std::vector<std::string> expand_values(const std::string& text) {
       char buf[64];
       std::snprintf(buf, sizeof buf, "%.12g", v);
       v = std::strtod(buf, nullptr);
-      out.push_back(csv_number(v));
+      out.push_back(core::format_number(v));
     }
     return out;
   }
@@ -154,12 +155,12 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
   for (const IniEntry& e : entries) {
     const std::string where = path + ":" + std::to_string(e.line);
     if (e.key == "sweep.mode") {
-      const std::string m = trim(e.value);
+      const std::string m = core::trim(e.value);
       if (m == "grid") sw.lockstep = false;
       else if (m == "lockstep") sw.lockstep = true;
       else throw ScenarioError(where + ": sweep.mode: '" + m + "' is not one of: grid, lockstep");
     } else if (e.key == "sweep.plot") {
-      sw.plot_x = trim(e.value);
+      sw.plot_x = core::trim(e.value);
       plot_line = e.line;
     } else if (e.key.rfind("sweep.", 0) == 0) {
       SweepVariable v;
@@ -180,7 +181,7 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
       }
       sw.variables.push_back(std::move(v));
     } else if (e.key == "scenario.base") {
-      base_file = trim(e.value);
+      base_file = core::trim(e.value);
       base_line = e.line;
     } else if (e.key.rfind("suite.", 0) == 0) {
       throw ScenarioError(where + ": a sweep file cannot hold suite keys");
@@ -204,9 +205,10 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
     const std::size_t n = sw.variables.front().values.size();
     for (const auto& v : sw.variables) {
       if (v.values.size() != n) {
-        throw ScenarioError(path + ":" + std::to_string(v.line) + ": sweep.mode = lockstep needs lists of equal length; '" +
-                            v.name + "' has " + std::to_string(v.values.size()) + " values, '" +
-                            sw.variables.front().name + "' has " + std::to_string(n));
+        throw ScenarioError(path + ":" + std::to_string(v.line) +
+                            ": sweep.mode = lockstep needs lists of equal length; '" + v.name + "' has " +
+                            std::to_string(v.values.size()) + " values, '" + sw.variables.front().name + "' has " +
+                            std::to_string(n));
       }
     }
     for (std::size_t k = 0; k < n; ++k) combos.emplace_back(sw.variables.size(), k);
@@ -307,7 +309,7 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
     if (p == 0) {
       sw.name = s.name;
       for (const IniEntry& e : body) {
-        if (e.key == "scenario.name") sw.name = trim(e.value);
+        if (e.key == "scenario.name") sw.name = core::trim(e.value);
       }
       if (sw.name.empty() || sw.name == "base") sw.name = fs::path(path).stem().string();
       sw.runs = s.runs;
@@ -329,4 +331,4 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
   return sw;
 }
 
-}  // namespace waggle::experiment
+}  // namespace waggle::scenario

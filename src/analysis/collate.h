@@ -16,9 +16,9 @@
 #include <vector>
 
 #include "experiment/output.h"
-#include "experiment/sweep.h"
+#include "scenario/sweep.h"
 
-namespace waggle::experiment {
+namespace waggle::analysis {
 
 struct ManifestRow {
   std::string run_id;
@@ -29,9 +29,9 @@ struct ManifestRow {
 };
 
 // The manifest of a loaded sweep (in the order of its points and runs).
-std::vector<ManifestRow> sweep_manifest(const Sweep& sw);
+std::vector<ManifestRow> sweep_manifest(const scenario::Sweep& sw);
 std::string manifest_csv(const std::vector<ManifestRow>& rows);
-std::string points_csv(const Sweep& sw);
+std::string points_csv(const scenario::Sweep& sw);
 
 // How `waggle sweep` may treat an existing folder. A sweep folder is shared:
 // in-process runs, GNU Parallel plan lines and Slurm shards, in separate
@@ -47,15 +47,15 @@ struct SweepFolderOptions {
 //    creating) gets the marker, the manifest and the points;
 //  - any other folder is refused, unless `force` and not `shared`, and it is
 //    a folder waggle made holding none of `inputs` and nothing waggle did not
-//    write: then the new sweep is staged beside it (OutputDir), and the
-//    returned OutputDir's path() is where the sweep runs; its commit() swaps
+//    write: then the new sweep is staged beside it (experiment::OutputDir), and the
+//    returned experiment::OutputDir's path() is where the sweep runs; its commit() swaps
 //    the new folder in whole. Until then, and if the sweep fails or is
 //    interrupted, the old folder stays as it was.
-// Returns the staging OutputDir, or nothing when the sweep runs in `dir`.
-// Throws OutputError naming the folder and what to do.
-std::optional<OutputDir> prepare_sweep_folder(const std::filesystem::path& dir, const std::string& manifest_text,
-                          const std::string& points_text, const std::vector<std::string>& inputs,
-                          const std::string& made_by, const SweepFolderOptions& options);
+// Returns the staging experiment::OutputDir, or nothing when the sweep runs in `dir`.
+// Throws experiment::OutputError naming the folder and what to do.
+std::optional<experiment::OutputDir> prepare_sweep_folder(
+    const std::filesystem::path& dir, const std::string& manifest_text, const std::string& points_text,
+    const std::vector<std::string>& inputs, const std::string& made_by, const SweepFolderOptions& options);
 
 // points.csv and manifest.csv of the sweep folder `dir` as a sweep writes them
 // (rows as csv_parse gives them, neither empty), or CollateInputError naming
@@ -91,7 +91,7 @@ struct CollateOutcome {
 // summary.md (and plots; each figure drawn to a temporary name and renamed).
 // Throws CollateInputError for a folder that is not a sweep's or an unknown
 // plot variable, IncompleteSweep listing missing or incomplete runs (both
-// writing nothing), OutputError on I/O failure.
+// writing nothing), experiment::OutputError on I/O failure.
 CollateOutcome collate_sweep(const std::filesystem::path& dir, const CollateOptions& options);
 
-}  // namespace waggle::experiment
+}  // namespace waggle::analysis

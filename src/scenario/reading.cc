@@ -1,8 +1,9 @@
 // Readings (scenarios/readings/*.ini): overlays of model keys, some only for
 // named controllers, applied to a scenario after its file.
 
-#include "experiment/scenario.h"
-#include "experiment/scenario_keys.h"
+#include "core/text.h"
+#include "scenario/scenario.h"
+#include "scenario/scenario_keys.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -18,13 +19,11 @@
 #include <boost/program_options.hpp>
 
 #include "core/time.h"
-#include "experiment/output.h"
-#include "experiment/runner.h"
 #include "net/channel.h"
 #include "robots/controller.h"
 #include "world/distribution.h"
 
-namespace waggle::experiment {
+namespace waggle::scenario {
 
 namespace po = boost::program_options;
 namespace fs = std::filesystem;
@@ -56,7 +55,7 @@ Reading load_reading(const std::string& path) {
         throw ScenarioError(where + ": section [" + section +
                             "] names no controller (write [section:controller,...], e.g. [comm:rcs])");
       }
-      section = trim(section.substr(0, colon));
+      section = core::trim(section.substr(0, colon));
     }
     entry.key = section.empty() ? name : section + "." + name;
     if (section == "scenario" || section == "suite" || section == "sweep") {
@@ -74,7 +73,7 @@ Reading load_reading(const std::string& path) {
 }
 
 std::string resolve_reading(const std::string& name, const std::string& near) {
-  const std::string t = trim(name);
+  const std::string t = core::trim(name);
   if (t.empty()) throw ScenarioError("--reading: empty name (e.g. --reading text)");
   const bool is_path = t.find('/') != std::string::npos || (t.size() > 4 && t.compare(t.size() - 4, 4, ".ini") == 0);
   if (is_path) {
@@ -123,9 +122,9 @@ void apply_reading(Scenario& s, const Reading& r, const std::string& controller)
   s.inputs.push_back(r.path);
 }
 
-}  // namespace waggle::experiment
+}  // namespace waggle::scenario
 
-namespace waggle::experiment {
+namespace waggle::scenario {
 
 namespace {
 
@@ -161,7 +160,7 @@ void apply_run_reading(Scenario& s, const Reading* chosen, const std::vector<Ove
     return;
   }
   apply_overrides(s, overrides);
-  const std::string name = trim(s.reading);
+  const std::string name = core::trim(s.reading);
   if (name.empty() || name == "spec") {  // the files alone
     s.reading = "spec";
     return;
@@ -191,4 +190,4 @@ void apply_run_reading(Scenario& s, const Reading* chosen, const std::vector<Ove
   s.reading = r->name;
 }
 
-}  // namespace waggle::experiment
+}  // namespace waggle::scenario

@@ -18,9 +18,9 @@
 #include <string_view>
 #include <vector>
 
-#include "experiment/config.h"
+#include "scenario/config.h"
 
-namespace waggle::experiment {
+namespace waggle::scenario {
 
 struct ScenarioError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -124,7 +124,7 @@ Scenario load_scenario(const std::string& path);
 
 // Validates everything that can be known before a run starts: the model's
 // ranges (ModelConfig::validate), what the world and radio constructors would
-// refuse (check_feasible in runner.h: whole cells, enough source cells, room
+// refuse (check_feasible in scenario/feasibility.h: whole cells, enough source cells, room
 // to place the robots, run length), the channel spec, the scenario name and
 // the capture file names. Throws ScenarioError naming the file and line (or
 // command-line option) that set the offending key.
@@ -230,4 +230,4 @@ using ReadingCache = std::map<std::string, Reading>;
 void apply_run_reading(Scenario& s, const Reading* chosen, const std::vector<Override>& overrides,
                        ReadingCache& cache);
 
-}  // namespace waggle::experiment
+}  // namespace waggle::scenario

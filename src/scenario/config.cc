@@ -1,4 +1,4 @@
-#include "experiment/config.h"
+#include "scenario/config.h"
 
 #include <stdexcept>
 #include <string>
@@ -7,7 +7,7 @@
 #include "net/channel.h"
 #include "robots/controller.h"
 
-namespace waggle::experiment {
+namespace waggle::scenario {
 
 namespace {
 
@@ -78,4 +78,4 @@ std::string ChannelConfig::effective_spec() const {
   return "occlude | " + spec;
 }
 
-}  // namespace waggle::experiment
+}  // namespace waggle::scenario

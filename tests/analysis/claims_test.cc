@@ -1,4 +1,4 @@
-// The paper's claim checks (experiment/claims.h): each verdict on made-up
+// The paper's claim checks (analysis/claims.h): each verdict on made-up
 // statistics whose intervals sit above, below or across a claim's bound.
 
 #include <cmath>
@@ -8,9 +8,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "experiment/claims.h"
+#include "analysis/claims.h"
 
-namespace waggle::experiment {
+namespace waggle::analysis {
+
+using experiment::ConditionStats;
 namespace {
 
 using ::testing::HasSubstr;
@@ -147,4 +149,4 @@ TEST(Claims, MatrixHasThePapersRowAndOneRowPerReading) {
 }
 
 }  // namespace
-}  // namespace waggle::experiment
+}  // namespace waggle::analysis

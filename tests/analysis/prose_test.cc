@@ -1,6 +1,6 @@
-// Marked numbers in Markdown recomputed from CSV files (experiment/prose.h).
+// Marked numbers in Markdown recomputed from CSV files (analysis/prose.h).
 
-#include "experiment/prose.h"
+#include "analysis/prose.h"
 
 #include <filesystem>
 #include <fstream>
@@ -11,7 +11,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-namespace waggle::experiment {
+namespace waggle::analysis {
 namespace {
 
 namespace fs = std::filesystem;
@@ -77,7 +77,9 @@ TEST_F(Prose, MarkersInCodeAreExamples) {
 }
 
 TEST_F(Prose, ArithmeticAggregatesAndFormats) {
-  auto value = [&](const std::string& marker) { return render("<!--=" + marker + "-->x<!--/-->").values.at(0).expected; };
+  auto value = [&](const std::string& marker) {
+    return render("<!--=" + marker + "-->x<!--/-->").values.at(0).expected;
+  };
   EXPECT_EQ(value("sub/summary.csv[point=p001].B_mean / sub/summary.csv[point=p000].B_mean ; .2"), "2.19");
   EXPECT_EQ(value("(1 + 2) * -3 ; .0"), "-9");
   EXPECT_EQ(value("min(sub/summary.csv[base=../set1.ini].B_mean)"), "76.1");
@@ -109,12 +111,14 @@ TEST_F(Prose, ErrorsNameTheFileLineAndFault) {
   EXPECT_THAT(error_of("\n<!--= sub/summary.csv[point=p000].B_mean -->1"), HasSubstr(file + "a marked value without"));
   EXPECT_THAT(error_of("\n<!--= 1 + -->1<!--/-->"), HasSubstr(file + "the expression ends early"));
   EXPECT_THAT(error_of("\n<!--= 1 ; .x -->1<!--/-->"), HasSubstr("is not .N, ,.N or %.N"));
-  EXPECT_THAT(error_of("\n<!--= median(sub/summary.csv[].B_mean) -->1<!--/-->"), HasSubstr("unknown function 'median'"));
-  EXPECT_THAT(error_of("\n| <!--= 1 | .1 -->1<!--/--> |"), HasSubstr("unexpected '| .1'")) << "'|' is not the separator";
+  EXPECT_THAT(error_of("\n<!--= median(sub/summary.csv[].B_mean) -->1<!--/-->"),
+              HasSubstr("unknown function 'median'"));
+  EXPECT_THAT(error_of("\n| <!--= 1 | .1 -->1<!--/--> |"), HasSubstr("unexpected '| .1'"))
+      << "'|' is not the separator";
   EXPECT_THAT(error_of("\n<!--= 2 * pm(sub/summary.csv[point=p000].B) -->1<!--/-->"),
               HasSubstr("pm() must be the whole expression"));
   EXPECT_THAT(error_of("\n<!--= 1 2 -->1<!--/-->"), HasSubstr("unexpected '2'"));
 }
 
 }  // namespace
-}  // namespace waggle::experiment
+}  // namespace waggle::analysis

@@ -4,10 +4,10 @@
 
 #include <string>
 
-namespace waggle::experiment {
+namespace waggle::scenario {
 
 // A controller name checked against the controller registry (throws
 // std::invalid_argument naming the known controllers).
 std::string parse_controller_name(const std::string& text);
 
-}  // namespace waggle::experiment
+}  // namespace waggle::scenario
