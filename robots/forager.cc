@@ -31,20 +31,37 @@ int manipulation_penalty(PenaltyKind kind, int constant_ticks, std::int64_t tick
   return 0;
 }
 
+namespace {
+
+core::ParamCheck check_at_most(const char* field, double v, double max, const char* unit = "") {
+  if (v > max) return core::param_error(field, std::string("must be at most ") + core::param_text(max) + unit);
+  return std::nullopt;
+}
+
+}  // namespace
+
 core::ParamCheck ForagerSettings::validate() const {
   if (auto e = core::check_positive("max_speed", max_speed_mps)) return e;
+  if (auto e = check_at_most("max_speed", max_speed_mps, kMaxSpeedMps, " m/s")) return e;
   if (auto e = core::check_positive("explore_speed", explore_speed_mps)) return e;
   if (explore_speed_mps > max_speed_mps) return core::param_error("explore_speed", "must not exceed max_speed");
   if (auto e = core::check_non_negative("heading_noise", heading_noise_deg)) return e;
-  if (heading_noise_deg > 180) return core::param_error("heading_noise", "must be at most 180 degrees");
+  if (auto e = check_at_most("heading_noise", heading_noise_deg, kMaxHeadingNoiseDeg, " degrees")) return e;
   if (auto e = core::check_non_negative("sense", sense_m)) return e;
-  if (los_cells < 1 || los_cells % 2 == 0 || los_cells > 51) {
-    return core::param_error("los_cells", "must be an odd number in 1..51, got " + core::param_text(los_cells));
+  if (auto e = check_at_most("sense", sense_m, kMaxSenseM, " m")) return e;
+  if (los_cells < 1 || los_cells % 2 == 0 || los_cells > kMaxLosCells) {
+    return core::param_error("los_cells", "must be an odd number in 1.." + core::param_text(kMaxLosCells) + ", got " +
+                                              core::param_text(los_cells));
   }
   if (penalty_constant_ticks < 0) return core::param_error("penalty", "constant penalty must be >= 0 ticks");
-  if (nest_drop_ticks < 0) return core::param_error("nest_drop_ticks", "must be >= 0");
+  if (nest_drop_ticks < 0 || nest_drop_ticks > kMaxNestDropTicks) {
+    return core::param_error("nest_drop_ticks", "must be in 0.." + core::param_text(kMaxNestDropTicks) + ", got " +
+                                                    core::param_text(nest_drop_ticks));
+  }
   if (auto e = core::check_non_negative("claim_width", claim_width_m)) return e;
+  if (auto e = check_at_most("claim_width", claim_width_m, kMaxClaimWidthM, " m")) return e;
   if (auto e = core::check_positive("arrival_tolerance", arrival_tolerance_m)) return e;
+  if (auto e = check_at_most("arrival_tolerance", arrival_tolerance_m, kMaxArrivalToleranceM, " m")) return e;
   return std::nullopt;
 }
 

@@ -113,6 +113,16 @@ enum class Retarget { kBelieved, kNever };
 enum class Arrival { kCell, kPoint };
 enum class NestDrop { kWhereItStands, kInside };
 
+// The upper bounds ForagerSettings::validate() holds its keys to, declared
+// once: the key table (scenario/scenario_keys.cc) reads them.
+inline constexpr double kMaxSpeedMps = 100;          // max_speed, explore_speed
+inline constexpr double kMaxHeadingNoiseDeg = 180;   // heading_noise
+inline constexpr double kMaxSenseM = 10;             // sense
+inline constexpr int kMaxLosCells = 51;              // los_cells
+inline constexpr int kMaxNestDropTicks = 1'000'000;  // nest_drop_ticks
+inline constexpr double kMaxClaimWidthM = 1000;      // claim_width
+inline constexpr double kMaxArrivalToleranceM = 1000;  // arrival_tolerance
+
 // The [robots] keys a forager reads, with the model's defaults (the scenario
 // adds the swarm's size, body radius and start region). validate() is their
 // one check; fields are named as in the [robots] section.

@@ -32,8 +32,11 @@ void ModelConfig::validate() const {
   const world::ArenaParams& a = arena;
 
   const RobotConfig& r = robots;
-  if (r.count < 1 || r.count > 100'000) fail("robots.count", "must be in 1..100000, got " + core::param_text(r.count));
+  if (r.count < 1 || r.count > kMaxRobots) {
+    fail("robots.count", "must be in 1.." + core::param_text(kMaxRobots) + ", got " + core::param_text(r.count));
+  }
   positive("robots.radius", r.radius_m);
+  if (r.radius_m > kMaxRadiusM) fail("robots.radius", "must be at most " + core::param_text(kMaxRadiusM) + " m");
   if (const core::ParamCheck e = r.validate()) fail("robots." + e->field, e->message);
   if (!(r.start_x0_m < r.start_x1_m) || !(r.start_y0_m < r.start_y1_m)) {
     fail("robots.start", "start region is empty (need x0 < x1 and y0 < y1)");
@@ -48,9 +51,14 @@ void ModelConfig::validate() const {
   if (channel.spec.empty()) fail("channel.spec", "must not be empty (use \"ideal\")");
   positive("channel.range", channel.range_m);
 
-  if (run.ticks < 1) fail("run.ticks", "must be >= 1");
-  if (run.tick_ms < 1) fail("run.tick_ms", "must be >= 1 ms");
-  if (run.sample_every_ticks < 1) fail("run.sample_every", "must be >= 1");
+  const auto in_range = [](const char* field, std::int64_t v, std::int64_t lo, std::int64_t hi) {
+    if (v < lo || v > hi) {
+      fail(field, "must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + std::to_string(v));
+    }
+  };
+  in_range("run.ticks", run.ticks, 1, kMaxTicks);
+  in_range("run.tick_ms", run.tick_ms, 1, kMaxTickMs);
+  in_range("run.sample_every", run.sample_every_ticks, 1, kMaxSampleEvery);
   if (run.threads < 1 || run.threads > kMaxThreads) {
     fail("run.threads", "must be in 1.." + std::to_string(kMaxThreads) + ", got " + std::to_string(run.threads));
   }

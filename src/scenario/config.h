@@ -73,6 +73,13 @@ struct ChannelConfig {
 };
 
 inline constexpr int kMaxThreads = 256;
+// The ranges validate() holds the scenario's own model keys to, declared once
+// (the key table reads them).
+inline constexpr int kMaxRobots = 100'000;
+inline constexpr double kMaxRadiusM = 10;
+inline constexpr std::int64_t kMaxTicks = 100'000'000;
+inline constexpr std::int64_t kMaxTickMs = 3'600'000;  // one hour
+inline constexpr std::int64_t kMaxSampleEvery = kMaxTicks;
 
 struct RunConfig {
   std::int64_t ticks = 50'000;

@@ -87,6 +87,20 @@ struct KeySpec {
   // False for keys that never change a result (run.threads): never in a
   // fingerprint, so a run journalled at one setting resumes at another.
   bool in_fingerprint = true;
+  // A number key's range, the one place it is declared: `set` refuses a value
+  // outside it, and the model's own checks (ModelConfig::validate and the
+  // settings of each module it calls) refuse the same values when they are
+  // assigned directly (`assign`, no check), which Keys.EveryRangeIsTheModels
+  // holds for every key. Unset for keys that are not numbers.
+  struct Range {
+    double lo = 0.0;
+    double hi = 0.0;
+    bool lo_open = false;  // lo itself is refused
+    bool integer = false;
+    bool hi_open = false;  // hi itself is refused
+  };
+  std::optional<Range> range = std::nullopt;
+  std::function<void(Scenario&, double)> assign = nullptr;
 };
 
 // One "key = value" line of an INI file, section-qualified ("comm.beta_send"),

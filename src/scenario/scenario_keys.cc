@@ -68,11 +68,11 @@ std::uint64_t parse_uint(const std::string& text) {
   return v;
 }
 
-void check_range(double v, double lo, double hi, bool lo_open = false) {
-  if (v < lo || v > hi || (lo_open && v == lo)) {
+void check_range(double v, double lo, double hi, bool lo_open = false, bool hi_open = false) {
+  if (v < lo || v > hi || (lo_open && v == lo) || (hi_open && v == hi)) {
     std::ostringstream os;
     os << "value " << core::format_number(v) << " is out of range " << (lo_open ? "(" : "[") << core::format_number(lo)
-       << ", " << core::format_number(hi) << "]";
+       << ", " << core::format_number(hi) << (hi_open ? ")" : "]");
     throw std::invalid_argument(os.str());
   }
 }
@@ -171,28 +171,34 @@ using Getter = std::function<std::string(const Scenario&)>;
 
 template <class F>
 KeySpec real_key(std::string name, std::string unit, std::string help, F field, double lo, double hi,
-                 bool lo_open = false) {
-  return KeySpec{std::move(name), std::move(unit), std::move(help),
-                 [=](Scenario& s, const std::string& v) {
-                   const double x = parse_double(v);
-                   check_range(x, lo, hi, lo_open);
-                   field(s) = x;
-                 },
-                 [=](const Scenario& s) { return core::format_number(field(const_cast<Scenario&>(s))); }};
+                 bool lo_open = false, bool hi_open = false) {
+  KeySpec k{std::move(name), std::move(unit), std::move(help),
+            [=](Scenario& s, const std::string& v) {
+              const double x = parse_double(v);
+              check_range(x, lo, hi, lo_open, hi_open);
+              field(s) = x;
+            },
+            [=](const Scenario& s) { return core::format_number(field(const_cast<Scenario&>(s))); }};
+  k.range = KeySpec::Range{lo, hi, lo_open, false, hi_open};
+  k.assign = [=](Scenario& s, double x) { field(s) = x; };
+  return k;
 }
 
 template <class T, class F>
 KeySpec int_key(std::string name, std::string unit, std::string help, F field, std::int64_t lo, std::int64_t hi) {
-  return KeySpec{std::move(name), std::move(unit), std::move(help),
-                 [=](Scenario& s, const std::string& v) {
-                   const std::int64_t x = parse_int(v);
-                   if (x < lo || x > hi) {
-                     throw std::invalid_argument("value " + std::to_string(x) + " is out of range [" +
-                                                 std::to_string(lo) + ", " + std::to_string(hi) + "]");
-                   }
-                   field(s) = static_cast<T>(x);
-                 },
-                 [=](const Scenario& s) { return std::to_string(field(const_cast<Scenario&>(s))); }};
+  KeySpec k{std::move(name), std::move(unit), std::move(help),
+            [=](Scenario& s, const std::string& v) {
+              const std::int64_t x = parse_int(v);
+              if (x < lo || x > hi) {
+                throw std::invalid_argument("value " + std::to_string(x) + " is out of range [" + std::to_string(lo) +
+                                            ", " + std::to_string(hi) + "]");
+              }
+              field(s) = static_cast<T>(x);
+            },
+            [=](const Scenario& s) { return std::to_string(field(const_cast<Scenario&>(s))); }};
+  k.range = KeySpec::Range{static_cast<double>(lo), static_cast<double>(hi), false, true};
+  k.assign = [=](Scenario& s, double x) { field(s) = static_cast<T>(x); };
+  return k;
 }
 
 template <class E, std::size_t N, class F>
@@ -284,22 +290,23 @@ std::vector<KeySpec> build_table() {
   t.push_back(int_key<int>("arena.blocks", "blocks", "number of blocks (ids 1..N, N <= 255); constant over a run",
                            FIELD(model.arena.blocks), 1, 255));
   t.push_back(int_key<int>("arena.powerlaw_clusters", "clusters", "powerlaw: number of clusters",
-                           FIELD(model.arena.powerlaw_clusters), 1, 255));
+                           FIELD(model.arena.powerlaw_clusters), 1, world::kMaxPowerlawClusters));
   t.push_back(real_key("arena.powerlaw_exponent", "", "powerlaw: exponent of the cluster size law",
-                       FIELD(model.arena.powerlaw_exponent), 0, 100, true));
+                       FIELD(model.arena.powerlaw_exponent), 0, world::kMaxPowerlawExponent, true));
 
-  t.push_back(int_key<int>("robots.count", "robots", "number of robots", FIELD(model.robots.count), 1, 100'000));
-  t.push_back(real_key("robots.radius", "m", "body radius (discs)", FIELD(model.robots.radius_m), 0, 10, true));
+  t.push_back(int_key<int>("robots.count", "robots", "number of robots", FIELD(model.robots.count), 1, kMaxRobots));
+  t.push_back(real_key("robots.radius", "m", "body radius (discs)", FIELD(model.robots.radius_m), 0, kMaxRadiusM, true));
   t.push_back(real_key("robots.max_speed", "m/s", "top speed (carrying to the nest)", FIELD(model.robots.max_speed_mps),
-                       0, 100, true));
+                       0, robots::kMaxSpeedMps, true));
   t.push_back(real_key("robots.explore_speed", "m/s", "speed of the exploring random walk",
-                       FIELD(model.robots.explore_speed_mps), 0, 100, true));
+                       FIELD(model.robots.explore_speed_mps), 0, robots::kMaxSpeedMps, true));
   t.push_back(real_key("robots.heading_noise", "deg", "bound of the per-tick heading change while exploring",
-                       FIELD(model.robots.heading_noise_deg), 0, 180));
+                       FIELD(model.robots.heading_noise_deg), 0, robots::kMaxHeadingNoiseDeg));
   t.push_back(
-      real_key("robots.sense", "m", "obstacle sensing distance beyond the body", FIELD(model.robots.sense_m), 0, 10));
+      real_key("robots.sense", "m", "obstacle sensing distance beyond the body", FIELD(model.robots.sense_m), 0,
+                       robots::kMaxSenseM));
   t.push_back(int_key<int>("robots.los_cells", "cells", "line of sight: N x N cells centred on the robot (odd)",
-                           FIELD(model.robots.los_cells), 1, 51));
+                           FIELD(model.robots.los_cells), 1, robots::kMaxLosCells));
   t.push_back(real_key("robots.start_x0", "m", "start region x lower bound", FIELD(model.robots.start_x0_m), 0, kBig));
   t.push_back(real_key("robots.start_x1", "m", "start region x upper bound", FIELD(model.robots.start_x1_m), 0, kBig));
   t.push_back(real_key("robots.start_y0", "m", "start region y lower bound", FIELD(model.robots.start_y0_m), 0, kBig));
@@ -331,7 +338,7 @@ std::vector<KeySpec> build_table() {
         return "?";
       }});
   t.push_back(int_key<int>("robots.nest_drop_ticks", "ticks", "ticks moved inside the nest before dropping",
-                           FIELD(model.robots.nest_drop_ticks), 0, 1'000'000));
+                           FIELD(model.robots.nest_drop_ticks), 0, robots::kMaxNestDropTicks));
   t.push_back(enum_key("robots.target_exclusion",
                        "none: any believed block can be the target; block_width: skip blocks within one block width "
                        "of the robot, as FORDYCA's block selector does",
@@ -343,7 +350,7 @@ std::vector<KeySpec> build_table() {
   t.push_back(real_key("robots.claim_width", "m",
                        "with target_exclusion = block_width: the exclusion of a block known only from a claim (0: "
                        "the block width; FORDYCA makes a claim's block a 1 m cube, both versions)",
-                       FIELD(model.robots.claim_width_m), 0, 1000));
+                       FIELD(model.robots.claim_width_m), 0, robots::kMaxClaimWidthM));
   omit_at_default(t.back());
   t.push_back(enum_key("robots.retarget",
                        "a robot heading for a block: believed (checks every tick that it still believes in it, "
@@ -359,7 +366,7 @@ std::vector<KeySpec> build_table() {
   omit_at_default(t.back());
   t.push_back(real_key("robots.arrival_tolerance", "m",
                        "arrival = point: the distance that counts as arrived (FORDYCA's kBLOCK_ARRIVAL_TOL, 0.02)",
-                       FIELD(model.robots.arrival_tolerance_m), 0, 1000, true));
+                       FIELD(model.robots.arrival_tolerance_m), 0, robots::kMaxArrivalToleranceM, true));
   omit_at_default(t.back());
   t.push_back(bool_key("robots.pickup_on_way",
                        "true: a robot heading for a block picks up any block in its cell on the way; false: only "
@@ -376,7 +383,7 @@ std::vector<KeySpec> build_table() {
   t.push_back(real_key("memory.rho", "1/tick", "pheromone decay: tau <- (1 - rho) tau per tick",
                        FIELD(model.memory.rho), 0, 1));
   t.push_back(real_key("memory.forget_below", "", "a belief with 0 < tau below this reverts to Unknown",
-                       FIELD(model.memory.forget_below), 0, 1));
+                       FIELD(model.memory.forget_below), 0, 1, false, true));
   t.push_back(enum_key("memory.empty_tau",
                        "tau of an observed empty cell: zero (FORDYCA) or observed (1, decays; the paper: every cell's "
                        "pheromone decays \"after n time steps ... in which robot k does not see the given cell\")",
@@ -447,10 +454,10 @@ std::vector<KeySpec> build_table() {
                        FIELD(model.channel.occlusion), kOcclusions));
   omit_at_default(t.back());
 
-  t.push_back(int_key<std::int64_t>("run.ticks", "ticks", "length of a run", FIELD(model.run.ticks), 1, 100'000'000));
-  t.push_back(int_key<std::int64_t>("run.tick_ms", "ms", "tick length", FIELD(model.run.tick_ms), 1, 3'600'000));
+  t.push_back(int_key<std::int64_t>("run.ticks", "ticks", "length of a run", FIELD(model.run.ticks), 1, kMaxTicks));
+  t.push_back(int_key<std::int64_t>("run.tick_ms", "ms", "tick length", FIELD(model.run.tick_ms), 1, kMaxTickMs));
   t.push_back(int_key<std::int64_t>("run.sample_every", "ticks", "metrics sampling interval",
-                                    FIELD(model.run.sample_every_ticks), 1, 100'000'000));
+                                    FIELD(model.run.sample_every_ticks), 1, kMaxSampleEvery));
   t.push_back(enum_key("run.mode", "sync (one tick event for all robots) or async (each robot its own phase)",
                        FIELD(model.run.mode), kTickModes));
   t.push_back(enum_key("run.update",

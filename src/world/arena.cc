@@ -41,8 +41,15 @@ core::ParamCheck ArenaParams::validate() const {
   if (blocks < 1 || blocks > kMaxBlocks) {
     return param_error("blocks", "must be in 1..255 (block ids are one byte), got " + param_text(blocks));
   }
-  if (powerlaw_clusters < 1) return param_error("powerlaw_clusters", "must be >= 1");
-  return core::check_positive("powerlaw_exponent", powerlaw_exponent);
+  if (powerlaw_clusters < 1 || powerlaw_clusters > kMaxPowerlawClusters) {
+    return param_error("powerlaw_clusters", "must be in 1.." + param_text(kMaxPowerlawClusters) + ", got " +
+                                                param_text(powerlaw_clusters));
+  }
+  if (auto e = core::check_positive("powerlaw_exponent", powerlaw_exponent)) return e;
+  if (powerlaw_exponent > kMaxPowerlawExponent) {
+    return param_error("powerlaw_exponent", "must be at most " + param_text(kMaxPowerlawExponent));
+  }
+  return std::nullopt;
 }
 
 namespace {

@@ -55,6 +55,9 @@ struct ArenaParams {
 
 using BlockId = std::uint8_t;
 inline constexpr int kMaxBlocks = 255;
+// The ranges validate() holds the power-law keys to (the key table reads them).
+inline constexpr int kMaxPowerlawClusters = 255;
+inline constexpr double kMaxPowerlawExponent = 100;
 
 class Arena {
  public:

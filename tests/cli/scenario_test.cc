@@ -1,8 +1,12 @@
 #include "scenario/scenario.h"
 
+#include "core/number.h"
+
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -51,6 +55,62 @@ TEST(Scenario, DefaultsAreTheModelReference) {
   EXPECT_EQ(s.model.run.ticks, 50'000);
   EXPECT_EQ(s.model.run.tick_ms, 200);
   EXPECT_EQ(s.runs, 50);
+}
+
+// Each number key's range is declared once, in the key table; the model's
+// own checks (ModelConfig::validate, which calls each module's settings
+// check, the one the constructors run) must refuse what the table refuses.
+// Every ranged key is assigned, without the table's check, the first value
+// outside each end of its range: the model must refuse it naming the key.
+// The bounds themselves must pass both.
+TEST(Keys, EveryRangeIsTheModels) {
+  constexpr double kNoBound = 1e9;  // the table's "no upper bound"
+  std::vector<std::string> wrong;
+  int checked = 0;
+  const auto model_error = [](const Scenario& s) -> std::string {
+    try {
+      s.model.validate();
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  // The group a position key's rule names: arena.nest_center_x is in
+  // "arena.nest", robots.start_x0 in "robots.start".
+  const auto group_of = [](const std::string& key) { return key.substr(0, key.find('_')); };
+  // The scenario's own settings, not the model's: how many runs, and what a
+  // recording holds. No module reads them; the table is their only check.
+  const std::set<std::string> scenario_only = {"run.runs", "output.record_every", "output.record_beliefs"};
+  for (const KeySpec& k : key_table()) {
+    if (!k.range || scenario_only.count(k.name)) continue;
+    ASSERT_TRUE(k.assign) << k.name;
+    const KeySpec::Range r = *k.range;
+    std::vector<std::pair<double, bool>> probes;  // (value, refused)
+    const double step_down = r.integer ? r.lo - 1 : std::nextafter(r.lo, -HUGE_VAL);
+    if (r.lo > -kNoBound) probes.emplace_back(r.lo_open ? r.lo : step_down, true);
+    if (r.lo > -kNoBound && !r.lo_open) probes.emplace_back(r.lo, false);
+    if (r.hi < kNoBound) {
+      if (!r.hi_open) probes.emplace_back(r.hi, false);
+      probes.emplace_back(r.hi_open ? r.hi : r.integer ? r.hi + 1 : std::nextafter(r.hi, HUGE_VAL), true);
+    }
+    for (const auto [value, refused] : probes) {
+      Scenario s;
+      k.assign(s, value);
+      const std::string e = model_error(s);
+      ++checked;
+      if (refused && e.rfind(k.name + ":", 0) != 0 && e.rfind(group_of(k.name) + ":", 0) != 0)
+        wrong.push_back(k.name + " = " + core::format_number(value) + " is outside the table's range but the model " +
+                        (e.empty() ? "accepts it" : "says '" + e + "'"));
+      // A bound may still be refused by a rule across keys (a nest at x = 0
+      // sticks out of the arena; explore_speed above max_speed), but not by
+      // a range of the key's own.
+      if (!refused && e.rfind(k.name + ": must be", 0) == 0)
+        wrong.push_back(k.name + " = " + core::format_number(value) + " is the table's bound but the model says '" + e +
+                        "'");
+    }
+  }
+  EXPECT_GT(checked, 60);
+  EXPECT_THAT(wrong, ::testing::IsEmpty());
 }
 
 TEST(Scenario, BaseFileHoldsEveryKeyAtItsDefault) {
