@@ -88,6 +88,18 @@ std::string points_csv(const Sweep& sw) {
 
 namespace {
 
+// A value in a Markdown table cell: a '|' (channel specs hold them) is
+// escaped, or it would end the cell even inside a code span.
+std::string table_cell(const std::string& v) {
+  std::string out;
+  for (const char c : v) {
+    if (c == '|') out += '\\';
+    out += c;
+  }
+  return out;
+}
+
+
 struct RunValues {
   std::uint64_t blocks = 0;
   std::uint64_t inaccuracies = 0;
@@ -400,7 +412,7 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
     md << "| " << p[0];
     for (std::size_t j = 1; j < p.size(); ++j) {
       csv << ',' << csv_quote(p[j]);
-      md << " | `" << p[j] << "`";
+      md << " | `" << table_cell(p[j]) << "`";
     }
     csv << ',' << runs.size();
     for (const core::Summary* s : {&sb, &si, &sp}) {
@@ -500,7 +512,10 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
          << "set xtics rotate by 20 right font ',8' nomirror\nset xrange [-0.6:"
          << core::format_number(static_cast<double>(categories.size()) - 0.4) << "]\nset yrange [0:*]\n"
          << "set style fill solid 0.45 noborder\n"
-         << "set xlabel " << gnuplot_quote(options.plot_x) << "\nset key inside top right opaque box font ',8'\n";
+         // Headroom above the tallest bar for the key, which lies across the top.
+         << "set offsets 0, 0, graph 0.22, 0\n"
+         << "set xlabel " << gnuplot_quote(options.plot_x)
+         << "\nset key inside top center horizontal opaque box font ',8'\n";
       for (int m = 0; m < 3; ++m) {
         const int c = 3 + 3 * m;
         gp << "set title " << gnuplot_quote(titles[m]) << "\nplot ";

@@ -331,5 +331,30 @@ TEST_F(SweepFiles, ACategoricalVariableIsPlottedAsLabelledBars) {
   EXPECT_THAT(slurp(dir_ / "a" / "plot.dat"), HasSubstr("# comm.controller=utility\n0\t"));
 }
 
+// A channel spec holds '|', which would end a Markdown table cell even in a
+// code span: summary.md escapes it, and the table keeps its columns.
+TEST_F(SweepFiles, AChannelSpecInTheSummaryTableKeepsItsCell) {
+  const fs::path file = dir_ / "specs.ini";
+  std::ofstream(file) << "[scenario]\nbase = " << WAGGLE_SOURCE_DIR << "/scenarios/base.ini\nname = specs\n"
+                      << "[robots]\ncount = 16\n[arena]\nblocks = 20\n[run]\nticks = 100\nruns = 1\n"
+                      << "[sweep]\nchannel.spec = ideal, range(2) | bernoulli(0.5)\n";
+  const std::string a = (dir_ / "a").string();
+  ASSERT_EQ(sh(waggle_cmd() + "sweep '" + file.string() + "' --out '" + a + "' -q >/dev/null"), 0);
+  const std::string md = slurp(dir_ / "a" / "summary.md");
+  EXPECT_THAT(md, HasSubstr("| `range(2) \\| bernoulli(0.5)` |"));
+  // Every row has as many cells as the header: unescaped '|' are the separators.
+  std::istringstream in(md);
+  std::string line;
+  std::vector<long> separators;
+  while (std::getline(in, line)) {
+    if (line.rfind("|", 0) != 0) continue;
+    long n = 0;
+    for (std::size_t k = 0; k < line.size(); ++k) n += line[k] == '|' && (k == 0 || line[k - 1] != '\\');
+    separators.push_back(n);
+  }
+  ASSERT_EQ(separators.size(), 4u);  // header, rule, two points
+  for (const long n : separators) EXPECT_EQ(n, separators[0]);
+}
+
 }  // namespace
 }  // namespace waggle::experiment
