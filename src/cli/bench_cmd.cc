@@ -74,11 +74,13 @@ Timing time_runs(const Scenario& s, int runs) {
   return t;
 }
 
-// The paper's arena (24 x 12 m, 128 robots: 0.44 robots per m^2) scaled to
-// `robots` at the same density: lengths by sqrt(robots / 128), cells
-// coarsened from 0.2 m in steps of 0.1 m until the arena is at most 256 cells
-// wide (the packet's limit), the arena a whole number of cells, and blocks at
-// the paper's share of source cells holding one (75 of 672), at most 255.
+// The condition's own arena (base.ini's: 24 x 12 m for 128 robots, 0.44
+// robots per m^2) scaled to `robots` at the same density: lengths by
+// sqrt(robots / its robots), cells kept, or coarsened in steps of 0.1 m until
+// the arena is at most 256 cells wide (the packet's limit), the arena a
+// whole number of cells, and blocks at the condition's share of source cells
+// holding one (75 of 672 in base.ini), at most 255. Nest, source and start
+// region keep their places relative to the arena.
 struct Scaled {
   int robots = 0;
   double width = 0, height = 0, cell = 0;
@@ -86,21 +88,29 @@ struct Scaled {
   std::vector<Override> keys;
 };
 
-Scaled scaled_arena(int robots) {
+Scaled scaled_arena(const scenario::ModelConfig& base, int robots) {
+  const world::ArenaParams& b = base.arena;
+  const RobotConfig& br = base.robots;
   Scaled a;
   a.robots = robots;
-  const double k = std::sqrt(static_cast<double>(robots) / 128.0);
-  const double w = 24.0 * k;
-  int tenths = 2;
-  while (w / (0.1 * tenths) > 256.0) ++tenths;
-  a.cell = 0.1 * tenths;
+  const double k = std::sqrt(static_cast<double>(robots) / static_cast<double>(br.count));
+  const double w = b.width_m * k;
+  a.cell = b.cell_m;
+  for (int tenths = static_cast<int>(std::lround(b.cell_m * 10.0)) + 1; w / a.cell > 256.0; ++tenths)
+    a.cell = 0.1 * tenths;
   const auto cells_w = static_cast<int>(std::lround(w / a.cell));
+  const auto cells_h = static_cast<int>(std::floor(cells_w * b.height_m / b.width_m + 1e-9));
   a.width = cells_w * a.cell;
-  a.height = (cells_w / 2) * a.cell;
-  const double sx = a.width / 24.0, sy = a.height / 12.0;
-  const double src_cells = std::floor(2.4 * sx / a.cell + 1e-9) * std::floor(11.2 * sy / a.cell + 1e-9);
+  a.height = cells_h * a.cell;
+  const double sx = a.width / b.width_m, sy = a.height / b.height_m;
+  const auto source_cells = [](double w_m, double h_m, double cell) {
+    return std::floor(w_m / cell + 1e-9) * std::floor(h_m / cell + 1e-9);
+  };
+  const double src_w = b.source_x1_m - b.source_x0_m, src_h = b.source_y1_m - b.source_y0_m;
+  const double share = b.blocks / source_cells(src_w, src_h, b.cell_m);
   // A block's id is one byte of the packet: at most 255 blocks.
-  a.blocks = std::clamp(static_cast<int>(std::lround(src_cells * 75.0 / 672.0)), 1, 255);
+  a.blocks = std::clamp(static_cast<int>(std::lround(source_cells(src_w * sx, src_h * sy, a.cell) * share)), 1,
+                        world::kMaxBlocks);
   auto key = [&a](const char* name, double v) {
     std::ostringstream os;
     os.precision(12);
@@ -110,20 +120,20 @@ Scaled scaled_arena(int robots) {
   key("arena.width", a.width);
   key("arena.height", a.height);
   key("arena.cell", a.cell);
-  key("arena.nest_center_x", 2.4 * sx);
-  key("arena.nest_center_y", 6.0 * sy);
-  key("arena.nest_width", 2.4 * sx);
-  key("arena.nest_height", 9.6 * sy);
-  key("arena.source_x0", 20.0 * sx);
-  key("arena.source_x1", 22.4 * sx);
-  key("arena.source_y0", 0.4 * sy);
-  key("arena.source_y1", 11.6 * sy);
+  key("arena.nest_center_x", b.nest_center_x_m * sx);
+  key("arena.nest_center_y", b.nest_center_y_m * sy);
+  key("arena.nest_width", b.nest_width_m * sx);
+  key("arena.nest_height", b.nest_height_m * sy);
+  key("arena.source_x0", b.source_x0_m * sx);
+  key("arena.source_x1", b.source_x1_m * sx);
+  key("arena.source_y0", b.source_y0_m * sy);
+  key("arena.source_y1", b.source_y1_m * sy);
   key("arena.blocks", a.blocks);
   key("robots.count", robots);
-  key("robots.start_x0", 2.0 * sx);
-  key("robots.start_x1", 22.0 * sx);
-  key("robots.start_y0", 2.0 * sy);
-  key("robots.start_y1", 10.0 * sy);
+  key("robots.start_x0", br.start_x0_m * sx);
+  key("robots.start_x1", br.start_x1_m * sx);
+  key("robots.start_y0", br.start_y0_m * sy);
+  key("robots.start_y1", br.start_y1_m * sy);
   return a;
 }
 
@@ -251,7 +261,7 @@ SpeedRow timed_row(const std::string& case_name, const std::string& file, int ro
   r.case_name = case_name;
   const Scenario loaded = load_scenarios({file}, keys, reading)[0];
   r.reading = loaded.reading;  // what it runs under: --reading, else the files' own
-  r.arena = scaled_arena(robots);
+  r.arena = scaled_arena(loaded.model, robots);
   r.ticks = static_cast<long long>(loaded.model.run.ticks);
   r.runs = runs;
   r.report = time_in_child(file, r.arena, keys, runs, reading);
