@@ -434,9 +434,18 @@ std::pair<long long, long long> parse_window(const std::string& text) {
   return {a, b};
 }
 
-int bench_command(const std::vector<std::string>& args) {
+// What every mode of `waggle bench` reads from its options.
+struct BenchArgs {
+  std::vector<Override> overrides;  // --set and --ticks
+  bool ticks_given = false;         // --ticks (else each mode's own default)
+  std::string main_file, base_file, reading;
+  std::vector<int> counts;
+  int runs = 3;
+};
+
+// The options of every mode; --set values go to `sets`.
+po::options_description bench_options(std::vector<std::string>& sets) {
   po::options_description opts("waggle bench [options]");
-  std::vector<std::string> sets;
   opts.add_options()
       ("help,h", "show this help")
       ("scenario", po::value<std::string>()->default_value("scenarios/set9.ini")->value_name("FILE"),
@@ -466,110 +475,96 @@ int bench_command(const std::vector<std::string>& args) {
       ("against", po::value<std::string>()->value_name("WAGGLE"),
        "for --instructions: count the same workloads with another waggle executable too, and print the ratio");
   add_reading_option(opts, "the conditions timed: ");
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(opts).run(), vm);
-  po::notify(vm);
-  if (vm.count("help")) {
-    std::cout << "Times whole runs of a paper condition on one thread and prints robot-ticks/s, events/s\n"
-                 "and wall time per run, with the same figures for a baseline condition.\n\n"
-              << opts << "\n";
-    return 0;
-  }
-  const int runs = vm["runs"].as<int>();
-  if (runs < 1 || runs > 1000) throw UsageError("--runs must be in 1..1000");
-  std::vector<Override> overrides(sets.begin(), sets.end());
-  if (vm.count("ticks")) add_shorthand(overrides, "--ticks", "run.ticks", vm["ticks"].as<std::string>());
-  const std::string main_file = vm["scenario"].as<std::string>(), base_file = vm["baseline"].as<std::string>();
-  const std::string reading = reading_option(vm);
-  const std::vector<int> counts = parse_counts(vm["counts"].as<std::string>());
-  if (vm["instructions"].as<bool>()) {
-    if (vm.count("ticks")) throw UsageError("--instructions counts the ticks of --window; --ticks does not apply");
-    const auto [t0, t1] = parse_window(vm["window"].as<std::string>());
-    return instructions_mode(sets, vm.count("against") ? vm["against"].as<std::string>() : "", t0, t1,
-                             vm.count("record") ? vm["record"].as<std::string>() : "");
-  }
-  if (vm.count("against")) throw UsageError("--against applies to --instructions only");
-  if (vm.count("record")) {
-    // The paper's arena under the files' settings and under `text`, then the
-    // scale rows; every row in a child process.
-    const std::filesystem::path dir = vm["record"].as<std::string>();
-    std::vector<SpeedRow> rows;
-    print_header();
-    for (const std::string& rd : {std::string("spec"), std::string("text")}) {
-      for (const std::string& file : {main_file, base_file}) {
-        rows.push_back(timed_row(stem_of(file) + (rd == "spec" ? "" : "_" + rd), file, 128, overrides, rd, runs));
-        print_row(rows.back());
-      }
+  return opts;
+}
+
+// --record DIR: the paper's arena under the files' settings and under
+// `text`, then the scale rows; every row in a child process.
+int record_mode(const BenchArgs& a, const std::filesystem::path& dir) {
+  const std::vector<Override>& overrides = a.overrides;
+  const std::string &main_file = a.main_file, &base_file = a.base_file;
+  const int runs = a.runs;
+  std::vector<SpeedRow> rows;
+  print_header();
+  for (const std::string& rd : {std::string("spec"), std::string("text")}) {
+    for (const std::string& file : {main_file, base_file}) {
+      rows.push_back(timed_row(stem_of(file) + (rd == "spec" ? "" : "_" + rd), file, 128, overrides, rd, runs));
+      print_row(rows.back());
     }
-    // Per-link jitter against the ideal channel (5,000 ticks of set 9): the
-    // cost of one kernel event per tick window instead of per delivery.
-    for (const char* spec : {"ideal", "range(2) | delay(exp, 1s)"}) {
+  }
+  // Per-link jitter against the ideal channel (5,000 ticks of set 9): the
+  // cost of one kernel event per tick window instead of per delivery.
+  for (const char* spec : {"ideal", "range(2) | delay(exp, 1s)"}) {
+    std::vector<Override> keys = overrides;
+    keys.emplace_back(std::string("channel.spec=") + spec, "--record");
+    if (!a.ticks_given) keys.emplace_back("run.ticks=5000", "--record");
+    const char* suffix = std::string_view(spec) == "ideal" ? "_ideal" : "_exp1s";
+    rows.push_back(timed_row(stem_of(main_file) + suffix, main_file, 128, keys, "spec", runs));
+    print_row(rows.back());
+  }
+  std::vector<Override> scale_keys = overrides;
+  if (!a.ticks_given) add_shorthand(scale_keys, "--ticks", "run.ticks", "1000");
+  const std::string scale_reading = a.reading.empty() ? "spec" : a.reading;  // the table's rows: the files' settings
+  scale_rows(main_file, a.counts, scale_keys, runs, scale_reading, rows);
+  scale_rows(base_file, a.counts, scale_keys, runs, scale_reading, rows);
+  // The two-phase update on 1 and 2 threads at the largest count.
+  for (int t : {1, 2}) {
+    std::vector<Override> keys = scale_keys;
+    keys.emplace_back("run.update=two_phase", "--record");
+    keys.emplace_back("run.threads=" + std::to_string(t), "--record");
+    rows.push_back(timed_row(stem_of(main_file) + "_" + std::to_string(a.counts.back()) + "_two_phase_t" +
+                                 std::to_string(t),
+                             main_file, a.counts.back(), keys, scale_reading, runs));
+    print_row(rows.back());
+  }
+  std::filesystem::create_directories(dir);
+  experiment::write_file_atomic(dir / "speed.csv", speed_csv(rows));
+  std::printf("wrote %s\n", (dir / "speed.csv").string().c_str());
+  return 0;
+}
+
+// --threads N: the scenario under run.update = two_phase on 1 and N threads.
+int threads_mode(BenchArgs a, int n) {
+  std::vector<Override>& overrides = a.overrides;
+  if (!a.ticks_given) add_shorthand(overrides, "--ticks", "run.ticks", "1000");
+  overrides.emplace_back("run.update=two_phase", "--threads");
+  print_header();
+  std::vector<std::string> speedups;
+  for (int count : a.counts) {
+    std::vector<SpeedRow> pair;
+    for (int t : {1, n}) {
       std::vector<Override> keys = overrides;
-      keys.emplace_back(std::string("channel.spec=") + spec, "--record");
-      if (!vm.count("ticks")) keys.emplace_back("run.ticks=5000", "--record");
-      const char* suffix = std::string_view(spec) == "ideal" ? "_ideal" : "_exp1s";
-      rows.push_back(timed_row(stem_of(main_file) + suffix, main_file, 128, keys, "spec", runs));
-      print_row(rows.back());
+      keys.emplace_back("run.threads=" + std::to_string(t), "--threads");
+      pair.push_back(timed_row(stem_of(a.main_file) + "_" + std::to_string(count) + "_t" + std::to_string(t),
+                               a.main_file, count, keys, a.reading, a.runs));
+      print_row(pair.back());
     }
-    std::vector<Override> scale_keys = overrides;
-    if (!vm.count("ticks")) add_shorthand(scale_keys, "--ticks", "run.ticks", "1000");
-    const std::string scale_reading = reading.empty() ? "spec" : reading;  // the table's rows: the files' settings
-    scale_rows(main_file, counts, scale_keys, runs, scale_reading, rows);
-    scale_rows(base_file, counts, scale_keys, runs, scale_reading, rows);
-    // The two-phase update on 1 and 2 threads at the largest count.
-    for (int t : {1, 2}) {
-      std::vector<Override> keys = scale_keys;
-      keys.emplace_back("run.update=two_phase", "--record");
-      keys.emplace_back("run.threads=" + std::to_string(t), "--record");
-      rows.push_back(timed_row(stem_of(main_file) + "_" + std::to_string(counts.back()) + "_two_phase_t" +
-                                   std::to_string(t),
-                               main_file, counts.back(), keys, scale_reading, runs));
-      print_row(rows.back());
-    }
-    std::filesystem::create_directories(dir);
-    experiment::write_file_atomic(dir / "speed.csv", speed_csv(rows));
-    std::printf("wrote %s\n", (dir / "speed.csv").string().c_str());
-    return 0;
+    char line[160];
+    std::snprintf(line, sizeof line, "%d robots: %.2fx at %d threads (wall per run %.3f s on 1, %.3f s on %d)",
+                  count, pair[0].report.timing.median_wall / pair[1].report.timing.median_wall, n,
+                  pair[0].report.timing.median_wall, pair[1].report.timing.median_wall, n);
+    speedups.emplace_back(line);
   }
-  if (vm.count("threads")) {
-    const int n = vm["threads"].as<int>();
-    if (n < 2 || n > scenario::kMaxThreads) {
-      throw UsageError("--threads must be in 2.." + std::to_string(scenario::kMaxThreads));
-    }
-    if (!vm.count("ticks")) add_shorthand(overrides, "--ticks", "run.ticks", "1000");
-    overrides.emplace_back("run.update=two_phase", "--threads");
-    print_header();
-    std::vector<std::string> speedups;
-    for (int count : counts) {
-      std::vector<SpeedRow> pair;
-      for (int t : {1, n}) {
-        std::vector<Override> keys = overrides;
-        keys.emplace_back("run.threads=" + std::to_string(t), "--threads");
-        pair.push_back(timed_row(stem_of(main_file) + "_" + std::to_string(count) + "_t" + std::to_string(t),
-                                 main_file, count, keys, reading, runs));
-        print_row(pair.back());
-      }
-      char line[160];
-      std::snprintf(line, sizeof line, "%d robots: %.2fx at %d threads (wall per run %.3f s on 1, %.3f s on %d)",
-                    count, pair[0].report.timing.median_wall / pair[1].report.timing.median_wall, n,
-                    pair[0].report.timing.median_wall, pair[1].report.timing.median_wall, n);
-      speedups.emplace_back(line);
-    }
-    std::printf("speed-up of run.threads = %d over 1, both run.update = two_phase (results identical):\n", n);
-    for (const std::string& s : speedups) std::printf("  %s\n", s.c_str());
-    return 0;
-  }
-  if (vm["scale"].as<bool>()) {
-    if (!vm.count("ticks")) add_shorthand(overrides, "--ticks", "run.ticks", "1000");
-    std::vector<SpeedRow> rows;
-    print_header();
-    scale_rows(main_file, counts, overrides, runs, reading, rows);
-    scale_rows(base_file, counts, overrides, runs, reading, rows);
-    std::printf("cost/1st: seconds per robot-tick against the first count's, same condition (1.00 = linear)\n");
-    return 0;
-  }
-  const auto scenarios = load_scenarios({vm["scenario"].as<std::string>(), vm["baseline"].as<std::string>()}, overrides,
-                                        reading);
+  std::printf("speed-up of run.threads = %d over 1, both run.update = two_phase (results identical):\n", n);
+  for (const std::string& s : speedups) std::printf("  %s\n", s.c_str());
+  return 0;
+}
+
+// --scale: both conditions at each count, the cost against the first.
+int scale_mode(BenchArgs a) {
+  if (!a.ticks_given) add_shorthand(a.overrides, "--ticks", "run.ticks", "1000");
+  std::vector<SpeedRow> rows;
+  print_header();
+  scale_rows(a.main_file, a.counts, a.overrides, a.runs, a.reading, rows);
+  scale_rows(a.base_file, a.counts, a.overrides, a.runs, a.reading, rows);
+  std::printf("cost/1st: seconds per robot-tick against the first count's, same condition (1.00 = linear)\n");
+  return 0;
+}
+
+// The plain bench: the scenario and its baseline timed in this process.
+int pair_mode(const BenchArgs& a) {
+  const int runs = a.runs;
+  const auto scenarios = load_scenarios({a.main_file, a.base_file}, a.overrides, a.reading);
 
   const Timing main = time_runs(scenarios[0], runs);
   const Timing base = time_runs(scenarios[1], runs);
@@ -590,6 +585,47 @@ int bench_command(const std::vector<std::string>& args) {
   std::printf("%s wall per 50,000-tick run: %.3f s (target 1.5 s: %.2fx of target)\n", s.name.c_str(), per_50k,
               per_50k / 1.5);
   return 0;
+}
+
+int bench_command(const std::vector<std::string>& args) {
+  std::vector<std::string> sets;
+  const po::options_description opts = bench_options(sets);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(opts).run(), vm);
+  po::notify(vm);
+  if (vm.count("help")) {
+    std::cout << "Times whole runs of a paper condition on one thread and prints robot-ticks/s, events/s\n"
+                 "and wall time per run, with the same figures for a baseline condition.\n\n"
+              << opts << "\n";
+    return 0;
+  }
+  BenchArgs a;
+  a.runs = vm["runs"].as<int>();
+  if (a.runs < 1 || a.runs > 1000) throw UsageError("--runs must be in 1..1000");
+  a.overrides.assign(sets.begin(), sets.end());
+  a.ticks_given = vm.count("ticks") > 0;
+  if (a.ticks_given) add_shorthand(a.overrides, "--ticks", "run.ticks", vm["ticks"].as<std::string>());
+  a.main_file = vm["scenario"].as<std::string>();
+  a.base_file = vm["baseline"].as<std::string>();
+  a.reading = reading_option(vm);
+  a.counts = parse_counts(vm["counts"].as<std::string>());
+  if (vm["instructions"].as<bool>()) {
+    if (a.ticks_given) throw UsageError("--instructions counts the ticks of --window; --ticks does not apply");
+    const auto [t0, t1] = parse_window(vm["window"].as<std::string>());
+    return instructions_mode(sets, vm.count("against") ? vm["against"].as<std::string>() : "", t0, t1,
+                             vm.count("record") ? vm["record"].as<std::string>() : "");
+  }
+  if (vm.count("against")) throw UsageError("--against applies to --instructions only");
+  if (vm.count("record")) return record_mode(a, vm["record"].as<std::string>());
+  if (vm.count("threads")) {
+    const int n = vm["threads"].as<int>();
+    if (n < 2 || n > scenario::kMaxThreads) {
+      throw UsageError("--threads must be in 2.." + std::to_string(scenario::kMaxThreads));
+    }
+    return threads_mode(a, n);
+  }
+  if (vm["scale"].as<bool>()) return scale_mode(a);
+  return pair_mode(a);
 }
 
 }  // namespace
