@@ -59,6 +59,82 @@ void parse_shard(const std::string& text, std::size_t& index, std::size_t& count
   throw UsageError("--shard '" + text + "': expected I/N with 0 <= I < N (e.g. --shard 0/4)");
 }
 
+void print_dry_run(const Sweep& sw, const std::vector<ManifestRow>& manifest) {
+  std::cout << "sweep " << sw.name << " (" << (sw.lockstep ? "lockstep" : "grid") << "): " << sw.points.size()
+            << " points x " << sw.runs << " runs = " << manifest.size() << " runs\n";
+  for (const SweepPoint& p : sw.points) {
+    std::cout << p.id;
+    for (const auto& [n, v] : p.assignment) std::cout << "  " << n << "=" << v;
+    std::cout << "\n";
+  }
+}
+
+// Usage errors first: nothing is written or run for a bad --plot or --run.
+void check_plot_and_runs(const Sweep& sw, const std::string& plot_x, const std::vector<ManifestRow>& manifest,
+                         const std::vector<std::string>& only) {
+  if (!plot_x.empty()) {
+    std::string names;
+    bool known = false;
+    for (const SweepVariable& v : sw.variables) {
+      known |= v.name == plot_x;
+      names += (names.empty() ? "" : ", ") + v.name;
+    }
+    if (!known)
+      throw UsageError("--plot '" + plot_x + "': not a variable of this sweep (its variables: " + names + ")");
+  }
+  for (const std::string& id : only) {
+    bool known = false;
+    for (const ManifestRow& r : manifest) known |= r.run_id == id;
+    if (!known) throw UsageError("--run " + id + ": no such run in this sweep (see --dry-run)");
+  }
+}
+
+// plan.txt: one command line per run, for GNU Parallel.
+std::string plan_text(const std::string& file, const fs::path& dir, const std::string& reading,
+                      const std::vector<std::string>& sets, const std::vector<ManifestRow>& manifest) {
+  std::error_code ec;
+  const std::string exe = self_path();
+  const std::string abs_file = fs::absolute(file, ec).string();
+  const std::string abs_dir = fs::absolute(dir, ec).string();
+  std::string extra;
+  if (!reading.empty()) extra += " --reading " + shell_quote(reading);
+  for (const std::string& s : sets) extra += " --set " + shell_quote(s);
+  std::ostringstream plan;
+  for (const ManifestRow& r : manifest) {
+    plan << shell_quote(exe) << " sweep " << shell_quote(abs_file) << " --out " << shell_quote(abs_dir) << extra
+         << " --run " << r.run_id << " --quiet\n";
+  }
+  return plan.str();
+}
+
+// The runs this invocation owns (its shard, its --run ids) that are not yet
+// complete in `work`; `owned` and `skipped` count them all and the complete.
+std::vector<RunSpec> runs_to_do(const Sweep& sw, const std::vector<ManifestRow>& manifest, const fs::path& work,
+                                std::size_t shard_index, std::size_t shard_count,
+                                const std::vector<std::string>& only, std::size_t& owned, std::size_t& skipped) {
+  std::map<std::string, std::size_t> point_index;
+  for (std::size_t k = 0; k < sw.points.size(); ++k) point_index[sw.points[k].id] = k;
+  std::vector<RunSpec> todo;
+  owned = skipped = 0;
+  for (std::size_t k = 0; k < manifest.size(); ++k) {
+    if (k % shard_count != shard_index) continue;
+    const ManifestRow& r = manifest[k];
+    if (!only.empty() && std::find(only.begin(), only.end(), r.run_id) == only.end()) continue;
+    ++owned;
+    if (run_complete(work, r)) {
+      ++skipped;
+      continue;
+    }
+    RunSpec spec;
+    spec.scenario = point_index[r.point];
+    spec.index = r.run;
+    spec.seed = r.seed;
+    spec.dir = (work / "runs" / r.run_id).string();
+    todo.push_back(spec);
+  }
+  return todo;
+}
+
 int sweep_command(const std::vector<std::string>& args) {
   po::options_description opts("waggle sweep FILE [options]");
   std::vector<std::string> sets, only;
@@ -111,35 +187,15 @@ int sweep_command(const std::vector<std::string>& args) {
   const std::vector<ManifestRow> manifest = sweep_manifest(sw);
 
   if (vm.count("dry-run")) {
-    std::cout << "sweep " << sw.name << " (" << (sw.lockstep ? "lockstep" : "grid") << "): " << sw.points.size()
-              << " points x " << sw.runs << " runs = " << manifest.size() << " runs\n";
-    for (const SweepPoint& p : sw.points) {
-      std::cout << p.id;
-      for (const auto& [n, v] : p.assignment) std::cout << "  " << n << "=" << v;
-      std::cout << "\n";
-    }
+    print_dry_run(sw, manifest);
     return 0;
   }
 
   // Usage errors first: nothing is written or run for a bad --plot, --shard or --run.
   const std::string plot_x = vm.count("plot") ? vm["plot"].as<std::string>() : sw.plot_x;
-  if (!plot_x.empty()) {
-    std::string names;
-    bool known = false;
-    for (const SweepVariable& v : sw.variables) {
-      known |= v.name == plot_x;
-      names += (names.empty() ? "" : ", ") + v.name;
-    }
-    if (!known)
-      throw UsageError("--plot '" + plot_x + "': not a variable of this sweep (its variables: " + names + ")");
-  }
   std::size_t shard_index = 0, shard_count = 1;
   if (vm.count("shard")) parse_shard(vm["shard"].as<std::string>(), shard_index, shard_count);
-  for (const std::string& id : only) {
-    bool known = false;
-    for (const ManifestRow& r : manifest) known |= r.run_id == id;
-    if (!known) throw UsageError("--run " + id + ": no such run in this sweep (see --dry-run)");
-  }
+  check_plot_and_runs(sw, plot_x, manifest, only);
 
   const fs::path dir = vm.count("out") ? fs::path(vm["out"].as<std::string>()) : fs::path("out") / sw.name;
   const std::string manifest_text = manifest_csv(manifest);
@@ -170,53 +226,18 @@ int sweep_command(const std::vector<std::string>& args) {
   };
 
   if (vm.count("plan")) {
-    std::error_code ec;
-    const std::string exe = self_path();
-    const std::string abs_file = fs::absolute(file, ec).string();
-    const std::string abs_dir = fs::absolute(dir, ec).string();
-    std::string extra;
-    if (!reading.empty()) extra += " --reading " + shell_quote(reading);
-    for (const std::string& s : sets) extra += " --set " + shell_quote(s);
-    std::ostringstream plan;
-    for (const ManifestRow& r : manifest) {
-      plan << shell_quote(exe) << " sweep " << shell_quote(abs_file) << " --out " << shell_quote(abs_dir) << extra
-           << " --run " << r.run_id << " --quiet\n";
-    }
-    write_file_atomic(work / "plan.txt", plan.str());
+    const std::string plan = plan_text(file, dir, reading, sets, manifest);
+    write_file_atomic(work / "plan.txt", plan);
     commit();
-    std::cout << plan.str();
+    std::cout << plan;
     return 0;
   }
 
-  // Which runs this invocation owns.
-  std::vector<std::size_t> mine;
-  for (std::size_t k = 0; k < manifest.size(); ++k) {
-    if (k % shard_count != shard_index) continue;
-    if (!only.empty() && std::find(only.begin(), only.end(), manifest[k].run_id) == only.end()) continue;
-    mine.push_back(k);
-  }
+  std::size_t owned = 0, skipped = 0;
+  const std::vector<RunSpec> todo = runs_to_do(sw, manifest, work, shard_index, shard_count, only, owned, skipped);
   std::vector<Scenario> scenarios;
-  std::map<std::string, std::size_t> point_index;
-  for (const SweepPoint& p : sw.points) {
-    point_index[p.id] = scenarios.size();
-    scenarios.push_back(p.scenario);
-  }
-  std::vector<RunSpec> todo;
-  std::size_t skipped = 0;
-  for (std::size_t k : mine) {
-    const ManifestRow& r = manifest[k];
-    if (run_complete(work, r)) {
-      ++skipped;
-      continue;
-    }
-    RunSpec spec;
-    spec.scenario = point_index[r.point];
-    spec.index = r.run;
-    spec.seed = r.seed;
-    spec.dir = (work / "runs" / r.run_id).string();
-    todo.push_back(spec);
-  }
-  spdlog::info("sweep {}: {} runs here, {} already complete, {} to run, {} job(s)", sw.name, mine.size(), skipped,
+  for (const SweepPoint& p : sw.points) scenarios.push_back(p.scenario);
+  spdlog::info("sweep {}: {} runs here, {} already complete, {} to run, {} job(s)", sw.name, owned, skipped,
                todo.size(), jobs);
   Progress progress("sweep", vm.count("quiet") > 0);
   ExecuteOptions eo;
@@ -227,7 +248,7 @@ int sweep_command(const std::vector<std::string>& args) {
   if (eo.stop->load()) {
     const std::size_t complete = complete_runs(records);
     std::cerr << "waggle sweep: "
-              << interrupted_message(skipped + complete, mine.size(),
+              << interrupted_message(skipped + complete, owned,
                                      staged ? "'" + dir.string() + "' keeps the old sweep; the new runs are "
                                               "discarded (run the same command again)"
                                             : "finished runs are kept under " + (dir / "runs").string() +
