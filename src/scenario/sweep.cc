@@ -144,14 +144,25 @@ bool is_sweep_file(const std::string& path) {
   return false;
 }
 
-Sweep load_sweep(const std::string& path, const std::vector<std::string>& overrides, const std::string& reading) {
-  const std::vector<IniEntry> entries = read_ini_entries(path);
-  Sweep sw;
-  sw.source = path;
+namespace {
+
+// What a sweep file holds beside its variables: its base file and the keys
+// applied to every point.
+struct SweepFileKeys {
   std::string base_file;
   int base_line = 0;
-  int plot_line = 0;
   std::vector<IniEntry> body;  // the file's own keys, applied to every point
+};
+
+// Reads the file's [sweep] section into sw (variables, mode, plot) and
+// returns the rest.
+SweepFileKeys read_sweep_keys(const std::string& path, Sweep& sw) {
+  const std::vector<IniEntry> entries = read_ini_entries(path);
+  SweepFileKeys keys;
+  std::string& base_file = keys.base_file;
+  int& base_line = keys.base_line;
+  int plot_line = 0;
+  std::vector<IniEntry>& body = keys.body;
   for (const IniEntry& e : entries) {
     const std::string where = path + ":" + std::to_string(e.line);
     if (e.key == "sweep.mode") {
@@ -199,7 +210,12 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
     }
   }
 
-  // The points.
+  return keys;
+}
+
+// The points as indices into each variable's values: every combination
+// (grid), or the k-th value of each (lockstep).
+std::vector<std::vector<std::size_t>> sweep_combinations(const Sweep& sw, const std::string& path) {
   std::vector<std::vector<std::size_t>> combos;
   if (sw.lockstep) {
     const std::size_t n = sw.variables.front().values.size();
@@ -228,6 +244,20 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
       combos.push_back(idx);
     }
   }
+
+  return combos;
+}
+
+}  // namespace
+
+Sweep load_sweep(const std::string& path, const std::vector<std::string>& overrides, const std::string& reading) {
+  Sweep sw;
+  sw.source = path;
+  const SweepFileKeys keys = read_sweep_keys(path, sw);
+  const std::string& base_file = keys.base_file;
+  const int base_line = keys.base_line;
+  const std::vector<IniEntry>& body = keys.body;
+  const std::vector<std::vector<std::size_t>> combos = sweep_combinations(sw, path);
 
   // --reading replaces a file's one-valued `reading` variable (a study file
   // names the reading its results were made under; --reading spec reruns it
