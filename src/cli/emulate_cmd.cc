@@ -78,7 +78,7 @@ nlohmann::json stats_json(const br::BridgeStats& s, const experiment::RunResult*
   return j;
 }
 
-int emulate_command(const std::vector<std::string>& args) {
+po::options_description emulate_options() {
   po::options_description opts("waggle emulate SCENARIO [options]");
   opts.add_options()
       ("help,h", "show this help")
@@ -100,6 +100,70 @@ int emulate_command(const std::vector<std::string>& args) {
       ("force", "replace existing --pcap, --trace or --stats files (never an input of the command)")
       ("quiet,q", "print only the listening line and the figures");
   add_reading_option(opts);
+  return opts;
+}
+
+// The --stats, --pcap and --trace paths, checked before anything listens or
+// runs: never an input (the scenario, its bases, the reading), never each
+// other, an existing file only with --force (experiment::check_output_file).
+struct EmulateOutputs {
+  std::string stats, pcap, trace;
+};
+
+EmulateOutputs checked_outputs(const po::variables_map& vm, const std::vector<std::string>& inputs) {
+  experiment::OutputFileRule rule;
+  rule.force = vm.count("force") > 0;
+  std::vector<std::pair<std::string, std::filesystem::path>> outputs;
+  const auto writable = [&](const char* option) {
+    if (!vm.count(option)) return std::string();
+    const std::string path = vm[option].as<std::string>();
+    try {
+      experiment::check_output_file(std::string("--") + option, path, inputs, rule);
+    } catch (const experiment::OutputError& e) {
+      throw UsageError(e.what());
+    }
+    outputs.emplace_back(std::string("--") + option, path);
+    return path;
+  };
+  EmulateOutputs out;
+  out.stats = writable("stats");
+  out.pcap = writable("pcap");
+  out.trace = writable("trace");
+  try {
+    experiment::check_distinct_outputs(outputs);
+  } catch (const experiment::OutputError& e) {
+    throw UsageError(e.what());
+  }
+  return out;
+}
+
+// The lines printed at the end: the lag, the datagrams and, for a run that
+// finished, its totals.
+void print_figures(const br::BridgeStats& st, double speed, const experiment::RunResult* result) {
+  std::printf("emulate: %.1f s simulated in %.1f s of wall clock (speed %g); lag behind the wall clock over %llu "
+              "event times: max %.2f ms, p50 %.2f, p95 %.2f, p99 %.2f ms\n",
+              st.simulated_s, st.wall_s, speed, static_cast<unsigned long long>(st.lag_samples), st.lag_max_ms,
+              st.lag_p50_ms, st.lag_p95_ms, st.lag_p99_ms);
+  std::printf("emulate: %llu datagrams (%llu refused, %llu error replies, %llu suppressed), %llu nodes joined, "
+              "%llu sends (%llu refused: one per tick slot), %llu frames out\n",
+              static_cast<unsigned long long>(st.datagrams), static_cast<unsigned long long>(st.refused_total),
+              static_cast<unsigned long long>(st.error_replies),
+              static_cast<unsigned long long>(st.error_replies_suppressed),
+              static_cast<unsigned long long>(st.nodes_joined), static_cast<unsigned long long>(st.send),
+              static_cast<unsigned long long>(st.sends_refused_same_slot),
+              static_cast<unsigned long long>(st.frames_out));
+  if (result != nullptr) {
+    std::printf("run: B %llu, I %llu; radio: %llu sent, %llu delivered, %llu lost\n",
+                static_cast<unsigned long long>(result->blocks), static_cast<unsigned long long>(result->inaccuracies),
+                static_cast<unsigned long long>(result->medium.sent),
+                static_cast<unsigned long long>(result->medium.delivered),
+                static_cast<unsigned long long>(result->medium.lost));
+  }
+  std::fflush(stdout);
+}
+
+int emulate_command(const std::vector<std::string>& args) {
+  const po::options_description opts = emulate_options();
   po::options_description hidden;
   hidden.add_options()("scenario", po::value<std::string>());
   po::options_description all;
@@ -137,33 +201,10 @@ int emulate_command(const std::vector<std::string>& args) {
   scenario::ModelConfig cfg = s.model;
   cfg.run.seed = experiment::replication_seed(s.model.run.seed, s.seed_name.empty() ? s.name : s.seed_name, 0);
 
-  // Output files are checked before anything listens or runs: never an
-  // input (the scenario, its bases, the reading), never each other, an
-  // existing file only with --force (experiment::check_output_file).
   std::vector<std::string> inputs = {vm["scenario"].as<std::string>()};
   inputs.insert(inputs.end(), s.inputs.begin(), s.inputs.end());
-  experiment::OutputFileRule rule;
-  rule.force = vm.count("force") > 0;
-  std::vector<std::pair<std::string, std::filesystem::path>> outputs;
-  const auto writable = [&](const char* option) {
-    if (!vm.count(option)) return std::string();
-    const std::string path = vm[option].as<std::string>();
-    try {
-      experiment::check_output_file(std::string("--") + option, path, inputs, rule);
-    } catch (const experiment::OutputError& e) {
-      throw UsageError(e.what());
-    }
-    outputs.emplace_back(std::string("--") + option, path);
-    return path;
-  };
-  const std::string stats_path = writable("stats");
-  const std::string pcap_path = writable("pcap");
-  const std::string trace_path = writable("trace");
-  try {
-    experiment::check_distinct_outputs(outputs);
-  } catch (const experiment::OutputError& e) {
-    throw UsageError(e.what());
-  }
+  const EmulateOutputs files = checked_outputs(vm, inputs);
+  const std::string& stats_path = files.stats;
 
   static constexpr std::string_view kNotice =
       "\nwaggle emulate: interrupted; ending the run (interrupt again to quit at once)\n";
@@ -184,8 +225,8 @@ int emulate_command(const std::vector<std::string>& args) {
   experiment::RunOptions o;
   o.stop = &stop;
   o.driver = bridge.get();
-  o.pcap_path = pcap_path;
-  o.trace_path = trace_path;
+  o.pcap_path = files.pcap;
+  o.trace_path = files.trace;
   std::cout << "waggle emulate: " << s.name << " (" << cfg.run.ticks << " ticks of " << cfg.run.tick_ms << " ms, "
             << cfg.robots.count << " robots, channel " << cfg.channel.effective_spec() << ") at " << speed
             << "x on udp " << bridge->endpoint() << " (Ctrl-C to stop)" << std::endl;
@@ -241,26 +282,7 @@ int emulate_command(const std::vector<std::string>& args) {
     return 1;
   }
   const br::BridgeStats st = bridge->stats();
-  std::printf("emulate: %.1f s simulated in %.1f s of wall clock (speed %g); lag behind the wall clock over %llu "
-              "event times: max %.2f ms, p50 %.2f, p95 %.2f, p99 %.2f ms\n",
-              st.simulated_s, st.wall_s, speed, static_cast<unsigned long long>(st.lag_samples), st.lag_max_ms,
-              st.lag_p50_ms, st.lag_p95_ms, st.lag_p99_ms);
-  std::printf("emulate: %llu datagrams (%llu refused, %llu error replies, %llu suppressed), %llu nodes joined, "
-              "%llu sends (%llu refused: one per tick slot), %llu frames out\n",
-              static_cast<unsigned long long>(st.datagrams), static_cast<unsigned long long>(st.refused_total),
-              static_cast<unsigned long long>(st.error_replies),
-              static_cast<unsigned long long>(st.error_replies_suppressed),
-              static_cast<unsigned long long>(st.nodes_joined), static_cast<unsigned long long>(st.send),
-              static_cast<unsigned long long>(st.sends_refused_same_slot),
-              static_cast<unsigned long long>(st.frames_out));
-  if (finished && !vm.count("quiet")) {
-    std::printf("run: B %llu, I %llu; radio: %llu sent, %llu delivered, %llu lost\n",
-                static_cast<unsigned long long>(result.blocks), static_cast<unsigned long long>(result.inaccuracies),
-                static_cast<unsigned long long>(result.medium.sent),
-                static_cast<unsigned long long>(result.medium.delivered),
-                static_cast<unsigned long long>(result.medium.lost));
-  }
-  std::fflush(stdout);
+  print_figures(st, speed, finished && !vm.count("quiet") ? &result : nullptr);
   if (!stats_path.empty()) {
     const std::string tmp = stats_path + ".partial";
     {
