@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#include <functional>
 #include <fstream>
 #include <iterator>
 
@@ -304,6 +305,85 @@ std::string FrameEncoder::file_start(std::string_view header_json) {
   return out;
 }
 
+namespace {
+
+// A check that a frame's tick is not before the last one's (and, for a
+// tick frame, after it); it fails through the frame's cursor.
+using TickCheck = std::function<void(std::int64_t tick, bool advance)>;
+
+TickFrame read_tick_frame(Cursor& c, const Recording& rec, std::uint64_t cells, const TickCheck& check_tick) {
+  TickFrame f;
+  f.tick = c.get<std::int64_t>("tick");
+  check_tick(f.tick, true);
+  f.blocks = c.get<std::uint64_t>("blocks");
+  f.inaccuracies = c.get<std::uint64_t>("inaccuracies");
+  const auto n = c.get<std::uint32_t>("robot count");
+  if (n != rec.robots) c.fail(std::to_string(n) + " robots, the header says " + std::to_string(rec.robots));
+  c.need_items(n, 14, "robots");
+  f.robots.resize(n);
+  for (RecordedRobot& r : f.robots) {
+    r.x = c.get<float>("robot");
+    r.y = c.get<float>("robot");
+    r.heading = c.get<float>("robot");
+    r.state = c.get<std::uint8_t>("robot");
+    r.carrying = c.get<std::uint8_t>("robot");
+    if (r.state >= std::size(kRecordStateNames))
+      c.fail("robot state " + std::to_string(r.state) + " is not a known state");
+    if (r.carrying > rec.blocks)
+      c.fail("a robot carries block " + std::to_string(r.carrying) + " of " + std::to_string(rec.blocks));
+  }
+  const auto nb = c.get<std::uint16_t>("block count");
+  if (nb != rec.blocks) c.fail(std::to_string(nb) + " blocks, the header says " + std::to_string(rec.blocks));
+  f.block_cells.resize(nb);
+  for (std::int32_t& cell : f.block_cells) {
+    cell = c.get<std::int32_t>("block cell");
+    if (cell < -1 || static_cast<std::int64_t>(cell) >= static_cast<std::int64_t>(cells))
+      c.fail("block cell " + std::to_string(cell) + " outside the grid");
+  }
+  const auto nc = c.get<std::uint32_t>("broadcast count");
+  c.need_items(nc, 21, "broadcasts");
+  f.broadcasts.resize(nc);
+  for (RecordedBroadcast& b : f.broadcasts) {
+    b.sender = c.get<std::uint32_t>("broadcast");
+    if (b.sender >= rec.robots) c.fail("broadcast sender " + std::to_string(b.sender) + " is not a robot");
+    b.sent_ns = c.get<std::int64_t>("broadcast");
+    const auto fl = c.get<std::uint8_t>("broadcast");
+    if (fl > 32) c.fail("a broadcast frame of " + std::to_string(fl) + " bytes (at most 32)");
+    const auto fb = c.bytes(fl, "broadcast frame");
+    b.bytes.assign(fb.begin(), fb.end());
+    b.travelling = c.get<std::uint32_t>("broadcast");
+    b.links = get_links(c, rec.robots, rec.stages);
+  }
+  return f;
+}
+
+BeliefFrame read_belief_frame(Cursor& c, const Recording& rec, std::uint64_t cells, const TickCheck& check_tick) {
+  BeliefFrame f;
+  f.tick = c.get<std::int64_t>("tick");
+  check_tick(f.tick, false);
+  f.robot = c.get<std::uint32_t>("robot");
+  if (f.robot >= rec.robots) c.fail("belief of robot " + std::to_string(f.robot) + ", not a robot");
+  const auto k = c.get<std::uint8_t>("keyframe");
+  if (k > 1) c.fail("keyframe flag " + std::to_string(k));
+  f.keyframe = k == 1;
+  const auto n = c.get<std::uint32_t>("cell count");
+  c.need_items(n, 10, "belief cells");
+  f.cells.resize(n);
+  for (BeliefCell& cell : f.cells) {
+    cell.cell = c.get<std::uint32_t>("belief cell");
+    cell.state = c.get<std::uint8_t>("belief cell");
+    cell.block = c.get<std::uint8_t>("belief cell");
+    cell.tau = c.get<float>("belief cell");
+    if (cell.cell >= cells) c.fail("belief cell " + std::to_string(cell.cell) + " outside the grid");
+    if (cell.state > 2) c.fail("belief state " + std::to_string(cell.state));
+    if (!(cell.tau >= 0.0f && cell.tau <= 1.0f)) c.fail("belief tau outside [0, 1]");
+  }
+  if (!f.keyframe && rec.beliefs.empty()) c.fail("the first belief frame is not a keyframe");
+  return f;
+}
+
+}  // namespace
+
 Recording read_recording(std::span<const std::uint8_t> bytes) {
   Recording rec;
   if (bytes.size() < 16 || std::memcmp(bytes.data(), kRecordingMagic, sizeof kRecordingMagic) != 0) {
@@ -388,77 +468,12 @@ Recording read_recording(std::span<const std::uint8_t> bytes) {
       last_tick = t;
     };
     switch (static_cast<RecordFrameType>(type)) {
-      case RecordFrameType::kTick: {
-        TickFrame f;
-        f.tick = c.get<std::int64_t>("tick");
-        check_tick(f.tick, true);
-        f.blocks = c.get<std::uint64_t>("blocks");
-        f.inaccuracies = c.get<std::uint64_t>("inaccuracies");
-        const auto n = c.get<std::uint32_t>("robot count");
-        if (n != rec.robots) c.fail(std::to_string(n) + " robots, the header says " + std::to_string(rec.robots));
-        c.need_items(n, 14, "robots");
-        f.robots.resize(n);
-        for (RecordedRobot& r : f.robots) {
-          r.x = c.get<float>("robot");
-          r.y = c.get<float>("robot");
-          r.heading = c.get<float>("robot");
-          r.state = c.get<std::uint8_t>("robot");
-          r.carrying = c.get<std::uint8_t>("robot");
-          if (r.state >= std::size(kRecordStateNames))
-            c.fail("robot state " + std::to_string(r.state) + " is not a known state");
-          if (r.carrying > rec.blocks)
-            c.fail("a robot carries block " + std::to_string(r.carrying) + " of " + std::to_string(rec.blocks));
-        }
-        const auto nb = c.get<std::uint16_t>("block count");
-        if (nb != rec.blocks) c.fail(std::to_string(nb) + " blocks, the header says " + std::to_string(rec.blocks));
-        f.block_cells.resize(nb);
-        for (std::int32_t& cell : f.block_cells) {
-          cell = c.get<std::int32_t>("block cell");
-          if (cell < -1 || static_cast<std::int64_t>(cell) >= static_cast<std::int64_t>(cells))
-            c.fail("block cell " + std::to_string(cell) + " outside the grid");
-        }
-        const auto nc = c.get<std::uint32_t>("broadcast count");
-        c.need_items(nc, 21, "broadcasts");
-        f.broadcasts.resize(nc);
-        for (RecordedBroadcast& b : f.broadcasts) {
-          b.sender = c.get<std::uint32_t>("broadcast");
-          if (b.sender >= rec.robots) c.fail("broadcast sender " + std::to_string(b.sender) + " is not a robot");
-          b.sent_ns = c.get<std::int64_t>("broadcast");
-          const auto fl = c.get<std::uint8_t>("broadcast");
-          if (fl > 32) c.fail("a broadcast frame of " + std::to_string(fl) + " bytes (at most 32)");
-          const auto fb = c.bytes(fl, "broadcast frame");
-          b.bytes.assign(fb.begin(), fb.end());
-          b.travelling = c.get<std::uint32_t>("broadcast");
-          b.links = get_links(c, rec.robots, rec.stages);
-        }
-        rec.ticks.push_back(std::move(f));
+      case RecordFrameType::kTick:
+        rec.ticks.push_back(read_tick_frame(c, rec, cells, check_tick));
         break;
-      }
-      case RecordFrameType::kBelief: {
-        BeliefFrame f;
-        f.tick = c.get<std::int64_t>("tick");
-        check_tick(f.tick, false);
-        f.robot = c.get<std::uint32_t>("robot");
-        if (f.robot >= rec.robots) c.fail("belief of robot " + std::to_string(f.robot) + ", not a robot");
-        const auto k = c.get<std::uint8_t>("keyframe");
-        if (k > 1) c.fail("keyframe flag " + std::to_string(k));
-        f.keyframe = k == 1;
-        const auto n = c.get<std::uint32_t>("cell count");
-        c.need_items(n, 10, "belief cells");
-        f.cells.resize(n);
-        for (BeliefCell& cell : f.cells) {
-          cell.cell = c.get<std::uint32_t>("belief cell");
-          cell.state = c.get<std::uint8_t>("belief cell");
-          cell.block = c.get<std::uint8_t>("belief cell");
-          cell.tau = c.get<float>("belief cell");
-          if (cell.cell >= cells) c.fail("belief cell " + std::to_string(cell.cell) + " outside the grid");
-          if (cell.state > 2) c.fail("belief state " + std::to_string(cell.state));
-          if (!(cell.tau >= 0.0f && cell.tau <= 1.0f)) c.fail("belief tau outside [0, 1]");
-        }
-        if (!f.keyframe && rec.beliefs.empty()) c.fail("the first belief frame is not a keyframe");
-        rec.beliefs.push_back(std::move(f));
+      case RecordFrameType::kBelief:
+        rec.beliefs.push_back(read_belief_frame(c, rec, cells, check_tick));
         break;
-      }
       case RecordFrameType::kSample: {
         SampleFrame f;
         f.tick = c.get<std::int64_t>("tick");
