@@ -334,24 +334,10 @@ void check_points_and_manifest(const fs::path& dir, const std::vector<std::vecto
 
 bool run_complete(const fs::path& sweep_dir, const ManifestRow& row) { return read_run(sweep_dir, row).has_value(); }
 
-CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options) {
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) {
-    throw CollateInputError("'" + dir.string() + "' is not a sweep folder: " +
-                            (fs::exists(dir, ec) ? "it is not a folder" : "no such folder"));
-  }
-  const auto manifest = read_csv(dir / "manifest.csv");
-  const auto points = read_csv(dir / "points.csv");
-  if (manifest.empty() || points.empty()) throw IncompleteSweep("'" + dir.string() + "': empty manifest");
-  check_points_and_manifest(dir, points, manifest);
-  const std::vector<std::string> vars(points.front().begin() + 1, points.front().end());
-  if (!options.plot_x.empty() && std::find(vars.begin(), vars.end(), options.plot_x) == vars.end()) {
-    std::string names;
-    for (const std::string& v : vars) names += (names.empty() ? "" : ", ") + v;
-    throw CollateInputError("cannot plot against '" + options.plot_x + "': not a variable of the sweep in '" +
-                            dir.string() + "' (its variables: " + names + ")");
-  }
-
+// Every run the manifest names, read back by point; IncompleteSweep naming
+// the runs missing or incomplete.
+std::map<std::string, std::vector<RunValues>> read_sweep_runs(const fs::path& dir,
+                                                               const std::vector<std::vector<std::string>>& manifest) {
   std::map<std::string, std::vector<RunValues>> by_point;
   std::vector<std::string> missing;
   for (std::size_t k = 1; k < manifest.size(); ++k) {
@@ -382,71 +368,12 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
     throw IncompleteSweep(msg);
   }
 
-  std::ostringstream csv, md;
-  csv << "point";
-  md << "| point";
-  for (const std::string& v : vars) {
-    csv << ',' << csv_quote(v);
-    md << " | " << v;
-  }
-  csv << ",runs,B_mean,B_sd,B_ci_low,B_ci_high,I_mean,I_sd,I_ci_low,I_ci_high,P_mean,P_sd,P_ci_low,P_ci_high,"
-         "B_mean_over_I_mean,delivery_ratio_mean\n";
-  md << " | runs | blocks B | inaccuracies I | P = B / I | delivered / offered |\n|---";
-  for (std::size_t k = 0; k < vars.size(); ++k) md << "|---";
-  md << "|---|---|---|---|---|\n";
-  std::ostringstream dat;  // for plots: one line per point
-  for (std::size_t k = 1; k < points.size(); ++k) {
-    const auto& p = points[k];
-    const auto& runs = by_point[p[0]];
-    std::vector<double> b, i, perf, dr;
-    for (const RunValues& r : runs) {
-      dr.push_back(r.delivery_ratio);
-      b.push_back(static_cast<double>(r.blocks));
-      i.push_back(static_cast<double>(r.inaccuracies));
-      perf.push_back(r.inaccuracies > 0 ? static_cast<double>(r.blocks) / static_cast<double>(r.inaccuracies)
-                                        : std::numeric_limits<double>::quiet_NaN());
-    }
-    const core::Summary sb = core::summarize(b), si = core::summarize(i), sp = core::summarize(perf);
-    const core::Summary sd = core::summarize(dr);
-    csv << p[0];
-    md << "| " << p[0];
-    for (std::size_t j = 1; j < p.size(); ++j) {
-      csv << ',' << csv_quote(p[j]);
-      md << " | `" << table_cell(p[j]) << "`";
-    }
-    csv << ',' << runs.size();
-    for (const core::Summary* s : {&sb, &si, &sp}) {
-      csv << ',' << core::format_number(s->mean) << ',' << core::format_number(s->sd) << ','
-          << core::format_number(s->ci_low) << ',' << core::format_number(s->ci_high);
-    }
-    csv << ',' << core::format_number(si.mean > 0 ? sb.mean / si.mean : std::numeric_limits<double>::quiet_NaN()) << ','
-        << core::format_number(sd.mean) << '\n';
-    md << " | " << runs.size() << " | " << mean_ci(sb, 1) << " | " << mean_ci(si, 1) << " | " << mean_ci(sp, 4)
-       << " | " << (sd.n == 0 ? std::string("–") : fixed(sd.mean, 3)) << " |\n";
-    // Plot data: x, group label, B, B lo, B hi, I..., P...
-    if (!options.plot_x.empty()) {
-      std::string x, group;
-      for (std::size_t j = 0; j < vars.size(); ++j) {
-        if (vars[j] == options.plot_x) x = p[j + 1];
-        else group += (group.empty() ? "" : " ") + vars[j] + "=" + p[j + 1];
-      }
-      auto lo = [](const core::Summary& s) { return std::isnan(s.ci_low) ? s.mean : s.ci_low; };
-      auto hi = [](const core::Summary& s) { return std::isnan(s.ci_high) ? s.mean : s.ci_high; };
-      dat << x << '\t' << (group.empty() ? "all" : group) << '\t' << core::format_number(sb.mean) << '\t'
-          << core::format_number(lo(sb)) << '\t' << core::format_number(hi(sb)) << '\t' << core::format_number(si.mean)
-          << '\t' << core::format_number(lo(si)) << '\t' << core::format_number(hi(si)) << '\t'
-          << core::format_number(sp.mean) << '\t' << core::format_number(lo(sp)) << '\t' << core::format_number(hi(sp))
-          << '\n';
-    }
-  }
-  md << "\nValues are mean ± half-width of the 95% Student-t confidence interval over runs.\n";
-  write_file_atomic(dir / "summary.csv", csv.str());
-  write_file_atomic(dir / "summary.md", md.str());
-  write_diagnostics(dir, points, by_point);
+  return by_point;
+}
 
-  CollateOutcome outcome;
-  outcome.markdown = md.str();
-  if (options.plot_x.empty()) return outcome;
+// plot.dat, the gnuplot scripts and the figures from `dat` (one line per
+// point: x, group, B, its interval, I..., P...); an error text, or nullopt.
+std::optional<std::string> plot_sweep(const fs::path& dir, const std::string& dat, const CollateOptions& options) {
   // One gnuplot data block per group (index i), in order of first appearance.
   // A variable whose values are not all numbers (channel specs, readings) is
   // categorical: its values become bars at 0, 1, 2, ... in order of first
@@ -455,7 +382,7 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
   std::map<std::string, std::string> blocks;
   std::vector<std::array<std::string, 3>> rows;  // x, group, the values after them
   {
-    std::istringstream lines(dat.str());
+    std::istringstream lines(dat);
     std::string line;
     while (std::getline(lines, line)) {
       const auto tab = line.find('\t');
@@ -533,15 +460,102 @@ CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options)
     write_file_atomic(dir / ("summary_" + ext + ".gp"), gp.str());
   }
   if (!have_gnuplot()) {
-    outcome.plot_error = "gnuplot not found: plots not drawn (the .gp scripts are written)";
-    return outcome;
+    return "gnuplot not found: plots not drawn (the .gp scripts are written)";
   }
   for (const std::string ext : {"png", "svg"}) {
-    if (auto err = run_gnuplot(dir, "summary_" + ext + ".gp", "summary." + ext)) {
-      outcome.plot_error = std::move(err);
-      return outcome;
+    if (auto err = run_gnuplot(dir, "summary_" + ext + ".gp", "summary." + ext)) return err;
+  }
+  return std::nullopt;
+}
+
+CollateOutcome collate_sweep(const fs::path& dir, const CollateOptions& options) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    throw CollateInputError("'" + dir.string() + "' is not a sweep folder: " +
+                            (fs::exists(dir, ec) ? "it is not a folder" : "no such folder"));
+  }
+  const auto manifest = read_csv(dir / "manifest.csv");
+  const auto points = read_csv(dir / "points.csv");
+  if (manifest.empty() || points.empty()) throw IncompleteSweep("'" + dir.string() + "': empty manifest");
+  check_points_and_manifest(dir, points, manifest);
+  const std::vector<std::string> vars(points.front().begin() + 1, points.front().end());
+  if (!options.plot_x.empty() && std::find(vars.begin(), vars.end(), options.plot_x) == vars.end()) {
+    std::string names;
+    for (const std::string& v : vars) names += (names.empty() ? "" : ", ") + v;
+    throw CollateInputError("cannot plot against '" + options.plot_x + "': not a variable of the sweep in '" +
+                            dir.string() + "' (its variables: " + names + ")");
+  }
+
+  const std::map<std::string, std::vector<RunValues>> by_point = read_sweep_runs(dir, manifest);
+
+  std::ostringstream csv, md;
+  csv << "point";
+  md << "| point";
+  for (const std::string& v : vars) {
+    csv << ',' << csv_quote(v);
+    md << " | " << v;
+  }
+  csv << ",runs,B_mean,B_sd,B_ci_low,B_ci_high,I_mean,I_sd,I_ci_low,I_ci_high,P_mean,P_sd,P_ci_low,P_ci_high,"
+         "B_mean_over_I_mean,delivery_ratio_mean\n";
+  md << " | runs | blocks B | inaccuracies I | P = B / I | delivered / offered |\n|---";
+  for (std::size_t k = 0; k < vars.size(); ++k) md << "|---";
+  md << "|---|---|---|---|---|\n";
+  std::ostringstream dat;  // for plots: one line per point
+  for (std::size_t k = 1; k < points.size(); ++k) {
+    const auto& p = points[k];
+    static const std::vector<RunValues> kNone;
+    const auto found = by_point.find(p[0]);
+    const std::vector<RunValues>& runs = found == by_point.end() ? kNone : found->second;
+    std::vector<double> b, i, perf, dr;
+    for (const RunValues& r : runs) {
+      dr.push_back(r.delivery_ratio);
+      b.push_back(static_cast<double>(r.blocks));
+      i.push_back(static_cast<double>(r.inaccuracies));
+      perf.push_back(r.inaccuracies > 0 ? static_cast<double>(r.blocks) / static_cast<double>(r.inaccuracies)
+                                        : std::numeric_limits<double>::quiet_NaN());
+    }
+    const core::Summary sb = core::summarize(b), si = core::summarize(i), sp = core::summarize(perf);
+    const core::Summary sd = core::summarize(dr);
+    csv << p[0];
+    md << "| " << p[0];
+    for (std::size_t j = 1; j < p.size(); ++j) {
+      csv << ',' << csv_quote(p[j]);
+      md << " | `" << table_cell(p[j]) << "`";
+    }
+    csv << ',' << runs.size();
+    for (const core::Summary* s : {&sb, &si, &sp}) {
+      csv << ',' << core::format_number(s->mean) << ',' << core::format_number(s->sd) << ','
+          << core::format_number(s->ci_low) << ',' << core::format_number(s->ci_high);
+    }
+    csv << ',' << core::format_number(si.mean > 0 ? sb.mean / si.mean : std::numeric_limits<double>::quiet_NaN()) << ','
+        << core::format_number(sd.mean) << '\n';
+    md << " | " << runs.size() << " | " << mean_ci(sb, 1) << " | " << mean_ci(si, 1) << " | " << mean_ci(sp, 4)
+       << " | " << (sd.n == 0 ? std::string("–") : fixed(sd.mean, 3)) << " |\n";
+    // Plot data: x, group label, B, B lo, B hi, I..., P...
+    if (!options.plot_x.empty()) {
+      std::string x, group;
+      for (std::size_t j = 0; j < vars.size(); ++j) {
+        if (vars[j] == options.plot_x) x = p[j + 1];
+        else group += (group.empty() ? "" : " ") + vars[j] + "=" + p[j + 1];
+      }
+      auto lo = [](const core::Summary& s) { return std::isnan(s.ci_low) ? s.mean : s.ci_low; };
+      auto hi = [](const core::Summary& s) { return std::isnan(s.ci_high) ? s.mean : s.ci_high; };
+      dat << x << '\t' << (group.empty() ? "all" : group) << '\t' << core::format_number(sb.mean) << '\t'
+          << core::format_number(lo(sb)) << '\t' << core::format_number(hi(sb)) << '\t' << core::format_number(si.mean)
+          << '\t' << core::format_number(lo(si)) << '\t' << core::format_number(hi(si)) << '\t'
+          << core::format_number(sp.mean) << '\t' << core::format_number(lo(sp)) << '\t' << core::format_number(hi(sp))
+          << '\n';
     }
   }
+  md << "\nValues are mean ± half-width of the 95% Student-t confidence interval over runs.\n";
+  write_file_atomic(dir / "summary.csv", csv.str());
+  write_file_atomic(dir / "summary.md", md.str());
+  write_diagnostics(dir, points, by_point);
+
+  CollateOutcome outcome;
+  outcome.markdown = md.str();
+  if (options.plot_x.empty()) return outcome;
+  outcome.plot_error = plot_sweep(dir, dat.str(), options);
   return outcome;
 }
 
