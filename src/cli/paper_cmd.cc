@@ -35,9 +35,79 @@ bool is_unfinished_paper(const fs::path& out) {
   return has_output_marker(out) && fs::is_directory(out / kPaperJournal, ec) && !fs::exists(out / "runs.csv", ec);
 }
 
-int paper_command(const std::vector<std::string>& args) {
+// --report-only: the report rebuilt from --out's tables, under the command
+// that made the runs (kept from the existing report).
+int report_only(const fs::path& out, const std::string& command) {
+  std::optional<std::string> plot_error;
+  std::string report;
+  try {
+    std::string made_by = command;
+    std::ifstream old(out / "report.md");
+    std::string line;
+    while (std::getline(old, line)) {
+      const auto a = line.find("Made by `"), b = line.find("`", a + 9);
+      if (a != std::string::npos && b != std::string::npos) {
+        made_by = line.substr(a + 9, b - a - 9);
+        break;
+      }
+    }
+    report = write_paper_report(out, made_by, plot_error);
+  } catch (const OutputError& e) {
+    throw UsageError(e.what());
+  }
+  if (plot_error) spdlog::warn("{}", *plot_error);
+  std::cout << report;
+  return 0;
+}
+
+// The suite's one reading when no --reading is given, written into the
+// command so its line stays true if the files' default changes.
+std::string suite_reading(const std::vector<Scenario>& scenarios, std::string& command) {
+  for (const Scenario& s : scenarios) {
+    if (s.reading != scenarios.front().reading) {
+      throw UsageError("--suite: " + scenarios.front().name + " runs under reading '" + scenarios.front().reading +
+                       "' and " + s.name + " under '" + s.reading + "' (" + s.source +
+                       "); one report needs one reading: give --reading");
+    }
+  }
+  const std::string reading =
+      scenarios.empty() || scenarios.front().reading.empty() ? "spec" : scenarios.front().reading;
+  // Where --reading would have been typed: after the shorthands, before --set.
+  const auto at = command.find(" --set ");
+  command.insert(at == std::string::npos ? command.size() : at, " --reading " + reading);
+  return reading;
+}
+
+// Every run of the suite, those the journal holds filled in from it; `todo`
+// gets the others and `todo_at` where each goes in the result.
+std::vector<RunRecord> journalled_runs(const std::vector<Scenario>& scenarios, const RunJournal& journal,
+                                       std::vector<RunSpec>& todo, std::vector<std::size_t>& todo_at) {
+  // Per-run folders would be 600 small files; runs.csv keeps every run's numbers.
+  const std::vector<RunSpec> specs = plan_runs(scenarios, {});
+  std::vector<RunRecord> records(specs.size());
+  for (std::size_t k = 0; k < specs.size(); ++k) {
+    const Scenario& sc = scenarios[specs[k].scenario];
+    records[k].spec = specs[k];
+    std::optional<RunResult> kept;
+    try {
+      kept = journal.load(sc.name, specs[k].index, run_fingerprint(sc, specs[k].seed));
+    } catch (const JournalDamage& e) {
+      throw UsageError(std::string("cannot resume: ") + e.what());
+    }
+    if (kept) {
+      records[k].result = std::move(*kept);
+      records[k].complete = true;
+    } else {
+      todo.push_back(specs[k]);
+      todo_at.push_back(k);
+    }
+  }
+  return records;
+}
+
+// The options; --set values go to `sets`.
+po::options_description paper_options(std::vector<std::string>& sets) {
   po::options_description opts("waggle paper [options]");
-  std::vector<std::string> sets;
   opts.add_options()
       ("help,h", "show this help")
       ("suite", po::value<std::string>()->default_value("scenarios/paper.ini")->value_name("FILE"),
@@ -55,6 +125,12 @@ int paper_command(const std::vector<std::string>& args) {
       ("report-only", "run nothing: rebuild report.md, the tables and the figures from --out's runs.csv and "
                       "blocks_over_time.csv");
   add_replication_options(opts, "its name is the default --out's last folder");
+  return opts;
+}
+
+int paper_command(const std::vector<std::string>& args) {
+  std::vector<std::string> sets;
+  const po::options_description opts = paper_options(sets);
   po::variables_map vm;
   po::store(po::command_line_parser(args).options(opts).run(), vm);
   po::notify(vm);
@@ -71,49 +147,14 @@ int paper_command(const std::vector<std::string>& args) {
   std::string reading = take_run_options(vm, {"runs", "ticks", "seed"}, sets, overrides, command);
   const std::uint64_t memory_limit = memory_limit_option(vm);
   const std::vector<Scenario> scenarios = load_scenarios({vm["suite"].as<std::string>()}, overrides, reading);
-  if (reading.empty()) {
-    // The conditions' own reading, written into the command so its line
-    // stays true if the files' default changes. One table, one reading.
-    for (const Scenario& s : scenarios) {
-      if (s.reading != scenarios.front().reading) {
-        throw UsageError("--suite: " + scenarios.front().name + " runs under reading '" + scenarios.front().reading +
-                         "' and " + s.name + " under '" + s.reading + "' (" + s.source +
-                         "); one report needs one reading: give --reading");
-      }
-    }
-    reading = scenarios.empty() || scenarios.front().reading.empty() ? "spec" : scenarios.front().reading;
-    // Where --reading would have been typed: after the shorthands, before --set.
-    const auto at = command.find(" --set ");
-    command.insert(at == std::string::npos ? command.size() : at, " --reading " + reading);
-  }
+  // The conditions' own reading unless --reading names one: one table, one reading.
+  if (reading.empty()) reading = suite_reading(scenarios, command);
   if (!vm.count("report-only")) check_memory(scenarios, jobs, memory_limit);
 
   const fs::path out = vm.count("out") ? fs::path(vm["out"].as<std::string>())
                                        : fs::path("results/paper") / reading_folder_name(reading);
   command += " --out " + out.string();
-  if (vm.count("report-only")) {
-    std::optional<std::string> plot_error;
-    std::string report;
-    try {
-      // The command that made the runs is kept from the existing report.
-      std::string made_by = command;
-      std::ifstream old(out / "report.md");
-      std::string line;
-      while (std::getline(old, line)) {
-        const auto a = line.find("Made by `"), b = line.find("`", a + 9);
-        if (a != std::string::npos && b != std::string::npos) {
-          made_by = line.substr(a + 9, b - a - 9);
-          break;
-        }
-      }
-      report = write_paper_report(out, made_by, plot_error);
-    } catch (const OutputError& e) {
-      throw UsageError(e.what());
-    }
-    if (plot_error) spdlog::warn("{}", *plot_error);
-    std::cout << report;
-    return 0;
-  }
+  if (vm.count("report-only")) return report_only(out, command);
   // As for `waggle run`: --force replaces only a folder waggle made, and the
   // runs, tables, report and figures go to a staging folder swapped in whole.
   // A folder an interrupted `waggle paper` left (the marker and a journal of
@@ -137,33 +178,15 @@ int paper_command(const std::vector<std::string>& args) {
   } catch (const OutputError& e) {
     throw UsageError(e.what());
   }
-  // Per-run folders would be 600 small files; runs.csv keeps every run's numbers.
-  const std::vector<RunSpec> specs = plan_runs(scenarios, {});
-  std::vector<RunRecord> records(specs.size());
   std::vector<RunSpec> todo;
   std::vector<std::size_t> todo_at;  // where each of `todo` goes in `records`
-  for (std::size_t k = 0; k < specs.size(); ++k) {
-    const Scenario& sc = scenarios[specs[k].scenario];
-    records[k].spec = specs[k];
-    std::optional<RunResult> kept;
-    try {
-      kept = journal.load(sc.name, specs[k].index, run_fingerprint(sc, specs[k].seed));
-    } catch (const JournalDamage& e) {
-      throw UsageError(std::string("cannot resume: ") + e.what());
-    }
-    if (kept) {
-      records[k].result = std::move(*kept);
-      records[k].complete = true;
-    } else {
-      todo.push_back(specs[k]);
-      todo_at.push_back(k);
-    }
-  }
-  const std::size_t kept = specs.size() - todo.size();
+  std::vector<RunRecord> records = journalled_runs(scenarios, journal, todo, todo_at);
+  const std::size_t total = records.size();
+  const std::size_t kept = total - todo.size();
   if (resume) {
-    spdlog::info("paper: resuming in {}: {} of {} runs already complete", out.string(), kept, specs.size());
+    spdlog::info("paper: resuming in {}: {} of {} runs already complete", out.string(), kept, total);
   }
-  spdlog::info("paper: {} conditions, {} runs, {} job(s), output in {}", scenarios.size(), specs.size(), jobs,
+  spdlog::info("paper: {} conditions, {} runs, {} job(s), output in {}", scenarios.size(), total, jobs,
                out.string());
   Progress progress("paper", vm.count("quiet") > 0, kept);
   ExecuteOptions eo;
@@ -174,7 +197,7 @@ int paper_command(const std::vector<std::string>& args) {
     journal.save(scenarios[r.spec.scenario].name, r.spec.index,
                  run_fingerprint(scenarios[r.spec.scenario], r.spec.seed), r.result);
   };
-  eo.on_run_done = [&](std::size_t done, std::size_t) { progress.update(kept + done, specs.size()); };
+  eo.on_run_done = [&](std::size_t done, std::size_t) { progress.update(kept + done, total); };
   std::vector<RunRecord> fresh = execute(scenarios, todo, eo);
   for (std::size_t j = 0; j < fresh.size(); ++j) records[todo_at[j]] = std::move(fresh[j]);
   if (eo.stop->load()) {
