@@ -14,6 +14,7 @@
 #include "analysis/claims.h"
 #include "analysis/report.h"
 #include "cli/command.h"
+#include "cli/run_support.h"
 #include "experiment/output.h"
 
 namespace waggle::cli {
@@ -30,15 +31,7 @@ int claims_command(const std::vector<std::string>& args) {
   opts.add_options()("help,h", "show this help")(
       "out,o", po::value<std::string>()->value_name("FILE"),
       "write the matrix to FILE (replaced only if `waggle claims` wrote it) rather than to standard output");
-  po::options_description hidden;
-  hidden.add_options()("folder", po::value<std::vector<std::string>>(&folders), "result folders");
-  po::options_description all;
-  all.add(opts).add(hidden);
-  po::positional_options_description pos;
-  pos.add("folder", -1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
-  po::notify(vm);
+  po::variables_map vm = parse_with_positional(args, opts, "folder", po::value<std::vector<std::string>>(&folders), -1);
   if (vm.count("help")) {
     std::cout << "Checks the paper's five claims on each `waggle paper` result folder (its runs.csv) and\n"
                  "writes a Markdown matrix, folder x claim, with the ratios and intervals behind each cell.\n"

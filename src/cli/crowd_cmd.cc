@@ -141,9 +141,9 @@ std::string crowd_markdown(const std::vector<ConditionCrowd>& conds, const std::
   return md.str();
 }
 
-int crowd_command(const std::vector<std::string>& args) {
+// The options of `waggle crowd`; --set values go to `sets`.
+po::options_description crowd_options(std::vector<std::string>& sets) {
   po::options_description opts("waggle crowd SCENARIO... [options]");
-  std::vector<std::string> sets;
   opts.add_options()
       ("help,h", "show this help")
       ("set", po::value<std::vector<std::string>>(&sets)->composing()->value_name("KEY=VALUE"),
@@ -158,15 +158,13 @@ int crowd_command(const std::vector<std::string>& args) {
       ("out,o", po::value<std::string>()->default_value("out/crowd")->value_name("DIR"), "output folder")
       ("force", "replace an output folder waggle made (not the current folder, nor one holding an input)");
   add_replication_options(opts, "");
-  po::options_description hidden;
-  hidden.add_options()("scenario", po::value<std::vector<std::string>>());
-  po::options_description all;
-  all.add(opts).add(hidden);
-  po::positional_options_description pos;
-  pos.add("scenario", -1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
-  po::notify(vm);
+  return opts;
+}
+
+int crowd_command(const std::vector<std::string>& args) {
+  std::vector<std::string> sets;
+  const po::options_description opts = crowd_options(sets);
+  po::variables_map vm = parse_with_positional(args, opts, "scenario", po::value<std::vector<std::string>>(), -1);
   if (vm.count("quiet")) quiet_logs();
   if (vm.count("help")) {
     std::cout

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -162,17 +163,55 @@ void print_figures(const br::BridgeStats& st, double speed, const experiment::Ru
   std::fflush(stdout);
 }
 
+// --view: the run goes on a thread of its own, paced by the bridge; the
+// page is served here until Ctrl-C (after the run's end too, as waggle view
+// --live). `halt` ends the run.
+void run_and_serve(const po::variables_map& vm, double speed, experiment::RunOptions& o,
+                   const std::atomic<bool>& interrupt, std::atomic<bool>& halt, const std::function<void()>& run) {
+  const int view_port = vm["view-port"].as<int>();
+  if (view_port < 0 || view_port > 65535) throw UsageError("--view-port must be in 0..65535");
+  view::Feed feed = view::Feed::live(speed);
+  o.record_every = vm["record-every"].as<int>();
+  o.record_beliefs = vm["record-beliefs"].as<int>();
+  o.record_sink = [&feed](std::string_view bytes) { feed.append(bytes); };
+  view::ServeOptions so;
+  so.port = static_cast<unsigned short>(view_port);
+  so.stop = &interrupt;
+  so.on_listening = [](const std::string& url) {
+    std::cout << "waggle emulate: the run is shown at " << url << std::endl;
+  };
+  std::thread sim([&] {
+    run();
+    feed.finish();
+  });
+  try {
+    view::serve(feed, so);
+  } catch (const std::runtime_error& e) {
+    // The run cannot be watched: it is ended, not left running unseen.
+    halt = true;
+    sim.join();
+    throw UsageError(e.what());
+  }
+  halt = true;
+  sim.join();
+}
+
+// --stats: the emulator's figures and the run's totals as JSON, written
+// whole or not at all.
+void write_stats(const std::string& path, const br::BridgeStats& st, const experiment::RunResult* result,
+                 double speed) {
+  const std::string tmp = path + ".partial";
+  {
+    std::ofstream out(tmp);
+    out << stats_json(st, result, speed).dump(2) << "\n";
+    if (!out) throw std::runtime_error("--stats: cannot write " + path);
+  }
+  std::filesystem::rename(tmp, path);
+}
+
 int emulate_command(const std::vector<std::string>& args) {
   const po::options_description opts = emulate_options();
-  po::options_description hidden;
-  hidden.add_options()("scenario", po::value<std::string>());
-  po::options_description all;
-  all.add(opts).add(hidden);
-  po::positional_options_description pos;
-  pos.add("scenario", 1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
-  po::notify(vm);
+  po::variables_map vm = parse_with_positional(args, opts, "scenario", po::value<std::string>(), 1);
   if (vm.count("help")) {
     std::cout << "Runs SCENARIO (its first replication) paced to the wall clock and lets external programs join its\n"
                  "radio as nodes over UDP: they join, move, send frames and receive what the channel delivers to\n"
@@ -188,13 +227,7 @@ int emulate_command(const std::vector<std::string>& args) {
   split_listen(vm["listen"].as<std::string>(), bo.address, bo.port);
   bo.speed = speed;
 
-  std::vector<scenario::Override> overrides;
-  for (const auto& [option, key] : {std::pair{"ticks", "run.ticks"}, {"seed", "run.seed"}}) {
-    if (vm.count(option)) add_shorthand(overrides, std::string("--") + option, key, vm[option].as<std::string>());
-  }
-  if (vm.count("set")) {
-    for (const std::string& a : vm["set"].as<std::vector<std::string>>()) overrides.emplace_back(a);
-  }
+  const std::vector<scenario::Override> overrides = ticks_seed_and_sets(vm);
   const scenario::Scenario s =
       load_scenarios({vm["scenario"].as<std::string>()}, overrides, reading_option(vm))
           .front();
@@ -246,34 +279,7 @@ int emulate_command(const std::vector<std::string>& args) {
     }
   };
   if (view_it) {
-    // The run goes on a thread of its own, paced by the bridge; the page is
-    // served here until Ctrl-C (after the run's end too, as waggle view --live).
-    const int view_port = vm["view-port"].as<int>();
-    if (view_port < 0 || view_port > 65535) throw UsageError("--view-port must be in 0..65535");
-    view::Feed feed = view::Feed::live(speed);
-    o.record_every = vm["record-every"].as<int>();
-    o.record_beliefs = vm["record-beliefs"].as<int>();
-    o.record_sink = [&feed](std::string_view bytes) { feed.append(bytes); };
-    view::ServeOptions so;
-    so.port = static_cast<unsigned short>(view_port);
-    so.stop = &interrupt;
-    so.on_listening = [](const std::string& url) {
-      std::cout << "waggle emulate: the run is shown at " << url << std::endl;
-    };
-    std::thread sim([&] {
-      run();
-      feed.finish();
-    });
-    try {
-      view::serve(feed, so);
-    } catch (const std::runtime_error& e) {
-      // The run cannot be watched: it is ended, not left running unseen.
-      halt = true;
-      sim.join();
-      throw UsageError(e.what());
-    }
-    halt = true;
-    sim.join();
+    run_and_serve(vm, speed, o, interrupt, halt, run);
   } else {
     run();
   }
@@ -283,15 +289,7 @@ int emulate_command(const std::vector<std::string>& args) {
   }
   const br::BridgeStats st = bridge->stats();
   print_figures(st, speed, finished && !vm.count("quiet") ? &result : nullptr);
-  if (!stats_path.empty()) {
-    const std::string tmp = stats_path + ".partial";
-    {
-      std::ofstream out(tmp);
-      out << stats_json(st, finished ? &result : nullptr, speed).dump(2) << "\n";
-      if (!out) throw std::runtime_error("--stats: cannot write " + stats_path);
-    }
-    std::filesystem::rename(tmp, stats_path);
-  }
+  if (!stats_path.empty()) write_stats(stats_path, st, finished ? &result : nullptr, speed);
   return finished ? 0 : kInterruptedExit;
 }
 

@@ -14,6 +14,7 @@
 
 #include "analysis/prose.h"
 #include "cli/command.h"
+#include "cli/run_support.h"
 #include "experiment/output.h"
 
 namespace waggle::cli {
@@ -52,15 +53,7 @@ int prose_command(const std::vector<std::string>& args) {
   po::options_description opts("waggle prose FILE_OR_FOLDER... [options]");
   opts.add_options()("help,h", "show this help")(
       "check", "write nothing; list every marked value that disagrees with its source and exit 1 if any does");
-  po::options_description hidden;
-  hidden.add_options()("file", po::value<std::vector<std::string>>(&files), "Markdown files or folders");
-  po::options_description all;
-  all.add(opts).add(hidden);
-  po::positional_options_description pos;
-  pos.add("file", -1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
-  po::notify(vm);
+  po::variables_map vm = parse_with_positional(args, opts, "file", po::value<std::vector<std::string>>(&files), -1);
   if (vm.count("help")) {
     std::cout << "Recomputes the numbers a Markdown file quotes from the CSV files they come from. A value\n"
                  "is marked `<!--= EXPR ; FORMAT -->value<!--/-->`, EXPR naming cells such as\n"

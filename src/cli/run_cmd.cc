@@ -21,9 +21,9 @@ namespace fs = std::filesystem;
 using namespace experiment;
 using namespace scenario;
 
-int run_command(const std::vector<std::string>& args) {
+// The options of `waggle run`; --set values go to `sets`.
+po::options_description run_options(std::vector<std::string>& sets) {
   po::options_description opts("waggle run SCENARIO... [options]");
-  std::vector<std::string> sets;
   opts.add_options()("help,h", "show this help")("help-config", "list every scenario key (same as `waggle keys`)")(
       "set", po::value<std::vector<std::string>>(&sets)->composing()->value_name("KEY=VALUE"),
       "override a scenario key (repeatable), e.g. --set comm.beta_send=0.3")(
@@ -47,15 +47,13 @@ int run_command(const std::vector<std::string>& args) {
       "record-beliefs", po::value<std::string>()->value_name("ID"),
       "also record robot ID's belief grid (output.record_beliefs, default none)");
   add_replication_options(opts, "");
-  po::options_description hidden;
-  hidden.add_options()("scenario", po::value<std::vector<std::string>>());
-  po::options_description all;
-  all.add(opts).add(hidden);
-  po::positional_options_description pos;
-  pos.add("scenario", -1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
-  po::notify(vm);
+  return opts;
+}
+
+int run_command(const std::vector<std::string>& args) {
+  std::vector<std::string> sets;
+  const po::options_description opts = run_options(sets);
+  po::variables_map vm = parse_with_positional(args, opts, "scenario", po::value<std::vector<std::string>>(), -1);
   if (vm.count("quiet")) quiet_logs();
   if (vm.count("help")) {
     std::cout << "Runs replications of scenario files (or suites) and writes, under --out:\n"

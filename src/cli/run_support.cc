@@ -14,6 +14,7 @@
 
 #include <unistd.h>
 
+#include <boost/program_options.hpp>
 #include <spdlog/spdlog.h>
 
 #include "cli/command.h"
@@ -23,6 +24,33 @@
 #include "scenario/feasibility.h"
 
 namespace waggle::cli {
+
+namespace po = boost::program_options;
+
+std::vector<scenario::Override> ticks_seed_and_sets(const po::variables_map& vm) {
+  std::vector<scenario::Override> overrides;
+  for (const auto& [option, key] : {std::pair{"ticks", "run.ticks"}, {"seed", "run.seed"}}) {
+    if (vm.count(option)) add_shorthand(overrides, std::string("--") + option, key, vm[option].as<std::string>());
+  }
+  if (vm.count("set")) {
+    for (const std::string& a : vm["set"].as<std::vector<std::string>>()) overrides.emplace_back(a);
+  }
+  return overrides;
+}
+
+po::variables_map parse_with_positional(const std::vector<std::string>& args, const po::options_description& opts,
+                                        const char* name, const po::value_semantic* value, int max) {
+  po::options_description hidden;
+  hidden.add_options()(name, value);
+  po::options_description all;
+  all.add(opts).add(hidden);
+  po::positional_options_description pos;
+  pos.add(name, max);
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+  po::notify(vm);
+  return vm;
+}
 
 void check_each_key_once(const std::vector<scenario::Override>& overrides) {
   std::map<std::string, std::string> seen;  // key -> as typed
@@ -220,7 +248,6 @@ constexpr const char* kReadingHelp =
 }  // namespace
 
 void add_reading_option(boost::program_options::options_description& opts, const char* prefix) {
-  namespace po = boost::program_options;
   opts.add_options()("reading", po::value<std::string>()->value_name("NAME"),
                      (std::string(prefix) + kReadingHelp).c_str());
 }

@@ -16,6 +16,19 @@
 
 namespace waggle::cli {
 
+// Parses a command's `args` against `opts` and one hidden positional option
+// `name` (`value` its type and storage) taking up to `max` words (-1: any
+// number): the FILE, SCENARIO... or DIR of `waggle run`, `sweep`, `view` ...
+boost::program_options::variables_map parse_with_positional(const std::vector<std::string>& args,
+                                                            const boost::program_options::options_description& opts,
+                                                            const char* name,
+                                                            const boost::program_options::value_semantic* value,
+                                                            int max);
+
+// The overrides of a command that runs one scenario (view --live, emulate):
+// its --ticks and --seed shorthands and its --set values, in that order.
+std::vector<scenario::Override> ticks_seed_and_sets(const boost::program_options::variables_map& vm);
+
 // Expands suites, loads each scenario, applies `overrides` (key=value) and
 // finalises. Throws UsageError with the scenario error's message.
 // Every scenario is loaded and finalised before any runs, so a bad second file

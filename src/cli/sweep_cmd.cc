@@ -135,9 +135,9 @@ std::vector<RunSpec> runs_to_do(const Sweep& sw, const std::vector<ManifestRow>&
   return todo;
 }
 
-int sweep_command(const std::vector<std::string>& args) {
+// The options of `waggle sweep`; --set and --run values go to `sets` and `only`.
+po::options_description sweep_options(std::vector<std::string>& sets, std::vector<std::string>& only) {
   po::options_description opts("waggle sweep FILE [options]");
-  std::vector<std::string> sets, only;
   opts.add_options()
       ("help,h", "show this help")
       ("out,o", po::value<std::string>()->value_name("DIR"), "sweep folder (default: out/<sweep name>)")
@@ -150,15 +150,45 @@ int sweep_command(const std::vector<std::string>& args) {
       ("plot", po::value<std::string>()->value_name("VAR"), "plot B, I, P against this sweep variable")
       ("force", "discard the content of a folder waggle made for a different sweep (not from a shard or --run)");
   add_replication_options(opts, "it also replaces a sweep's one-valued `reading` variable (the studies name theirs)");
-  po::options_description hidden;
-  hidden.add_options()("file", po::value<std::string>());
-  po::options_description all;
-  all.add(opts).add(hidden);
-  po::positional_options_description pos;
-  pos.add("file", 1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
-  po::notify(vm);
+  return opts;
+}
+
+// The sweep file loaded with --set and --reading, its runs' memory checked
+// against --max-memory.
+Sweep loaded_sweep(const std::string& file, const std::vector<std::string>& sets, const std::string& reading,
+                   int jobs, std::uint64_t memory_limit) {
+  Sweep sw;
+  try {
+    check_each_key_once(std::vector<Override>(sets.begin(), sets.end()));
+    sw = load_sweep(file, sets, reading);
+  } catch (const ScenarioError& e) {
+    throw UsageError(e.what());
+  }
+  std::vector<Scenario> points;
+  for (const SweepPoint& p : sw.points) points.push_back(p.scenario);
+  check_memory(points, jobs, memory_limit);
+  return sw;
+}
+
+// The sweep's folder made ready (analysis::prepare_sweep_folder); replacing
+// another sweep's folder (--force), the staging folder beside it that is
+// swapped in whole at the end.
+std::optional<OutputDir> sweep_folder(const std::string& file, const Sweep& sw,
+                                      const std::vector<ManifestRow>& manifest, const fs::path& dir,
+                                      const SweepFolderOptions& fo) {
+  std::vector<std::string> inputs = {file};
+  for (const SweepPoint& p : sw.points) inputs.insert(inputs.end(), p.scenario.inputs.begin(), p.scenario.inputs.end());
+  try {
+    return prepare_sweep_folder(dir, manifest_csv(manifest), points_csv(sw), inputs, "waggle sweep " + sw.name, fo);
+  } catch (const OutputError& e) {
+    throw UsageError(e.what());
+  }
+}
+
+int sweep_command(const std::vector<std::string>& args) {
+  std::vector<std::string> sets, only;
+  const po::options_description opts = sweep_options(sets, only);
+  po::variables_map vm = parse_with_positional(args, opts, "file", po::value<std::string>(), 1);
   if (vm.count("quiet")) quiet_logs();
   if (vm.count("help")) {
     std::cout << "Runs every point of a sweep file's [sweep] section (see scenarios/studies/), skipping runs\n"
@@ -172,18 +202,7 @@ int sweep_command(const std::vector<std::string>& args) {
 
   const std::string reading = reading_option(vm);
   const std::uint64_t memory_limit = memory_limit_option(vm);
-  Sweep sw;
-  try {
-    check_each_key_once(std::vector<Override>(sets.begin(), sets.end()));
-    sw = load_sweep(file, sets, reading);
-  } catch (const ScenarioError& e) {
-    throw UsageError(e.what());
-  }
-  {
-    std::vector<Scenario> points;
-    for (const SweepPoint& p : sw.points) points.push_back(p.scenario);
-    check_memory(points, jobs, memory_limit);
-  }
+  const Sweep sw = loaded_sweep(file, sets, reading, jobs, memory_limit);
   const std::vector<ManifestRow> manifest = sweep_manifest(sw);
 
   if (vm.count("dry-run")) {
@@ -198,23 +217,10 @@ int sweep_command(const std::vector<std::string>& args) {
   check_plot_and_runs(sw, plot_x, manifest, only);
 
   const fs::path dir = vm.count("out") ? fs::path(vm["out"].as<std::string>()) : fs::path("out") / sw.name;
-  const std::string manifest_text = manifest_csv(manifest);
-  const std::string points_text = points_csv(sw);
-  std::vector<std::string> inputs = {file};
-  for (const SweepPoint& p : sw.points) inputs.insert(inputs.end(), p.scenario.inputs.begin(), p.scenario.inputs.end());
-  const std::string made_by = "waggle sweep " + sw.name;
-  // Replacing another sweep's folder (--force): the new sweep runs in a
-  // staging folder beside it, swapped in whole at the end.
-  std::optional<OutputDir> staged = [&] {
-    try {
-      SweepFolderOptions fo;
-      fo.force = vm.count("force") > 0;
-      fo.shared = vm.count("shard") > 0 || !only.empty();
-      return prepare_sweep_folder(dir, manifest_text, points_text, inputs, made_by, fo);
-    } catch (const OutputError& e) {
-      throw UsageError(e.what());
-    }
-  }();
+  SweepFolderOptions fo;
+  fo.force = vm.count("force") > 0;
+  fo.shared = vm.count("shard") > 0 || !only.empty();
+  std::optional<OutputDir> staged = sweep_folder(file, sw, manifest, dir, fo);
   const fs::path work = staged ? staged->path() : dir;
   const auto commit = [&staged] {
     if (!staged) return;
@@ -247,13 +253,15 @@ int sweep_command(const std::vector<std::string>& args) {
   const std::vector<RunRecord> records = execute(scenarios, todo, eo);
   if (eo.stop->load()) {
     const std::size_t complete = complete_runs(records);
-    std::cerr << "waggle sweep: "
-              << interrupted_message(skipped + complete, owned,
-                                     staged ? "'" + dir.string() + "' keeps the old sweep; the new runs are "
-                                              "discarded (run the same command again)"
-                                            : "finished runs are kept under " + (dir / "runs").string() +
-                                                  "; the same command resumes the rest")
-              << "\n";
+    std::string what;
+    if (staged) {
+      what.append("'").append(dir.string()).append("' keeps the old sweep; the new runs are discarded (run the same "
+                                                   "command again)");
+    } else {
+      what.append("finished runs are kept under ").append((dir / "runs").string()).append(
+          "; the same command resumes the rest");
+    }
+    std::cerr << "waggle sweep: " << interrupted_message(skipped + complete, owned, what) << "\n";
     return kInterruptedExit;
   }
 
@@ -271,15 +279,7 @@ int collate_command(const std::vector<std::string>& args) {
   po::options_description opts("waggle collate DIR [options]");
   opts.add_options()("help,h", "show this help")(
       "plot", po::value<std::string>()->value_name("VAR"), "plot B, I, P against this sweep variable");
-  po::options_description hidden;
-  hidden.add_options()("dir", po::value<std::string>());
-  po::options_description all;
-  all.add(opts).add(hidden);
-  po::positional_options_description pos;
-  pos.add("dir", 1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
-  po::notify(vm);
+  po::variables_map vm = parse_with_positional(args, opts, "dir", po::value<std::string>(), 1);
   if (vm.count("help")) {
     std::cout << "Merges the finished runs of a sweep folder into per-point statistics (summary.csv,\n"
                  "summary.md). Missing or incomplete runs are listed and nothing is written.\n\n"

@@ -178,7 +178,8 @@ int live(const std::string& scenario_path, const std::vector<scenario::Override>
   return 0;
 }
 
-int view_command(const std::vector<std::string>& args) {
+// The options of `waggle view`.
+po::options_description view_options() {
   po::options_description opts("waggle view FILE [options]");
   opts.add_options()
       ("help,h", "show this help")
@@ -202,15 +203,12 @@ int view_command(const std::vector<std::string>& args) {
        "an existing file is replaced only if it is a page waggle exported, or with --force, never the recording")
       ("force", "--export: replace an existing file that is not a page waggle exported");
   add_reading_option(opts, "--live: ");
-  po::options_description hidden;
-  hidden.add_options()("file", po::value<std::string>());
-  po::options_description all;
-  all.add(opts).add(hidden);
-  po::positional_options_description pos;
-  pos.add("file", 1);
-  po::variables_map vm;
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
-  po::notify(vm);
+  return opts;
+}
+
+int view_command(const std::vector<std::string>& args) {
+  const po::options_description opts = view_options();
+  po::variables_map vm = parse_with_positional(args, opts, "file", po::value<std::string>(), 1);
   if (vm.count("help")) {
     std::cout << "Shows a recording (waggle run --record FILE) in the browser: the arena to scale, the robots by\n"
                  "state, each recorded tick's broadcasts by verdict, one robot's beliefs, B and I over time.\n\n"
@@ -225,13 +223,7 @@ int view_command(const std::vector<std::string>& args) {
     if (vm.count("export") || vm.count("frame")) throw UsageError("--export and --frame read a recording, not --live");
     const double speed = vm["speed"].as<double>();
     if (!(speed > 0 && speed <= 1e6)) throw UsageError("--speed must be in (0, 1e6]");
-    std::vector<scenario::Override> overrides;
-    for (const auto& [option, key] : {std::pair{"ticks", "run.ticks"}, {"seed", "run.seed"}}) {
-      if (vm.count(option)) add_shorthand(overrides, std::string("--") + option, key, vm[option].as<std::string>());
-    }
-    if (vm.count("set")) {
-      for (const std::string& a : vm["set"].as<std::vector<std::string>>()) overrides.emplace_back(a);
-    }
+    const std::vector<scenario::Override> overrides = ticks_seed_and_sets(vm);
     view::ServeOptions so;
     so.bind = vm["bind"].as<std::string>();
     so.port = static_cast<unsigned short>(port);

@@ -384,8 +384,11 @@ BeliefFrame read_belief_frame(Cursor& c, const Recording& rec, std::uint64_t cel
 
 }  // namespace
 
-Recording read_recording(std::span<const std::uint8_t> bytes) {
-  Recording rec;
+namespace {
+
+// The magic, version and JSON header of a recording, into `rec`; returns
+// the header's length (its frames start at byte 16 + that).
+std::uint32_t read_header(std::span<const std::uint8_t> bytes, Recording& rec) {
   if (bytes.size() < 16 || std::memcmp(bytes.data(), kRecordingMagic, sizeof kRecordingMagic) != 0) {
     throw RecordingError("recording: not a waggle recording (the file does not start with \"WAGGLREC\")");
   }
@@ -422,6 +425,14 @@ Recording read_recording(std::span<const std::uint8_t> bytes) {
                          std::to_string(255 - kVerdictLostBase) + " stage labels");
   }
   rec.stages = static_cast<std::uint32_t>(h["stages"].size());
+  return hlen;
+}
+
+}  // namespace
+
+Recording read_recording(std::span<const std::uint8_t> bytes) {
+  Recording rec;
+  const std::uint32_t hlen = read_header(bytes, rec);
   const std::uint64_t cells = std::uint64_t{rec.cols} * rec.rows;
 
   std::size_t at = 16 + hlen;

@@ -93,7 +93,7 @@ TEST(Keys, EveryRangeIsTheModels) {
       if (!r.hi_open) probes.emplace_back(r.hi, false);
       probes.emplace_back(r.hi_open ? r.hi : r.integer ? r.hi + 1 : std::nextafter(r.hi, HUGE_VAL), true);
     }
-    for (const auto [value, refused] : probes) {
+    for (const auto& [value, refused] : probes) {
       Scenario s;
       k.assign(s, value);
       const std::string e = model_error(s);
