@@ -272,6 +272,8 @@ class Medium {
   // carries that frame and the batch stays untouched unless others join it.
   std::uint32_t open_batch(std::int64_t arrival_ns, const Item* first);
   void add_item(std::int64_t arrival_ns, const Item& item, core::Time airtime);
+  // transmit() under a channel with per-link draws; returns the links offered.
+  std::uint64_t send_each_link(NodeId s, Pos p, const Frame& frame, core::Time now);
   void add_coalesced(std::int64_t arrival_ns, const Item& item);
   std::uint32_t open_window(std::int64_t at_ns, std::uint64_t ring_key);  // a new window and its event
   void deliver_window(std::uint32_t window);

@@ -287,6 +287,53 @@ void Medium::prepare(RadioPort& port) const {
   port.prepared_version_ = layout_.version();
 }
 
+// A send under a channel with per-link draws: each link in reach judged by
+// the channel, its copy queued for delivery at its own latency. Returns the
+// links offered.
+std::uint64_t Medium::send_each_link(NodeId s, Pos p, const Frame& frame, core::Time now) {
+  const std::int64_t now_ns = now.count_ns();
+  std::uint64_t offered = 0;
+  const core::Time airtime = channel_->collide_airtime();
+  std::uint32_t shared = kNone;
+  grid_->for_near(p.x, p.y, [&](NodeId r) {
+    if (r == s) return;
+    const double dx = pos_[r].x - p.x;
+    const double dy = pos_[r].y - p.y;
+    const double d2 = dx * dx + dy * dy;
+    if (!(d2 < reach_sq_m2_)) return;
+    ++offered;
+    Verdict v;
+    v.bytes = frame;
+    channel_->evaluate(LinkInput{s, r, d2, now, &layout_}, v);
+    if (!v.delivered) {
+      ++lost_by_stage_[v.cause];
+      ++counters_.lost;
+      if (watched_) report(LinkEvent{now_ns, s, r, LinkFate::kLost, 0, static_cast<std::uint32_t>(v.cause), -1});
+      return;
+    }
+    // Uncorrupted copies share the broadcast's frame.
+    std::uint32_t h;
+    if (v.corrupted) {
+      h = new_frame(v.bytes);
+    } else {
+      if (shared == kNone) shared = new_frame(frame);
+      h = shared;
+    }
+    ++frame_refs_[h];
+    Item it{h, true, static_cast<std::uint8_t>(v.corrupted ? kItemCorrupted : 0), r, s, now_ns};
+    const std::int64_t arrival = arrival_after(now_ns, v.latency.count_ns());
+    add_item(arrival, it, v.airtime > core::Time{} ? v.airtime : airtime);
+    if (v.duplicated) {
+      ++counters_.duplicated;
+      it.flags |= kItemDuplicate;
+      ++frame_refs_[h];
+      add_item(arrival_after(arrival, v.duplicate_extra.count_ns()), it,
+               v.airtime > core::Time{} ? v.airtime : airtime);
+    }
+  });
+  return offered;
+}
+
 SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
   const core::Time now = sim_.now();
   if (coalesce_ && now.count_ns() % slot_.count_ns() != 0) [[unlikely]] {
@@ -350,44 +397,7 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
       batch.receivers.insert(batch.receivers.end(), out, out + k);
     }
   } else {
-    const core::Time airtime = channel_->collide_airtime();
-    std::uint32_t shared = kNone;
-    grid_->for_near(p.x, p.y, [&](NodeId r) {
-      if (r == s) return;
-      const double dx = pos_[r].x - p.x;
-      const double dy = pos_[r].y - p.y;
-      const double d2 = dx * dx + dy * dy;
-      if (!(d2 < reach_sq_m2_)) return;
-      ++offered;
-      Verdict v;
-      v.bytes = frame;
-      channel_->evaluate(LinkInput{s, r, d2, now, &layout_}, v);
-      if (!v.delivered) {
-        ++lost_by_stage_[v.cause];
-        ++counters_.lost;
-        if (watched_) report(LinkEvent{now_ns, s, r, LinkFate::kLost, 0, static_cast<std::uint32_t>(v.cause), -1});
-        return;
-      }
-      // Uncorrupted copies share the broadcast's frame.
-      std::uint32_t h;
-      if (v.corrupted) {
-        h = new_frame(v.bytes);
-      } else {
-        if (shared == kNone) shared = new_frame(frame);
-        h = shared;
-      }
-      ++frame_refs_[h];
-      Item it{h, true, static_cast<std::uint8_t>(v.corrupted ? kItemCorrupted : 0), r, s, now_ns};
-      const std::int64_t arrival = arrival_after(now_ns, v.latency.count_ns());
-      add_item(arrival, it, v.airtime > core::Time{} ? v.airtime : airtime);
-      if (v.duplicated) {
-        ++counters_.duplicated;
-        it.flags |= kItemDuplicate;
-        ++frame_refs_[h];
-        add_item(arrival_after(arrival, v.duplicate_extra.count_ns()), it,
-                 v.airtime > core::Time{} ? v.airtime : airtime);
-      }
-    });
+    offered = send_each_link(s, p, frame, now);
   }
   counters_.offered += offered;
   counters_.out_of_range += (ports_.size() - 1) - offered;

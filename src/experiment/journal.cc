@@ -4,8 +4,11 @@
 #include <array>
 #include <charconv>
 #include <cstdint>
+#include <optional>
 #include <sstream>
+#include <string>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include "experiment/output.h"
@@ -142,6 +145,50 @@ std::string encode_run(const RunResult& r, std::string_view fingerprint) {
   return text;
 }
 
+namespace {
+
+// An entry's format line and checksum, checked before its fields: the
+// offset of its "check" line, or the damage (line, why), so an edited,
+// truncated or appended-to entry is told apart from a malformed one.
+struct Envelope {
+  std::size_t check = 0;
+  std::optional<std::pair<int, std::string>> damage;
+};
+
+Envelope check_envelope(std::string_view text) {
+  Envelope env;
+  const auto fail = [&env](int line, std::string why) {
+    env.damage.emplace(line, std::move(why));
+    return env;
+  };
+  const std::string_view first = text.substr(0, text.find('\n'));
+  if (first != kMagic) {
+    if (first.substr(0, kMagicTag.size() + 1) == std::string(kMagicTag) + " ") {
+      return fail(1, "written in format '" + std::string(first.substr(kMagicTag.size() + 1, 20)) +
+                         "' by another waggle; this one reads '" + std::string(kMagic) + "'");
+    }
+    return fail(1, "not a waggle run record (no '" + std::string(kMagic) + "' line)");
+  }
+  const auto check = text.rfind("\ncheck ");
+  if (check == std::string_view::npos) return fail(0, "no checksum line: the record is cut short");
+  const int check_line =
+      2 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(check), '\n'));
+  {
+    const std::string_view tail = text.substr(check + 1);  // "check <hex>\nend\n"
+    const std::string expect = "check " + hex(fnv1a(text.substr(0, check + 1))) + "\nend\n";
+    if (tail != expect) {
+      if (tail.substr(0, tail.find('\n') + 1) == expect.substr(0, expect.find('\n') + 1)) {
+        return fail(check_line + 1, "the record does not end with its 'end' line");
+      }
+      return fail(check_line, "checksum mismatch: the record was changed or cut after it was written");
+    }
+  }
+  env.check = check;
+  return env;
+}
+
+}  // namespace
+
 JournalEntry inspect_run(std::string_view text, std::string_view fingerprint) {
   JournalEntry out;
   auto damaged = [&](int line, std::string why) {
@@ -150,30 +197,9 @@ JournalEntry inspect_run(std::string_view text, std::string_view fingerprint) {
     out.why = std::move(why);
     return out;
   };
-  // The format first, then the checksum over everything before its line, so
-  // an edited, truncated or appended-to entry is told apart from a malformed one.
-  const std::string_view first = text.substr(0, text.find('\n'));
-  if (first != kMagic) {
-    if (first.substr(0, kMagicTag.size() + 1) == std::string(kMagicTag) + " ") {
-      return damaged(1, "written in format '" + std::string(first.substr(kMagicTag.size() + 1, 20)) +
-                            "' by another waggle; this one reads '" + std::string(kMagic) + "'");
-    }
-    return damaged(1, "not a waggle run record (no '" + std::string(kMagic) + "' line)");
-  }
-  const auto check = text.rfind("\ncheck ");
-  if (check == std::string_view::npos) return damaged(0, "no checksum line: the record is cut short");
-  const int check_line =
-      2 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(check), '\n'));
-  {
-    const std::string_view tail = text.substr(check + 1);  // "check <hex>\nend\n"
-    const std::string expect = "check " + hex(fnv1a(text.substr(0, check + 1))) + "\nend\n";
-    if (tail != expect) {
-      if (tail.substr(0, tail.find('\n') + 1) == expect.substr(0, expect.find('\n') + 1)) {
-        return damaged(check_line + 1, "the record does not end with its 'end' line");
-      }
-      return damaged(check_line, "checksum mismatch: the record was changed or cut after it was written");
-    }
-  }
+  const Envelope env = check_envelope(text);
+  if (env.damage) return damaged(env.damage->first, env.damage->second);
+  const std::size_t check = env.check;
   Reader in(text.substr(0, check + 1));
   RunResult r;
   in.line(kMagic);

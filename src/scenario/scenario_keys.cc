@@ -248,9 +248,11 @@ void omit_at_default(KeySpec& k) {
   k.fingerprint_omits = k.get(defaults);
 }
 
-std::vector<KeySpec> build_table() {
-  constexpr double kBig = 1e9;
-  std::vector<KeySpec> t;
+// The key table, one function a section, in the order `waggle keys` and
+// base.ini list them.
+constexpr double kBig = 1e9;  // "no upper bound" for a number key
+
+void add_scenario_keys(std::vector<KeySpec>& t) {
   t.push_back(text_key("scenario.name", "name of the condition, used in tables and output folders", FIELD(name)));
   t.push_back(text_key("scenario.description", "one line describing the condition", FIELD(description)));
   t.push_back(text_key("scenario.reading",
@@ -262,7 +264,9 @@ std::vector<KeySpec> build_table() {
   // scenario.base is handled by the loader (it names a file, not a value).
   t.push_back(KeySpec{"scenario.base", "", "scenario file this one extends (relative to it)",
                       [](Scenario&, const std::string&) {}, [](const Scenario&) { return std::string(); }});
+}
 
+void add_arena_keys(std::vector<KeySpec>& t) {
   t.push_back(real_key("arena.width", "m", "arena width (x)", FIELD(model.arena.width_m), 0, kBig, true));
   t.push_back(real_key("arena.height", "m", "arena height (y)", FIELD(model.arena.height_m), 0, kBig, true));
   t.push_back(real_key("arena.cell", "m", "grid cell side; at most 256 cells a side", FIELD(model.arena.cell_m), 0,
@@ -293,7 +297,9 @@ std::vector<KeySpec> build_table() {
                            FIELD(model.arena.powerlaw_clusters), 1, world::kMaxPowerlawClusters));
   t.push_back(real_key("arena.powerlaw_exponent", "", "powerlaw: exponent of the cluster size law",
                        FIELD(model.arena.powerlaw_exponent), 0, world::kMaxPowerlawExponent, true));
+}
 
+void add_robots_keys(std::vector<KeySpec>& t) {
   t.push_back(int_key<int>("robots.count", "robots", "number of robots", FIELD(model.robots.count), 1, kMaxRobots));
   t.push_back(real_key("robots.radius", "m", "body radius (discs)", FIELD(model.robots.radius_m), 0, kMaxRadiusM, true));
   t.push_back(real_key("robots.max_speed", "m/s", "top speed (carrying to the nest)", FIELD(model.robots.max_speed_mps),
@@ -379,7 +385,9 @@ std::vector<KeySpec> build_table() {
                        "starts the drop only while its ground sensor reads the nest)",
                        FIELD(model.robots.nest_drop), kNestDrops));
   omit_at_default(t.back());
+}
 
+void add_memory_keys(std::vector<KeySpec>& t) {
   t.push_back(real_key("memory.rho", "1/tick", "pheromone decay: tau <- (1 - rho) tau per tick",
                        FIELD(model.memory.rho), 0, 1));
   t.push_back(real_key("memory.forget_below", "", "a belief with 0 < tau below this reverts to Unknown",
@@ -393,12 +401,16 @@ std::vector<KeySpec> build_table() {
                        "the robot communicates) or after_decay (the paper's Eq. 1, tau(t+1) = (1 - rho) tau(t) + "
                        "delta tau: a cell in view is at 1)",
                        FIELD(model.memory.deposit), kDeposits));
+}
 
+void add_inaccuracy_keys(std::vector<KeySpec>& t) {
   t.push_back(enum_key("inaccuracy.count",
                        "per_tick: a known wrong cell counts on every tick it is in view; on_entry: once, \"when cell "
                        "(i,j) enters robot k's line of sight\" (the paper)",
                        FIELD(model.inaccuracy.count), kInaccuracyCounts));
+}
 
+void add_comm_keys(std::vector<KeySpec>& t) {
   t.push_back(KeySpec{"comm.controller", "", registry_help("the robots' controller", robots::controller_registry()),
                       [](Scenario& s, const std::string& v) { s.model.comm.controller = parse_controller(v); },
                       [](const Scenario& s) { return s.model.comm.controller; }});
@@ -441,7 +453,9 @@ std::vector<KeySpec> build_table() {
   t.push_back(enum_key("comm.accept_states",
                        "packets integrated: any state, or has_block (block claims only: FORDYCA keeps state > 2)",
                        FIELD(model.comm.accept_states), kAcceptStates));
+}
 
+void add_channel_keys(std::vector<KeySpec>& t) {
   t.push_back(text_key("channel.spec",
                        "channel model: ideal, or stages like 'range(2) | bernoulli(0.1) | delay(const, 200ms)'",
                        FIELD(model.channel.spec)));
@@ -453,7 +467,9 @@ std::vector<KeySpec> build_table() {
                        "reading's occlusion; none: only channel.spec decides",
                        FIELD(model.channel.occlusion), kOcclusions));
   omit_at_default(t.back());
+}
 
+void add_run_keys(std::vector<KeySpec>& t) {
   t.push_back(int_key<std::int64_t>("run.ticks", "ticks", "length of a run", FIELD(model.run.ticks), 1, kMaxTicks));
   t.push_back(int_key<std::int64_t>("run.tick_ms", "ms", "tick length", FIELD(model.run.tick_ms), 1, kMaxTickMs));
   t.push_back(int_key<std::int64_t>("run.sample_every", "ticks", "metrics sampling interval",
@@ -481,7 +497,9 @@ std::vector<KeySpec> build_table() {
                       [](Scenario& s, const std::string& v) { s.model.run.seed = parse_uint(v); },
                       [](const Scenario& s) { return std::to_string(s.model.run.seed); }});
   t.push_back(int_key<int>("run.runs", "runs", "number of replications", FIELD(runs), 1, 100'000));
+}
 
+void add_output_keys(std::vector<KeySpec>& t) {
   t.push_back(text_key("output.pcap", "write each run's transmissions to this pcap file in its run folder ('' = off)",
                        FIELD(pcap_path)));
   t.push_back(text_key("output.trace", "write each run's link verdicts to this CSV in its run folder ('' = off)",
@@ -500,6 +518,19 @@ std::vector<KeySpec> build_table() {
                            "robot whose belief grid is recorded every recorded frame (-1 = none)",
                            FIELD(record_beliefs), -1, 10'000'000));
   omit_at_default(t.back());
+}
+
+std::vector<KeySpec> build_table() {
+  std::vector<KeySpec> t;
+  add_scenario_keys(t);
+  add_arena_keys(t);
+  add_robots_keys(t);
+  add_memory_keys(t);
+  add_inaccuracy_keys(t);
+  add_comm_keys(t);
+  add_channel_keys(t);
+  add_run_keys(t);
+  add_output_keys(t);
   return t;
 }
 

@@ -248,6 +248,26 @@ std::vector<std::vector<std::size_t>> sweep_combinations(const Sweep& sw, const 
   return combos;
 }
 
+// --reading replaces a file's one-valued `reading` variable (a study file
+// names the reading its results were made under; --reading spec reruns it
+// another way, and points.csv says which); it cannot replace a list. Without
+// such a variable, the reading laid over every point.
+std::optional<Reading> command_line_reading(Sweep& sw, const std::string& reading, const std::string& path) {
+  if (reading.empty()) return std::nullopt;
+  bool replaced = false;
+  for (SweepVariable& v : sw.variables) {
+    if (v.name != "reading") continue;
+    if (v.values.size() != 1) {
+      throw ScenarioError(path + ":" + std::to_string(v.line) + ": the sweep variable 'reading' lists " +
+                          std::to_string(v.values.size()) + " readings and --reading chooses one; give one of them");
+    }
+    v.values.front() = reading;
+    replaced = true;
+  }
+  if (replaced) return std::nullopt;
+  return load_reading(resolve_reading(reading, path));
+}
+
 }  // namespace
 
 Sweep load_sweep(const std::string& path, const std::vector<std::string>& overrides, const std::string& reading) {
@@ -259,24 +279,7 @@ Sweep load_sweep(const std::string& path, const std::vector<std::string>& overri
   const std::vector<IniEntry>& body = keys.body;
   const std::vector<std::vector<std::size_t>> combos = sweep_combinations(sw, path);
 
-  // --reading replaces a file's one-valued `reading` variable (a study file
-  // names the reading its results were made under; --reading spec reruns it
-  // another way, and points.csv says which); it cannot replace a list.
-  std::optional<Reading> fixed_reading;
-  bool reading_replaced = false;
-  if (!reading.empty()) {
-    for (SweepVariable& v : sw.variables) {
-      if (v.name != "reading") continue;
-      if (v.values.size() != 1) {
-        throw ScenarioError(path + ":" + std::to_string(v.line) + ": the sweep variable 'reading' lists " +
-                            std::to_string(v.values.size()) +
-                            " readings and --reading chooses one; give one of them");
-      }
-      v.values.front() = reading;
-      reading_replaced = true;
-    }
-    if (!reading_replaced) fixed_reading = load_reading(resolve_reading(reading, path));
-  }
+  const std::optional<Reading> fixed_reading = command_line_reading(sw, reading, path);
   std::map<std::string, Reading> point_readings;  // by the variable's value
   ReadingCache named_readings;  // those the points' files name (`[scenario] reading`)
   // Each base file (and its chain) is read once: every point of a sweep
