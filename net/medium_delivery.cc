@@ -289,8 +289,10 @@ void Medium::prepare(RadioPort& port) const {
 
 // A send under a channel with per-link draws: each link in reach judged by
 // the channel, its copy queued for delivery at its own latency. Returns the
-// links offered.
-std::uint64_t Medium::send_each_link(NodeId s, Pos p, const Frame& frame, core::Time now) {
+// links offered. Inlined into transmit(): as a call of its own the per-link
+// loop took about 1% more instructions (callgrind, set 9 on a bernoulli
+// channel).
+[[gnu::always_inline]] inline std::uint64_t Medium::send_each_link(NodeId s, Pos p, const Frame& frame, core::Time now) {
   const std::int64_t now_ns = now.count_ns();
   std::uint64_t offered = 0;
   const core::Time airtime = channel_->collide_airtime();
