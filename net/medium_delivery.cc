@@ -292,7 +292,8 @@ void Medium::prepare(RadioPort& port) const {
 // links offered. Inlined into transmit(): as a call of its own the per-link
 // loop took about 1% more instructions (callgrind, set 9 on a bernoulli
 // channel).
-[[gnu::always_inline]] inline std::uint64_t Medium::send_each_link(NodeId s, Pos p, const Frame& frame, core::Time now) {
+[[gnu::always_inline]] inline std::uint64_t Medium::send_each_link(NodeId s, Pos p, const Frame& frame,
+                                                                 core::Time now) {
   const std::int64_t now_ns = now.count_ns();
   std::uint64_t offered = 0;
   const core::Time airtime = channel_->collide_airtime();
