@@ -144,6 +144,8 @@ int paper_command(const std::vector<std::string>& args) {
   const int jobs = jobs_option(vm);
   std::vector<Override> overrides;
   std::string command = "waggle paper";
+  // Another suite than the paper's is part of what made the results.
+  if (!vm["suite"].defaulted()) command += " --suite " + vm["suite"].as<std::string>();
   std::string reading = take_run_options(vm, {"runs", "ticks", "seed"}, sets, overrides, command);
   const std::uint64_t memory_limit = memory_limit_option(vm);
   const std::vector<Scenario> scenarios = load_scenarios({vm["suite"].as<std::string>()}, overrides, reading);

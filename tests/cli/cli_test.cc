@@ -230,7 +230,9 @@ TEST_F(Cli, PaperReportRegeneratesIdenticallyFromItsFiles) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   }
   const std::string report = slurp(out / "report.md"), table = slurp(out / "table3.csv");
-  // Without --reading the paper is read as written, and the report says so.
+  // Without --reading the paper is read as written, and the report says so;
+  // a suite other than the paper's is part of the command too.
+  EXPECT_THAT(report, HasSubstr("Made by `waggle paper --suite tests/cli/small_suite.ini --runs 3 --ticks 300"));
   EXPECT_THAT(report, HasSubstr("--reading text --set robots.count=16 --out "));
   fs::remove(out / "table3.csv");
   fs::remove(out / "conditions.csv");
