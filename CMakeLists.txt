@@ -43,6 +43,9 @@ find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
+# Chipmunk 7 (Debian: libchipmunk-dev) for the foot-bot dynamics (src/world/footbot_physics.h).
+find_path(CHIPMUNK_INCLUDE_DIR chipmunk/chipmunk.h REQUIRED)
+find_library(CHIPMUNK_LIBRARY NAMES chipmunk REQUIRED)
 find_path(PCG_INCLUDE_DIR pcg_random.hpp REQUIRED)
 
 # Version and git commit, baked into the binary for `waggle --version` and run

@@ -27,7 +27,7 @@ packages=(
   libboost-dev libboost-program-options-dev libboost-math-dev
   libeigen3-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libpcg-cpp-dev libpcap-dev zlib1g-dev
+  libpcg-cpp-dev libpcap-dev zlib1g-dev libchipmunk-dev
   gnuplot-nox parallel
 )
 

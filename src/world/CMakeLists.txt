@@ -4,7 +4,9 @@ add_library(waggle_world
   grid.cc
   arena.cc
   swarm.cc
+  footbot_physics.cc
   ${waggle_distributions}
 )
 target_include_directories(waggle_world PUBLIC ${CMAKE_SOURCE_DIR}/src)
-target_link_libraries(waggle_world PUBLIC waggle_core)
+target_link_libraries(waggle_world PUBLIC waggle_core PRIVATE ${CHIPMUNK_LIBRARY})
+target_include_directories(waggle_world PRIVATE ${CHIPMUNK_INCLUDE_DIR})
