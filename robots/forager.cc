@@ -13,6 +13,8 @@ namespace waggle::robots {
 namespace {
 // sin(15 deg): under it the slide's remainder counts as head-on.
 constexpr double kSlideHeadOn = 0.25881904510252074;
+// 15 degrees: a heading error above it is turned on the spot (FORDYCA's drive).
+constexpr double kSpinAboveRad = 15.0 * std::numbers::pi / 180.0;
 }  // namespace
 
 int manipulation_penalty(PenaltyKind kind, int constant_ticks, std::int64_t tick) {
@@ -325,6 +327,10 @@ void Forager::move_along_heading(double speed_mps) {
     h = core::fm::atan2(v.y(), v.x()) + motion_rng_.uniform(-heading_noise_rad_, heading_noise_rad_);
     if (speed_mps > params_.explore_speed_mps) speed_mps = params_.explore_speed_mps;
   }
+  if (ctx_.physics != nullptr) {
+    drive_wheels(h, speed_mps);
+    return;
+  }
   const double step = speed_mps * params_.tick_s;
   // The heading is unchanged unless something was avoided: reuse its cos/sin.
   const Vec way = obstacle ? Vec(core::fm::cos(h), core::fm::sin(h)) : dir;
@@ -336,6 +342,23 @@ void Forager::move_along_heading(double speed_mps) {
   if (h > std::numbers::pi) h -= 2.0 * std::numbers::pi;
   if (h < -std::numbers::pi) h += 2.0 * std::numbers::pi;
   sw.set_heading(id_, h);
+}
+
+void Forager::drive_wheels(double heading_rad, double speed_mps) {
+  using world::FootbotWorld;
+  world::FootbotWorld& body = *ctx_.physics;
+  double err = heading_rad - body.heading(id_);
+  while (err > std::numbers::pi) err -= 2.0 * std::numbers::pi;
+  while (err <= -std::numbers::pi) err += 2.0 * std::numbers::pi;
+  // Turn through the error within the tick; a heading error over 15 degrees
+  // is turned on the spot, as FORDYCA's differential drive does.
+  const double half_axle = 0.5 * FootbotWorld::kInterwheelM;
+  const double turn = err / params_.tick_s * half_axle;  // each wheel's share of the turn (m/s)
+  const double ahead = std::fabs(err) > kSpinAboveRad ? 0.0 : speed_mps;
+  double left = ahead - turn, right = ahead + turn;
+  const double over = std::max(std::fabs(left), std::fabs(right)) / FootbotWorld::kMaxWheelSpeedMps;
+  if (over > 1.0) left /= over, right /= over;  // the wheel cap: keep the turn's share, slow down
+  body.set_wheels(id_, left, right);
 }
 
 void Forager::wander(double speed_mps) {

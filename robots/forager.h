@@ -99,6 +99,7 @@
 #include "robots/comm_policy.h"
 #include "robots/controller.h"
 #include "world/arena.h"
+#include "world/footbot_physics.h"
 #include "world/swarm.h"
 
 namespace waggle::robots {
@@ -229,6 +230,10 @@ struct ForagerContext {
   const DecayTable* decay = nullptr;     // controllers that remember
   const CommPolicy* policy = nullptr;    // controllers that talk
   ReadObserver* reads = nullptr;         // optional
+  // robots.physics = chipmunk: the bodies' dynamics. A robot then steers by
+  // its wheel speeds (move_along_heading) and the run steps the bodies once
+  // a tick; its pose in `swarm` is what the physics made of the last tick.
+  world::FootbotWorld* physics = nullptr;
 };
 
 class Forager {
@@ -280,6 +285,10 @@ class Forager {
   void steer_and_move(double goal_x, double goal_y, double speed_mps);
   void wander(double speed_mps);
   void move_along_heading(double speed_mps);
+  // robots.physics = chipmunk: the wheel speeds that turn the body towards
+  // heading_rad and drive it at speed_mps (docs/model.md, "Foot-bot
+  // dynamics").
+  void drive_wheels(double heading_rad, double speed_mps);
   void decide();
   void transmit();
 

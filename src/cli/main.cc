@@ -16,6 +16,7 @@
 #include "cli/command.h"
 #include "scenario/scenario.h"
 #include "waggle/version.h"
+#include "world/footbot_physics.h"
 
 namespace po = boost::program_options;
 
@@ -161,6 +162,8 @@ int run_main(int argc, char** argv) {
 }  // namespace waggle::cli
 
 int main(int argc, char** argv) {
+  // Before any thread: the physics engine's banner must not reach stdout.
+  waggle::world::FootbotWorld::silence_engine_banner();
   try {
     return waggle::cli::run_main(argc, argv);
   } catch (const boost::program_options::error& e) {

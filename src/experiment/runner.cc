@@ -53,6 +53,7 @@ class Run {
       : config_(c),
         options_(o),
         tick_(core::Time::ms(c.run.tick_ms)),
+        tick_s_(static_cast<double>(c.run.tick_ms) / 1000.0),
         arena_(c.arena, c.run.seed),
         swarm_(c.robots.count, c.robots.radius_m, arena_.grid().width_m(), arena_.grid().height_m(),
                std::max(0.5, 2.0 * c.robots.radius_m + c.robots.sense_m)) {
@@ -86,9 +87,14 @@ class Run {
     }
     core::Rng start(c.run.seed, "world.robots");
     swarm_.place_random(start, c.robots.start_x0_m, c.robots.start_x1_m, c.robots.start_y0_m, c.robots.start_y1_m);
+    if (c.robots.physics == scenario::Physics::kChipmunk) {
+      physics_ = std::make_unique<world::FootbotWorld>(swarm_.width_m(), swarm_.height_m());
+      for (int i = 0; i < swarm_.size(); ++i) physics_->add_robot(swarm_.x(i), swarm_.y(i), swarm_.heading(i));
+    }
     robots::ForagerContext ctx;
     ctx.arena = &arena_;
     ctx.swarm = &swarm_;
+    ctx.physics = physics_.get();
     ctx.decay = decay_ ? &*decay_ : nullptr;
     ctx.policy = policy_ ? &*policy_ : nullptr;
     ctx.reads = recorder_.get();
@@ -183,6 +189,11 @@ class Run {
       for (int i = 0; i < swarm_.size(); ++i)
         medium_->set_position(static_cast<net::NodeId>(i), swarm_.x(i), swarm_.y(i));
     }
+    // A robot that does not drive this tick (waiting on a pickup or a drop)
+    // stands: its wheels are 0 unless it sets them.
+    if (physics_) {
+      for (int i = 0; i < swarm_.size(); ++i) physics_->set_wheels(i, 0.0, 0.0);
+    }
     if (config_.run.update == UpdateMode::kTwoPhase) {
       // Sense and decide on the state the tick began with (each robot touches
       // only itself), then apply in id order.
@@ -195,6 +206,12 @@ class Run {
       for (robots::Forager& f : foragers_) f.apply(k);
     } else {
       for (robots::Forager& f : foragers_) f.tick(k);
+    }
+    if (physics_) {
+      // Every body moves together at the end of the tick, by the wheel
+      // speeds the robots set; their poses go back to the swarm.
+      physics_->step(tick_s_);
+      for (int i = 0; i < swarm_.size(); ++i) swarm_.set_pose(i, physics_->x(i), physics_->y(i), physics_->heading(i));
     }
     robot_ticks_ += foragers_.size();
     if (crowd_) crowd_->on_tick(foragers_, swarm_);
@@ -345,10 +362,12 @@ class Run {
   const ModelConfig& config_;
   const RunOptions& options_;
   core::Time tick_;
+  double tick_s_;  // tick_ in seconds, the physics' step
   core::Simulator sim_;
   std::unique_ptr<core::WorkerPool> pool_;  // run.threads > 1; declared before medium_, which uses it
   world::Arena arena_;
   world::Swarm swarm_;
+  std::unique_ptr<world::FootbotWorld> physics_;  // robots.physics = chipmunk
   std::optional<robots::DecayTable> decay_;
   std::optional<robots::CommPolicy> policy_;
   std::unique_ptr<net::Medium> medium_;

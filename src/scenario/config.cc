@@ -1,11 +1,13 @@
 #include "scenario/config.h"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include "core/param_check.h"
 #include "net/channel.h"
 #include "robots/controller.h"
+#include "world/footbot_physics.h"
 
 namespace waggle::scenario {
 
@@ -43,6 +45,16 @@ void ModelConfig::validate() const {
   }
   if (r.start_x0_m < 0 || r.start_x1_m > a.width_m || r.start_y0_m < 0 || r.start_y1_m > a.height_m) {
     fail("robots.start", "start region must lie inside the arena");
+  }
+  if (r.physics == Physics::kChipmunk) {
+    if (run.mode != TickMode::kSync) {
+      fail("robots.physics", "chipmunk steps every body together once a tick: it needs run.mode = sync");
+    }
+    if (std::abs(r.radius_m - world::FootbotWorld::kRadiusM) > 1e-3) {
+      fail("robots.physics", "chipmunk simulates ARGoS's foot-bot, of radius " +
+                                 core::param_text(world::FootbotWorld::kRadiusM) + " m; robots.radius is " +
+                                 core::param_text(r.radius_m));
+    }
   }
   if (const core::ParamCheck e = memory.validate()) fail("memory." + e->field, e->message);
 

@@ -35,9 +35,14 @@ using robots::TauEncoding;
 
 // The [robots] section: the foragers' own settings (robots/forager.h, which
 // validates them) and the swarm's size, bodies and start region.
+// How bodies move: discs (waggle's kinematic discs, world/swarm.h) or
+// chipmunk (ARGoS's foot-bot dynamics on Chipmunk 7, world/footbot_physics.h).
+enum class Physics { kDiscs, kChipmunk };
+
 struct RobotConfig : robots::ForagerSettings {
   int count = 128;
   double radius_m = 0.085;
+  Physics physics = Physics::kDiscs;
   double start_x0_m = 2.0;
   double start_x1_m = 22.0;
   double start_y0_m = 2.0;

@@ -163,6 +163,7 @@ constexpr EnumName<robots::NestDrop> kNestDrops[] = {{robots::NestDrop::kWhereIt
 constexpr EnumName<robots::ClaimLanding> kClaimLandings[] = {{robots::ClaimLanding::kBelief, "belief"},
                                                             {robots::ClaimLanding::kStore, "store"}};
 constexpr EnumName<Occlusion> kOcclusions[] = {{Occlusion::kNone, "none"}, {Occlusion::kBodies, "bodies"}};
+constexpr EnumName<Physics> kPhysics[] = {{Physics::kDiscs, "discs"}, {Physics::kChipmunk, "chipmunk"}};
 constexpr EnumName<CarryAvoidance> kCarryAvoidances[] = {{CarryAvoidance::kBlend, "blend"},
                                                          {CarryAvoidance::kSlide, "slide"}};
 
@@ -313,6 +314,12 @@ void add_robots_keys(std::vector<KeySpec>& t) {
                        robots::kMaxSenseM));
   t.push_back(int_key<int>("robots.los_cells", "cells", "line of sight: N x N cells centred on the robot (odd)",
                            FIELD(model.robots.los_cells), 1, robots::kMaxLosCells));
+  t.push_back(enum_key("robots.physics",
+                       "how bodies move: discs (kinematic discs that stop short of each other and the walls) or "
+                       "chipmunk (ARGoS's foot-bot on the Chipmunk 7 engine: bodies that push, a differential "
+                       "drive with a force limit, wheel speeds capped at 0.1 m/s; needs run.mode = sync)",
+                       FIELD(model.robots.physics), kPhysics));
+  omit_at_default(t.back());
   t.push_back(real_key("robots.start_x0", "m", "start region x lower bound", FIELD(model.robots.start_x0_m), 0, kBig));
   t.push_back(real_key("robots.start_x1", "m", "start region x upper bound", FIELD(model.robots.start_x1_m), 0, kBig));
   t.push_back(real_key("robots.start_y0", "m", "start region y lower bound", FIELD(model.robots.start_y0_m), 0, kBig));

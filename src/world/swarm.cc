@@ -104,6 +104,18 @@ double Swarm::move(int i, double dx_m, double dy_m) {
   return 0.0;
 }
 
+void Swarm::set_pose(int i, double x_m, double y_m, double heading_rad) {
+  const auto u = static_cast<std::size_t>(i);
+  x_[u] = x_m;
+  y_[u] = y_m;
+  heading_[u] = heading_rad;
+  const int b = bucket_of(x_m, y_m);
+  if (b != bucket_[u]) {
+    unlink(i);
+    link(i, b);
+  }
+}
+
 int Swarm::count_overlaps() const {
   int n = 0;
   const double min_d2 = 4.0 * radius_m_ * radius_m_;

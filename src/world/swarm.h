@@ -56,6 +56,11 @@ class Swarm {
   template <class F>
   void for_each_near(double x_m, double y_m, double r_m, int skip, F&& fn) const;
 
+  // Puts robot i at (x, y) facing heading_rad without the checks of move():
+  // for a body whose motion another model decides (FootbotWorld under
+  // robots.physics = chipmunk), whose bodies may overlap within its slop.
+  void set_pose(int i, double x_m, double y_m, double heading_rad);
+
   // Pairs of overlapping discs (O(n) via the index); 0 when the invariant holds.
   int count_overlaps() const;
 

@@ -629,7 +629,7 @@ TEST(Readings, NewKeysAtTheirDefaultLeaveFingerprintsAlone) {
          {"occlusion = none\n", "update = sequential\n", "threads = 1\n", "math = libm\n", "record = \n",
           "record_every = 5\n", "record_beliefs = -1\n", "claim_width = 0\n", "retarget = believed\n",
           "arrival = cell\n", "arrival_tolerance = 0.02\n", "pickup_on_way = true\n", "nest_drop = where_it_stands\n",
-          "relay = true\n", "claims = belief\n", "entity_zero = false\n", "reading = text\n"}) {
+          "relay = true\n", "claims = belief\n", "entity_zero = false\n", "reading = text\n", "physics = discs\n"}) {
       const auto at = f.find(line);
       EXPECT_NE(at, std::string::npos) << line;
       if (at != std::string::npos) f.erase(at, std::string(line).size());
@@ -680,6 +680,30 @@ TEST(Readings, TextAndFordycaOcclude) {
     }
   }
   EXPECT_EQ(read_as("set9.ini", "spec").model.channel.effective_spec(), "ideal");
+}
+
+// robots.physics = chipmunk: set 9 under `text` on ARGoS's foot-bot
+// dynamics. Pinned on this platform only: Chipmunk calls the C library's
+// cos and sin (src/world/footbot_physics.h). The same run on two threads
+// (two-phase update, which the physics step follows) gives the same bits.
+TEST(Readings, GoldenTextSet9ChipmunkSeed1) {
+  Scenario s = read_as("set9.ini", "text");
+  s.model.run.ticks = 1500;
+  s.model.run.seed = 1;
+  s.model.robots.physics = Physics::kChipmunk;
+  const RunResult r = run_once(s.model);
+  EXPECT_EQ(r.blocks, 4u);
+  EXPECT_EQ(r.inaccuracies, 32u);
+  EXPECT_EQ(r.hash, 0x412ed4e431b991a8ull) << std::hex << r.hash;
+  s.model.run.update = UpdateMode::kTwoPhase;
+  const RunResult one = run_once(s.model);
+  s.model.run.threads = 2;
+  EXPECT_EQ(run_once(s.model).hash, one.hash);
+  // The discs' run differs: the bodies moved otherwise.
+  s.model.run.threads = 1;
+  s.model.run.update = UpdateMode::kSequential;
+  s.model.robots.physics = Physics::kDiscs;
+  EXPECT_NE(run_once(s.model).hash, r.hash);
 }
 
 }  // namespace
