@@ -26,7 +26,9 @@ Columns (waggle's runs.csv; waggle's own statistics columns stay empty):
      to the nearest integer (the values are in the hundreds or more); the
      unrounded value is kept in fordyca_metrics.csv.
   P  B / I (nan when I = 0), as waggle defines it.
---collect also writes RESULT_DIR/fordyca_metrics.csv: per run the ticks,
+--collect also writes RESULT_DIR/conditions.csv (per condition: runs, B and
+FORDYCA's unrounded I, each mean with its 95% Student-t interval) and
+RESULT_DIR/fordyca_metrics.csv: per run the ticks,
 B, the unrounded I and its ST_EMPTY / ST_HAS_BLOCK parts.
 Every FORDYCA file uses ';' as separator and ends each line with one.
 """
@@ -180,6 +182,16 @@ def collect(runs_dir, out_dir):
                     "I_ST_EMPTY", "I_ST_HAS_BLOCK"])
         w.writerows(details)
     conds = sorted(series, key=lambda c: key([c, "0"]))
+    # Per condition: B and FORDYCA's own (unrounded) I, mean and 95% interval.
+    with open(os.path.join(out_dir, "conditions.csv"), "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(["condition", "runs", "B_mean", "B_ci_low", "B_ci_high", "I_mean", "I_ci_low", "I_ci_high"])
+        for c in conds:
+            mine = [d for d in details if d[0] == c]
+            out = [c, len(mine)]
+            for values in ([float(d[4]) for d in mine], [float(d[5]) for d in mine]):
+                out += [number(float(x)) for x in summary(values)]
+            w.writerow(out)
     with open(os.path.join(out_dir, "blocks_over_time.csv"), "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(["condition", "tick", "cum_blocks_mean", "cum_blocks_ci_low", "cum_blocks_ci_high"])
