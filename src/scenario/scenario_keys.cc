@@ -317,7 +317,8 @@ void add_robots_keys(std::vector<KeySpec>& t) {
   t.push_back(enum_key("robots.physics",
                        "how bodies move: discs (kinematic discs that stop short of each other and the walls) or "
                        "chipmunk (ARGoS's foot-bot on the Chipmunk 7 engine: bodies that push, a differential "
-                       "drive with a force limit, wheel speeds capped at 0.1 m/s; needs run.mode = sync)",
+                       "drive with a force limit, wheel speeds capped at 0.1 m/s; needs run.mode = sync; its steering "
+                       "still livelocks at obstacles, docs/model.md)",
                        FIELD(model.robots.physics), kPhysics));
   omit_at_default(t.back());
   t.push_back(real_key("robots.start_x0", "m", "start region x lower bound", FIELD(model.robots.start_x0_m), 0, kBig));
