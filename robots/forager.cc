@@ -33,24 +33,15 @@ int manipulation_penalty(PenaltyKind kind, int constant_ticks, std::int64_t tick
   return 0;
 }
 
-namespace {
-
-core::ParamCheck check_at_most(const char* field, double v, double max, const char* unit = "") {
-  if (v > max) return core::param_error(field, std::string("must be at most ") + core::param_text(max) + unit);
-  return std::nullopt;
-}
-
-}  // namespace
-
 core::ParamCheck ForagerSettings::validate() const {
   if (auto e = core::check_positive("max_speed", max_speed_mps)) return e;
-  if (auto e = check_at_most("max_speed", max_speed_mps, kMaxSpeedMps, " m/s")) return e;
+  if (auto e = core::check_at_most("max_speed", max_speed_mps, kMaxSpeedMps, " m/s")) return e;
   if (auto e = core::check_positive("explore_speed", explore_speed_mps)) return e;
   if (explore_speed_mps > max_speed_mps) return core::param_error("explore_speed", "must not exceed max_speed");
   if (auto e = core::check_non_negative("heading_noise", heading_noise_deg)) return e;
-  if (auto e = check_at_most("heading_noise", heading_noise_deg, kMaxHeadingNoiseDeg, " degrees")) return e;
+  if (auto e = core::check_at_most("heading_noise", heading_noise_deg, kMaxHeadingNoiseDeg, " degrees")) return e;
   if (auto e = core::check_non_negative("sense", sense_m)) return e;
-  if (auto e = check_at_most("sense", sense_m, kMaxSenseM, " m")) return e;
+  if (auto e = core::check_at_most("sense", sense_m, kMaxSenseM, " m")) return e;
   if (los_cells < 1 || los_cells % 2 == 0 || los_cells > kMaxLosCells) {
     return core::param_error("los_cells", "must be an odd number in 1.." + core::param_text(kMaxLosCells) + ", got " +
                                               core::param_text(los_cells));
@@ -61,9 +52,9 @@ core::ParamCheck ForagerSettings::validate() const {
                                                     core::param_text(nest_drop_ticks));
   }
   if (auto e = core::check_non_negative("claim_width", claim_width_m)) return e;
-  if (auto e = check_at_most("claim_width", claim_width_m, kMaxClaimWidthM, " m")) return e;
+  if (auto e = core::check_at_most("claim_width", claim_width_m, kMaxClaimWidthM, " m")) return e;
   if (auto e = core::check_positive("arrival_tolerance", arrival_tolerance_m)) return e;
-  if (auto e = check_at_most("arrival_tolerance", arrival_tolerance_m, kMaxArrivalToleranceM, " m")) return e;
+  if (auto e = core::check_at_most("arrival_tolerance", arrival_tolerance_m, kMaxArrivalToleranceM, " m")) return e;
   return std::nullopt;
 }
 

@@ -29,12 +29,10 @@ namespace po = boost::program_options;
 
 std::vector<scenario::Override> ticks_seed_and_sets(const po::variables_map& vm) {
   std::vector<scenario::Override> overrides;
-  for (const auto& [option, key] : {std::pair{"ticks", "run.ticks"}, {"seed", "run.seed"}}) {
-    if (vm.count(option)) add_shorthand(overrides, std::string("--") + option, key, vm[option].as<std::string>());
-  }
-  if (vm.count("set")) {
-    for (const std::string& a : vm["set"].as<std::vector<std::string>>()) overrides.emplace_back(a);
-  }
+  const std::vector<std::string> sets =
+      vm.count("set") ? vm["set"].as<std::vector<std::string>>() : std::vector<std::string>{};
+  std::string unused_command;
+  take_run_options(vm, {"ticks", "seed"}, sets, overrides, unused_command);
   return overrides;
 }
 

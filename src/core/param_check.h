@@ -38,6 +38,10 @@ inline ParamCheck check_non_negative(std::string_view field, double v) {
   if (!(v >= 0.0) || !std::isfinite(v)) return param_error(field, "must be >= 0, got " + param_text(v));
   return std::nullopt;
 }
+inline ParamCheck check_at_most(std::string_view field, double v, double max, std::string_view unit = "") {
+  if (v > max) return param_error(field, "must be at most " + param_text(max) + std::string(unit));
+  return std::nullopt;
+}
 inline ParamCheck check_probability(std::string_view field, double v) {
   if (!(v >= 0.0 && v <= 1.0)) return param_error(field, "must be a probability in [0, 1], got " + param_text(v));
   return std::nullopt;

@@ -53,7 +53,6 @@ class Run {
       : config_(c),
         options_(o),
         tick_(core::Time::ms(c.run.tick_ms)),
-        tick_s_(static_cast<double>(c.run.tick_ms) / 1000.0),
         arena_(c.arena, c.run.seed),
         swarm_(c.robots.count, c.robots.radius_m, arena_.grid().width_m(), arena_.grid().height_m(),
                std::max(0.5, 2.0 * c.robots.radius_m + c.robots.sense_m)) {
@@ -210,7 +209,7 @@ class Run {
     if (physics_) {
       // Every body moves together at the end of the tick, by the wheel
       // speeds the robots set; their poses go back to the swarm.
-      physics_->step(tick_s_);
+      physics_->step(tick_.seconds());
       for (int i = 0; i < swarm_.size(); ++i) swarm_.set_pose(i, physics_->x(i), physics_->y(i), physics_->heading(i));
     }
     robot_ticks_ += foragers_.size();
@@ -362,7 +361,6 @@ class Run {
   const ModelConfig& config_;
   const RunOptions& options_;
   core::Time tick_;
-  double tick_s_;  // tick_ in seconds, the physics' step
   core::Simulator sim_;
   std::unique_ptr<core::WorkerPool> pool_;  // run.threads > 1; declared before medium_, which uses it
   world::Arena arena_;

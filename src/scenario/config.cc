@@ -38,7 +38,7 @@ void ModelConfig::validate() const {
     fail("robots.count", "must be in 1.." + core::param_text(kMaxRobots) + ", got " + core::param_text(r.count));
   }
   positive("robots.radius", r.radius_m);
-  if (r.radius_m > kMaxRadiusM) fail("robots.radius", "must be at most " + core::param_text(kMaxRadiusM) + " m");
+  require(core::check_at_most("robots.radius", r.radius_m, kMaxRadiusM, " m"));
   if (const core::ParamCheck e = r.validate()) fail("robots." + e->field, e->message);
   if (!(r.start_x0_m < r.start_x1_m) || !(r.start_y0_m < r.start_y1_m)) {
     fail("robots.start", "start region is empty (need x0 < x1 and y0 < y1)");

@@ -46,10 +46,7 @@ core::ParamCheck ArenaParams::validate() const {
                                                 param_text(powerlaw_clusters));
   }
   if (auto e = core::check_positive("powerlaw_exponent", powerlaw_exponent)) return e;
-  if (powerlaw_exponent > kMaxPowerlawExponent) {
-    return param_error("powerlaw_exponent", "must be at most " + param_text(kMaxPowerlawExponent));
-  }
-  return std::nullopt;
+  return core::check_at_most("powerlaw_exponent", powerlaw_exponent, kMaxPowerlawExponent);
 }
 
 namespace {
