@@ -5,6 +5,7 @@ add_library(waggle_world
   arena.cc
   swarm.cc
   footbot_physics.cc
+  footbot_proximity.cc
   ${waggle_distributions}
 )
 target_include_directories(waggle_world PUBLIC ${CMAKE_SOURCE_DIR}/src)
