@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include <Eigen/Core>
 
 #include "core/fmath.h"
+#include "world/footbot_proximity.h"
 
 namespace waggle::robots {
 
@@ -15,6 +17,28 @@ namespace {
 constexpr double kSlideHeadOn = 0.25881904510252074;
 // 15 degrees: a heading error above it is turned on the spot (FORDYCA's drive).
 constexpr double kSpinAboveRad = 15.0 * std::numbers::pi / 180.0;
+// FORDYCA's motion (robots.footbot_avoidance = fordyca; its forces from the
+// paper's template, its cm/s as m/s / 100): avoidance 8 away from the nearest
+// threat, wander 9, the goal's arrival and phototaxis forces 8 (arrival
+// slowing within 0.2 m to no less than 1 cm/s), exploring at 70% of the
+// wander force. To a block (vector_fsm): a robot that stops seeing a threat
+// drives straight at 70% of the top speed until its 10th tick; one that
+// meets a threat within 300 ticks of the last turns for a new direction (at
+// most 10 ticks, within 0.25 rad); within the slowing radius it ignores
+// threats. A robot counts as still below 0.1 cm/s.
+constexpr int kRecoveryTicks = 10;
+constexpr double kRecoverySpeedShare = 0.7;
+constexpr std::int64_t kFrequentCollisionTicks = 300;
+constexpr double kSlowingRadiusM = 0.2;
+constexpr double kSlowingSpeedMinMps = 0.01;
+constexpr double kAvoidanceForce = 0.08;
+constexpr double kWanderForce = 0.09;
+constexpr double kGoalForce = 0.08;
+constexpr double kExploreShare = 0.7;
+constexpr double kStillMps = 0.001;
+constexpr double kNewDirectionTolRad = 0.25;
+constexpr int kNewDirectionMaxTicks = 10;
+constexpr double kWanderStepRad = 5.0 * std::numbers::pi / 180.0;
 }  // namespace
 
 int manipulation_penalty(PenaltyKind kind, int constant_ticks, std::int64_t tick) {
@@ -268,6 +292,10 @@ void Forager::arrive_at(int cell, std::int64_t tick) {
 }
 
 void Forager::move_along_heading(double speed_mps) {
+  if (ctx_.physics != nullptr && params_.footbot_avoidance == FootbotAvoidance::kFordyca) {
+    footbot_move(ctx_.swarm->heading(id_), speed_mps);
+    return;
+  }
   using Vec = Eigen::Vector2d;
   world::Swarm& sw = *ctx_.swarm;
   const Vec pos(sw.x(id_), sw.y(id_));
@@ -349,11 +377,178 @@ void Forager::drive_wheels(double heading_rad, double speed_mps) {
   double left = ahead - turn, right = ahead + turn;
   const double over = std::max(std::fabs(left), std::fabs(right)) / FootbotWorld::kMaxWheelSpeedMps;
   if (over > 1.0) left /= over, right /= over;  // the wheel cap: keep the turn's share, slow down
+  spinning_ = ahead == 0.0;
   body.set_wheels(id_, left, right);
+}
+
+namespace {
+
+// An angle in (-pi, pi].
+double wrap(double a) {
+  while (a > std::numbers::pi) a -= 2.0 * std::numbers::pi;
+  while (a <= -std::numbers::pi) a += 2.0 * std::numbers::pi;
+  return a;
+}
+
+}  // namespace
+
+// FORDYCA's differential drive (rcppsw's FSM drive): a force of length
+// `speed` at `angle` from the heading. Within +-15 degrees, or always when
+// hard turns are not allowed, a soft turn: the wheels at speed (1 - k) and
+// speed (1 + k) with k = 1 - (15 deg - |angle|) / 15 deg, the slower on the
+// inside (beyond 15 degrees the inner wheel runs backwards); otherwise a hard
+// turn on the spot at the top speed. Each wheel is then capped at the top speed.
+void Forager::fordyca_drive(double speed_mps, double angle_rad, bool hard_turns) {
+  const double top = world::FootbotWorld::kMaxWheelSpeedMps;
+  double left, right;
+  if (hard_turns && std::fabs(angle_rad) > kSpinAboveRad) {
+    left = angle_rad > 0 ? -top : top;
+    right = -left;
+  } else {
+    const double factor = (kSpinAboveRad - std::fabs(angle_rad)) / kSpinAboveRad;
+    const double slow = speed_mps * factor, fast = speed_mps * (2.0 - factor);
+    left = angle_rad > 0 ? slow : fast;
+    right = angle_rad > 0 ? fast : slow;
+  }
+  left = std::clamp(left, -top, top);
+  right = std::clamp(right, -top, top);
+  spinning_ = std::fabs(0.5 * (left + right)) <= kStillMps;
+  ctx_.physics->set_wheels(id_, left, right);
+}
+
+void Forager::footbot_move(double heading_rad, double speed_mps) {
+  (void)speed_mps;  // FORDYCA's forces set the speeds
+  const world::Swarm& sw = *ctx_.swarm;
+  const double h = ctx_.physics->heading(id_);
+  // The wander force: 9 along the heading turned by the wander angle, a step
+  // of at most 5 degrees a tick kept within +-5 degrees (its fmod).
+  wander_rad_ = std::fmod(wander_rad_ + motion_rng_.uniform(-kWanderStepRad, kWanderStepRad), kWanderStepRad);
+  using Vec = Eigen::Vector2d;  // forces in the robot's frame (x ahead, y left), m/s
+  const Vec wander(kWanderForce * std::cos(wander_rad_), kWanderForce * std::sin(wander_rad_));
+  const auto avoidance = [](const world::ProximityThreat& t) {
+    return Vec(-kAvoidanceForce * std::cos(t.bearing_rad), -kAvoidanceForce * std::sin(t.bearing_rad));
+  };
+  const auto drive = [&](const Vec& f, bool hard_turns) {
+    fordyca_drive(f.norm(), std::atan2(f.y(), f.x()), hard_turns);
+  };
+  // The goal's force: the arrival force towards a block (8, slowing within
+  // 0.2 m to no less than 1 cm/s) or phototaxis towards the nest (8).
+  const auto goal_force = [&](bool arrival) {
+    double len = kGoalForce;
+    if (arrival && goal_distance_m_ <= kSlowingRadiusM) {
+      len = std::max(kSlowingSpeedMinMps, kGoalForce * goal_distance_m_ / kSlowingRadiusM);
+    }
+    const double a = wrap(heading_rad - h);
+    return Vec(len * std::cos(a), len * std::sin(a));
+  };
+  if (state_ != ForagerState::kToBlock) avoid_ = Avoid::kGo;
+  switch (state_) {
+    case ForagerState::kExplore: {  // random exploration: wander plus avoidance
+      const world::ProximityThreat t = world::FootbotProximity::fordyca_threat(sw, id_);
+      if (t.found) {
+        avoided_ = true;
+        drive(wander + avoidance(t), true);
+      } else {
+        drive(kExploreShare * wander, true);
+      }
+      return;
+    }
+    case ForagerState::kInNest:
+      if (ctx_.arena->in_nest(sw.x(id_), sw.y(id_))) {  // wander a while inside, heeding nothing
+        drive(wander, true);
+        return;
+      }
+      [[fallthrough]];
+    case ForagerState::kToNest: {  // phototaxis plus avoidance, soft turns only
+      const world::ProximityThreat t = world::FootbotProximity::fordyca_threat(sw, id_);
+      Vec f = goal_force(false);
+      if (t.found) {
+        avoided_ = true;
+        f += avoidance(t);
+      } else if (spinning_) {
+        f += wander;
+      }
+      drive(f, false);
+      return;
+    }
+    default:
+      break;
+  }
+  const Vec goal = goal_force(true);
+  footbot_vector(wander.x(), wander.y(), goal.x(), goal.y());
+}
+
+// To a block: FORDYCA's vector state machine.
+void Forager::footbot_vector(double wander_x, double wander_y, double goal_x, double goal_y) {
+  const Eigen::Vector2d wander(wander_x, wander_y), goal(goal_x, goal_y);
+  const world::Swarm& sw = *ctx_.swarm;
+  const double top = world::FootbotWorld::kMaxWheelSpeedMps;
+  const auto straight = [&] {
+    spinning_ = false;
+    ctx_.physics->set_wheels(id_, kRecoverySpeedShare * top, kRecoverySpeedShare * top);
+  };
+  const auto recover = [&] {
+    avoid_ = Avoid::kRecover;
+    recover_count_ = 1;
+    straight();
+  };
+  const auto drive = [&](const Eigen::Vector2d& f, bool hard_turns) {
+    fordyca_drive(f.norm(), std::atan2(f.y(), f.x()), hard_turns);
+  };
+  if (avoid_ == Avoid::kRecover) {
+    if (++recover_count_ < kRecoveryTicks) {
+      straight();
+      return;
+    }
+    avoid_ = Avoid::kGo;
+  }
+  if (avoid_ == Avoid::kNewDirection) {
+    // FORDYCA turns by the sign of (heading - new direction) as a left turn
+    // when positive, which is away from the new direction; it stops within
+    // 0.25 rad of it or after 10 ticks, then drives straight.
+    const double diff = ctx_.physics->heading(id_) - new_heading_rad_;
+    if (std::fabs(diff) < kNewDirectionTolRad || new_direction_count_ >= kNewDirectionMaxTicks) {
+      recover();
+      return;
+    }
+    ++new_direction_count_;
+    fordyca_drive(0.1 * top, diff, true);
+    return;
+  }
+  const bool within_slowing = goal_distance_m_ <= kSlowingRadiusM;
+  const world::ProximityThreat t = (avoid_ == Avoid::kAvoid || !within_slowing)
+                                       ? world::FootbotProximity::fordyca_threat(sw, id_)
+                                       : world::ProximityThreat{};
+  if (avoid_ == Avoid::kGo) {
+    if (!t.found) {
+      drive(goal, false);
+      return;
+    }
+    avoid_ = Avoid::kAvoid;
+  }
+  // Collision avoidance.
+  if (!t.found) {
+    last_clear_ = now_;
+    recover();
+    return;
+  }
+  avoided_ = true;
+  if (now_ - last_clear_ < kFrequentCollisionTicks) {
+    // A new direction: the x axis turned by up to 1 rad (FORDYCA's draw).
+    avoid_ = Avoid::kNewDirection;
+    new_heading_rad_ = motion_rng_.uniform(0.0, 1.0);
+    new_direction_count_ = 1;
+    fordyca_drive(0.1 * top, ctx_.physics->heading(id_) - new_heading_rad_, true);
+    return;
+  }
+  Eigen::Vector2d f(-kAvoidanceForce * std::cos(t.bearing_rad), -kAvoidanceForce * std::sin(t.bearing_rad));
+  if (spinning_) f += wander;
+  drive(f, true);
 }
 
 void Forager::wander(double speed_mps) {
   world::Swarm& sw = *ctx_.swarm;
+  goal_distance_m_ = std::numeric_limits<double>::infinity();
   sw.set_heading(id_, sw.heading(id_) + motion_rng_.uniform(-heading_noise_rad_, heading_noise_rad_));
   move_along_heading(speed_mps);
 }
@@ -365,10 +560,12 @@ void Forager::steer_and_move(double goal_x, double goal_y, double speed_mps) {
   if (d > 1e-12) sw.set_heading(id_, core::fm::atan2(dy, dx));
   // Do not overshoot the goal.
   const double max_speed = d / params_.tick_s;
+  goal_distance_m_ = d;
   move_along_heading(speed_mps < max_speed ? speed_mps : max_speed);
 }
 
 void Forager::act(std::int64_t tick) {
+  now_ = tick;
   const int valid_for = valid_for_;
   valid_for_ = -2;  // once: a direct act() (tests) asks target_valid() itself
   world::Arena& arena = *ctx_.arena;

@@ -110,6 +110,20 @@ enum class TargetExclusion { kNone, kBlockWidth };
 // When a tick's observation deposits pheromone (memory.deposit, see above).
 enum class Deposit { kBeforeDecay, kAfterDecay };
 enum class CarryAvoidance { kBlend, kSlide };
+// Motion on foot-bot bodies (robots.physics = chipmunk):
+//   kBlend (default): the disc model's avoidance (robots ahead within sense,
+//     walls) and headings, turned into wheel speeds (drive_wheels);
+//   kFordyca: FORDYCA's motion as its code has it (2019: rcppsw's forces and
+//     FSM drive, fordyca's vector, transport and exploration states) on the
+//     foot-bot's 24 proximity sensors (world/footbot_proximity.h): exploring
+//     sums wander and avoidance; carrying sums phototaxis (to the nest
+//     centre) and avoidance, with soft turns only; to a block, the vector
+//     state machine (collision avoidance, 10 ticks' recovery, a new
+//     direction for a threat within 300 ticks of the last, threats ignored
+//     within 0.2 m of the block); inside the nest, wander heeding nothing.
+//     Its forces set the speeds; robots.max_speed and explore_speed are not
+//     read (docs/model.md, "Foot-bot dynamics").
+enum class FootbotAvoidance { kBlend, kFordyca };
 enum class Retarget { kBelieved, kNever };
 enum class Arrival { kCell, kPoint };
 enum class NestDrop { kWhereItStands, kInside };
@@ -138,6 +152,7 @@ struct ForagerSettings {
   int nest_drop_ticks = 25;          // ticks moved inside the nest before the drop
   TargetExclusion target_exclusion = TargetExclusion::kNone;
   CarryAvoidance carry_avoidance = CarryAvoidance::kBlend;
+  FootbotAvoidance footbot_avoidance = FootbotAvoidance::kBlend;
   double claim_width_m = 0.0;        // exclusion of a claimed block (0: the block width)
   Retarget retarget = Retarget::kBelieved;
   Arrival arrival = Arrival::kCell;
@@ -289,6 +304,12 @@ class Forager {
   // heading_rad and drive it at speed_mps (docs/model.md, "Foot-bot
   // dynamics").
   void drive_wheels(double heading_rad, double speed_mps);
+  // robots.physics = chipmunk: FORDYCA's collision handling on the foot-bot's
+  // proximity ring, then drive_wheels (docs/model.md, "Foot-bot dynamics").
+  void footbot_move(double heading_rad, double speed_mps);
+  // wander and goal: FORDYCA's forces in the robot's frame (x ahead), m/s.
+  void footbot_vector(double wander_x, double wander_y, double goal_x, double goal_y);
+  void fordyca_drive(double speed_mps, double angle_rad, bool hard_turns);
   void decide();
   void transmit();
 
@@ -311,6 +332,17 @@ class Forager {
   int los_x0_ = 1, los_x1_ = 0, los_y0_ = 1, los_y1_ = 0;
   bool avoided_ = false;   // this tick's move avoided something (avoided())
   int slide_side_ = 1;     // kSlide head-on: +1 moves along the escape direction turned +90 deg, -1 along -90 deg
+  // robots.physics = chipmunk only: FORDYCA's collision states (footbot_move).
+  enum class Avoid : std::uint8_t { kGo, kAvoid, kNewDirection, kRecover };
+  Avoid avoid_ = Avoid::kGo;
+  int recover_count_ = 0;           // kRecover: ticks driven straight
+  int new_direction_count_ = 0;     // kNewDirection: ticks turned
+  std::int64_t now_ = 0;            // the tick act() runs
+  std::int64_t last_clear_ = 0;     // when an obstacle last stopped threatening
+  double new_heading_rad_ = 0.0;    // kNewDirection: the heading turned to
+  double wander_rad_ = 0.0;         // the wander force's angle (random walk)
+  double goal_distance_m_ = 0.0;    // to the goal steered to (infinite when wandering)
+  bool spinning_ = false;           // the last wheels turned on the spot
   std::uint64_t inaccuracies_ = 0;
   std::uint64_t delivered_ = 0;
   CommCounters comm_;

@@ -46,6 +46,10 @@ void ModelConfig::validate() const {
   if (r.start_x0_m < 0 || r.start_x1_m > a.width_m || r.start_y0_m < 0 || r.start_y1_m > a.height_m) {
     fail("robots.start", "start region must lie inside the arena");
   }
+  if (r.footbot_avoidance == robots::FootbotAvoidance::kFordyca && r.physics != Physics::kChipmunk) {
+    fail("robots.footbot_avoidance", "fordyca steers foot-bot bodies by their proximity sensors: it needs "
+                                     "robots.physics = chipmunk");
+  }
   if (r.physics == Physics::kChipmunk) {
     if (run.mode != TickMode::kSync) {
       fail("robots.physics", "chipmunk steps every body together once a tick: it needs run.mode = sync");

@@ -166,6 +166,8 @@ constexpr EnumName<Occlusion> kOcclusions[] = {{Occlusion::kNone, "none"}, {Occl
 constexpr EnumName<Physics> kPhysics[] = {{Physics::kDiscs, "discs"}, {Physics::kChipmunk, "chipmunk"}};
 constexpr EnumName<CarryAvoidance> kCarryAvoidances[] = {{CarryAvoidance::kBlend, "blend"},
                                                          {CarryAvoidance::kSlide, "slide"}};
+constexpr EnumName<robots::FootbotAvoidance> kFootbotAvoidances[] = {{robots::FootbotAvoidance::kBlend, "blend"},
+                                                                     {robots::FootbotAvoidance::kFordyca, "fordyca"}};
 
 using Setter = std::function<void(Scenario&, const std::string&)>;
 using Getter = std::function<std::string(const Scenario&)>;
@@ -317,9 +319,16 @@ void add_robots_keys(std::vector<KeySpec>& t) {
   t.push_back(enum_key("robots.physics",
                        "how bodies move: discs (kinematic discs that stop short of each other and the walls) or "
                        "chipmunk (ARGoS's foot-bot on the Chipmunk 7 engine: bodies that push, a differential "
-                       "drive with a force limit, wheel speeds capped at 0.1 m/s; needs run.mode = sync; its steering "
-                       "still livelocks at obstacles, docs/model.md)",
+                       "drive with a force limit, wheel speeds capped at 0.1 m/s; needs run.mode = sync; steering on "
+                       "it is not yet the paper's, docs/model.md)",
                        FIELD(model.robots.physics), kPhysics));
+  omit_at_default(t.back());
+  t.push_back(enum_key("robots.footbot_avoidance",
+                       "with physics = chipmunk: blend (the disc model's avoidance, steered by wheel speeds) or "
+                       "fordyca (FORDYCA's own motion on the foot-bot's 24 proximity sensors: its wander, avoidance, "
+                       "arrival and phototaxis forces, its drive and its collision states; its forces set the "
+                       "speeds; jams at the nest's edge in crowds, docs/model.md)",
+                       FIELD(model.robots.footbot_avoidance), kFootbotAvoidances));
   omit_at_default(t.back());
   t.push_back(real_key("robots.start_x0", "m", "start region x lower bound", FIELD(model.robots.start_x0_m), 0, kBig));
   t.push_back(real_key("robots.start_x1", "m", "start region x upper bound", FIELD(model.robots.start_x1_m), 0, kBig));

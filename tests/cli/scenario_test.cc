@@ -113,6 +113,28 @@ TEST(Keys, EveryRangeIsTheModels) {
   EXPECT_THAT(wrong, ::testing::IsEmpty());
 }
 
+// The foot-bot keys name what they need: chipmunk a synchronous tick and the
+// foot-bot's radius, fordyca avoidance chipmunk's bodies.
+TEST(Keys, TheFootbotKeysRefuseWhatTheyCannotRun) {
+  const auto error_of = [](const Scenario& s) -> std::string {
+    try {
+      s.model.validate();
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  Scenario s;
+  s.model.robots.footbot_avoidance = robots::FootbotAvoidance::kFordyca;
+  EXPECT_THAT(error_of(s), HasSubstr("robots.footbot_avoidance: fordyca steers foot-bot bodies"));
+  EXPECT_THAT(error_of(s), HasSubstr("robots.physics = chipmunk"));
+  s.model.robots.physics = Physics::kChipmunk;
+  s.model.robots.radius_m = 0.085036758;
+  EXPECT_EQ(error_of(s), "");
+  s.model.robots.radius_m = 0.1;
+  EXPECT_THAT(error_of(s), HasSubstr("robots.physics: chipmunk simulates ARGoS's foot-bot"));
+}
+
 TEST(Scenario, BaseFileHoldsEveryKeyAtItsDefault) {
   const std::string base = std::string(WAGGLE_SOURCE_DIR) + "/scenarios/base.ini";
   Scenario s = load_scenario(base);

@@ -629,7 +629,8 @@ TEST(Readings, NewKeysAtTheirDefaultLeaveFingerprintsAlone) {
          {"occlusion = none\n", "update = sequential\n", "threads = 1\n", "math = libm\n", "record = \n",
           "record_every = 5\n", "record_beliefs = -1\n", "claim_width = 0\n", "retarget = believed\n",
           "arrival = cell\n", "arrival_tolerance = 0.02\n", "pickup_on_way = true\n", "nest_drop = where_it_stands\n",
-          "relay = true\n", "claims = belief\n", "entity_zero = false\n", "reading = text\n", "physics = discs\n"}) {
+          "relay = true\n", "claims = belief\n", "entity_zero = false\n", "reading = text\n", "physics = discs\n",
+          "footbot_avoidance = blend\n"}) {
       const auto at = f.find(line);
       EXPECT_NE(at, std::string::npos) << line;
       if (at != std::string::npos) f.erase(at, std::string(line).size());
@@ -703,6 +704,29 @@ TEST(Readings, GoldenTextSet9ChipmunkSeed1) {
   s.model.run.threads = 1;
   s.model.run.update = UpdateMode::kSequential;
   s.model.robots.physics = Physics::kDiscs;
+  EXPECT_NE(run_once(s.model).hash, r.hash);
+}
+
+// robots.footbot_avoidance = fordyca: FORDYCA's collision states on the
+// foot-bot's proximity ring (robots/forager.h). Pinned like the run above; a
+// different run from blend's, the same bits on two threads.
+TEST(Readings, GoldenTextSet9ChipmunkFordycaAvoidanceSeed1) {
+  Scenario s = read_as("set9.ini", "text");
+  s.model.run.ticks = 1500;
+  s.model.run.seed = 1;
+  s.model.robots.physics = Physics::kChipmunk;
+  s.model.robots.footbot_avoidance = robots::FootbotAvoidance::kFordyca;
+  const RunResult r = run_once(s.model);
+  EXPECT_EQ(r.blocks, 1u);
+  EXPECT_EQ(r.inaccuracies, 11u);
+  EXPECT_EQ(r.hash, 0xee7992b4ca92e040ull) << std::hex << r.hash;
+  s.model.run.update = UpdateMode::kTwoPhase;
+  const RunResult one = run_once(s.model);
+  s.model.run.threads = 2;
+  EXPECT_EQ(run_once(s.model).hash, one.hash);
+  s.model.run.threads = 1;
+  s.model.run.update = UpdateMode::kSequential;
+  s.model.robots.footbot_avoidance = robots::FootbotAvoidance::kBlend;
   EXPECT_NE(run_once(s.model).hash, r.hash);
 }
 
