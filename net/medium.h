@@ -149,9 +149,10 @@ class Medium {
   // Throw std::runtime_error naming the path if it cannot be opened; opening a
   // second time replaces the first (discarding it).
   //
-  // pcap: one record per transmission (the frame's bytes, up to
-  // kMaxFrameBytes, net/frame.h; link type DLT_USER0),
-  // time-stamped with simulated time, readable by tshark and Wireshark.
+  // pcap: one record per transmission, time-stamped with simulated time: a
+  // 12-byte header (sender, nodes offered the frame; the layout is in
+  // net/trace.h) and the frame's bytes, link type DLT_USER0; readable by
+  // tshark and Wireshark.
   void open_pcap(const std::string& path);
   // CSV with header "time_ns,sender,receiver,verdict,cause,latency_ns": one
   // row per link verdict, written when final (drops at the send, deliveries

@@ -351,7 +351,6 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
   port.last_send_slot_ = slot_index;
   ++counters_.sent;
   const std::int64_t now_ns = now.count_ns();
-  if (pcap_) pcap_->write(now_ns, frame);
 
   const NodeId s = port.id();
   const Pos p = pos_[s];
@@ -404,6 +403,7 @@ SendStatus Medium::transmit(RadioPort& port, const Frame& frame) {
   }
   counters_.offered += offered;
   counters_.out_of_range += (ports_.size() - 1) - offered;
+  if (pcap_) pcap_->write(now_ns, s, static_cast<std::uint32_t>(offered), frame);
   if (observer_ != nullptr) observer_->on_send(now_ns, s, frame, offered + (counters_.duplicated - duplicated0));
   return SendStatus::kSent;
 }

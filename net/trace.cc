@@ -55,14 +55,27 @@ void PcapWriter::close_handles() {
   pcap_ = nullptr;
 }
 
-void PcapWriter::write(std::int64_t time_ns, const Frame& frame) {
+void PcapWriter::write(std::int64_t time_ns, std::uint32_t sender, std::uint32_t offered,
+                       const Frame& frame) {
+  std::uint8_t rec[kPcapRecordHeaderBytes + kMaxFrameBytes];
+  const std::size_t n = frame.size();
+  const auto put32 = [&rec](std::size_t at, std::uint32_t v) {
+    for (int i = 0; i < 4; ++i) rec[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
+  };
+  rec[0] = kPcapRecordMagic;
+  rec[1] = kPcapRecordVersion;
+  rec[2] = static_cast<std::uint8_t>(n);
+  rec[3] = static_cast<std::uint8_t>(n >> 8);
+  put32(4, sender);
+  put32(8, offered);
+  std::memcpy(rec + kPcapRecordHeaderBytes, frame.data(), n);
   pcap_pkthdr h{};
   h.ts.tv_sec = static_cast<decltype(h.ts.tv_sec)>(time_ns / 1'000'000'000);
   // With nanosecond precision libpcap writes tv_usec as nanoseconds.
   h.ts.tv_usec = static_cast<decltype(h.ts.tv_usec)>(time_ns % 1'000'000'000);
-  h.caplen = static_cast<bpf_u_int32>(frame.size());
-  h.len = static_cast<bpf_u_int32>(frame.size());
-  pcap_dump(static_cast<unsigned char*>(dumper_), &h, frame.data());
+  h.caplen = static_cast<bpf_u_int32>(kPcapRecordHeaderBytes + n);
+  h.len = h.caplen;
+  pcap_dump(static_cast<unsigned char*>(dumper_), &h, rec);
   ++records_;
 }
 

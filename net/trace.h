@@ -7,6 +7,7 @@
 // Errors are exceptions (this is an I/O boundary): std::runtime_error naming
 // the path.
 
+#include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -17,9 +18,34 @@
 
 namespace waggle::net {
 
-// pcap link type of the frames: DLT_USER0 (147), "user-defined", so
-// Wireshark/tshark show a frame's bytes (up to kMaxFrameBytes) as data.
+// pcap link type of the records: DLT_USER0 (147), "user-defined". No
+// registered link type describes a radio frame with its sender, and the
+// user link types are the ones libpcap reserves for a private layout; tshark
+// and Wireshark show the bytes as data.
 inline constexpr int kPcapLinkType = 147;
+
+// Each pcap record is a fixed 12-byte header followed by the frame's bytes
+// (0 to kMaxFrameBytes; the paper's packet is 6, robots/message.h). The
+// record's pcap timestamp is the simulated send time, to the nanosecond.
+// Multi-byte fields are little-endian.
+//
+//   offset | size | field
+//   -------+------+--------------------------------------------------------
+//      0   |  1   | magic 0x57 ('W')
+//      1   |  1   | version, 1 (kPcapRecordVersion)
+//      2   |  2   | frame length in bytes, u16 (what follows the header)
+//      4   |  4   | sender's node id, u32
+//      8   |  4   | offered, u32: nodes within the channel's reach the frame
+//          |      |   was offered to (links given to the channel; before
+//          |      |   loss, collisions and duplicates, which the CSV trace
+//          |      |   gives link by link)
+//     12   |  n   | the frame
+//
+// A record's length is 12 + n. A reader checks the magic and the version; a
+// layout that changes gets a new version.
+inline constexpr std::uint8_t kPcapRecordMagic = 0x57;
+inline constexpr std::uint8_t kPcapRecordVersion = 1;
+inline constexpr std::size_t kPcapRecordHeaderBytes = 12;
 
 class PcapWriter {
  public:
@@ -30,9 +56,10 @@ class PcapWriter {
   PcapWriter(const PcapWriter&) = delete;
   PcapWriter& operator=(const PcapWriter&) = delete;
 
-  // One record: the frame at simulated time `time_ns` (>= 0), exact to the
-  // nanosecond.
-  void write(std::int64_t time_ns, const Frame& frame);
+  // One record: the header and `frame`, sent by node `sender` at simulated
+  // time `time_ns` (>= 0, exact to the nanosecond) and offered to `offered`
+  // nodes.
+  void write(std::int64_t time_ns, std::uint32_t sender, std::uint32_t offered, const Frame& frame);
   // Flushes, closes and renames into place. Idempotent.
   void commit();
   const std::string& path() const { return path_; }
