@@ -58,7 +58,11 @@ std::string header_json(const ModelConfig& c, const std::vector<std::string>& st
                 {"source", {{"x0_m", c.arena.source_x0_m}, {"x1_m", c.arena.source_x1_m},
                             {"y0_m", c.arena.source_y0_m}, {"y1_m", c.arena.source_y1_m}}},
                 {"blocks", c.arena.blocks}};
-  h["robots"] = {{"count", c.robots.count}, {"radius_m", c.robots.radius_m}, {"los_cells", c.robots.los_cells}};
+  h["robots"] = {{"count", c.robots.count},
+                 {"radius_m", c.robots.radius_m},
+                 {"los_cells", c.robots.los_cells},
+                 {"max_speed_mps", c.robots.max_speed_mps},
+                 {"explore_speed_mps", c.robots.explore_speed_mps}};
   h["memory"] = {{"rho", c.memory.rho}, {"forget_below", c.memory.forget_below}};
   h["channel"] = {{"spec", c.channel.effective_spec()}, {"range_m", c.channel.range_m}};
   h["stages"] = stages;

@@ -1,43 +1,115 @@
 #pragma once
 // The recording format: what `waggle run --record FILE` writes and
-// `waggle view` reads. A file is a header and a sequence of frames, all
-// little-endian, readable without waggle (this comment is the specification;
-// the viewer's reader is src/view/page/viewer.js).
+// `waggle view` reads. This comment is the specification: a reader written
+// from it alone decodes a recording (tests/experiment/read_recording.py is
+// one, in Python's standard library; the viewer's is src/view/page/viewer.js).
+// Every number is little-endian; f32 is IEEE-754 binary32; i64/u64 are
+// two's complement / unsigned 64-bit.
 //
+// File layout
 //   offset 0   8 bytes  magic "WAGGLREC"
-//          8   u32      format version (kRecordingVersion)
-//         12   u32      header length H (<= kMaxHeaderBytes)
-//         16   H bytes  header: one JSON object (arena, robots, channel
-//                       stages, code tables, record_every, ...)
-//   then frames:  u32 payload length L (<= kMaxFrameBytes), u8 type, L bytes
+//          8   u32      format version (kRecordingVersion, 1)
+//         12   u32      header length H (at most kMaxHeaderBytes, 1 MiB)
+//         16   H bytes  header: one JSON object in UTF-8 (below)
+//   then frames, back to back to the end of the file:
+//              u32 L    payload length (at most kMaxRecordFrameBytes, 64 MiB)
+//              u8       frame type
+//              L bytes  payload
 //
-// A type with bit 7 set (type | kCompressed) holds a compressed payload: u32
-// raw length, then the raw payload compressed in the zlib format (RFC 1950;
-// a browser's DecompressionStream("deflate") reads it). The writer
-// compresses tick frames.
+// A type with bit 7 set (type | kCompressed, 0x80) holds a compressed
+// payload: its L bytes are a u32 raw length R (counted in L), then L - 4
+// bytes of the raw payload compressed in the zlib format (RFC 1950; a
+// browser's DecompressionStream("deflate") reads it), inflating to exactly R
+// bytes. The frame type is then type & 0x7f. The writer compresses tick
+// frames only; a reader accepts any type compressed or not.
 //
-// Frame types (payloads):
-//   kTick    i64 ticks done, u64 blocks delivered, u64 inaccuracies,
-//            u32 robots, per robot {f32 x, f32 y, f32 heading, u8 state,
-//            u8 carried block id}, u16 blocks, per block id 1..n {i32 cell, -1
-//            while carried}, u32 broadcasts, per broadcast {u32 sender,
-//            i64 sent ns, u8 frame length, bytes, u32 links still
-//            travelling (not listed: their receivers are not known yet),
-//            u32 links, per link {u32 receiver, u8 verdict, u8 flags}}
-//   kBelief  i64 ticks done, u32 robot, u8 keyframe (1: the whole belief,
-//            0: the cells changed since the previous belief frame), u32 cells,
-//            per cell {u32 cell, u8 state (0 unknown, 1 empty, 2 block),
-//            u8 block id, f32 tau at this tick}; a keyframe lists the cells
-//            that are not unknown. Between frames tau decays by (1 - rho)
-//            per tick (header memory.rho).
-//   kSample  i64 ticks done, u32 n, n x u64: series.csv's counters in the
+// Header (JSON; a reader ignores keys it does not know)
+//   format "waggle-recording", version 1, waggle (the writer's version),
+//   seed (a decimal string: the run's seed is 64-bit), ticks (the run's
+//   length), tick_ms (simulated ms per tick), record_every (ticks between
+//   tick frames), resolve_ticks (how many ticks a tick frame is held for
+//   its links' verdicts, below), belief_robot (the robot whose beliefs are
+//   recorded, -1 for none), controller,
+//   arena {width_m, height_m, cell_m, cols, rows, nest {x_m, y_m, width_m,
+//   height_m} (its centre and size), distribution, source {x0_m, x1_m, y0_m,
+//   y1_m}, blocks (block ids are 1..blocks)},
+//   robots {count (robot ids are 0..count-1), radius_m, los_cells,
+//   max_speed_mps (carrying or steering to a block), explore_speed_mps (the
+//   random walk); a robot moves at most max(max_speed_mps,
+//   explore_speed_mps) * tick_ms / 1000 m a tick under the disc physics},
+//   memory {rho, forget_below}, channel {spec, range_m},
+//   stages (the channel's stage labels, in pipeline order; [] without a
+//   radio), states (robot state names by code), verdicts (link verdict
+//   names by code 0..8), verdict_lost_base (16), belief_states ["unknown",
+//   "empty", "has_block"], series_fields (a sample frame's value names).
+//
+// Coordinates are metres, x right and y up from the arena's lower-left
+// corner; headings are radians counter-clockwise from +x. A cell index is
+// row-major from the lower-left: cell = y * cols + x for column x in
+// 0..cols-1 (x_m / cell_m) and row y in 0..rows-1 (y_m / cell_m).
+//
+// Frame types (payloads, fields in order)
+//   1 tick   i64 T (ticks done), u64 blocks delivered (B), u64 inaccuracies
+//            (I), u32 robots (= robots.count), then per robot id in order
+//            {f32 x, f32 y, f32 heading, u8 state (a code into "states"),
+//            u8 carried block id (0: none)}, u16 blocks (= arena.blocks),
+//            then per block id 1..n {i32 cell, -1 while carried (a
+//            delivered block is put back on a cell)}, u32 broadcasts, then
+//            per broadcast:
+//              u32 sender (a robot id), i64 sent_ns (simulated send time),
+//              u8 frame length (at most 32), that many bytes (the frame
+//              sent), u32 travelling (links whose verdict was not known when
+//              the frame was written: their receivers are not listed),
+//              u32 n (links listed), then, when n > 0:
+//                u8 receiver form, and
+//                  form 0: a bitmask of ceil(robots / 8) bytes, bit (r % 8)
+//                          of byte r / 8 set for each receiver r (no
+//                          receiver twice, no bit set beyond the robots);
+//                  form 1: n LEB128 unsigned numbers (7 bits a byte, low
+//                          first, bit 7 set on every byte but the last),
+//                          each the receiver's id minus the previous link's
+//                          (the first: the id itself);
+//                receivers ascend (form 1 may repeat one: a duplicated
+//                copy), and link i is the i-th receiver;
+//                u8 p (1..255), a palette of p {u8 verdict, u8 flags}
+//                pairs, then n indexes into it of b bits each, b = 0 for
+//                p = 1, 1 for p = 2, 2 for p <= 4, 4 for p <= 16, else 8,
+//                packed from bit 0 of the first byte upwards (index i at bit
+//                i * b, never straddling a byte), ceil(n * b / 8) bytes.
+//              A verdict is a code of RecordVerdict: 0..8 name "verdicts",
+//              16 + k is "lost by stage k" (header "stages"[k]). Flags: bit
+//              0 the frame arrived corrupted, bit 1 it is the duplicate copy.
+//   2 belief i64 T, u32 robot, u8 keyframe (1: the whole belief, 0: the
+//            cells changed since the previous belief frame of this robot),
+//            u32 n, per cell {u32 cell, u8 state, u8 block id (0: none),
+//            f32 tau at T}. State 0 unknown, 1 empty, 2 has a block (the
+//            packet's CellState codes 1, 2, 3 less one). A keyframe lists
+//            every cell that is not unknown (the others are unknown); a
+//            change lists a cell whose state or block changed, or whose tau
+//            differs from the decayed value below (state 0: forgotten).
+//            Between frames a cell's tau decays by (1 - memory.rho) per
+//            tick: at tick t >= T it is tau * (1 - rho)^(t - T). A robot's
+//            first belief frame is a keyframe; every 100th one again.
+//   3 sample i64 T, u32 n, n x u64: series.csv's counters at T in the
 //            header's "series_fields" order
-//   kEnd     u64 blocks, u64 inaccuracies, u64 run hash, i64 ticks: written
+//   4 end    u64 blocks, u64 inaccuracies, u64 run hash, i64 ticks: written
 //            last; a file without it was cut short.
 //
-// A tick frame at T describes the world after T ticks (robots moved, blocks
-// delivered) and the broadcasts sent during tick T - 1; T = 0 is the start.
-// Its counters equal series.csv's row at T when T is a sample tick.
+// Order and meaning
+//   Tick frames come at T = 0, record_every, 2 * record_every, ... up to
+//   the run's last tick, strictly increasing. A tick frame at T describes
+//   the world after T ticks (robots moved, blocks delivered; T = 0 is the
+//   start) and the broadcasts sent during tick T - 1. Those broadcasts'
+//   links were decided with the positions at tick T - 1's start (the
+//   positions the frame at T - 1 shows, when recorded), before that tick's
+//   motion. Its counters equal series.csv's row at T when T is a sample
+//   tick. Belief and sample frames follow the tick frame of their tick;
+//   no frame's T is less than the one before it.
+//   A tick frame is written once each of its links has a final verdict
+//   (lost, collided, or read by its receiver) or resolve_ticks ticks after
+//   T, whichever is first; links still in flight then are counted in
+//   "travelling", links delivered and not yet read are listed as 0
+//   ("pending").
 
 #include <cstdint>
 #include <span>
