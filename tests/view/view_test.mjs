@@ -48,8 +48,9 @@ const browser = await launchChromium();
 try {
   const page = await browser.newPage();
   await page.setViewport({ width: 1400, height: 900 });
-  const errors = [];
+  const errors = [], missing = [];
   page.on("pageerror", (e) => errors.push(e.message));
+  page.on("response", (r) => { if (r.status() === 404) missing.push(r.url()); });
   await page.goto(url, { waitUntil: "load" });
   await page.evaluate(() => window.waggleViewer.ready);
   const header = await page.evaluate(() => window.waggleViewer.header());
@@ -92,6 +93,9 @@ try {
   await page.evaluate((t) => window.waggleViewer.seekTick(t), 2500);
   await page.screenshot({ path: path.join(outDir, "set9_tick2500.png") });
 
+  await checkInstrument(page, frame);
+  check(missing.length === 0, "no request answered 404" + (missing.length ? ": " + missing.join(", ") : ""));
+
   // Play advances.
   await page.evaluate((t) => window.waggleViewer.seekTick(t), 0);
   await page.select("#speed", "64");
@@ -118,6 +122,136 @@ try {
   server.kill("SIGINT");
 }
 
+// The viewer as an instrument: the legend, picking a robot, reading a link's
+// frame, zoom, filters, the chart's axes, a claim's provenance, PNG and video.
+async function checkInstrument(page, frame) {
+  const V = (fn, ...args) => page.evaluate(fn, ...args);
+  // The legend names every mark and is in view at 1400 x 900.
+  const legend = await V(() => {
+    const el = document.getElementById("legend");
+    return { text: el.textContent, bottom: el.getBoundingClientRect().bottom };
+  });
+  const marks = ["nest", "block source", "believes a block", "believes the cell empty", "ghost", "external node", "in flight", "provenance"];
+  check(marks.every((m) => legend.text.includes(m)) && legend.bottom <= 900,
+    `the legend names ${marks.join(", ")} and ends above the fold (bottom at ${Math.round(legend.bottom)} px of 900)`);
+
+  const t = 1500;
+  await V((t) => window.waggleViewer.seekTick(t), t);
+  const want = frame(t);
+  const list = await V(() => window.waggleViewer.broadcasts());
+  const hexOf = new Map(list.map((b) => [b.sender, b.hex]));
+
+  // Click a robot far from the others: it is picked, and its panel shows its
+  // state and the frame it sent, decoded.
+  const lonely = await V(() => {
+    const n = window.waggleViewer.header().robots.count;
+    let best = -1, bestD = -1;
+    for (let i = 0; i < n; ++i) {
+      const a = window.waggleViewer.robotScreen(i);
+      let d = 1e9;
+      for (let j = 0; j < n; ++j) if (j !== i) { const b = window.waggleViewer.robotScreen(j); d = Math.min(d, Math.hypot(a.px - b.px, a.py - b.py)); }
+      if (d > bestD) { bestD = d; best = i; }
+    }
+    return best;
+  });
+  const at = await V((i) => window.waggleViewer.robotScreen(i), lonely);
+  await page.mouse.click(at.clientX, at.clientY);
+  await V(() => new Promise((r) => setTimeout(r, 100)));
+  const picked = await V(() => window.waggleViewer.selected());
+  const panel = await V(() => document.getElementById("robot").textContent);
+  const info = await V((i) => window.waggleViewer.robotInfo(i), lonely);
+  const sentOk = hexOf.has(lonely) ? panel.includes(hexOf.get(lonely)) && info.sent.length === 1 : info.sent.length === 0;
+  check(picked === lonely && panel.includes("robot " + lonely) && panel.includes(info.state) && sentOk,
+    `clicking robot ${lonely} picks it; its panel shows its state (${info.state}) and ${hexOf.has(lonely) ? "its frame " + hexOf.get(lonely) : "that it sent nothing"}`);
+  // Robot 0's beliefs are recorded: its panel says how many cells it knows, as the recording has.
+  const r0 = await V(() => window.waggleViewer.select(0));
+  check(r0.beliefs.recorded && r0.beliefs.known === want.beliefs.length,
+    `robot 0's panel: ${r0.beliefs.known} cells known, the recording's ${want.beliefs.length}`);
+  const received = list.reduce((n, b) => n + b.receivers.filter((r) => r === 0).length, 0);
+  check(r0.received.length === received, `robot 0's panel lists the ${received} frames it received this tick`);
+  await V(() => window.waggleViewer.select(-1));
+
+  // Hover the middle of a link: the tooltip shows its sender, receiver,
+  // verdict and frame, as the decoded broadcasts have them.
+  const b = list.find((x) => x.receivers.length > 0);
+  const mid = await V((a, r) => window.waggleViewer.linkScreen(a, r, 0.5), b.sender, b.receivers[0]);
+  await page.mouse.move(mid.clientX, mid.clientY);
+  await V(() => new Promise((r) => setTimeout(r, 100)));
+  const hov = await V(() => window.waggleViewer.hover());
+  const tip = await V(() => document.getElementById("tip").textContent);
+  const bc = hov && list.find((x) => x.sender === hov.sender);
+  const k = bc ? bc.receivers.indexOf(hov.receiver) : -1;
+  check(hov && bc && k >= 0 && bc.verdicts[k] === hov.verdict && hov.packet.hex === bc.hex &&
+        tip.includes(`sender ${hov.sender}`) && tip.includes(`receiver ${hov.receiver}`) && tip.includes(bc.hex),
+    `hovering a link shows its frame: ${hov ? `${hov.sender} -> ${hov.receiver}, ${hov.verdict}, ${hov.packet.hex}` : "nothing"}`);
+  await page.mouse.move(5, 5);
+
+  // Filters: without the stale links, the links drawn are the others.
+  await page.click('#filters input[data-verdict="stale"]');
+  await V(() => new Promise((r) => setTimeout(r, 200)));
+  let st = await V(() => window.waggleViewer.state());
+  const stale = want.verdicts.stale || 0;
+  check(stale > 0 && st.linksDrawn === want.links - stale && !("stale" in st.verdicts),
+    `the stale filter hides the ${stale} stale links (${st.linksDrawn} of ${want.links} drawn)`);
+  await page.click('#filters input[data-verdict="stale"]');
+  // Robots of the most common state group hidden: the others are drawn.
+  const groupOf = { explore: "explore", to_block: "to_block", pickup_wait: "waiting", drop_wait: "waiting", to_nest: "carrying", in_nest: "carrying" };
+  const counts = {};
+  for (let i = 0; i < 128; ++i) {
+    const g = groupOf[(await V((i) => window.waggleViewer.robotInfo(i), i)).state];
+    counts[g] = (counts[g] || 0) + 1;
+  }
+  const group = Object.keys(counts).sort((a, b) => counts[b] - counts[a])[0];
+  await page.click(`#filters input[data-state="${group}"]`);
+  await V(() => new Promise((r) => setTimeout(r, 200)));
+  st = await V(() => window.waggleViewer.state());
+  check(st.robotsDrawn === 128 - counts[group], `the ${group} filter hides those ${counts[group]} robots (${st.robotsDrawn} drawn)`);
+  await page.click(`#filters input[data-state="${group}"]`);
+
+  // Zoom at a robot: the point under the cursor stays put, the arena grows.
+  const z0 = await V((i) => window.waggleViewer.robotScreen(i), lonely);
+  await page.mouse.move(z0.clientX, z0.clientY);
+  for (let i = 0; i < 4; ++i) await page.mouse.wheel({ deltaY: -100 });
+  await V(() => new Promise((r) => setTimeout(r, 300)));
+  const z = await V(() => window.waggleViewer.zoom());
+  const z1 = await V((i) => window.waggleViewer.robotScreen(i), lonely);
+  check(z.zoom > 2 && Math.hypot(z1.clientX - z0.clientX, z1.clientY - z0.clientY) < 2,
+    `the wheel zooms in at the cursor (zoom ${z.zoom.toFixed(2)}, robot ${lonely} moved ${Math.hypot(z1.clientX - z0.clientX, z1.clientY - z0.clientY).toFixed(2)} px)`);
+  await page.screenshot({ path: path.join(outDir, "zoomed.png") });
+  await page.click("#zoom-reset");
+
+  // The chart's axes: labels with units on both sides and along time.
+  const axes = await V(() => ({
+    x: document.querySelector("#chart .xlabel").textContent, left: document.querySelector("#chart .ylabel.left").textContent,
+    right: document.querySelector("#chart .ylabel.right").textContent, xticks: document.querySelectorAll("#chart .xtick").length,
+    yticks: document.querySelectorAll("#chart .ytick.left").length }));
+  check(axes.x.startsWith("time [ticks") && axes.left.includes("blocks B") && axes.left.includes("[blocks]") &&
+        axes.right.includes("inaccuracies I") && axes.xticks >= 3 && axes.yticks >= 3,
+    `the chart has axes: "${axes.x}", "${axes.left}", "${axes.right}", ${axes.xticks} time ticks`);
+  await page.select("#series-a", "delivery");
+  const left = await V(() => document.querySelector("#chart .ylabel.left").textContent);
+  check(left.includes("delivery ratio"), `the left axis plots another series: "${left}"`);
+  await page.select("#series-a", "B");
+
+  // A claim's provenance: who broadcast a claimed block, and who took it.
+  const claim = list.map((x) => x.hex.split(" ").map((h) => parseInt(h, 16))).find((p) => p[2] === 3);
+  const trace = await V((x, y, blk) => window.waggleViewer.traceClaim(x, y, blk), claim[0], claim[1], claim[4]);
+  const trail = await V(() => window.waggleViewer.trail());
+  check(trace.broadcasts > 0 && trace.first.tick <= t && trace.relays > 0 && trail.drawn > 0,
+    `the claim at cell (${claim[0]}, ${claim[1]}) block ${claim[4]}: ${trace.broadcasts} broadcasts by ${trace.relays} robots, ` +
+    `integrated by ${trace.reached}, first at tick ${trace.first && trace.first.tick}`);
+  await page.screenshot({ path: path.join(outDir, "provenance.png") });
+
+  // Export: a PNG of the arena, and a short WebM video.
+  const png = await V(() => window.waggleViewer.exportPng());
+  const bytes = Buffer.from(png.split(",")[1], "base64");
+  check(bytes.subarray(1, 4).toString() === "PNG" && bytes.readUInt32BE(16) === 960,
+    `PNG export: ${bytes.length} bytes, ${bytes.readUInt32BE(16)} x ${bytes.readUInt32BE(20)} px`);
+  const video = await V(() => window.waggleViewer.exportVideo(1500, 1600, 20));
+  check(video.size > 1000 && video.head.join(",") === "26,69,223,163",
+    `video export: ${video.type}, ${video.size} bytes, WebM (EBML) header`);
+}
+
 // waggle view --live: the page follows a running simulation, pause holds
 // it, step lets one frame through, and closing the page leaves the run (and
 // the server) going.
@@ -134,6 +268,8 @@ async function checkLive(browser) {
     await sleep(2000);
     const t1 = await page.evaluate(() => window.waggleViewer.newestTick());
     const isLive = await page.evaluate(() => window.waggleViewer.live());
+    const speed = await page.evaluate(() => document.getElementById("speed").value);
+    check(speed === "25", `live: the speed menu shows the run's speed (${speed}x)`);
     // 25x real time at 200 ms a tick is 125 ticks a second.
     check(isLive && t1 > t0 + 50, `live: the page follows the run (tick ${t0} then ${t1} two seconds later)`);
     const shown = await page.evaluate(() => window.waggleViewer.state().tick);
@@ -169,8 +305,10 @@ async function checkLive(browser) {
 // results/view: set 9 and RCS under the default reading (text, which base.ini
 // names; the README's `waggle run` example gives the same runs), the same
 // seed and 2,000 ticks, robot 0's beliefs recorded; a screenshot of each at
-// tick 1,990 (the last tick's broadcasts arrive after the run ends) and set
-// 9's recording as one exported page.
+// tick 1,990 and set 9's recording as one exported page. Then set 9's jam as
+// an instrument shows it: robot 0 picked (its panel), and the claim most
+// broadcast at that tick traced (its provenance), saved as a picture and as
+// the page's address (results/view/set9_jam.txt).
 async function makeResults(browser) {
   fs.mkdirSync(resultsDir, { recursive: true });
   const ticks = 2000, t = 1990;
@@ -187,10 +325,35 @@ async function makeResults(browser) {
     await p.evaluate(() => window.waggleViewer.ready);
     await p.evaluate((t) => window.waggleViewer.seekTick(t), t);
     await p.screenshot({ path: path.join(resultsDir, name + "_text_tick" + t + ".png") });
+    console.log("made " + path.join(resultsDir, name + "_text_tick" + t + ".png"));
+    if (name === "set9") await makeJam(p, page, t);
     await p.close();
     if (name !== "set9") fs.rmSync(page);  // only set 9's page is kept
-    console.log("made " + path.join(resultsDir, name + "_text_tick" + t + ".png"));
   }
+}
+
+async function makeJam(p, page, t) {
+  await p.setViewport({ width: 1400, height: 900 });
+  const list = await p.evaluate(() => window.waggleViewer.broadcasts());
+  const claims = new Map();
+  for (const b of list) {
+    const bytes = b.hex.split(" ").map((h) => parseInt(h, 16));
+    if (bytes[2] !== 3) continue;
+    const key = `${bytes[0]},${bytes[1]},${bytes[4]}`;
+    claims.set(key, (claims.get(key) || 0) + 1);
+  }
+  const [claim] = [...claims.entries()].sort((a, b) => b[1] - a[1])[0];
+  const [x, y, blk] = claim.split(",").map(Number);
+  const trace = await p.evaluate((x, y, b) => window.waggleViewer.traceClaim(x, y, b), x, y, blk);
+  await p.evaluate(() => window.waggleViewer.select(0));
+  await p.screenshot({ path: path.join(resultsDir, "set9_jam_provenance.png") });
+  const hash = await p.evaluate(() => location.hash);
+  fs.writeFileSync(path.join(resultsDir, "set9_jam.txt"),
+    `set9_text_2000.html${hash}\n` +
+    `The claim most broadcast at tick ${t}: cell (${x}, ${y}), block ${blk}; ${trace.broadcasts} broadcasts by ` +
+    `${trace.relays} robots in the recording's frames, integrated by ${trace.reached} robots, first sent at tick ` +
+    `${trace.first.tick} by robot ${trace.first.robot}.\n`);
+  console.log("made " + path.join(resultsDir, "set9_jam_provenance.png"));
 }
 const code = await new Promise((r) => server.on("exit", (c) => r(c)));
 check(code === 0, `waggle view stops cleanly on SIGINT (exit ${code})`);
