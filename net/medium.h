@@ -152,7 +152,7 @@ class Medium {
   // pcap: one record per transmission, time-stamped with simulated time: a
   // 12-byte header (sender, nodes offered the frame; the layout is in
   // net/trace.h) and the frame's bytes, link type DLT_USER0; readable by
-  // tshark and Wireshark.
+  // tshark and Wireshark, decoded by tools/wireshark/waggle.lua.
   void open_pcap(const std::string& path);
   // CSV with header "time_ns,sender,receiver,verdict,cause,latency_ns": one
   // row per link verdict, written when final (drops at the send, deliveries

@@ -21,7 +21,8 @@ namespace waggle::net {
 // pcap link type of the records: DLT_USER0 (147), "user-defined". No
 // registered link type describes a radio frame with its sender, and the
 // user link types are the ones libpcap reserves for a private layout; tshark
-// and Wireshark show the bytes as data.
+// and Wireshark show the bytes as data, or decode them with the dissector in
+// tools/wireshark/waggle.lua.
 inline constexpr int kPcapLinkType = 147;
 
 // Each pcap record is a fixed 12-byte header followed by the frame's bytes

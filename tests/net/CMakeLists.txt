@@ -62,3 +62,13 @@ if(TARGET waggle)
     set_tests_properties(Emulate.${case} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 RUN_SERIAL TRUE)
   endforeach()
 endif()
+
+# The Wireshark dissector (tools/wireshark/waggle.lua) through tshark on a
+# capture of a short set 9 run, every field against the capture's bytes and
+# the link trace. Skipped (exit 77) without python3 or tshark.
+if(TARGET waggle)
+  add_test(NAME Wireshark.DissectorDecodesASet9Run
+    COMMAND sh -c "command -v python3 >/dev/null 2>&1 || { echo 'skipped: no python3'; exit 77; }; exec python3 ${CMAKE_CURRENT_SOURCE_DIR}/wireshark_test.py $<TARGET_FILE:waggle> ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/wireshark"
+  )
+  set_tests_properties(Wireshark.DissectorDecodesASet9Run PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
