@@ -35,8 +35,9 @@ packages=(
 # Chromium from Node (puppeteer-core from npm, tests/view/package-lock.json).
 # Debian's nodejs comes without npm (the npm package adds it); a Node.js
 # from elsewhere (NodeSource) ships its own npm and conflicts with Debian's.
-# The emulator's tests drive external nodes written in Python.
-test_packages=(chromium nodejs python3)
+# The emulator's tests drive external nodes written in Python. The Wireshark
+# dissector's test (tools/wireshark) runs tshark.
+test_packages=(chromium nodejs python3 tshark)
 
 # Only `waggle.sh speed` needs this: callgrind counts instructions.
 speed_packages=(valgrind)
@@ -57,6 +58,12 @@ deps() {
   echo "waggle.sh: installing ${missing[*]}" >&2
   local sudo=()
   [ "$(id -u)" -ne 0 ] && sudo=(sudo)
+  # tshark's wireshark-common asks whether users other than root may capture
+  # packets; the answer is given beforehand (no: the tests only read capture
+  # files), so the install never stops at the question.
+  if printf '%s\n' "${missing[@]}" | grep -qx tshark; then
+    echo "wireshark-common wireshark-common/install-setuid boolean false" | "${sudo[@]}" debconf-set-selections
+  fi
   "${sudo[@]}" apt-get update -qq
   DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 }
