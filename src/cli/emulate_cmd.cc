@@ -97,7 +97,8 @@ po::options_description emulate_options() {
       ("view", "watch the run in the browser as it runs (as waggle view --live; external nodes are not drawn)")
       ("view-port", po::value<int>()->default_value(0)->value_name("N"), "--view: the page's port (0: a free one)")
       ("record-every", po::value<int>()->default_value(5)->value_name("N"), "--view: ticks between frames")
-      ("record-beliefs", po::value<int>()->default_value(-1)->value_name("ID"), "--view: show robot ID's beliefs")
+      ("record-beliefs", po::value<std::string>()->default_value("-1")->value_name("IDS"),
+       "--view: record these robots' beliefs: ids separated by commas (0,5,7), all, or -1 for none")
       ("force", "replace existing --pcap, --trace or --stats files (never an input of the command)")
       ("quiet,q", "print only the listening line and the figures");
   add_reading_option(opts);
@@ -171,8 +172,6 @@ void run_and_serve(const po::variables_map& vm, double speed, experiment::RunOpt
   const int view_port = vm["view-port"].as<int>();
   if (view_port < 0 || view_port > 65535) throw UsageError("--view-port must be in 0..65535");
   view::Feed feed = view::Feed::live(speed);
-  o.record_every = vm["record-every"].as<int>();
-  o.record_beliefs = vm["record-beliefs"].as<int>();
   o.record_sink = [&feed](std::string_view bytes) { feed.append(bytes); };
   view::ServeOptions so;
   so.port = static_cast<unsigned short>(view_port);
@@ -227,7 +226,11 @@ int emulate_command(const std::vector<std::string>& args) {
   split_listen(vm["listen"].as<std::string>(), bo.address, bo.port);
   bo.speed = speed;
 
-  const std::vector<scenario::Override> overrides = ticks_seed_and_sets(vm);
+  std::vector<scenario::Override> overrides = ticks_seed_and_sets(vm);
+  if (vm.count("view")) {  // checked with the scenario's keys
+    overrides.emplace_back("output.record_every=" + std::to_string(vm["record-every"].as<int>()), "--record-every");
+    overrides.emplace_back("output.record_beliefs=" + vm["record-beliefs"].as<std::string>(), "--record-beliefs");
+  }
   const scenario::Scenario s =
       load_scenarios({vm["scenario"].as<std::string>()}, overrides, reading_option(vm))
           .front();
@@ -260,6 +263,8 @@ int emulate_command(const std::vector<std::string>& args) {
   o.driver = bridge.get();
   o.pcap_path = files.pcap;
   o.trace_path = files.trace;
+  o.record_every = s.record_every;
+  o.record_beliefs = scenario::belief_robots(s);
   std::cout << "waggle emulate: " << s.name << " (" << cfg.run.ticks << " ticks of " << cfg.run.tick_ms << " ms, "
             << cfg.robots.count << " robots, channel " << cfg.channel.effective_spec() << ") at " << speed
             << "x on udp " << bridge->endpoint() << " (Ctrl-C to stop)" << std::endl;

@@ -44,8 +44,9 @@ po::options_description run_options(std::vector<std::string>& sets) {
       "record each run to FILE in its run folder, for `waggle view` (output.record)")(
       "record-every", po::value<std::string>()->value_name("N"),
       "ticks between recorded frames (output.record_every, default 5)")(
-      "record-beliefs", po::value<std::string>()->value_name("ID"),
-      "also record robot ID's belief grid (output.record_beliefs, default none)");
+      "record-beliefs", po::value<std::string>()->value_name("IDS"),
+      "also record these robots' belief grids: ids separated by commas (0,5,7) or all (output.record_beliefs, "
+      "default none)");
   add_replication_options(opts, "");
   return opts;
 }

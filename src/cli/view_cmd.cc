@@ -73,28 +73,39 @@ std::string frame_json(const experiment::Recording& rec, long long t) {
   j["broadcasts"] = f.broadcasts.size();
   j["links"] = links;
   j["verdicts"] = verdicts;
-  // The chosen robot's beliefs rebuilt from the last keyframe, tau decayed to f.tick.
+  // Each recorded robot's beliefs rebuilt from its last keyframe, tau
+  // decayed to f.tick: "beliefs" the first robot's (header belief_robot),
+  // "beliefs_of" every robot's by id.
   struct Cell {
     int state;
     int block;
     double tau;
     std::int64_t tick;
   };
-  std::map<std::uint32_t, Cell> cells;
   const double keep = 1.0 - header["memory"]["rho"].get<double>();
-  for (const auto& b : rec.beliefs) {
-    if (b.tick > f.tick) break;
-    if (b.keyframe) cells.clear();
-    for (const auto& c : b.cells) {
-      if (c.state == 0) cells.erase(c.cell);
-      else cells[c.cell] = Cell{c.state, c.block, c.tau, b.tick};
+  std::vector<int> robots;
+  if (header.contains("belief_robots")) robots = header["belief_robots"].get<std::vector<int>>();
+  else if (header.value("belief_robot", -1) >= 0) robots.push_back(header["belief_robot"].get<int>());
+  nlohmann::ordered_json beliefs_of = nlohmann::ordered_json::object();
+  for (int robot : robots) {
+    std::map<std::uint32_t, Cell> cells;
+    for (const auto& b : rec.beliefs) {
+      if (b.tick > f.tick) break;
+      if (b.robot != static_cast<std::uint32_t>(robot)) continue;
+      if (b.keyframe) cells.clear();
+      for (const auto& c : b.cells) {
+        if (c.state == 0) cells.erase(c.cell);
+        else cells[c.cell] = Cell{c.state, c.block, c.tau, b.tick};
+      }
     }
+    nlohmann::json beliefs = nlohmann::json::array();
+    for (const auto& [cell, c] : cells) {
+      beliefs.push_back({cell, c.state, c.block, c.tau * std::pow(keep, static_cast<double>(f.tick - c.tick))});
+    }
+    beliefs_of[std::to_string(robot)] = beliefs;
   }
-  nlohmann::json beliefs = nlohmann::json::array();
-  for (const auto& [cell, c] : cells) {
-    beliefs.push_back({cell, c.state, c.block, c.tau * std::pow(keep, static_cast<double>(f.tick - c.tick))});
-  }
-  j["beliefs"] = beliefs;
+  j["beliefs"] = robots.empty() ? nlohmann::json::array() : nlohmann::json(beliefs_of[std::to_string(robots.front())]);
+  j["beliefs_of"] = beliefs_of;
   return j.dump() + "\n";
 }
 
@@ -102,10 +113,10 @@ std::string frame_json(const experiment::Recording& rec, long long t) {
 // `feed`, paced so that simulated time runs `speed` times the wall clock
 // (the page can pause, step and change the speed), and serves it.
 int live(const std::string& scenario_path, const std::vector<scenario::Override>& overrides,
-         const std::string& reading, int every, int beliefs, double speed, view::ServeOptions so) {
+         const std::string& reading, int every, const std::string& beliefs, double speed, view::ServeOptions so) {
   std::vector<scenario::Override> all = overrides;
   all.emplace_back("output.record_every=" + std::to_string(every), "--record-every");
-  all.emplace_back("output.record_beliefs=" + std::to_string(beliefs), "--record-beliefs");
+  all.emplace_back("output.record_beliefs=" + beliefs, "--record-beliefs");
   const scenario::Scenario s = load_scenarios({scenario_path}, all, reading).front();
   scenario::ModelConfig cfg = s.model;
   cfg.run.seed = experiment::replication_seed(s.model.run.seed, s.seed_name.empty() ? s.name : s.seed_name, 0);
@@ -117,7 +128,7 @@ int live(const std::string& scenario_path, const std::vector<scenario::Override>
     experiment::RunOptions o;
     o.stop = &stop;
     o.record_every = s.record_every;
-    o.record_beliefs = s.record_beliefs;
+    o.record_beliefs = scenario::belief_robots(s);
     o.record_sink = [&](std::string_view bytes) { feed.append(bytes); };
     // Pacing: frame T is shown no earlier than T ticks of simulated time,
     // divided by the speed, after the (resumed) start; a pause holds the
@@ -188,7 +199,7 @@ po::options_description view_options() {
        "address to listen on (loopback unless told otherwise)")
       ("frame", po::value<long long>()->value_name("T"),
        "print what the recording holds at tick T (the first recorded tick >= T) as JSON, and exit: counts, "
-       "each broadcast's verdicts, the chosen robot's beliefs")
+       "each broadcast's verdicts, the recorded robots' beliefs (beliefs: the first one's; beliefs_of: each by id)")
       ("live", po::value<std::string>()->value_name("SCENARIO"),
        "run SCENARIO (its first replication) and show it as it runs, instead of a recording")
       ("speed", po::value<double>()->default_value(1.0)->value_name("X"),
@@ -197,7 +208,8 @@ po::options_description view_options() {
       ("seed", po::value<std::string>()->value_name("N"), "--live: base seed (run.seed)")
       ("set", po::value<std::vector<std::string>>()->composing()->value_name("KEY=VALUE"), "--live: override a key")
       ("record-every", po::value<int>()->default_value(5)->value_name("N"), "--live: ticks between frames")
-      ("record-beliefs", po::value<int>()->default_value(-1)->value_name("ID"), "--live: show robot ID's beliefs")
+      ("record-beliefs", po::value<std::string>()->default_value("-1")->value_name("IDS"),
+       "--live: record these robots' beliefs: ids separated by commas (0,5,7), all, or -1 for none")
       ("export", po::value<std::string>()->value_name("PAGE.html"),
        "write one self-contained HTML page holding the recording instead of serving it (recordings up to 64 MB); "
        "an existing file is replaced only if it is a page waggle exported, or with --force, never the recording")
@@ -231,7 +243,7 @@ int view_command(const std::vector<std::string>& args) {
         "\nwaggle view: interrupted; stopping the live run and the server (interrupt again to quit at once)\n";
     so.stop = &install_interrupt_handler(&kLiveNotice);
     return live(vm["live"].as<std::string>(), overrides, reading_option(vm),
-                vm["record-every"].as<int>(), vm["record-beliefs"].as<int>(), speed, so);
+                vm["record-every"].as<int>(), vm["record-beliefs"].as<std::string>(), speed, so);
   }
   if (!vm.count("file")) throw UsageError("no recording given (e.g. waggle view out/set9/run_000/rec.wgr)");
   const std::string path = vm["file"].as<std::string>();

@@ -11,6 +11,8 @@
 
 #include "core/fmath.h"
 #include "experiment/interval.h"
+#include "robots/controller.h"
+#include "scenario/scenario.h"
 #include "waggle/version.h"
 
 namespace waggle::experiment {
@@ -34,7 +36,8 @@ std::uint8_t verdict_of(robots::Acceptance a) {
   return kVerdictPending;
 }
 
-std::string header_json(const ModelConfig& c, const std::vector<std::string>& stages, int every, int belief_robot) {
+std::string header_json(const ModelConfig& c, const std::vector<std::string>& stages, int every,
+                        const std::vector<int>& belief_robots) {
   const world::GridGeometry g(c.arena.width_m, c.arena.height_m, c.arena.cell_m);
   nlohmann::ordered_json h;
   h["format"] = "waggle-recording";
@@ -45,7 +48,8 @@ std::string header_json(const ModelConfig& c, const std::vector<std::string>& st
   h["tick_ms"] = c.run.tick_ms;
   h["record_every"] = every;
   h["resolve_ticks"] = Recorder::kResolveTicks;
-  h["belief_robot"] = belief_robot;
+  h["belief_robot"] = belief_robots.empty() ? -1 : belief_robots.front();
+  h["belief_robots"] = belief_robots;
   h["controller"] = c.comm.controller;
   h["arena"] = {{"width_m", g.width_m()},
                 {"height_m", g.height_m()},
@@ -78,35 +82,37 @@ std::string header_json(const ModelConfig& c, const std::vector<std::string>& st
 
 }  // namespace
 
-Recorder::Recorder(const ModelConfig& config, int every, int belief_robot)
+Recorder::Recorder(const ModelConfig& config, int every, std::vector<int> belief_robots)
     : every_(every),
-      belief_robot_(belief_robot),
       tick_ns_(config.run.tick_ms * 1'000'000),
       inbox_refs_(static_cast<std::size_t>(config.robots.count)),
       rho_(config.memory.rho) {
   if (every < 1) throw std::invalid_argument("output.record_every: must be at least 1");
-  if (belief_robot >= config.robots.count) {
-    throw std::invalid_argument("output.record_beliefs: robot " + std::to_string(belief_robot) + " of " +
-                                std::to_string(config.robots.count) + " (ids are 0.." +
-                                std::to_string(config.robots.count - 1) + ")");
+  try {
+    scenario::check_belief_robots(belief_robots, config.robots.count,
+                                  robots::controller_named(config.comm.controller).remembers());
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("output.record_beliefs: ") + e.what());
   }
+  for (int id : belief_robots) beliefs_.push_back(BeliefTrack{id, {}, 0, 0});
 }
 
 Recorder::Recorder(const std::string& path, const ModelConfig& config, std::vector<std::string> stages, int every,
-                   int belief_robot)
-    : Recorder(config, every, belief_robot) {
+                   std::vector<int> belief_robots)
+    : Recorder(config, every, belief_robots) {
   path_ = path;
   partial_ = path + ".partial";
   partial_guard_ = core::PartialFile(partial_);
   file_ = std::fopen(partial_.c_str(), "wb");
   if (file_ == nullptr) throw std::runtime_error("cannot open recording " + path + ": " + std::strerror(errno));
-  write(FrameEncoder::file_start(header_json(config, stages, every, belief_robot)));
+  write(FrameEncoder::file_start(header_json(config, stages, every, belief_robots)));
 }
 
-Recorder::Recorder(Sink sink, const ModelConfig& config, std::vector<std::string> stages, int every, int belief_robot)
-    : Recorder(config, every, belief_robot) {
+Recorder::Recorder(Sink sink, const ModelConfig& config, std::vector<std::string> stages, int every,
+                   std::vector<int> belief_robots)
+    : Recorder(config, every, belief_robots) {
   sink_ = std::move(sink);
-  write(FrameEncoder::file_start(header_json(config, stages, every, belief_robot)));
+  write(FrameEncoder::file_start(header_json(config, stages, every, belief_robots)));
 }
 
 Recorder::~Recorder() {
@@ -249,16 +255,17 @@ void Recorder::on_read(int robot, std::size_t frames, std::span<const robots::Ac
   }
 }
 
-void Recorder::record_beliefs(std::int64_t ticks_done, const robots::BeliefGrid& belief, std::string& out) {
+void Recorder::record_beliefs(std::int64_t ticks_done, BeliefTrack& track, const robots::BeliefGrid& belief,
+                              std::string& out) {
   const int cells = belief.grid().cells();
-  const bool key = belief_frames_ % kBeliefKeyframeEvery == 0;
-  ++belief_frames_;
-  if (belief_shadow_.empty()) belief_shadow_.resize(static_cast<std::size_t>(cells));
+  const bool key = track.frames % kBeliefKeyframeEvery == 0;
+  ++track.frames;
+  if (track.shadow.empty()) track.shadow.resize(static_cast<std::size_t>(cells));
   BeliefFrame f;
   f.tick = ticks_done;
-  f.robot = static_cast<std::uint32_t>(belief_robot_);
+  f.robot = static_cast<std::uint32_t>(track.robot);
   f.keyframe = key;
-  const double decay = core::fm::pow(1.0 - rho_, static_cast<double>(ticks_done - belief_shadow_tick_));
+  const double decay = core::fm::pow(1.0 - rho_, static_cast<double>(ticks_done - track.shadow_tick));
   for (int i = 0; i < cells; ++i) {
     BeliefCell now;
     now.cell = static_cast<std::uint32_t>(i);
@@ -266,7 +273,7 @@ void Recorder::record_beliefs(std::int64_t ticks_done, const robots::BeliefGrid&
                                           static_cast<int>(robots::CellState::kUnknown));
     now.block = belief.block(i);
     now.tau = static_cast<float>(belief.tau(i));
-    BeliefCell& was = belief_shadow_[static_cast<std::size_t>(i)];
+    BeliefCell& was = track.shadow[static_cast<std::size_t>(i)];
     // A delta frame lists the cells whose state or block changed, or whose
     // tau is not what decay alone would give (a new deposit or packet).
     const bool changed = now.state != was.state || now.block != was.block ||
@@ -274,7 +281,7 @@ void Recorder::record_beliefs(std::int64_t ticks_done, const robots::BeliefGrid&
     if (key ? now.state != 0 : changed) f.cells.push_back(now);
     was = now;
   }
-  belief_shadow_tick_ = ticks_done;
+  track.shadow_tick = ticks_done;
   FrameEncoder::belief(out, f);
 }
 
@@ -301,8 +308,9 @@ void Recorder::snapshot(std::int64_t ticks_done, const world::Arena& arena, cons
     f.block_cells[static_cast<std::size_t>(id - 1)] = arena.block_cell(static_cast<world::BlockId>(id));
   }
   h.snapped = true;
-  if (belief_robot_ >= 0 && foragers[static_cast<std::size_t>(belief_robot_)].has_memory()) {
-    record_beliefs(ticks_done, foragers[static_cast<std::size_t>(belief_robot_)].belief(), h.trailer);
+  for (BeliefTrack& track : beliefs_) {
+    const robots::Forager& r = foragers[static_cast<std::size_t>(track.robot)];
+    if (r.has_memory()) record_beliefs(ticks_done, track, r.belief(), h.trailer);
   }
   flush(ticks_done, false);
 }

@@ -1,7 +1,7 @@
 #pragma once
 // Recorder: writes one run as a recording (experiment/recording.h) while it
 // runs: the swarm every `every` ticks, the broadcasts sent in those ticks
-// with each link's verdict, one robot's beliefs, and the sampled counters.
+// with each link's verdict, chosen robots' beliefs, and the sampled counters.
 // The runner drives it (RunOptions::record_path); it only reads the run's
 // state and observes the radio (net::LinkObserver) and the robots' reads
 // (robots::ReadObserver), so a recorded run has the same results as an
@@ -40,14 +40,17 @@ class Recorder final : public net::LinkObserver, public robots::ReadObserver {
 
   // Opens "<path>.partial" (std::runtime_error naming the path if it cannot)
   // and writes the header. `stages` are the channel's stage labels (empty
-  // without a radio); `belief_robot` < 0 records no beliefs.
+  // without a radio); `belief_robots` are the robots whose beliefs are
+  // recorded (empty: none). Throws std::invalid_argument naming
+  // output.record_beliefs for an id out of range, one given twice, or any
+  // robot under a controller that keeps no beliefs.
   Recorder(const std::string& path, const scenario::ModelConfig& config, std::vector<std::string> stages, int every,
-           int belief_robot);
+           std::vector<int> belief_robots);
   // The same, writing to `sink` as the bytes are final instead of a file
   // (a live stream); finish() ends with the end frame.
   using Sink = std::function<void(std::string_view bytes)>;
   Recorder(Sink sink, const scenario::ModelConfig& config, std::vector<std::string> stages, int every,
-           int belief_robot);
+           std::vector<int> belief_robots);
   ~Recorder() override;
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
@@ -81,14 +84,16 @@ class Recorder final : public net::LinkObserver, public robots::ReadObserver {
     std::uint32_t link = 0;
   };
   // What both public constructors share: the settings, checked.
-  Recorder(const scenario::ModelConfig& config, int every, int belief_robot);
+  Recorder(const scenario::ModelConfig& config, int every, std::vector<int> belief_robots);
   Held& held_for(std::int64_t ticks_done);
   Held* find_held(std::int64_t ticks_done);
   void resolve(const LinkRef& ref, std::uint8_t verdict);
   void add_link(const net::LinkEvent& e, std::int64_t ticks_done, std::uint32_t broadcast);
   void flush(std::int64_t now_ticks_done, bool all);
   void write(const std::string& bytes);
-  void record_beliefs(std::int64_t ticks_done, const robots::BeliefGrid& belief, std::string& out);
+  struct BeliefTrack;  // below
+  void record_beliefs(std::int64_t ticks_done, BeliefTrack& track, const robots::BeliefGrid& belief,
+                      std::string& out);
 
   std::string path_, partial_;
   core::PartialFile partial_guard_;  // removed by a second Ctrl-C too
@@ -96,7 +101,6 @@ class Recorder final : public net::LinkObserver, public robots::ReadObserver {
   Sink sink_;
   bool finished_ = false;
   int every_;
-  int belief_robot_;
   std::int64_t tick_ns_;
   std::deque<Held> held_;
   // (sender, sent tick) of a held broadcast -> its index in its frame.
@@ -112,10 +116,16 @@ class Recorder final : public net::LinkObserver, public robots::ReadObserver {
   std::uint64_t early_external_ = 0;
   bool external(net::NodeId n) const { return n >= inbox_refs_.size(); }
   void drop_external(const net::LinkEvent& e);
-  // Beliefs as last written: state, block, tau and the tick.
-  std::vector<BeliefCell> belief_shadow_;
-  std::int64_t belief_shadow_tick_ = 0;
-  int belief_frames_ = 0;
+  // Per recorded robot, its beliefs as last written: state, block, tau and
+  // the tick, and how many belief frames it has (keyframes every
+  // kBeliefKeyframeEvery).
+  struct BeliefTrack {
+    int robot = 0;
+    std::vector<BeliefCell> shadow;
+    std::int64_t shadow_tick = 0;
+    int frames = 0;
+  };
+  std::vector<BeliefTrack> beliefs_;
   double rho_ = 0.0;
 };
 

@@ -378,7 +378,10 @@ BeliefFrame read_belief_frame(Cursor& c, const Recording& rec, std::uint64_t cel
     if (cell.state > 2) c.fail("belief state " + std::to_string(cell.state));
     if (!(cell.tau >= 0.0f && cell.tau <= 1.0f)) c.fail("belief tau outside [0, 1]");
   }
-  if (!f.keyframe && rec.beliefs.empty()) c.fail("the first belief frame is not a keyframe");
+  if (!f.keyframe && std::none_of(rec.beliefs.begin(), rec.beliefs.end(),
+                                  [&](const BeliefFrame& b) { return b.robot == f.robot; })) {
+    c.fail("robot " + std::to_string(f.robot) + "'s first belief frame is not a keyframe");
+  }
   return f;
 }
 

@@ -28,8 +28,10 @@
 //   seed (a decimal string: the run's seed is 64-bit), ticks (the run's
 //   length), tick_ms (simulated ms per tick), record_every (ticks between
 //   tick frames), resolve_ticks (how many ticks a tick frame is held for
-//   its links' verdicts, below), belief_robot (the robot whose beliefs are
-//   recorded, -1 for none), controller,
+//   its links' verdicts, below), belief_robots (the robots whose beliefs are
+//   recorded, in the order asked; [] for none), belief_robot (the first of
+//   them, -1 for none: what readers of one robot's beliefs read),
+//   controller,
 //   arena {width_m, height_m, cell_m, cols, rows, nest {x_m, y_m, width_m,
 //   height_m} (its centre and size), distribution, source {x0_m, x1_m, y0_m,
 //   y1_m}, blocks (block ids are 1..blocks)},
@@ -87,9 +89,12 @@
 //            every cell that is not unknown (the others are unknown); a
 //            change lists a cell whose state or block changed, or whose tau
 //            differs from the decayed value below (state 0: forgotten).
+//            Each robot of belief_robots has one belief frame each tick
+//            frame, in belief_robots' order after it; each robot's frames
+//            stand alone (its keyframes and changes are its own).
 //            Between frames a cell's tau decays by (1 - memory.rho) per
 //            tick: at tick t >= T it is tau * (1 - rho)^(t - T). A robot's
-//            first belief frame is a keyframe; every 100th one again.
+//            first belief frame is a keyframe, and every 100th one after.
 //   3 sample i64 T, u32 n, n x u64: series.csv's counters at T in the
 //            header's "series_fields" order
 //   4 end    u64 blocks, u64 inaccuracies, u64 run hash, i64 ticks: written

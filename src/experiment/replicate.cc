@@ -66,7 +66,7 @@ RunResult run_spec(const Scenario& s, const RunSpec& spec, bool write_files, con
     if (!s.trace_path.empty()) opts.trace_path = (fs::path(spec.dir) / s.trace_path).string();
     if (!s.record_path.empty()) opts.record_path = (fs::path(spec.dir) / s.record_path).string();
     opts.record_every = s.record_every;
-    opts.record_beliefs = s.record_beliefs;
+    opts.record_beliefs = scenario::belief_robots(s);
     if (!opts.pcap_path.empty() || !opts.trace_path.empty() || !opts.record_path.empty()) {
       std::error_code ec;
       made_dir = fs::create_directories(spec.dir, ec);

@@ -52,11 +52,12 @@ struct RunOptions {
   // (tests/experiment compare both ways); only events_executed falls.
   bool coalesce_deliveries = true;
   // Non-empty: record the run to this file (experiment/recorder.h) every
-  // `record_every` ticks, with robot `record_beliefs`'s beliefs (< 0: none).
+  // `record_every` ticks, with the beliefs of the robots `record_beliefs`
+  // lists (empty: none; scenario::check_belief_robots' rules).
   // Results are unchanged by it.
   std::string record_path;
   int record_every = 5;
-  int record_beliefs = -1;
+  std::vector<int> record_beliefs;
   // Without record_path: the recording's bytes go to this sink as they are
   // final (a live view), and on_frame is called after each recorded frame's
   // snapshot with its ticks done (where a live view paces the run).

@@ -296,12 +296,7 @@ void finalize(Scenario& s, FeasibilityMemo* memo) {
                         " is also output." + (s.record_path == s.pcap_path ? "pcap" : "trace") +
                         "; give the captures different names");
   }
-  if (s.record_beliefs >= s.model.robots.count) {
-    throw ScenarioError(where_of(s, "output.record_beliefs") + ": output.record_beliefs: robot " +
-                        std::to_string(s.record_beliefs) + " does not exist (robots.count = " +
-                        std::to_string(s.model.robots.count) + ", ids 0.." +
-                        std::to_string(s.model.robots.count - 1) + ")");
-  }
+  (void)belief_robots(s);
   // The channel spec is parsed now, so a typo is reported before any run starts.
   try {
     net::ChannelDefaults defaults;
@@ -310,6 +305,55 @@ void finalize(Scenario& s, FeasibilityMemo* memo) {
     (void)net::parse_channel(s.model.channel.effective_spec(), defaults);
   } catch (const std::invalid_argument& e) {
     throw ScenarioError(where_of(s, "channel.spec") + ": channel.spec: " + e.what());
+  }
+}
+
+void check_belief_robots(const std::vector<int>& ids, int robots, bool remembers) {
+  if (ids.empty()) return;
+  if (!remembers) {
+    throw std::invalid_argument("the controller keeps no beliefs (crw remembers nothing): there is no belief grid to "
+                                "record for robot " + std::to_string(ids.front()) + "; give -1");
+  }
+  std::set<int> seen;
+  for (int id : ids) {
+    if (id < 0 || id >= robots) {
+      throw std::invalid_argument("robot " + std::to_string(id) + " does not exist (robots.count = " +
+                                  std::to_string(robots) + ", ids 0.." + std::to_string(robots - 1) + ")");
+    }
+    if (!seen.insert(id).second) throw std::invalid_argument("robot " + std::to_string(id) + " is listed twice");
+  }
+}
+
+std::vector<int> parse_belief_robots(std::string_view text, int robots, bool remembers) {
+  const std::string t = core::trim(std::string(text));
+  std::vector<int> ids;
+  if (t.empty() || t == "-1") return ids;
+  if (t == "all") {
+    for (int i = 0; i < robots; ++i) ids.push_back(i);
+  } else {
+    std::size_t at = 0;
+    while (at <= t.size()) {
+      const std::size_t comma = std::min(t.find(',', at), t.size());
+      const std::string word = core::trim(t.substr(at, comma - at));
+      const bool digits = !word.empty() && word.size() <= 9 && word.find_first_not_of("0123456789") == std::string::npos;
+      if (!digits) {
+        throw std::invalid_argument(excerpt(word.empty() ? t : word) +
+                                    " is not a robot id (give ids separated by commas, 'all', or -1 for none)");
+      }
+      ids.push_back(std::stoi(word));
+      at = comma + 1;
+    }
+  }
+  check_belief_robots(ids, robots, remembers);
+  return ids;
+}
+
+std::vector<int> belief_robots(const Scenario& s) {
+  try {
+    return parse_belief_robots(s.record_beliefs, s.model.robots.count,
+                               robots::controller_named(s.model.comm.controller).remembers());
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(where_of(s, "output.record_beliefs") + ": output.record_beliefs: " + e.what());
   }
 }
 

@@ -45,7 +45,9 @@ struct Scenario {
   std::string trace_path;   // [output] trace: per-run link trace CSV name ("" = none)
   std::string record_path;  // [output] record: per-run recording name ("" = none)
   int record_every = 5;     // [output] record_every: ticks between recorded frames
-  int record_beliefs = -1;  // [output] record_beliefs: robot whose beliefs are recorded (-1 = none)
+  // [output] record_beliefs: the robots whose beliefs are recorded: ids
+  // separated by commas, "all", or -1 (none); belief_robots() reads it.
+  std::string record_beliefs = "-1";
   // Where each key set so far got its value: "file.ini:12", "--set comm.beta_send",
   // "--channel". Keys left at their defaults are absent. Errors found by
   // finalize() name this place.
@@ -149,6 +151,18 @@ Scenario load_scenario(const std::string& path);
 // it again.
 struct FeasibilityMemo;
 void finalize(Scenario& s, FeasibilityMemo* memo = nullptr);
+
+// output.record_beliefs's robots, in the order given: "-1" or "" none,
+// "all" every robot, else robot ids separated by commas ("0" or "0,5,7").
+// Throws std::invalid_argument saying what is wrong: a word that is not an
+// id, an id out of 0..robots-1, an id given twice, or any robot when the
+// controller keeps no beliefs (`remembers` false: crw remembers nothing).
+std::vector<int> parse_belief_robots(std::string_view text, int robots, bool remembers);
+// The same checks on ids already parsed (the recorder's).
+void check_belief_robots(const std::vector<int>& ids, int robots, bool remembers);
+// `s`'s output.record_beliefs parsed against its robots and controller;
+// throws ScenarioError naming the key's place and the reason.
+std::vector<int> belief_robots(const Scenario& s);
 
 struct FeasibilityMemo {
   bool known = false;

@@ -531,9 +531,10 @@ void add_output_keys(std::vector<KeySpec>& t) {
   t.push_back(int_key<int>("output.record_every", "ticks", "ticks between recorded frames", FIELD(record_every), 1,
                            100'000'000));
   omit_at_default(t.back());
-  t.push_back(int_key<int>("output.record_beliefs", "robot",
-                           "robot whose belief grid is recorded every recorded frame (-1 = none)",
-                           FIELD(record_beliefs), -1, 10'000'000));
+  t.push_back(text_key("output.record_beliefs",
+                       "robots whose belief grids are recorded every recorded frame: ids separated by commas "
+                       "(0,5,7), all, or -1 (none)",
+                       FIELD(record_beliefs)));
   omit_at_default(t.back());
 }
 

@@ -80,6 +80,49 @@ TEST_F(Cli, ScenarioErrorsNameKeyFileAndLineAndRunNothing) {
   EXPECT_FALSE(fs::exists(dir_ / "o"));
 }
 
+// --record-beliefs (output.record_beliefs) takes ids separated by commas or
+// "all"; it refuses, naming the key and the reason and running nothing, an
+// id out of range, an id twice, a word that is no id, and any robot under a
+// controller that keeps no beliefs (crw). Two robots' beliefs are both
+// recorded and read back.
+TEST_F(Cli, RecordBeliefsTakesSeveralRobotsAndRefusesWhatItCannotRecord) {
+  const std::string sc = write("small.ini", small_scenario(std::string(WAGGLE_SOURCE_DIR) + "/scenarios/base.ini"));
+  const std::string run = "run " + q(sc) + " --runs 1 --ticks 40 --record rec.wgr --quiet --out " + q(dir_ / "o");
+  const struct {
+    const char* args;
+    const char* reason;
+  } refused[] = {
+      {"--record-beliefs 16", "output.record_beliefs: robot 16 does not exist (robots.count = 16, ids 0..15)"},
+      {"--record-beliefs 3,1,3", "output.record_beliefs: robot 3 is listed twice"},
+      {"--record-beliefs 2,x", "output.record_beliefs: 'x' is not a robot id"},
+      {"--record-beliefs 0 --set comm.controller=crw", "output.record_beliefs: the controller keeps no beliefs"},
+      {"--record-beliefs all --set comm.controller=crw", "output.record_beliefs: the controller keeps no beliefs"},
+  };
+  for (const auto& c : refused) {
+    SCOPED_TRACE(c.args);
+    const Result r = waggle(run + " " + c.args);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_THAT(r.err, HasSubstr(c.reason));
+    EXPECT_THAT(r.err, HasSubstr("--record-beliefs"));  // where the value came from
+    EXPECT_FALSE(fs::exists(dir_ / "o"));
+  }
+  Result r = waggle(run + " --set comm.controller=crw");  // crw recorded without beliefs
+  EXPECT_EQ(r.code, 0) << r.err;
+  fs::remove_all(dir_ / "o");
+
+  r = waggle(run + " --record-beliefs 5,2");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string rec = (dir_ / "o" / "small" / "run_000" / "rec.wgr").string();
+  r = waggle("view " + q(rec) + " --frame 40");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("\"beliefs_of\":{\"5\":[["));
+  EXPECT_THAT(r.out, HasSubstr("\"2\":[["));
+  fs::remove_all(dir_ / "o");
+  r = waggle(run + " --record-beliefs 4");  // one id, as before
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(slurp(rec), HasSubstr("\"belief_robot\":4,\"belief_robots\":[4]"));
+}
+
 TEST_F(Cli, RunWritesPerRunAndPerConditionOutputs) {
   const std::string sc = write("small.ini", small_scenario(std::string(WAGGLE_SOURCE_DIR) + "/scenarios/base.ini"));
   const fs::path out = dir_ / "o";

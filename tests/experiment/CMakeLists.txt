@@ -2,7 +2,7 @@ waggle_add_test(runner_test runner_test.cc LIBS waggle_experiment)
 waggle_add_test(output_test output_test.cc LIBS waggle_experiment)
 waggle_add_test(journal_test journal_test.cc LIBS waggle_experiment)
 waggle_add_test(crowd_test crowd_test.cc LIBS waggle_experiment)
-waggle_add_test(record_test record_test.cc LIBS waggle_experiment)
+waggle_add_test(record_test record_test.cc LIBS waggle_experiment nlohmann_json::nlohmann_json)
 waggle_add_test(threads_test threads_test.cc LIBS waggle_experiment)
 
 # The recording format read from its specification alone (recording.h) by

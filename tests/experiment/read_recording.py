@@ -236,7 +236,8 @@ def main():
     robots, blocks = h["robots"]["count"], h["arena"]["blocks"]
     check([f["tick"] for f in rec["ticks"]] == list(range(0, ticks + 1, every)),
           "tick frames at 0, %d, ... %d" % (every, ticks))
-    check(h["belief_robot"] == 0 and h["resolve_ticks"] >= 1, "the header names the belief robot and resolve_ticks")
+    check(h["belief_robot"] == 0 and h["belief_robots"] == [0] and h["resolve_ticks"] >= 1,
+          "the header names the belief robots and resolve_ticks")
 
     # Each frame on its own: states in the table, cells in the grid, carried
     # blocks off the grid, positions in the arena, links to robots.

@@ -19,6 +19,8 @@
 #include "experiment/recorder.h"
 #include "experiment/runner.h"
 
+#include <nlohmann/json.hpp>
+
 namespace waggle::experiment {
 namespace {
 
@@ -243,7 +245,8 @@ TEST(Recorder, RecordingChangesNoResult) {
     RunOptions o;
     o.record_path = (dir / "r.wgr").string();
     o.record_every = 7;
-    o.record_beliefs = 3;
+    // crw keeps no beliefs (a request for them is refused).
+    if (configs[i].comm.controller != "crw") o.record_beliefs = {3};
     const RunResult plain = run_once(configs[i]);
     const RunResult recorded = run_once(configs[i], o);
     if (i < 3) {
@@ -356,7 +359,7 @@ TEST(Recorder, BeliefDeltasRebuildTheBeliefs) {
   RunOptions o;
   o.record_path = (dir / "deltas.wgr").string();
   o.record_every = 5;
-  o.record_beliefs = 7;
+  o.record_beliefs = {7};
   (void)run_once(m, o);
   RunOptions every_tick = o;
   every_tick.record_path = (dir / "keys.wgr").string();
@@ -416,8 +419,90 @@ TEST(Recorder, AFailedRunLeavesNoFile) {
   o.record_path = (dir / "no_such_folder" / "r.wgr").string();
   EXPECT_THROW((void)run_once(m, o), std::runtime_error);
   o.record_path = (dir / "r.wgr").string();
-  o.record_beliefs = m.robots.count;
+  o.record_beliefs = {m.robots.count};
   EXPECT_THROW((void)run_once(m, o), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(o.record_path));
+  EXPECT_FALSE(fs::exists(o.record_path + ".partial"));
+}
+
+// The recorder refuses what output.record_beliefs refuses, naming the key:
+// an id out of range, an id twice, and any robot whose controller keeps no
+// beliefs (crw remembers nothing), and leaves no file.
+TEST(Recorder, RefusesBeliefRobotsItCannotRecord) {
+  const fs::path dir = temp_dir();
+  const auto refusal = [&](const ModelConfig& m, std::vector<int> ids) {
+    RunOptions o;
+    o.record_path = (dir / "r.wgr").string();
+    o.record_beliefs = std::move(ids);
+    try {
+      (void)run_once(m, o);
+    } catch (const std::invalid_argument& e) {
+      EXPECT_FALSE(fs::exists(o.record_path));
+      EXPECT_FALSE(fs::exists(o.record_path + ".partial"));
+      return std::string(e.what());
+    }
+    return std::string("(accepted)");
+  };
+  const ModelConfig m = short_run("utility", 20, 1);
+  EXPECT_EQ(refusal(m, {0, m.robots.count}),
+            "output.record_beliefs: robot " + std::to_string(m.robots.count) + " does not exist (robots.count = " +
+                std::to_string(m.robots.count) + ", ids 0.." + std::to_string(m.robots.count - 1) + ")");
+  EXPECT_EQ(refusal(m, {-2}).find("output.record_beliefs: robot -2 does not exist"), 0u);
+  EXPECT_EQ(refusal(m, {4, 2, 4}), "output.record_beliefs: robot 4 is listed twice");
+  EXPECT_NE(refusal(short_run("crw", 20, 1), {1}).find("output.record_beliefs: the controller keeps no beliefs"),
+            std::string::npos);
+  RunOptions none;
+  none.record_path = (dir / "crw.wgr").string();
+  EXPECT_NO_THROW((void)run_once(short_run("crw", 20, 1), none));  // crw without beliefs records
+}
+
+// Two robots' beliefs: each robot's own keyframes and changes, both
+// rebuilding what the same run recorded every tick holds for that robot, and
+// the header naming both (belief_robot the first, for older readers).
+TEST(Recorder, RecordsSeveralRobotsBeliefs) {
+  const fs::path dir = temp_dir();
+  ModelConfig m = short_run("utility", 600, 4);
+  RunOptions o;
+  o.record_path = (dir / "two.wgr").string();
+  o.record_every = 5;
+  o.record_beliefs = {9, 2};
+  const RunResult plain = run_once(m);
+  const RunResult recorded = run_once(m, o);
+  EXPECT_EQ(recorded.hash, plain.hash);
+  const Recording r = read_recording_file(o.record_path);
+  const auto header = nlohmann::json::parse(r.header_json);
+  EXPECT_EQ(header["belief_robot"], 9);
+  EXPECT_EQ(header["belief_robots"], nlohmann::json::array({9, 2}));
+  std::map<std::uint32_t, std::vector<const BeliefFrame*>> of;
+  for (const BeliefFrame& f : r.beliefs) of[f.robot].push_back(&f);
+  ASSERT_EQ(of.size(), 2u);
+  for (std::uint32_t robot : {9u, 2u}) {
+    SCOPED_TRACE(robot);
+    const auto& frames = of[robot];
+    ASSERT_EQ(frames.size(), r.ticks.size());  // one a recorded tick, each robot
+    EXPECT_TRUE(frames.front()->keyframe);
+    // Robot `robot` alone, recorded the same way: the same frames.
+    RunOptions one = o;
+    one.record_path = (dir / ("one" + std::to_string(robot) + ".wgr")).string();
+    one.record_beliefs = {static_cast<int>(robot)};
+    (void)run_once(m, one);
+    const Recording alone = read_recording_file(one.record_path);
+    ASSERT_EQ(alone.beliefs.size(), frames.size());
+    std::size_t cells = 0;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      EXPECT_EQ(frames[i]->tick, alone.beliefs[i].tick);
+      EXPECT_EQ(frames[i]->keyframe, alone.beliefs[i].keyframe);
+      ASSERT_EQ(frames[i]->cells.size(), alone.beliefs[i].cells.size()) << "tick " << frames[i]->tick;
+      for (std::size_t k = 0; k < frames[i]->cells.size(); ++k) {
+        EXPECT_EQ(frames[i]->cells[k].cell, alone.beliefs[i].cells[k].cell);
+        EXPECT_EQ(frames[i]->cells[k].state, alone.beliefs[i].cells[k].state);
+        EXPECT_EQ(frames[i]->cells[k].tau, alone.beliefs[i].cells[k].tau);
+      }
+      cells += frames[i]->cells.size();
+    }
+    EXPECT_GT(cells, 50u);
+  }
+  EXPECT_NE(of[9].back()->cells.size() + of[2].back()->cells.size(), 0u);
 }
 
 }  // namespace

@@ -132,7 +132,7 @@ TEST(Threads, RecordingPcapAndTraceAreByteIdentical) {
     o.pcap_path = (dir / (tag + ".pcap")).string();
     o.trace_path = (dir / (tag + ".csv")).string();
     o.record_sink = [&record](std::string_view bytes) { record.append(bytes); };
-    o.record_beliefs = 3;
+    o.record_beliefs = {3};
     run_split(two_phase("utility", 400, t), o);
     records.push_back(record);
     pcaps.push_back(slurp(o.pcap_path));
