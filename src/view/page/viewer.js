@@ -733,12 +733,24 @@
   }
   const fmt = (v) => (Math.abs(v) >= 1e4 ? v.toExponential(1) : Number.isInteger(v) ? String(v) : v.toPrecision(3));
   const esc = (t) => String(t).replace(/&/g, "&amp;").replace(/</g, "&lt;");
+  // The chart is rebuilt only when its series or the recording's length
+  // change; each frame moves the current tick's line.
+  let chartKey = "", chartX = null;
   function drawChart() {
     const rec = view.rec, el = $("chart");
     const W = 420, H = 220, L = 52, R = 52, T = 24, B = 38;
     const last = rec.ticks[rec.ticks.length - 1];
+    const key = [$("series-a").value, $("series-b").value, rec.ticks.length, rec.samples.length].join("|");
+    if (key === chartKey && chartX) {
+      const x = chartX(rec.ticks[view.frame].tick);
+      const now = el.querySelector(".now");
+      now.setAttribute("x1", x); now.setAttribute("x2", x);
+      return;
+    }
+    chartKey = key;
     const xt = niceTicks(Math.max(1, last.tick), 5), maxT = xt[xt.length - 1];
     const X = (t) => L + (W - L - R) * t / maxT;
+    chartX = X;
     const parts = [`<rect x="${L}" y="${T}" width="${W - L - R}" height="${H - T - B}" fill="#fff" stroke="#ccc"/>`];
     const axis = (key, side, color) => {
       const pts = seriesPoints(key);
@@ -980,8 +992,12 @@
   }
 
   // ---- the page's state in its address (#tick=...&robot=...&claim=x,y,b&zoom=k,x,y)
-  let hashWritten = "";
+  let hashWritten = "", hashAt = 0;
   function writeHash() {
+    // At most twice a second while playing (the address bar is slow to update).
+    const now = performance.now();
+    if (view.playing && now - hashAt < 500) return;
+    hashAt = now;
     const parts = ["tick=" + view.rec.ticks[view.frame].tick];
     if (view.selected >= 0) parts.push("robot=" + view.selected);
     if (view.trail) parts.push(`claim=${view.trail.x},${view.trail.y},${view.trail.block}`);
@@ -1032,7 +1048,7 @@
     for (const el of document.querySelectorAll("#filters input[data-state]")) {
       el.onchange = () => { view.states[el.dataset.state] = el.checked; requestDraw(); };
     }
-    $("series-a").onchange = $("series-b").onchange = () => drawChart();
+    $("series-a").onchange = $("series-b").onchange = () => { chartKey = ""; drawChart(); };
     $("robot-id").onchange = (e) => {
       const id = Number(e.target.value);
       view.selected = Number.isInteger(id) && id >= 0 && id < view.rec.header.robots.count ? id : -1;
