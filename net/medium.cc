@@ -132,6 +132,36 @@ std::uint64_t Medium::frames_in_flight() const {
   return frames + (pending - filled);
 }
 
+void Medium::for_each_in_flight(const std::function<void(const LinkEvent&)>& f) const {
+  std::vector<bool> free(batches_.size(), false);
+  for (std::uint32_t b : free_batches_) free[b] = true;
+  const auto item_event = [&](const Item& it) {
+    f(LinkEvent{it.sent_ns, it.sender, it.receiver, LinkFate::kDelivered, static_cast<std::uint8_t>(it.flags & 3), 0,
+                -1});
+  };
+  // As frames_in_flight counts them: an unfilled pending batch holds the
+  // frame its event carries; a filled one its casts, its live items and
+  // the carried frame if it was opened with one.
+  for (std::size_t b = 0; b < batches_.size(); ++b) {
+    if (free[b]) continue;
+    const bool filled = is_filled(static_cast<std::uint32_t>(b));
+    const Batch& batch = batches_[b];
+    if (!filled || batch.carried) item_event(carried_item_[b]);
+    if (!filled) continue;
+    for (const Cast& c : batch.casts) {
+      for (std::uint32_t i = 0; i < c.count; ++i) {
+        f(LinkEvent{c.sent_ns, c.sender, batch.receivers[c.first + i], LinkFate::kDelivered, 0, 0, -1});
+      }
+    }
+    for (const Item& it : batch.items) {
+      if (it.alive) item_event(it);
+    }
+  }
+  for (const Window& w : windows_) {
+    for (const Timed& t : w.items) item_event(t.item);
+  }
+}
+
 void Medium::coalesce_deliveries(bool on) {
   if (counters_.sent != 0 || counters_.refused_same_slot != 0) {
     throw std::logic_error("Medium::coalesce_deliveries: call it before the first send");

@@ -64,6 +64,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <deque>
+#include <functional>
 #include <iterator>
 #include <memory>
 #include <string>
@@ -172,6 +173,13 @@ class Medium {
     observer_ = observer;
     watched_ = trace_ != nullptr || observer_ != nullptr;
   }
+  // Every link still in flight now (sent, not yet delivered or collided):
+  // `f` gets each as a LinkEvent (kDelivered, its corrupted and duplicate
+  // flags, latency_ns -1: it has not arrived), in no particular order; as
+  // many as counters().in_flight. For a run's end, when those frames will
+  // never arrive (a recording lists them). O(frames in flight); changes
+  // nothing.
+  void for_each_in_flight(const std::function<void(const LinkEvent&)>& f) const;
 
   // Threads (null: none, the default). With them:
   //   - a batch of fixed-latency broadcasts with at least `min_links` links
@@ -321,6 +329,7 @@ class Medium {
   // cache miss or two per delivery. filled_ has bit b set when batch b holds
   // frames; the free list is a separate stack for the same reason.
   std::vector<Batch> batches_;
+  std::vector<Item> carried_item_;  // per batch: the frame its event carries, if opened with one
   std::vector<Frame> frames_;
   std::vector<std::uint32_t> frame_refs_;   // items holding each frame
   std::vector<std::uint32_t> free_frames_;  // reused last-in first-out: warm in cache

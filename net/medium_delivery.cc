@@ -30,11 +30,13 @@ std::uint32_t Medium::open_batch(std::int64_t arrival_ns, const Item* first) {
   } else {
     b = static_cast<std::uint32_t>(batches_.size());
     batches_.emplace_back();
+    carried_item_.emplace_back();
     if (filled_.size() * 64 < batches_.size()) filled_.push_back(0);
   }
   if (recent_batches_.size() == kRecentBatches) recent_batches_.erase(recent_batches_.begin());
   recent_batches_.emplace_back(arrival_ns, b);
   if (first != nullptr) {
+    carried_item_[b] = *first;  // for for_each_in_flight only
     sim_.schedule_at(core::Time::ns(arrival_ns), core::EventClass::kDelivery,
                      [this, b, it = *first] { deliver_first(b, it); });
   } else {

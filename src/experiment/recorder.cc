@@ -235,6 +235,21 @@ void Recorder::on_link(const net::LinkEvent& e) {
   if (e.fate == net::LinkFate::kDelivered) inbox_refs_[e.receiver].push_back(LinkRef{-1, 0, 0});
 }
 
+void Recorder::on_in_flight(const net::LinkEvent& e) {
+  if (external(e.sender)) return;
+  if (external(e.receiver)) return drop_external(e);
+  const std::int64_t ticks_done = e.sent_ns / tick_ns_ + 1;
+  if (!records(ticks_done)) return;
+  const auto it = broadcast_at_.find(broadcast_key(ticks_done, e.sender));
+  Held* h = it == broadcast_at_.end() ? nullptr : find_held(ticks_done);
+  if (h == nullptr) return;  // written already, the link counted as travelling
+  RecordedLink& l = h->frame.broadcasts[it->second].links.emplace_back();
+  l.receiver = e.receiver;
+  l.verdict = kVerdictPending;
+  l.flags = static_cast<std::uint8_t>(e.flags | kLinkInFlightAtEnd);
+  --h->open;
+}
+
 void Recorder::resolve(const LinkRef& ref, std::uint8_t verdict) {
   if (ref.tick < 0) return;
   Held* h = find_held(ref.tick);

@@ -9,7 +9,9 @@
 //
 // A broadcast's frame is held until every link has a final verdict (lost,
 // collided, or read by its receiver), or for kResolveTicks ticks at most;
-// links still open then are written as kVerdictPending. Frames go to
+// links still open then are written as kVerdictPending (delivered) or
+// counted as travelling. At the run's end the links still in flight are
+// listed (on_in_flight), so the frames written then have none travelling. Frames go to
 // "<path>.partial", renamed to `path` by finish(); a recorder destroyed
 // without finish() (a failed or abandoned run) deletes the partial file.
 
@@ -69,6 +71,10 @@ class Recorder final : public net::LinkObserver, public robots::ReadObserver {
   void on_send(std::int64_t sent_ns, net::NodeId sender, const net::Frame& frame, std::uint64_t links) override;
   void on_link(const net::LinkEvent& event) override;
   void on_read(int robot, std::size_t frames, std::span<const robots::Acceptance> verdicts) override;
+  // At the run's end, before finish(): a link still in flight (from
+  // net::Medium::for_each_in_flight), listed as pending with
+  // kLinkInFlightAtEnd in its held frame.
+  void on_in_flight(const net::LinkEvent& event);
 
  private:
   struct Held {  // a tick frame waiting for its links' verdicts

@@ -200,7 +200,7 @@ std::vector<RecordedLink> get_links(Cursor& c, std::uint32_t robots, std::uint32
     const bool known = v < std::size(kRecordVerdictNames) ||
                        (v >= kVerdictLostBase && static_cast<std::uint32_t>(v - kVerdictLostBase) < stages);
     if (!known) c.fail("link verdict " + std::to_string(v) + " is not a known code");
-    if (fl > 3) c.fail("link flags " + std::to_string(fl));
+    if (fl > 7) c.fail("link flags " + std::to_string(fl));
   }
   const int bits = bits_for(p);
   const auto packed = c.bytes((std::size_t{n} * static_cast<std::size_t>(bits) + 7) / 8, "verdicts");

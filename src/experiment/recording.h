@@ -80,7 +80,9 @@
 //                i * b, never straddling a byte), ceil(n * b / 8) bytes.
 //              A verdict is a code of RecordVerdict: 0..8 name "verdicts",
 //              16 + k is "lost by stage k" (header "stages"[k]). Flags: bit
-//              0 the frame arrived corrupted, bit 1 it is the duplicate copy.
+//              0 the frame arrived (or travels) corrupted, bit 1 it is the
+//              duplicate copy, bit 2 it was still in flight when the run
+//              ended (verdict 0; it never arrived).
 //   2 belief i64 T, u32 robot, u8 keyframe (1: the whole belief, 0: the
 //            cells changed since the previous belief frame of this robot),
 //            u32 n, per cell {u32 cell, u8 state, u8 block id (0: none),
@@ -115,6 +117,13 @@
 //   T, whichever is first; links still in flight then are counted in
 //   "travelling", links delivered and not yet read are listed as 0
 //   ("pending").
+//   At the run's end every frame still held is written, the last tick's
+//   included: a link delivered and not read is listed as 0; a link still in
+//   flight (the last tick's sends, under a channel's latency, arrive after
+//   the run's last tick) is listed as 0 with flag bit 2, its receiver the
+//   one the medium was carrying it to. So a frame written at the end has
+//   travelling 0, and its links are every link its broadcasts were offered
+//   (counted in summary.json's medium.in_flight when in flight).
 
 #include <cstdint>
 #include <span>
@@ -147,6 +156,9 @@ enum RecordVerdict : std::uint8_t {
   kVerdictFiltered = 8,    // refused by the controller's own filter (admits())
   kVerdictLostBase = 16,   // 16 + k: lost by the pipeline's stage k (header "stages")
 };
+// A recorded link's flag beside net::kLinkCorrupted (1) and kLinkDuplicate
+// (2): the frame was still in flight when the run ended (verdict pending).
+inline constexpr std::uint8_t kLinkInFlightAtEnd = 4;
 // The names the header's "verdicts" table gives codes 0..8.
 inline constexpr const char* kRecordVerdictNames[] = {"pending", "integrated", "stale",    "malformed", "min_tau",
                                                       "state",   "discarded",  "collided", "filtered"};
@@ -166,7 +178,7 @@ struct RecordedRobot {
 struct RecordedLink {
   std::uint32_t receiver = 0;
   std::uint8_t verdict = 0;
-  std::uint8_t flags = 0;  // net::kLinkCorrupted | net::kLinkDuplicate
+  std::uint8_t flags = 0;  // net::kLinkCorrupted | net::kLinkDuplicate | kLinkInFlightAtEnd
 };
 struct RecordedBroadcast {
   std::uint32_t sender = 0;

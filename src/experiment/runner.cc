@@ -166,6 +166,8 @@ class Run {
     result_.hash = hash();
     if (crowd_) result_.crowd = crowd_->rows();
     if (recorder_) {
+      // The frames still in flight never arrive: the recording lists them.
+      if (medium_ && policy_) medium_->for_each_in_flight([this](const net::LinkEvent& e) { recorder_->on_in_flight(e); });
       recorder_->finish(result_.blocks, result_.inaccuracies, result_.hash, ticks);
       if (medium_) medium_->observe_links(nullptr);
     }

@@ -257,7 +257,7 @@ def main():
             if b["sent_ns"] // (h["tick_ms"] * 1000000) != f["tick"] - 1:
                 bad.append("tick %d: a broadcast sent at %d ns, not in tick %d" % (f["tick"], b["sent_ns"], f["tick"] - 1))
             for ln in b["links"]:
-                if ln["flags"] > 3 or not (ln["verdict"] < len(h["verdicts"]) or
+                if ln["flags"] > 7 or not (ln["verdict"] < len(h["verdicts"]) or
                                            0 <= ln["verdict"] - h["verdict_lost_base"] < len(h["stages"])):
                     bad.append("tick %d: link verdict %d flags %d" % (f["tick"], ln["verdict"], ln["flags"]))
     check(not bad, "every tick frame is consistent%s" % ("" if not bad else ": " + "; ".join(bad[:5])))
@@ -294,7 +294,14 @@ def main():
           "%016x" % end["hash"] == summary["outcome_hash"] and end["ticks"] == ticks,
           "the end frame %s matches summary.json (B %d, I %d, hash %s)" %
           (end, summary["blocks"], summary["inaccuracies"], summary["outcome_hash"]))
+    # The last tick's broadcasts: every link listed (none travelling), those
+    # still in flight at the end flagged (bit 2) and as many as the medium's.
     last = rec["ticks"][-1]
+    in_flight = sum(1 for f in rec["ticks"] for b in f["broadcasts"] for ln in b["links"] if ln["flags"] & 4)
+    check(last["broadcasts"] and all(b["travelling"] == 0 for b in last["broadcasts"]) and
+          in_flight == summary["medium"]["in_flight"] and in_flight > 0,
+          "the last frame lists its %d broadcasts' links, %d of them in flight at the end (summary: %d)" %
+          (len(last["broadcasts"]), in_flight, summary["medium"]["in_flight"]))
     check(last["blocks"] == end["blocks"] and last["inaccuracies"] == end["inaccuracies"],
           "the last tick frame's counters are the end frame's")
     with open(os.path.join(run_dir, "series.csv")) as fh:

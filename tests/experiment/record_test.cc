@@ -320,7 +320,7 @@ TEST(Recorder, EveryLinkVerdictAddsUpToTheCounters) {
     const RunResult res = run_once(m, o);
     const Recording r = read_recording_file(o.record_path);
     std::uint64_t by[256] = {};
-    std::uint64_t links = 0, sent = 0, travelling = 0;
+    std::uint64_t links = 0, sent = 0, travelling = 0, at_end = 0;
     for (const TickFrame& t : r.ticks) {
       sent += t.broadcasts.size();
       for (const RecordedBroadcast& b : t.broadcasts) {
@@ -328,24 +328,79 @@ TEST(Recorder, EveryLinkVerdictAddsUpToTheCounters) {
         for (const RecordedLink& l : b.links) {
           ++by[l.verdict];
           ++links;
+          if ((l.flags & kLinkInFlightAtEnd) != 0) {
+            ++at_end;
+            EXPECT_EQ(l.verdict, kVerdictPending);
+          }
         }
       }
     }
     EXPECT_EQ(sent, res.medium.sent);
     EXPECT_EQ(links + travelling, res.medium.offered + res.medium.duplicated);
-    EXPECT_EQ(travelling, res.medium.in_flight);
+    // In flight at the end: listed (none left travelling within resolve_ticks).
+    EXPECT_EQ(travelling, 0u);
+    EXPECT_EQ(at_end, res.medium.in_flight);
     EXPECT_EQ(by[kVerdictIntegrated], res.comm.integrated);
     EXPECT_EQ(by[kVerdictStale], res.comm.rejected_stale);
     EXPECT_EQ(by[kVerdictDiscarded], res.comm.discarded_receive);
     EXPECT_EQ(by[kVerdictCollided], res.medium.collided);
     EXPECT_EQ(by[kVerdictMalformed] + by[kVerdictMinTau] + by[kVerdictState],
               res.comm.rejected_malformed + res.comm.rejected_min_tau + res.comm.rejected_state);
-    // Delivered in the last tick and never read.
-    EXPECT_EQ(by[kVerdictPending], res.medium.delivered - res.comm.received);
+    // Delivered in the last tick and never read, or in flight at the end.
+    EXPECT_EQ(by[kVerdictPending], res.medium.delivered - res.comm.received + at_end);
     for (std::size_t k = 0; k < res.medium.lost_by_stage.size(); ++k) {
       EXPECT_EQ(by[kVerdictLostBase + k], res.medium.lost_by_stage[k].second) << res.medium.lost_by_stage[k].first;
     }
     EXPECT_GT(by[kVerdictIntegrated], 0u);
+  }
+}
+
+// The last tick's broadcasts are still in flight when the run ends (a
+// channel's latency of one tick delivers them at the next tick's start,
+// which never comes): the last frame lists each of their links, as pending
+// with kLinkInFlightAtEnd, to the receivers the medium was carrying them to,
+// and none is left travelling. Under set 9's channel and a long delay too.
+TEST(Recorder, TheLastFrameListsTheLinksStillInFlight) {
+  const fs::path dir = temp_dir();
+  for (const char* spec : {"", "range(2) | delay(const, 0.5s)", "range(2) | bernoulli(0.3) | delay(exp, 0.2s)"}) {
+    SCOPED_TRACE(spec);
+    ModelConfig m = short_run("utility", 200, 3);
+    if (*spec != 0) m.channel.spec = spec;
+    RunOptions o;
+    o.record_path = (dir / "end.wgr").string();
+    o.record_every = 5;
+    const RunResult res = run_once(m, o);
+    const RunResult plain = run_once(m);
+    EXPECT_EQ(res.hash, plain.hash);
+    EXPECT_EQ(res.medium.in_flight, plain.medium.in_flight);
+    const Recording r = read_recording_file(o.record_path);
+    const TickFrame& last = r.ticks.back();
+    ASSERT_EQ(last.tick, 200);
+    ASSERT_GT(last.broadcasts.size(), 0u);
+    std::uint64_t listed = 0, at_end = 0;
+    for (const RecordedBroadcast& b : last.broadcasts) {
+      EXPECT_EQ(b.travelling, 0u);
+      for (const RecordedLink& l : b.links) {
+        ++listed;
+        if ((l.flags & kLinkInFlightAtEnd) != 0) {
+          ++at_end;
+          EXPECT_EQ(l.verdict, kVerdictPending);
+          EXPECT_NE(l.receiver, b.sender);
+        }
+      }
+    }
+    EXPECT_GT(at_end, 0u);
+    EXPECT_GT(listed, last.broadcasts.size());
+    // Every frame in flight at the end is one of the recording's links (the
+    // recorded ticks' sends; the others' are not recorded).
+    std::uint64_t all_at_end = 0;
+    for (const TickFrame& t : r.ticks) {
+      for (const RecordedBroadcast& b : t.broadcasts) {
+        for (const RecordedLink& l : b.links) all_at_end += (l.flags & kLinkInFlightAtEnd) != 0;
+      }
+    }
+    EXPECT_LE(all_at_end, res.medium.in_flight);
+    if (*spec == 0) EXPECT_EQ(at_end, res.medium.in_flight);  // one tick's latency: all from the last tick
   }
 }
 
