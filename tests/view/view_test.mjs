@@ -232,6 +232,17 @@ async function checkInstrument(page, frame) {
   const left = await V(() => document.querySelector("#chart .ylabel.left").textContent);
   check(left.includes("delivery ratio"), `the left axis plots another series: "${left}"`);
   await page.select("#series-a", "B");
+  // Another run's recording overlaid: its series share the axes, dashed.
+  const other = path.join(outDir, "other");
+  execFileSync(waggle, ["run", path.join(scenarios, "set9.ini"), "--runs", "1", "--ticks", "1000", "--seed", "8",
+    "--record", "rec.wgr", "--out", other, "-q"], { stdio: ["ignore", "ignore", "inherit"] });
+  const input = await page.$("#overlay");
+  await input.uploadFile(path.join(other, "set9", "run_000", "rec.wgr"));
+  await V(() => new Promise((r) => setTimeout(r, 500)));
+  const over = await V(() => ({ runs: window.waggleViewer.overlays(), paths: document.querySelectorAll("#chart path.overlay").length,
+                                 listed: document.getElementById("overlays").textContent }));
+  check(over.runs.length === 1 && over.runs[0].frames === 201 && over.paths === 2 && over.listed.includes("rec.wgr"),
+    `another run's recording is overlaid on both axes (${over.runs.length} run, ${over.paths} dashed series: ${over.listed})`);
 
   // A claim's provenance: who broadcast a claimed block, and who took it.
   const claim = list.map((x) => x.hex.split(" ").map((h) => parseInt(h, 16))).find((p) => p[2] === 3);

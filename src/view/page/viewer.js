@@ -196,7 +196,7 @@
   // ---- the viewer ---------------------------------------------------------
   const view = { rec: null, frame: 0, playing: false, speed: 1, cache: new Map(), drawn: { robots: 0, links: 0, broadcasts: 0, external: 0, trail: 0 },
                  draws: 0, drawMs: 0, decoding: 0, zoom: 1, panX: 0, panY: 0, selected: -1, trail: null, list: [], shown: null,
-                 states: {}, verdictShown: {}, hover: null };
+                 states: {}, verdictShown: {}, hover: null, overlays: [] };
 
   // A frame's broadcasts as a few flat arrays (one message, no per-broadcast
   // objects to clone), and back.
@@ -711,8 +711,8 @@
     seekers: { label: "crowding: robots seeking a block", unit: "robots", sample: (v) => v.seekers },
     targets: { label: "crowding: distinct targets", unit: "cells", sample: (v) => v.targets },
   };
-  function seriesPoints(key) {
-    const sp = SERIES[key], rec = view.rec;
+  function seriesPoints(key, other) {
+    const sp = SERIES[key], rec = other || view.rec;
     if (sp.frame) return rec.ticks.map((f) => [f.tick, sp.frame(f)]);
     const names = rec.header.series_fields;
     return rec.samples.map((smp) => {
@@ -740,7 +740,7 @@
     const rec = view.rec, el = $("chart");
     const W = 420, H = 220, L = 52, R = 52, T = 24, B = 38;
     const last = rec.ticks[rec.ticks.length - 1];
-    const key = [$("series-a").value, $("series-b").value, rec.ticks.length, rec.samples.length].join("|");
+    const key = [$("series-a").value, $("series-b").value, rec.ticks.length, rec.samples.length, view.overlays.length].join("|");
     if (key === chartKey && chartX) {
       const x = chartX(rec.ticks[view.frame].tick);
       const now = el.querySelector(".now");
@@ -748,13 +748,16 @@
       return;
     }
     chartKey = key;
-    const xt = niceTicks(Math.max(1, last.tick), 5), maxT = xt[xt.length - 1];
+    const lastTick = Math.max(1, last.tick, ...view.overlays.map((o) => o.rec.ticks[o.rec.ticks.length - 1].tick));
+    const xt = niceTicks(lastTick, 5), maxT = xt[xt.length - 1];
     const X = (t) => L + (W - L - R) * t / maxT;
     chartX = X;
     const parts = [`<rect x="${L}" y="${T}" width="${W - L - R}" height="${H - T - B}" fill="#fff" stroke="#ccc"/>`];
     const axis = (key, side, color) => {
       const pts = seriesPoints(key);
-      const max = Math.max(1e-12, ...pts.map((p) => p[1]));
+      // Other runs' recordings (overlaid) share the axis: dashed, in the same colour.
+      const others = view.overlays.map((o) => seriesPoints(key, o.rec));
+      const max = Math.max(1e-12, ...pts.map((p) => p[1]), ...others.flat().map((p) => p[1]));
       const yt = niceTicks(max, 4), top = yt[yt.length - 1];
       const Y = (v) => H - B - (H - T - B) * v / top;
       const ax = side === "left" ? L : W - R, dir = side === "left" ? -1 : 1;
@@ -763,6 +766,12 @@
         parts.push(`<text class="ytick ${side}" x="${ax + 6 * dir}" y="${Y(v) + 4}" fill="${color}" text-anchor="${side === "left" ? "end" : "start"}">${fmt(v)}</text>`);
       }
       parts.push(`<text class="ylabel ${side}" x="${side === "left" ? 4 : W - 4}" y="14" fill="${color}" text-anchor="${side === "left" ? "start" : "end"}">${esc(SERIES[key].label)} [${SERIES[key].unit}]</text>`);
+      others.forEach((o, k) => {
+        if (!o.length) return;
+        const d = o.map((p, i) => (i ? "L" : "M") + X(p[0]).toFixed(1) + " " + Y(p[1]).toFixed(1)).join(" ");
+        parts.push(`<path class="overlay ${side}" data-run="${k}" d="${d}" fill="none" stroke="${color}" stroke-opacity="0.55" ` +
+                   `stroke-width="1" stroke-dasharray="${2 + 2 * (k % 3)} 2"/>`);
+      });
       if (pts.length) {
         const d = pts.map((p, i) => (i ? "L" : "M") + X(p[0]).toFixed(1) + " " + Y(p[1]).toFixed(1)).join(" ");
         parts.push(`<path class="series ${side}" d="${d}" fill="none" stroke="${color}" stroke-width="1.5"/>`);
@@ -941,6 +950,20 @@
     requestAnimationFrame(loop);
   }
 
+  // Another run's recording (of the same scenario, another seed; or a sweep's
+  // other point) overlaid on the chart.
+  async function addOverlay(name, buf) {
+    const rec = await parseRecording(buf);
+    const h = rec.header;
+    view.overlays.push({ name, rec });
+    const list = $("overlays");
+    list.innerHTML = view.overlays.map((o, k) =>
+      `<span class="run" data-run="${k}">- - ${esc(o.name)} (seed ${o.rec.header.seed}, ${o.rec.ticks.length} frames)</span>`).join("");
+    chartKey = "";
+    drawChart();
+    return { name, seed: h.seed, frames: rec.ticks.length };
+  }
+
   // ---- export -------------------------------------------------------------
   function download(blob, name) {
     const url = URL.createObjectURL(blob);
@@ -1049,6 +1072,16 @@
       el.onchange = () => { view.states[el.dataset.state] = el.checked; requestDraw(); };
     }
     $("series-a").onchange = $("series-b").onchange = () => { chartKey = ""; drawChart(); };
+    $("overlay").onchange = async (e) => {
+      for (const file of e.target.files) {
+        try {
+          await addOverlay(file.name, await file.arrayBuffer());
+        } catch (err) {
+          status("error: " + file.name + ": " + err.message);
+        }
+      }
+      e.target.value = "";
+    };
     $("robot-id").onchange = (e) => {
       const id = Number(e.target.value);
       view.selected = Number.isInteger(id) && id >= 0 && id < view.rec.header.robots.count ? id : -1;
@@ -1265,6 +1298,9 @@
       return { type: b.type, size: b.size, head: Array.from(new Uint8Array(await b.slice(0, 4).arrayBuffer())) };
     },
     drawn: () => ({ ...view.drawn }),
+    // Overlays another recording's series on the chart (bytes as an array or ArrayBuffer).
+    addOverlay: (name, bytes) => addOverlay(name, bytes instanceof ArrayBuffer ? bytes : new Uint8Array(bytes).buffer),
+    overlays: () => view.overlays.map((o) => ({ name: o.name, seed: o.rec.header.seed, frames: o.rec.ticks.length })),
     belief: (cell) => {
       if (!view.beliefs) return null;
       const v = view.beliefs.get(cell);
