@@ -4,6 +4,7 @@ waggle_add_test(journal_test journal_test.cc LIBS waggle_experiment)
 waggle_add_test(crowd_test crowd_test.cc LIBS waggle_experiment)
 waggle_add_test(record_test record_test.cc LIBS waggle_experiment nlohmann_json::nlohmann_json)
 waggle_add_test(threads_test threads_test.cc LIBS waggle_experiment)
+waggle_add_test(frame_image_test frame_image_test.cc LIBS waggle_experiment ZLIB::ZLIB)
 
 # The recording format read from its specification alone (recording.h) by
 # tests/experiment/read_recording.py, against waggle's own reader and the
