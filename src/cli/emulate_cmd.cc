@@ -146,12 +146,13 @@ void print_figures(const br::BridgeStats& st, double speed, const experiment::Ru
               "event times: max %.2f ms, p50 %.2f, p95 %.2f, p99 %.2f ms\n",
               st.simulated_s, st.wall_s, speed, static_cast<unsigned long long>(st.lag_samples), st.lag_max_ms,
               st.lag_p50_ms, st.lag_p95_ms, st.lag_p99_ms);
-  std::printf("emulate: %llu datagrams (%llu refused, %llu error replies, %llu suppressed), %llu nodes joined, "
+  std::printf("emulate: %llu datagrams (%llu refused, %llu error replies, %llu suppressed), %llu %s joined, "
               "%llu sends (%llu refused: one per tick slot), %llu frames out\n",
               static_cast<unsigned long long>(st.datagrams), static_cast<unsigned long long>(st.refused_total),
               static_cast<unsigned long long>(st.error_replies),
               static_cast<unsigned long long>(st.error_replies_suppressed),
-              static_cast<unsigned long long>(st.nodes_joined), static_cast<unsigned long long>(st.send),
+              static_cast<unsigned long long>(st.nodes_joined), st.nodes_joined == 1 ? "node" : "nodes",
+              static_cast<unsigned long long>(st.send),
               static_cast<unsigned long long>(st.sends_refused_same_slot),
               static_cast<unsigned long long>(st.frames_out));
   if (result != nullptr) {
@@ -162,37 +163,6 @@ void print_figures(const br::BridgeStats& st, double speed, const experiment::Ru
                 static_cast<unsigned long long>(result->medium.lost));
   }
   std::fflush(stdout);
-}
-
-// --view: the run goes on a thread of its own, paced by the bridge; the
-// page is served here until Ctrl-C (after the run's end too, as waggle view
-// --live). `halt` ends the run.
-void run_and_serve(const po::variables_map& vm, double speed, experiment::RunOptions& o,
-                   const std::atomic<bool>& interrupt, std::atomic<bool>& halt, const std::function<void()>& run) {
-  const int view_port = vm["view-port"].as<int>();
-  if (view_port < 0 || view_port > 65535) throw UsageError("--view-port must be in 0..65535");
-  view::Feed feed = view::Feed::live(speed);
-  o.record_sink = [&feed](std::string_view bytes) { feed.append(bytes); };
-  view::ServeOptions so;
-  so.port = static_cast<unsigned short>(view_port);
-  so.stop = &interrupt;
-  so.on_listening = [](const std::string& url) {
-    std::cout << "waggle emulate: the run is shown at " << url << std::endl;
-  };
-  std::thread sim([&] {
-    run();
-    feed.finish();
-  });
-  try {
-    view::serve(feed, so);
-  } catch (const std::runtime_error& e) {
-    // The run cannot be watched: it is ended, not left running unseen.
-    halt = true;
-    sim.join();
-    throw UsageError(e.what());
-  }
-  halt = true;
-  sim.join();
 }
 
 // --stats: the emulator's figures and the run's totals as JSON, written
@@ -272,9 +242,9 @@ int emulate_command(const std::vector<std::string>& args) {
   experiment::RunResult result;
   bool finished = true;
   std::string run_error;
-  const auto run = [&] {
+  const auto run = [&](experiment::RunOptions& opts) {
     try {
-      result = experiment::run_once(cfg, o);
+      result = experiment::run_once(cfg, opts);
     } catch (const experiment::RunAbandoned& e) {
       finished = false;
       std::cerr << "waggle emulate: " << e.what() << "\n";
@@ -283,18 +253,56 @@ int emulate_command(const std::vector<std::string>& args) {
       run_error = e.what();
     }
   };
+  // The figures (and --stats) once the run is over: at its end, or with
+  // --view when it ends by itself while the page stays served. Returns the
+  // exit status.
+  bool reported = false;
+  std::string report_error;
+  const auto report = [&] {
+    reported = true;
+    if (!run_error.empty()) return;
+    const br::BridgeStats st = bridge->stats();
+    print_figures(st, speed, finished && !vm.count("quiet") ? &result : nullptr);
+    try {
+      if (!stats_path.empty()) write_stats(stats_path, st, finished ? &result : nullptr, speed);
+    } catch (const std::exception& e) {
+      report_error = e.what();
+    }
+  };
   if (view_it) {
-    run_and_serve(vm, speed, o, interrupt, halt, run);
+    const int view_port = vm["view-port"].as<int>();
+    if (view_port < 0 || view_port > 65535) throw UsageError("--view-port must be in 0..65535");
+    static constexpr std::string_view kEndedNotice = "\nwaggle emulate: stopping the server (the run had ended)\n";
+    LiveServing ls;
+    ls.who = "waggle emulate";
+    ls.speed = speed;
+    ls.pace_tick_ms = 0;  // the bridge paces the run
+    ls.serve.port = static_cast<unsigned short>(view_port);
+    ls.serve.stop = &interrupt;
+    ls.serve.on_listening = [](const std::string& url) {
+      std::cout << "waggle emulate: the run is shown at " << url << std::endl;
+    };
+    ls.run = [&](experiment::RunOptions& opts) {
+      run(opts);  // catches what the run throws: rethrown here for serve_live
+      if (!run_error.empty()) throw std::runtime_error(run_error);
+      if (!finished) throw experiment::RunAbandoned("the run was interrupted");
+    };
+    ls.on_end = report;  // the figures now, not at Ctrl-C
+    ls.notice_after_end = &kEndedNotice;
+    const LiveOutcome done = serve_live(ls, o, halt);
+    if (!done.error.empty() && run_error.empty()) run_error = done.error;
   } else {
-    run();
+    run(o);
   }
   if (!run_error.empty()) {
     std::cerr << "waggle emulate: the run failed: " << run_error << "\n";
     return 1;
   }
-  const br::BridgeStats st = bridge->stats();
-  print_figures(st, speed, finished && !vm.count("quiet") ? &result : nullptr);
-  if (!stats_path.empty()) write_stats(stats_path, st, finished ? &result : nullptr, speed);
+  if (!reported) report();
+  if (!report_error.empty()) {
+    std::cerr << "waggle emulate: " << report_error << "\n";
+    return 1;
+  }
   return finished ? 0 : kInterruptedExit;
 }
 

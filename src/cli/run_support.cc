@@ -10,7 +10,9 @@
 #include <iostream>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <optional>
+#include <thread>
 
 #include <unistd.h>
 
@@ -18,6 +20,7 @@
 #include <spdlog/spdlog.h>
 
 #include "cli/command.h"
+#include "cli/interrupt.h"
 #include "core/text.h"
 #include "experiment/output.h"
 #include "experiment/runner.h"
@@ -273,6 +276,86 @@ std::uint64_t memory_limit_option(const boost::program_options::variables_map& v
 
 std::string reading_option(const boost::program_options::variables_map& vm) {
   return vm.count("reading") ? core::trim(vm["reading"].as<std::string>()) : "";
+}
+
+LiveOutcome serve_live(const LiveServing& live, experiment::RunOptions o, std::atomic<bool>& halt) {
+  view::Feed feed = view::Feed::live(live.speed);
+  LiveOutcome out;
+  std::mutex m;
+  std::string url;
+  o.stop = &halt;
+  o.record_sink = [&feed](std::string_view bytes) { feed.append(bytes); };
+  if (live.pace_tick_ms > 0) {
+    // Frame T is let through no earlier than T ticks of simulated time,
+    // divided by the speed, after the (resumed) start; a pause holds the
+    // run here, a step lets one frame through.
+    o.on_frame = [&feed, &halt, tick_ms = live.pace_tick_ms, origin = std::chrono::steady_clock::now(),
+                  origin_tick = std::int64_t{0}, origin_speed = feed.speed()](std::int64_t ticks_done) mutable {
+      while (!halt.load()) {
+        if (feed.paused()) {
+          if (feed.take_step()) break;
+          feed.wait_command(100);
+          origin = std::chrono::steady_clock::now();
+          origin_tick = ticks_done;
+          continue;
+        }
+        const double v = feed.speed();
+        if (v != origin_speed) {
+          origin = std::chrono::steady_clock::now();
+          origin_tick = ticks_done;
+          origin_speed = v;
+        }
+        const auto due = origin + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                      std::chrono::duration<double>(static_cast<double>(ticks_done - origin_tick) *
+                                                                    static_cast<double>(tick_ms) / 1000.0 / v));
+        const auto now = std::chrono::steady_clock::now();
+        if (now >= due) break;
+        feed.wait_command(static_cast<int>(std::min<std::int64_t>(
+            100, std::chrono::duration_cast<std::chrono::milliseconds>(due - now).count() + 1)));
+      }
+    };
+  }
+  std::thread sim;
+  const auto run = [&] {
+    bool ended = false;
+    try {
+      live.run(o);
+      ended = true;
+    } catch (const experiment::RunAbandoned&) {
+    } catch (const std::exception& e) {
+      const std::lock_guard lock(m);
+      out.error = e.what();
+    }
+    feed.finish();
+    if (!ended) return;
+    if (live.on_end) live.on_end();
+    {
+      const std::lock_guard lock(m);
+      out.ended = true;
+      std::cout << live.who << ": the run ended; the page stays served at " << url << " (Ctrl-C to stop)"
+                << std::endl;
+    }
+    if (live.notice_after_end != nullptr) (void)install_interrupt_handler(live.notice_after_end);
+  };
+  view::ServeOptions so = live.serve;
+  so.on_listening = [&](const std::string& at) {
+    {
+      const std::lock_guard lock(m);
+      url = at;
+    }
+    if (live.serve.on_listening) live.serve.on_listening(at);
+    sim = std::thread(run);
+  };
+  try {
+    view::serve(feed, so);
+  } catch (const std::runtime_error& e) {
+    halt = true;
+    if (sim.joinable()) sim.join();
+    throw UsageError(e.what());
+  }
+  halt = true;
+  if (sim.joinable()) sim.join();
+  return out;
 }
 
 }  // namespace waggle::cli

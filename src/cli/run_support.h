@@ -1,18 +1,24 @@
 #pragma once
 // Shared by the commands that run replications (run, paper, bench): loading
-// scenario arguments (files or suites) with overrides, and progress lines.
+// scenario arguments (files or suites) with overrides, and progress lines;
+// and by the two that show a run as it runs (view --live, emulate --view).
 
+#include <atomic>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <initializer_list>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <boost/program_options/options_description.hpp>
 #include <boost/program_options/variables_map.hpp>
 
+#include "experiment/runner.h"
 #include "scenario/scenario.h"
+#include "view/server.h"
 
 namespace waggle::cli {
 
@@ -111,5 +117,36 @@ int jobs_option(const boost::program_options::variables_map& vm);
 std::uint64_t memory_limit_option(const boost::program_options::variables_map& vm);
 // --reading, trimmed; "" when not given (the files' own reading).
 std::string reading_option(const boost::program_options::variables_map& vm);
+
+// A run shown as it runs (waggle view --live, waggle emulate --view): the
+// run goes on a thread of its own, started once the page's server listens,
+// recording into a live feed; the page is served until serve.stop (the
+// interrupt flag), after the run's end too, so that a page opened later
+// replays it from the start. When the run ends by itself, on_end is called
+// on its thread, then "<who>: the run ended; ..." is printed and an
+// interrupt from then on says notice_after_end instead of that the run is
+// stopped.
+struct LiveServing {
+  std::string who;     // "waggle view", "waggle emulate": the lines' prefix
+  double speed = 1.0;  // the run's pace, told to the page (view::live_message)
+  // > 0: the run is paced here, on its recorded frames, at the feed's speed
+  // (the page may pause, step and change it); 0: its driver paces it.
+  std::int64_t pace_tick_ms = 0;
+  view::ServeOptions serve;
+  // Runs the run with `o` (the recording's sink, on_frame and stop set):
+  // experiment::RunAbandoned when stopped, another exception when it fails.
+  std::function<void(experiment::RunOptions& o)> run;
+  std::function<void()> on_end;  // may be empty; must not throw
+  const std::string_view* notice_after_end = nullptr;  // a constant
+};
+struct LiveOutcome {
+  bool ended = false;  // the run ran to its end
+  std::string error;   // the run failed: why ("" otherwise)
+};
+// Serves `live` with the run's options `o` (recording settings filled in);
+// `halt` is set when the server stops, which ends a run still going (the
+// run's stop flag; a driver may poll it too). Throws UsageError when the
+// server cannot listen (the run never starts).
+LiveOutcome serve_live(const LiveServing& live, experiment::RunOptions o, std::atomic<bool>& halt);
 
 }  // namespace waggle::cli

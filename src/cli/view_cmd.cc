@@ -109,9 +109,10 @@ std::string frame_json(const experiment::Recording& rec, long long t) {
   return j.dump() + "\n";
 }
 
-// --live: runs replication 0 of `scenario` on a thread, recording into
-// `feed`, paced so that simulated time runs `speed` times the wall clock
-// (the page can pause, step and change the speed), and serves it.
+// --live: runs replication 0 of `scenario` on a thread, recording into a
+// live feed, paced so that simulated time runs `speed` times the wall clock
+// (the page can pause, step and change the speed), and serves it
+// (serve_live).
 int live(const std::string& scenario_path, const std::vector<scenario::Override>& overrides,
          const std::string& reading, int every, const std::string& beliefs, double speed, view::ServeOptions so) {
   std::vector<scenario::Override> all = overrides;
@@ -120,70 +121,25 @@ int live(const std::string& scenario_path, const std::vector<scenario::Override>
   const scenario::Scenario s = load_scenarios({scenario_path}, all, reading).front();
   scenario::ModelConfig cfg = s.model;
   cfg.run.seed = experiment::replication_seed(s.model.run.seed, s.seed_name.empty() ? s.name : s.seed_name, 0);
-  view::Feed feed = view::Feed::live(speed);
-  std::atomic<bool> stop{false};  // set when the server stops (Ctrl-C): the run is abandoned
-  std::atomic<bool> run_over{false};
-  std::string run_error;
-  std::thread sim([&] {
-    experiment::RunOptions o;
-    o.stop = &stop;
-    o.record_every = s.record_every;
-    o.record_beliefs = scenario::belief_robots(s);
-    o.record_sink = [&](std::string_view bytes) { feed.append(bytes); };
-    // Pacing: frame T is shown no earlier than T ticks of simulated time,
-    // divided by the speed, after the (resumed) start; a pause holds the
-    // run here, a step lets one frame through.
-    auto origin = std::chrono::steady_clock::now();
-    std::int64_t origin_tick = 0;
-    double origin_speed = feed.speed();
-    o.on_frame = [&](std::int64_t ticks_done) {
-      while (!stop.load()) {
-        if (feed.paused()) {
-          if (feed.take_step()) break;
-          feed.wait_command(100);
-          origin = std::chrono::steady_clock::now();
-          origin_tick = ticks_done;
-          continue;
-        }
-        const double v = feed.speed();
-        if (v != origin_speed) {
-          origin = std::chrono::steady_clock::now();
-          origin_tick = ticks_done;
-          origin_speed = v;
-        }
-        const auto due = origin + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                      std::chrono::duration<double>(static_cast<double>(ticks_done - origin_tick) *
-                                                                    static_cast<double>(cfg.run.tick_ms) / 1000.0 / v));
-        const auto now = std::chrono::steady_clock::now();
-        if (now >= due) break;
-        feed.wait_command(static_cast<int>(std::min<std::int64_t>(
-            100, std::chrono::duration_cast<std::chrono::milliseconds>(due - now).count() + 1)));
-      }
-    };
-    try {
-      (void)experiment::run_once(cfg, o);
-    } catch (const experiment::RunAbandoned&) {
-    } catch (const std::exception& e) {
-      run_error = e.what();
-    }
-    feed.finish();
-    run_over = true;
-  });
-  so.on_listening = [&](const std::string& url) {
+  experiment::RunOptions o;
+  o.record_every = s.record_every;
+  o.record_beliefs = scenario::belief_robots(s);
+  static constexpr std::string_view kEndedNotice = "\nwaggle view: stopping the server (the run had ended)\n";
+  LiveServing ls;
+  ls.who = "waggle view";
+  ls.speed = speed;
+  ls.pace_tick_ms = cfg.run.tick_ms;
+  ls.serve = std::move(so);
+  ls.serve.on_listening = [&](const std::string& url) {
     std::cout << "waggle view: live " << s.name << " (" << cfg.run.ticks << " ticks at " << speed << "x) at " << url
               << " (Ctrl-C to stop)" << std::endl;
   };
-  try {
-    view::serve(feed, so);
-  } catch (const std::runtime_error& e) {
-    stop = true;
-    sim.join();
-    throw UsageError(e.what());
-  }
-  stop = true;
-  sim.join();
-  if (!run_error.empty()) {
-    std::cerr << "waggle view: the run failed: " << run_error << "\n";
+  ls.run = [&cfg](experiment::RunOptions& opts) { (void)experiment::run_once(cfg, opts); };
+  ls.notice_after_end = &kEndedNotice;
+  std::atomic<bool> halt{false};
+  const LiveOutcome done = serve_live(ls, o, halt);
+  if (!done.error.empty()) {
+    std::cerr << "waggle view: the run failed: " << done.error << "\n";
     return 1;
   }
   return 0;

@@ -7,6 +7,7 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+#include <charconv>
 #include <chrono>
 #include <optional>
 #include <stdexcept>
@@ -43,6 +44,16 @@ void reply(tcp::socket& s, http::status status, const std::string& type, std::st
   http::write(s, res, ec);
 }
 
+}  // namespace
+
+std::string live_message(double speed) {
+  char num[32];
+  const auto [end, ec] = std::to_chars(num, num + sizeof num, speed);
+  return "{\"live\":true,\"speed\":" + (ec == std::errc() ? std::string(num, end) : std::string("1")) + "}";
+}
+
+namespace {
+
 void handle(tcp::socket socket, Feed& feed, const std::atomic<bool>* stop) {
   try {
     set_timeouts(socket);
@@ -71,7 +82,7 @@ void handle(tcp::socket socket, Feed& feed, const std::atomic<bool>* stop) {
       ws.accept(req);
       if (feed.is_live()) {
         ws.text(true);
-        ws.write(asio::buffer(std::string("{\"live\":true}")));
+        ws.write(asio::buffer(live_message(feed.speed())));
       }
       ws.binary(true);
       std::string chunk;
@@ -85,6 +96,10 @@ void handle(tcp::socket socket, Feed& feed, const std::atomic<bool>* stop) {
       ws.text(true);
       ws.write(asio::buffer(std::string("{\"done\":true}")));
       ws.close(websocket::close_code::normal, ec);
+      return;
+    }
+    if (target == "/favicon.ico") {  // browsers ask for it; the page has none
+      reply(socket, http::status::no_content, "text/plain", "", req.version());
       return;
     }
     if (target == "/" || target == "/index.html") {

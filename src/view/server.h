@@ -2,8 +2,9 @@
 // The viewer's server (`waggle view FILE`): HTTP for the page, a WebSocket
 // for the recording, on Boost.Beast. It serves exactly two paths: "/" (the
 // page) and "/ws" (the recording's bytes in binary messages of at most
-// kChunkBytes, then the text message {"done":true}); anything else is 404,
-// any method but GET 405. Requests are read with Beast's limits (8 KiB of
+// kChunkBytes, then the text message {"done":true}; a live feed's first
+// message is the text live_message()); "/favicon.ico" is 204 No Content;
+// anything else is 404, any method but GET 405. Requests are read with Beast's limits (8 KiB of
 // header, no body); each connection has its own thread, at most
 // kMaxConnections at once (more are answered 503), and a socket idle for
 // kIdleSeconds is closed. It binds to 127.0.0.1 unless told otherwise.
@@ -69,6 +70,11 @@ class Feed {
   int steps_ = 0;
   double speed_ = 1.0;
 };
+
+// A live feed's first WebSocket message: {"live":true,"speed":X}, X the
+// run's pace (simulated time over wall-clock time) as the shortest decimal
+// that reads back as `speed` (16, 2.5).
+std::string live_message(double speed);
 
 // Serves the page and the feed until options.stop. Throws
 // std::runtime_error naming the address when it cannot listen (a bad

@@ -15,3 +15,11 @@ target_compile_definitions(cli_test PRIVATE WAGGLE_BINARY="$<TARGET_FILE:waggle>
 # a source marker (analysis/prose.h) agrees with the file it names.
 add_test(NAME prose_numbers_agree_with_results
   COMMAND waggle prose --check ${CMAKE_SOURCE_DIR}/README.md ${CMAKE_SOURCE_DIR}/results)
+
+# waggle view --live's server beside its run (tests/cli/live_test.py): the
+# favicon, the live feed's first message with the run's speed, and the run's
+# end (the page stays served; Ctrl-C then stops only the server). Skipped
+# (exit 77) without python3.
+add_test(NAME View.LiveServesTheRunAndOutlivesIt
+  COMMAND sh -c "command -v python3 >/dev/null 2>&1 || { echo 'skipped: no python3'; exit 77; }; exec python3 ${CMAKE_CURRENT_SOURCE_DIR}/live_test.py $<TARGET_FILE:waggle> ${CMAKE_SOURCE_DIR}")
+set_tests_properties(View.LiveServesTheRunAndOutlivesIt PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)

@@ -18,8 +18,10 @@ CASE is one of:
   garbage  wrong version, short, long, unknown node and a flood of 100,000
            datagrams a second for 2 s are refused and counted; the run keeps
            its pace and ends normally
-  view     --view serves the viewer's page beside the bridge; a node hears the
-           robots meanwhile; the page outlives the run until Ctrl-C
+  view     --view serves the viewer's page beside the bridge (its feed telling
+           the run's speed); a node hears the robots meanwhile; at the run's
+           end the figures and --stats come at once ("1 node joined"), the
+           page stays until Ctrl-C, which then reports no interruption
 Exit status 0 when every check holds; each check is printed.
 """
 
@@ -243,11 +245,17 @@ def garbage():
 def view():
     proc, addr, stats = start("set9.ini", "--speed", "5", "--ticks", "100", "--view")
     line = proc.stdout.readline()
-    m = re.search(r"shown at (http://127\.0\.0\.1:\d+/)", line)
+    m = re.search(r"shown at (http://127\.0\.0\.1:(\d+)/)", line)
     check(m is not None, "--view serves the page on loopback: " + line.strip())
     import urllib.request
     page = urllib.request.urlopen(m.group(1), timeout=10).read().decode()
     check("<canvas" in page, "the page is the viewer")
+    # The feed's first message tells the page the run's pace.
+    first = ws_first_message("127.0.0.1", int(m.group(2)))
+    check(first == b'{"live":true,"speed":5}', "the live feed starts with the run's speed: %r" % first)
+    lines = []
+    reader = threading.Thread(target=lambda: lines.extend(iter(proc.stdout.readline, "")), daemon=True)
+    reader.start()
     node = wr.Node(addr, x=12.0, y=6.0)
     heard = 0
     t_end = time.monotonic() + 2.0
@@ -258,9 +266,50 @@ def view():
     check(heard > 0, "a node beside a watched run hears the robots (%d frames)" % heard)
     time.sleep(5.0)  # the run (20 s simulated at 5x) ends; the page stays served
     check(proc.poll() is None, "the page outlives the run")
-    rc, st = finish(proc, stats)
+    out = "".join(lines)
+    # At the run's end, as waggle view --live: it says so, and the figures
+    # and --stats are there without Ctrl-C.
+    check("waggle emulate: the run ended; the page stays served at " + m.group(1) in out,
+          "at the run's end it says the page stays served")
+    check(re.search(r"emulate: \d+ datagrams .*, 1 node joined,", out) is not None and "run: B " in out,
+          "the figures are printed at the run's end, one node in the singular")
+    check(os.path.exists(stats), "--stats is written at the run's end")
+    proc.send_signal(signal.SIGINT)
+    rc = proc.wait(timeout=120)
+    reader.join(timeout=5)
+    out = "".join(lines)
+    print(out.strip(), flush=True)
     check(rc == 0, "Ctrl-C after the run's end stops the server; the run had finished (exit %d)" % rc)
+    check("interrupted" not in out and "stopping the server (the run had ended)" in out,
+          "Ctrl-C after the run's end does not report the run interrupted")
+    check(out.count("datagrams") == 1, "the figures are printed once")
+    with open(stats) as f:
+        st = json.load(f)
     check(st["run"]["sent"] > 0 and st["nodes_joined"] == 1, "the run's totals and the bridge's figures are written")
+
+
+def ws_first_message(host, port):
+    """The first message of the viewer's WebSocket (RFC 6455)."""
+    import base64
+    s = socket.create_connection((host, port), timeout=10)
+    key = base64.b64encode(os.urandom(16)).decode()
+    s.sendall(("GET /ws HTTP/1.1\r\nHost: %s:%d\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+               "Sec-WebSocket-Key: %s\r\nSec-WebSocket-Version: 13\r\n\r\n" % (host, port, key)).encode())
+    buf = b""
+    while b"\r\n\r\n" not in buf or len(buf.split(b"\r\n\r\n", 1)[1]) < 2:
+        chunk = s.recv(4096)
+        if not chunk:
+            break
+        buf += chunk
+    rest = buf.split(b"\r\n\r\n", 1)[1] if b"\r\n\r\n" in buf else b""
+    if len(rest) < 2:
+        s.close()
+        return None
+    n = rest[1] & 0x7F
+    while len(rest) < 2 + n:
+        rest += s.recv(4096)
+    s.close()
+    return rest[2:2 + n]
 
 
 {"loss": loss, "mixed": mixed, "garbage": garbage, "view": view}[case]()
