@@ -17,7 +17,7 @@ struct Rgb {
 constexpr Rgb hex(std::uint32_t v) { return {std::uint8_t(v >> 16), std::uint8_t(v >> 8), std::uint8_t(v)}; }
 
 // The page's colours.
-constexpr Rgb kWhite = hex(0xffffff), kSource = hex(0xeeeeee), kNest = hex(0xfff3c4), kBlock = hex(0x8c564b);
+constexpr Rgb kSource = hex(0xeeeeee), kNest = hex(0xfff3c4), kBlock = hex(0x8c564b);
 constexpr Rgb kExplore = hex(0x4e79a7), kToBlock = hex(0xf28e2b), kWaiting = hex(0xb07aa1), kCarrying = hex(0x59a14f);
 constexpr Rgb kIntegrated = hex(0x2ca02c), kStale = hex(0xb8b8b8), kRejected = hex(0x9467bd), kLost = hex(0xd62728);
 constexpr Rgb kCollided = hex(0xff7f0e), kPending = hex(0x1f77b4), kInk = hex(0x222222), kGhost = hex(0xe4007c);
