@@ -59,6 +59,8 @@ void Medium::set_on_air(NodeId id, bool on) {
   ++layout_version_;
 }
 
+bool Medium::on_air(NodeId id) const { return !grid_->hidden(id); }
+
 void Medium::set_position(NodeId id, double x_m, double y_m) {
   if (id >= ports_.size()) {
     throw std::invalid_argument("Medium::set_position: unknown node " + std::to_string(id));

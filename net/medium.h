@@ -121,6 +121,8 @@ class Medium {
   // node that left is off the air. O(1) (on: as set_position). Throws
   // std::invalid_argument for an unknown id.
   void set_on_air(NodeId id, bool on);
+  // Whether a node is on the air (set_on_air). REQUIRES: id < node_count().
+  bool on_air(NodeId id) const;
 
   // A node's body radius (m), 0 (no body) until set. Only a channel that
   // reads the node layout uses it (occlude: a body between sender and

@@ -70,6 +70,7 @@ class Medium::Grid {
 
   // A hidden node lies in no cell, so no query finds it; shown again, it is
   // placed at (x, y).
+  bool hidden(NodeId id) const { return hidden_[id] != 0; }
   void set_hidden(NodeId id, bool hidden, double x, double y) {
     if (hidden) {
       if (cell_[id] != kNone) unlink(id);

@@ -94,7 +94,9 @@ po::options_description emulate_options() {
       ("trace", po::value<std::string>()->value_name("FILE"), "write every link verdict (CSV)")
       ("stats", po::value<std::string>()->value_name("FILE"),
        "write the emulator's figures (lag percentiles, datagrams, refusals) and the run's totals as JSON")
-      ("view", "watch the run in the browser as it runs (as waggle view --live; external nodes are not drawn)")
+      ("view", "watch the run in the browser as it runs (as waggle view --live: at the run's end the figures come "
+               "at once and the page stays served until Ctrl-C); the recording holds the external nodes' positions, "
+               "not their broadcasts")
       ("view-port", po::value<int>()->default_value(0)->value_name("N"), "--view: the page's port (0: a free one)")
       ("record-every", po::value<int>()->default_value(5)->value_name("N"), "--view: ticks between frames")
       ("record-beliefs", po::value<std::string>()->default_value("-1")->value_name("IDS"),

@@ -73,6 +73,13 @@ std::string frame_json(const experiment::Recording& rec, long long t) {
   j["broadcasts"] = f.broadcasts.size();
   j["links"] = links;
   j["verdicts"] = verdicts;
+  // External nodes (waggle emulate) at this tick: [id, x, y].
+  nlohmann::json nodes = nlohmann::json::array();
+  for (const auto& n : rec.nodes) {
+    if (n.tick != f.tick) continue;
+    for (const auto& node : n.nodes) nodes.push_back({node.id, node.x, node.y});
+  }
+  j["nodes"] = nodes;
   // Each recorded robot's beliefs rebuilt from its last keyframe, tau
   // decayed to f.tick: "beliefs" the first robot's (header belief_robot),
   // "beliefs_of" every robot's by id.
@@ -155,7 +162,8 @@ po::options_description view_options() {
        "address to listen on (loopback unless told otherwise)")
       ("frame", po::value<long long>()->value_name("T"),
        "print what the recording holds at tick T (the first recorded tick >= T) as JSON, and exit: counts, "
-       "each broadcast's verdicts, the recorded robots' beliefs (beliefs: the first one's; beliefs_of: each by id)")
+       "each broadcast's verdicts, external nodes (waggle emulate), the recorded robots' beliefs (beliefs: the first "
+       "one's; beliefs_of: each by id)")
       ("live", po::value<std::string>()->value_name("SCENARIO"),
        "run SCENARIO (its first replication) and show it as it runs, instead of a recording")
       ("speed", po::value<double>()->default_value(1.0)->value_name("X"),

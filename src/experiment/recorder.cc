@@ -301,7 +301,7 @@ void Recorder::record_beliefs(std::int64_t ticks_done, BeliefTrack& track, const
 }
 
 void Recorder::snapshot(std::int64_t ticks_done, const world::Arena& arena, const world::Swarm& swarm,
-                        std::span<const robots::Forager> foragers) {
+                        std::span<const robots::Forager> foragers, const net::Medium* medium) {
   Held& h = held_for(ticks_done);
   TickFrame& f = h.frame;
   f.blocks = arena.delivered();
@@ -323,6 +323,17 @@ void Recorder::snapshot(std::int64_t ticks_done, const world::Arena& arena, cons
     f.block_cells[static_cast<std::size_t>(id - 1)] = arena.block_cell(static_cast<world::BlockId>(id));
   }
   h.snapped = true;
+  if (medium != nullptr && medium->node_count() > foragers.size()) {
+    NodesFrame nodes;
+    nodes.tick = ticks_done;
+    for (std::size_t id = foragers.size(); id < medium->node_count(); ++id) {
+      const auto n = static_cast<net::NodeId>(id);
+      if (!medium->on_air(n)) continue;
+      nodes.nodes.push_back(RecordedNode{static_cast<std::uint32_t>(id), static_cast<float>(medium->x_m(n)),
+                                         static_cast<float>(medium->y_m(n))});
+    }
+    if (!nodes.nodes.empty()) FrameEncoder::nodes(h.trailer, nodes);
+  }
   for (BeliefTrack& track : beliefs_) {
     const robots::Forager& r = foragers[static_cast<std::size_t>(track.robot)];
     if (r.has_memory()) record_beliefs(ticks_done, track, r.belief(), h.trailer);

@@ -28,6 +28,7 @@
 #include "core/partial_files.h"
 #include "experiment/recording.h"
 #include "net/link_observer.h"
+#include "net/medium.h"
 #include "robots/forager.h"
 #include "scenario/config.h"
 
@@ -61,9 +62,10 @@ class Recorder final : public net::LinkObserver, public robots::ReadObserver {
   // Ticks done `ticks_done` is a recorded tick.
   bool records(std::int64_t ticks_done) const { return ticks_done % every_ == 0; }
 
-  // The state after `ticks_done` ticks.
+  // The state after `ticks_done` ticks; `medium` (null without a radio)
+  // for the external nodes on it (a nodes frame when there are any).
   void snapshot(std::int64_t ticks_done, const world::Arena& arena, const world::Swarm& swarm,
-                std::span<const robots::Forager> foragers);
+                std::span<const robots::Forager> foragers, const net::Medium* medium = nullptr);
   void sample(const IntervalRow& row);
   // Writes what is held, the end frame, and renames the file into place.
   void finish(std::uint64_t blocks, std::uint64_t inaccuracies, std::uint64_t hash, std::int64_t ticks);
@@ -116,9 +118,9 @@ class Recorder final : public net::LinkObserver, public robots::ReadObserver {
   std::vector<std::deque<LinkRef>> inbox_refs_;
   // Links reported before their broadcast's on_send (drops and collisions at the send).
   std::vector<net::LinkEvent> early_;
-  // Nodes beyond the robots (waggle emulate's external nodes) are not
-  // recorded: their broadcasts are left out, and so are the robots' links to
-  // them. Links to them lost during a robot's send, before its on_send.
+  // Nodes beyond the robots (waggle emulate's external nodes) are recorded
+  // by position only (nodes frames): their broadcasts are left out, and so
+  // are the robots' links to them. Links to them lost during a robot's send, before its on_send.
   std::uint64_t early_external_ = 0;
   bool external(net::NodeId n) const { return n >= inbox_refs_.size(); }
   void drop_external(const net::LinkEvent& e);

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <functional>
 #include <fstream>
@@ -288,6 +289,18 @@ void FrameEncoder::sample(std::string& out, const SampleFrame& f) {
   finish_frame(out, at);
 }
 
+void FrameEncoder::nodes(std::string& out, const NodesFrame& f) {
+  const std::size_t at = begin_frame(out, RecordFrameType::kNodes);
+  put(out, f.tick);
+  put<std::uint32_t>(out, static_cast<std::uint32_t>(f.nodes.size()));
+  for (const RecordedNode& n : f.nodes) {
+    put(out, n.id);
+    put(out, n.x);
+    put(out, n.y);
+  }
+  finish_frame(out, at);
+}
+
 void FrameEncoder::end(std::string& out, const EndFrame& f) {
   const std::size_t at = begin_frame(out, RecordFrameType::kEnd);
   put(out, f.blocks);
@@ -497,6 +510,23 @@ Recording read_recording(std::span<const std::uint8_t> bytes) {
         f.values.resize(n);
         for (std::uint64_t& v : f.values) v = c.get<std::uint64_t>("value");
         rec.samples.push_back(std::move(f));
+        break;
+      }
+      case RecordFrameType::kNodes: {
+        NodesFrame f;
+        f.tick = c.get<std::int64_t>("tick");
+        check_tick(f.tick, false);
+        const auto n = c.get<std::uint32_t>("node count");
+        c.need_items(n, 12, "nodes");
+        f.nodes.resize(n);
+        for (RecordedNode& node : f.nodes) {
+          node.id = c.get<std::uint32_t>("node");
+          node.x = c.get<float>("node");
+          node.y = c.get<float>("node");
+          if (node.id < rec.robots) c.fail("external node " + std::to_string(node.id) + " has a robot's id");
+          if (!std::isfinite(node.x) || !std::isfinite(node.y)) c.fail("a node position that is not finite");
+        }
+        rec.nodes.push_back(std::move(f));
         break;
       }
       case RecordFrameType::kEnd:

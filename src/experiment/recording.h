@@ -101,8 +101,17 @@
 //            header's "series_fields" order
 //   4 end    u64 blocks, u64 inaccuracies, u64 run hash, i64 ticks: written
 //            last; a file without it was cut short.
+//   5 nodes  i64 T, u32 n, n x {u32 node id, f32 x, f32 y}: the external
+//            nodes on the air after T ticks (programs that joined waggle
+//            emulate over UDP; their ids follow the robots', so id >=
+//            robots.count), in id order. Written after the tick frame at T,
+//            before T's belief frames, when there is at least one; a
+//            tick frame without a nodes frame of its T has none. Their
+//            broadcasts, and the robots' links to them, are not recorded.
 //
 // Order and meaning
+//   A reader meeting a frame type it does not know may skip it (L says how
+//   long it is); waggle's reader refuses it.
 //   Tick frames come at T = 0, record_every, 2 * record_every, ... up to
 //   the run's last tick, strictly increasing. A tick frame at T describes
 //   the world after T ticks (robots moved, blocks delivered; T = 0 is the
@@ -139,7 +148,7 @@ inline constexpr std::uint32_t kRecordingVersion = 1;
 inline constexpr std::uint32_t kMaxHeaderBytes = 1u << 20;
 inline constexpr std::uint32_t kMaxRecordFrameBytes = 64u << 20;
 
-enum class RecordFrameType : std::uint8_t { kTick = 1, kBelief = 2, kSample = 3, kEnd = 4 };
+enum class RecordFrameType : std::uint8_t { kTick = 1, kBelief = 2, kSample = 3, kEnd = 4, kNodes = 5 };
 inline constexpr std::uint8_t kCompressed = 0x80;
 
 // A link's verdict as recorded: the medium's (lost, collided) or, for a
@@ -207,6 +216,14 @@ struct BeliefFrame {
   bool keyframe = false;
   std::vector<BeliefCell> cells;
 };
+struct RecordedNode {  // an external node (waggle emulate)
+  std::uint32_t id = 0;
+  float x = 0, y = 0;
+};
+struct NodesFrame {
+  std::int64_t tick = 0;
+  std::vector<RecordedNode> nodes;
+};
 struct SampleFrame {
   std::int64_t tick = 0;
   std::vector<std::uint64_t> values;
@@ -223,6 +240,7 @@ class FrameEncoder {
   static void tick(std::string& out, const TickFrame& f, bool compress = false);
   static void belief(std::string& out, const BeliefFrame& f);
   static void sample(std::string& out, const SampleFrame& f);
+  static void nodes(std::string& out, const NodesFrame& f);
   static void end(std::string& out, const EndFrame& f);
   // The file's first bytes: magic, version, header.
   static std::string file_start(std::string_view header_json);
@@ -242,6 +260,7 @@ struct Recording {
   std::vector<TickFrame> ticks;
   std::vector<BeliefFrame> beliefs;
   std::vector<SampleFrame> samples;
+  std::vector<NodesFrame> nodes;
   EndFrame end;
 };
 Recording read_recording(std::span<const std::uint8_t> bytes);

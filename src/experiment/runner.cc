@@ -240,7 +240,7 @@ class Run {
   }
 
   void snapshot(std::int64_t ticks_done) {
-    recorder_->snapshot(ticks_done, arena_, swarm_, foragers_);
+    recorder_->snapshot(ticks_done, arena_, swarm_, foragers_, medium_.get());
     if (options_.on_frame) options_.on_frame(ticks_done);
   }
 

@@ -67,6 +67,7 @@ std::string small_file(bool compress = false) {
   b.links = {{0, kVerdictIntegrated, 0}, {0, kVerdictLostBase, 0}, {0, kVerdictStale, 3}};
   t.broadcasts = {b};
   FrameEncoder::tick(out, t, compress);
+  FrameEncoder::nodes(out, NodesFrame{5, {{2, 3.5f, -1.25f}, {4, 0.0f, 7.0f}}});
   FrameEncoder::belief(out, BeliefFrame{5, 1, true, {{11, 2, 1, 0.75f}, {3, 1, 0, 0.0f}}});
   FrameEncoder::sample(out, SampleFrame{5, {1, 2, 3}});
   FrameEncoder::end(out, EndFrame{1, 7, 0xabcdef, 5});
@@ -99,6 +100,13 @@ TEST_P(RecordingRoundTrip, ReadsWhatWasWritten) {
   EXPECT_EQ(t.broadcasts[0].links[1].verdict, kVerdictStale);
   EXPECT_EQ(t.broadcasts[0].links[1].flags, 3);
   EXPECT_EQ(t.broadcasts[0].links[2].verdict, kVerdictLostBase);
+  ASSERT_EQ(r.nodes.size(), 1u);
+  EXPECT_EQ(r.nodes[0].tick, 5);
+  ASSERT_EQ(r.nodes[0].nodes.size(), 2u);
+  EXPECT_EQ(r.nodes[0].nodes[0].id, 2u);
+  EXPECT_EQ(r.nodes[0].nodes[0].x, 3.5f);
+  EXPECT_EQ(r.nodes[0].nodes[0].y, -1.25f);
+  EXPECT_EQ(r.nodes[0].nodes[1].id, 4u);
   ASSERT_EQ(r.beliefs.size(), 1u);
   EXPECT_TRUE(r.beliefs[0].keyframe);
   EXPECT_EQ(r.beliefs[0].cells[0].cell, 11u);
@@ -204,6 +212,19 @@ TEST(Recording, RefusesFramesThatDisagreeWithTheHeader) {
   t = ok;
   t.broadcasts.push_back(RecordedBroadcast{0, 0, {1}, 0, {{2, 1, 0}}});
   refused(t, "receiver");
+  // A nodes frame naming a robot (ids 0..1) as an external node.
+  {
+    std::string nodes = FrameEncoder::file_start(small_header());
+    FrameEncoder::tick(nodes, ok);
+    FrameEncoder::nodes(nodes, NodesFrame{0, {{1, 0.0f, 0.0f}}});
+    FrameEncoder::end(nodes, EndFrame{});
+    try {
+      (void)read_recording(bytes_of(nodes));
+      ADD_FAILURE() << "read a node with a robot's id";
+    } catch (const RecordingError& e) {
+      EXPECT_NE(std::string(e.what()).find("external node 1 has a robot's id"), std::string::npos) << e.what();
+    }
+  }
   // An unknown frame type, and ticks that go back.
   std::string out = FrameEncoder::file_start(small_header());
   out += std::string("\0\0\0\0\x09", 5);

@@ -39,6 +39,10 @@ import time
 waggle, source, out_dir, case = sys.argv[1:5]
 sys.path.insert(0, os.path.join(source, "net", "bridge", "clients"))
 import waggle_radio as wr  # noqa: E402
+sys.path.insert(0, os.path.join(source, "tests", "cli"))
+sys.path.insert(0, os.path.join(source, "tests", "experiment"))
+from ws_client import ws_messages  # noqa: E402
+import read_recording  # noqa: E402
 
 # How far a frame's wall-clock arrival may stray from its simulated latency
 # divided by the speed (a shared 2-core machine, other tests running).
@@ -250,9 +254,6 @@ def view():
     import urllib.request
     page = urllib.request.urlopen(m.group(1), timeout=10).read().decode()
     check("<canvas" in page, "the page is the viewer")
-    # The feed's first message tells the page the run's pace.
-    first = ws_first_message("127.0.0.1", int(m.group(2)))
-    check(first == b'{"live":true,"speed":5}', "the live feed starts with the run's speed: %r" % first)
     lines = []
     reader = threading.Thread(target=lambda: lines.extend(iter(proc.stdout.readline, "")), daemon=True)
     reader.start()
@@ -274,6 +275,17 @@ def view():
     check(re.search(r"emulate: \d+ datagrams .*, 1 node joined,", out) is not None and "run: B " in out,
           "the figures are printed at the run's end, one node in the singular")
     check(os.path.exists(stats), "--stats is written at the run's end")
+    # The feed, read after the run's end: its first message tells the page
+    # the run's pace, and the recording draws the node where it stood.
+    msgs = ws_messages("127.0.0.1", int(m.group(2)))
+    check(msgs and msgs[0] == (1, b'{"live":true,"speed":5}'), "the live feed starts with the run's speed: %r" %
+          (msgs[0] if msgs else None,))
+    rec = read_recording.decode(b"".join(d for op, d in msgs if op == 2))
+    nodes = [n for f in rec["nodes"] for n in f["nodes"]]
+    check(len(rec["nodes"]) > 5 and all(n["id"] == 128 and n["x"] == 12.0 and n["y"] == 6.0 for n in nodes),
+          "the recording holds the external node 128 at (12, 6) in %d nodes frames" % len(rec["nodes"]))
+    ticks = {f["tick"] for f in rec["ticks"]}
+    check(all(f["tick"] in ticks for f in rec["nodes"]), "each nodes frame is a recorded tick's")
     proc.send_signal(signal.SIGINT)
     rc = proc.wait(timeout=120)
     reader.join(timeout=5)
@@ -286,30 +298,6 @@ def view():
     with open(stats) as f:
         st = json.load(f)
     check(st["run"]["sent"] > 0 and st["nodes_joined"] == 1, "the run's totals and the bridge's figures are written")
-
-
-def ws_first_message(host, port):
-    """The first message of the viewer's WebSocket (RFC 6455)."""
-    import base64
-    s = socket.create_connection((host, port), timeout=10)
-    key = base64.b64encode(os.urandom(16)).decode()
-    s.sendall(("GET /ws HTTP/1.1\r\nHost: %s:%d\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
-               "Sec-WebSocket-Key: %s\r\nSec-WebSocket-Version: 13\r\n\r\n" % (host, port, key)).encode())
-    buf = b""
-    while b"\r\n\r\n" not in buf or len(buf.split(b"\r\n\r\n", 1)[1]) < 2:
-        chunk = s.recv(4096)
-        if not chunk:
-            break
-        buf += chunk
-    rest = buf.split(b"\r\n\r\n", 1)[1] if b"\r\n\r\n" in buf else b""
-    if len(rest) < 2:
-        s.close()
-        return None
-    n = rest[1] & 0x7F
-    while len(rest) < 2 + n:
-        rest += s.recv(4096)
-    s.close()
-    return rest[2:2 + n]
 
 
 {"loss": loss, "mixed": mixed, "garbage": garbage, "view": view}[case]()
