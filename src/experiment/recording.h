@@ -36,9 +36,8 @@
 //   height_m} (its centre and size), distribution, source {x0_m, x1_m, y0_m,
 //   y1_m}, blocks (block ids are 1..blocks)},
 //   robots {count (robot ids are 0..count-1), radius_m, los_cells,
-//   max_speed_mps (carrying or steering to a block), explore_speed_mps (the
-//   random walk); a robot moves at most max(max_speed_mps,
-//   explore_speed_mps) * tick_ms / 1000 m a tick under the disc physics},
+//   max_speed_mps (the speed set for carrying and steering to a block),
+//   explore_speed_mps (for the random walk)},
 //   memory {rho, forget_below}, channel {spec, range_m},
 //   stages (the channel's stage labels, in pipeline order; [] without a
 //   radio), states (robot state names by code), verdicts (link verdict
@@ -118,7 +117,8 @@
 //   start) and the broadcasts sent during tick T - 1. Those broadcasts'
 //   links were decided with the positions at tick T - 1's start (the
 //   positions the frame at T - 1 shows, when recorded), before that tick's
-//   motion. Its counters equal series.csv's row at T when T is a sample
+//   motion (run.mode = sync, the default; under async, where each robot
+//   stood when it last finished a tick). Its counters equal series.csv's row at T when T is a sample
 //   tick. Belief and sample frames follow the tick frame of their tick;
 //   no frame's T is less than the one before it.
 //   A tick frame is written once each of its links has a final verdict
