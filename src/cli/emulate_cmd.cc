@@ -90,7 +90,8 @@ po::options_description emulate_options() {
       ("ticks", po::value<std::string>()->value_name("N"), "ticks of the run (run.ticks)")
       ("seed", po::value<std::string>()->value_name("N"), "base seed (run.seed)")
       ("set", po::value<std::vector<std::string>>()->composing()->value_name("KEY=VALUE"), "override a key")
-      ("pcap", po::value<std::string>()->value_name("FILE"), "write every transmission, external nodes' too")
+      ("pcap", po::value<std::string>()->value_name("FILE"), "write every transmission, external nodes' too (each record: a 12-byte header with the sender, then "
+       "the frame; tools/wireshark/waggle.lua decodes it)")
       ("trace", po::value<std::string>()->value_name("FILE"), "write every link verdict (CSV)")
       ("stats", po::value<std::string>()->value_name("FILE"),
        "write the emulator's figures (lag percentiles, datagrams, refusals) and the run's totals as JSON")

@@ -37,7 +37,8 @@ po::options_description run_options(std::vector<std::string>& sets) {
       "force",
       "replace an output folder waggle made (not the current folder, nor one holding an input); the "
       "old results stay until the new ones are complete")("pcap", po::value<std::string>()->value_name("FILE"),
-                                                          "write each run's transmissions to FILE in its run folder")(
+                                                          "write each run's transmissions to FILE in its run folder (pcap; each record a 12-byte header "
+                                                          "with the sender, then the frame: tools/wireshark/waggle.lua)")(
       "trace", po::value<std::string>()->value_name("FILE"),
       "write each run's link verdicts to FILE in its run folder")(
       "record", po::value<std::string>()->value_name("FILE"),

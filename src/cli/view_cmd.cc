@@ -23,6 +23,7 @@
 #include "cli/interrupt.h"
 #include "cli/run_support.h"
 #include "experiment/output.h"
+#include "experiment/frame_image.h"
 #include "experiment/recording.h"
 #include "experiment/replicate.h"
 #include "experiment/runner.h"
@@ -44,7 +45,9 @@ constexpr const char* kColours =
     "integrated, light grey rejected as stale, purple discarded by the receive draw or rejected, red\n"
     "lost by a channel stage, orange collided, blue in flight or not yet read. The chosen robot\n"
     "(--record-beliefs when recording) is ringed in magenta; its beliefs are shaded by tau (blue: empty,\n"
-    "magenta: block), and a magenta outline marks a ghost, a block it believes in where none is.\n";
+    "magenta: block), and a magenta outline marks a ghost, a block it believes in where none is. The robot\n"
+    "picked in the page is ringed in black; external nodes (waggle emulate) are cyan diamonds; a traced\n"
+    "claim's relays are magenta lines and dots, its first sender ringed.\n";
 
 // The recording at the first tick frame >= t, as JSON: what the viewer must
 // show there (tests compare the page with it).
@@ -152,6 +155,32 @@ int live(const std::string& scenario_path, const std::vector<scenario::Override>
   return 0;
 }
 
+// --frame T --png FILE: the first tick frame >= T drawn, with the first
+// recorded robot's beliefs.
+int write_png(const experiment::Recording& rec, long long t, int width, const fs::path& file) {
+  std::size_t i = 0;
+  while (i + 1 < rec.ticks.size() && rec.ticks[i].tick < t) ++i;
+  int belief_robot = -1;
+  const auto header = nlohmann::json::parse(rec.header_json);
+  if (header.contains("belief_robots") && header["belief_robots"].is_array() && !header["belief_robots"].empty()) {
+    belief_robot = header["belief_robots"][0].get<int>();
+  }
+  std::string png;
+  try {
+    png = experiment::encode_png(experiment::draw_frame(rec, i, width, belief_robot));
+  } catch (const experiment::RecordingError& e) {
+    throw UsageError(std::string("--png: ") + e.what());
+  }
+  try {
+    experiment::write_file_atomic(file, png);
+  } catch (const experiment::OutputError& e) {
+    throw UsageError(std::string("--png: ") + e.what());
+  }
+  std::cout << "waggle view: wrote " << file.string() << " (tick " << rec.ticks[i].tick << ", " << (png.size() >> 10)
+            << " KiB)\n";
+  return 0;
+}
+
 // The options of `waggle view`.
 po::options_description view_options() {
   po::options_description opts("waggle view FILE [options]");
@@ -164,6 +193,10 @@ po::options_description view_options() {
        "print what the recording holds at tick T (the first recorded tick >= T) as JSON, and exit: counts, "
        "each broadcast's verdicts, external nodes (waggle emulate), the recorded robots' beliefs (beliefs: the first "
        "one's; beliefs_of: each by id)")
+      ("png", po::value<std::string>()->value_name("FILE.png"),
+       "with --frame: draw that frame as a PNG instead (the page's default layers and colours, the first "
+       "recorded robot's beliefs); an existing file is replaced only if waggle drew it, or with --force")
+      ("width", po::value<int>()->default_value(960)->value_name("PX"), "--png: the image's width (16..8192)")
       ("live", po::value<std::string>()->value_name("SCENARIO"),
        "run SCENARIO (its first replication) and show it as it runs, instead of a recording")
       ("speed", po::value<double>()->default_value(1.0)->value_name("X"),
@@ -177,7 +210,7 @@ po::options_description view_options() {
       ("export", po::value<std::string>()->value_name("PAGE.html"),
        "write one self-contained HTML page holding the recording instead of serving it (recordings up to 64 MB); "
        "an existing file is replaced only if it is a page waggle exported, or with --force, never the recording")
-      ("force", "--export: replace an existing file that is not a page waggle exported");
+      ("force", "--export, --png: replace an existing file waggle did not write");
   add_reading_option(opts, "--live: ");
   return opts;
 }
@@ -211,6 +244,20 @@ int view_command(const std::vector<std::string>& args) {
   }
   if (!vm.count("file")) throw UsageError("no recording given (e.g. waggle view out/set9/run_000/rec.wgr)");
   const std::string path = vm["file"].as<std::string>();
+  if (vm.count("png") && !vm.count("frame")) throw UsageError("--png draws one frame: give --frame T");
+  if (vm.count("png") && vm.count("export")) throw UsageError("give --export or --png, not both");
+  if (vm.count("png")) {  // before reading anything: the picture must never replace its input
+    experiment::OutputFileRule rule;
+    rule.force = vm.count("force") > 0;
+    rule.ours = [](const fs::path& p) { return experiment::file_holds(p, experiment::kPngSoftware); };
+    try {
+      experiment::check_output_file("--png", vm["png"].as<std::string>(), {path}, rule);
+    } catch (const experiment::OutputError& e) {
+      throw UsageError(e.what());
+    }
+    const int width = vm["width"].as<int>();
+    if (width < 16 || width > 8192) throw UsageError("--width must be in 16..8192, got " + std::to_string(width));
+  }
   if (vm.count("export")) {  // before reading anything: the page must never replace its input
     experiment::OutputFileRule rule;
     rule.force = vm.count("force") > 0;
@@ -240,9 +287,10 @@ int view_command(const std::vector<std::string>& args) {
     if (vm["frame"].as<long long>() < 0) {
       throw UsageError("--frame must be a tick >= 0, got " + std::to_string(vm["frame"].as<long long>()));
     }
-    std::cout << frame_json(experiment::read_recording(std::span<const std::uint8_t>(
-                                reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size())),
-                            vm["frame"].as<long long>());
+    const experiment::Recording rec = experiment::read_recording(
+        std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()));
+    if (vm.count("png")) return write_png(rec, vm["frame"].as<long long>(), vm["width"].as<int>(), vm["png"].as<std::string>());
+    std::cout << frame_json(rec, vm["frame"].as<long long>());
     return 0;
   }
   if (vm.count("export")) {

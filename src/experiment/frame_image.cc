@@ -246,6 +246,7 @@ std::string encode_png(const FrameImage& im) {
   put_u32(ihdr, static_cast<std::uint32_t>(im.height));
   ihdr += std::string("\x08\x06\x00\x00\x00", 5);  // 8-bit RGBA, deflate, no filter method, no interlace
   chunk(out, "IHDR", ihdr);
+  chunk(out, "tEXt", std::string("Software") + '\0' + kPngSoftware);
   chunk(out, "IDAT", z);
   chunk(out, "IEND", "");
   return out;

@@ -25,7 +25,9 @@ struct FrameImage {
 // Throws RecordingError for a header without the arena's geometry.
 FrameImage draw_frame(const Recording& rec, std::size_t frame_index, int width, int belief_robot = -1);
 
-// `image` encoded as a PNG file (8-bit RGBA, zlib-compressed rows).
+// `image` encoded as a PNG file (8-bit RGBA, zlib-compressed rows), with a
+// tEXt chunk "Software" = kPngSoftware (how waggle knows a picture it drew).
+inline constexpr const char* kPngSoftware = "waggle view --png";
 std::string encode_png(const FrameImage& image);
 
 // The pixel of world point (x_m, y_m) in an image of rec drawn `width` wide.

@@ -517,7 +517,8 @@ void add_run_keys(std::vector<KeySpec>& t) {
 }
 
 void add_output_keys(std::vector<KeySpec>& t) {
-  t.push_back(text_key("output.pcap", "write each run's transmissions to this pcap file in its run folder ('' = off)",
+  t.push_back(text_key("output.pcap", "write each run's transmissions to this pcap file in its run folder ('' = off; each record a 12-byte "
+                       "header with the sender, then the frame: tools/wireshark/waggle.lua)",
                        FIELD(pcap_path)));
   t.push_back(text_key("output.trace", "write each run's link verdicts to this CSV in its run folder ('' = off)",
                        FIELD(trace_path)));

@@ -108,6 +108,39 @@ TEST_F(OutputPaths, ViewFrameRefusesANegativeTick) {
   EXPECT_THAT(r.out, HasSubstr("\"tick\":0"));
 }
 
+// view --frame T --png FILE draws that frame as a PNG; like --export it never
+// replaces the recording or a file waggle did not write, and a picture it
+// drew is replaced.
+TEST_F(OutputPaths, ViewPngDrawsAFrameAndNeverOverwritesWhatItDidNotWrite) {
+  const fs::path rec = recording();
+  const fs::path png = dir_ / "frame.png";
+  Result r = waggle("view " + q(rec) + " --frame 0 --png " + q(png) + " --width 300");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("wrote"));
+  const std::string bytes = slurp(png.string());
+  ASSERT_GT(bytes.size(), 24u);
+  EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  EXPECT_EQ(static_cast<unsigned char>(bytes[18]) * 256 + static_cast<unsigned char>(bytes[19]), 300);
+  r = waggle("view " + q(rec) + " --frame 0 --png " + q(png));  // its own picture: replaced
+  EXPECT_EQ(r.code, 0) << r.err;
+  const std::string before = slurp(rec.string());
+  r = waggle("view " + q(rec) + " --frame 0 --png " + q(rec) + " --force");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(slurp(rec.string()), before);
+  const fs::path notes = dir_ / "notes.txt";
+  std::ofstream(notes) << "mine\n";
+  r = waggle("view " + q(rec) + " --frame 0 --png " + q(notes));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("waggle did not write it"));
+  EXPECT_EQ(slurp(notes.string()), "mine\n");
+  r = waggle("view " + q(rec) + " --png " + q(png));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--png draws one frame: give --frame T"));
+  r = waggle("view " + q(rec) + " --frame 0 --png " + q(png) + " --width 4");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--width must be in 16..8192"));
+}
+
 TEST_F(OutputPaths, EmulateOutputsNeverOverwriteItsInputsAndAreCheckedBeforeItRuns) {
   const std::string sc = scenario();
   const std::string before = slurp(sc);

@@ -73,10 +73,17 @@ TEST(FrameImage, ThePngHoldsTheImageExactly) {
   EXPECT_EQ(png.substr(12, 4), "IHDR");
   EXPECT_EQ(u32(16), 64u);
   EXPECT_EQ(u32(20), 32u);
-  // The IHDR's CRC, then IDAT: inflate it and compare every pixel.
-  const std::size_t idat = 8 + 12 + 13;
+  // The IHDR's CRC; the chunks after it: tEXt naming waggle, then IDAT.
   EXPECT_EQ(u32(29), static_cast<std::uint32_t>(crc32(0, reinterpret_cast<const Bytef*>(png.data() + 12), 17)));
-  ASSERT_EQ(png.substr(idat + 4, 4), "IDAT");
+  std::size_t idat = 0;
+  bool named = false;
+  for (std::size_t at = 33; at + 12 <= png.size() && !idat; at += 12 + u32(at)) {
+    const std::string type = png.substr(at + 4, 4);
+    if (type == "tEXt") named = png.substr(at + 8, u32(at)) == std::string("Software") + '\0' + kPngSoftware;
+    if (type == "IDAT") idat = at;
+  }
+  EXPECT_TRUE(named);
+  ASSERT_GT(idat, 0u);
   const std::uint32_t len = u32(idat);
   std::string raw(static_cast<std::size_t>(32) * (1 + 64 * 4), '\0');
   uLongf raw_len = static_cast<uLongf>(raw.size());

@@ -421,7 +421,9 @@ TEST(Recorder, TheLastFrameListsTheLinksStillInFlight) {
       }
     }
     EXPECT_LE(all_at_end, res.medium.in_flight);
-    if (*spec == 0) EXPECT_EQ(at_end, res.medium.in_flight);  // one tick's latency: all from the last tick
+    if (*spec == 0) {
+      EXPECT_EQ(at_end, res.medium.in_flight);  // one tick's latency: all from the last tick
+    }
   }
 }
 

@@ -67,7 +67,7 @@
       const bytes = r.bytes(len);
       const travelling = r.u32();
       const nl = r.u32();
-      const receivers = new Uint32Array(nl), verdicts = new Uint8Array(nl);
+      const receivers = new Uint32Array(nl), verdicts = new Uint8Array(nl), flags = new Uint8Array(nl);
       if (nl > 0) {
         const form = r.u8();
         if (form === 0) {
@@ -88,17 +88,20 @@
           for (let k = 0; k < nl; ++k) { id += r.varint(); receivers[k] = id; }
         }
         const p = r.u8();
-        const palette = [];
-        for (let k = 0; k < p; ++k) { palette.push(r.u8()); r.u8(); }
+        const palette = [], palFlags = [];
+        for (let k = 0; k < p; ++k) { palette.push(r.u8()); palFlags.push(r.u8()); }
         const bits = bitsFor(p);
         const packed = r.bytes((nl * bits + 7) >> 3);
-        if (bits === 0) verdicts.fill(palette[0]);
+        if (bits === 0) { verdicts.fill(palette[0]); flags.fill(palFlags[0]); }
         else {
           const low = (1 << bits) - 1;
-          for (let k = 0; k < nl; ++k) { const bit = k * bits; verdicts[k] = palette[(packed[bit >> 3] >> (bit & 7)) & low]; }
+          for (let k = 0; k < nl; ++k) {
+            const bit = k * bits, e = (packed[bit >> 3] >> (bit & 7)) & low;
+            verdicts[k] = palette[e]; flags[k] = palFlags[e];
+          }
         }
       }
-      out.push({ sender, sentNs, bytes, travelling, receivers, verdicts });
+      out.push({ sender, sentNs, bytes, travelling, receivers, verdicts, flags });
     }
     return out;
   }
@@ -167,7 +170,7 @@
           for (let i = 0; i < n; ++i) f.values.push(r.u64());
           rec.samples.push(f);
         } else if (base === 4) {
-          rec.end = { blocks: r.u64(), inaccuracies: r.u64(), ticks: r.i64() };
+          rec.end = { blocks: r.u64(), inaccuracies: r.u64(), hash: r.u64(), ticks: r.i64() };
         } else if (base === 5) {
           // External nodes (waggle emulate) at a tick: id, x, y each.
           const f = { tick: r.i64() };
@@ -206,12 +209,12 @@
     const n = list.length;
     const flat = { sender: new Uint32Array(n), sentNs: new Float64Array(n), travelling: new Uint32Array(n),
                    first: new Uint32Array(n + 1), byteAt: new Uint32Array(n + 1), receivers: new Uint32Array(links),
-                   verdicts: new Uint8Array(links), bytes: new Uint8Array(bytes) };
+                   verdicts: new Uint8Array(links), flags: new Uint8Array(links), bytes: new Uint8Array(bytes) };
     let k = 0, at = 0;
     list.forEach((b, i) => {
       flat.sender[i] = b.sender; flat.sentNs[i] = b.sentNs; flat.travelling[i] = b.travelling;
       flat.first[i] = k; flat.byteAt[i] = at;
-      flat.receivers.set(b.receivers, k); flat.verdicts.set(b.verdicts, k); flat.bytes.set(b.bytes, at);
+      flat.receivers.set(b.receivers, k); flat.verdicts.set(b.verdicts, k); flat.flags.set(b.flags, k); flat.bytes.set(b.bytes, at);
       k += b.receivers.length; at += b.bytes.length;
     });
     flat.first[n] = k; flat.byteAt[n] = at;
@@ -223,7 +226,8 @@
       out.push({ sender: flat.sender[i], sentNs: flat.sentNs[i], travelling: flat.travelling[i],
                  bytes: flat.bytes.subarray(flat.byteAt[i], flat.byteAt[i + 1]),
                  receivers: flat.receivers.subarray(flat.first[i], flat.first[i + 1]),
-                 verdicts: flat.verdicts.subarray(flat.first[i], flat.first[i + 1]) });
+                 verdicts: flat.verdicts.subarray(flat.first[i], flat.first[i + 1]),
+                 flags: flat.flags.subarray(flat.first[i], flat.first[i + 1]) });
     }
     return out;
   }
@@ -509,7 +513,7 @@
       if (only >= 0 && bc.sender !== only && keep.length === 0) continue;
       if (keep.length === bc.receivers.length) { out.push(bc); continue; }
       out.push({ ...bc, receivers: Uint32Array.from(keep, (k) => bc.receivers[k]),
-                 verdicts: Uint8Array.from(keep, (k) => bc.verdicts[k]) });
+                 verdicts: Uint8Array.from(keep, (k) => bc.verdicts[k]), flags: Uint8Array.from(keep, (k) => bc.flags[k]) });
     }
     return out;
   }
@@ -873,10 +877,22 @@
         const dx = ex - sx, dy = ey - sy, len2 = dx * dx + dy * dy;
         const u = len2 > 0 ? Math.min(1, Math.max(0, ((px - sx) * dx + (py - sy) * dy) / len2)) : 0;
         const qx = sx + u * dx - px, qy = sy + u * dy - py, d = qx * qx + qy * qy;
-        if (d < bestD) { bestD = d; best = { sender: bc.sender, receiver: r, verdict: verdictName(bc.verdicts[k]), packet: decodePacket(bc.bytes), sentNs: bc.sentNs }; }
+        if (d < bestD) {
+          bestD = d;
+          best = { sender: bc.sender, receiver: r, verdict: verdictName(bc.verdicts[k]), packet: decodePacket(bc.bytes), sentNs: bc.sentNs,
+                   flags: linkFlags(bc.flags ? bc.flags[k] : 0) };
+        }
       }
     }
     return best;
+  }
+  // A link's flags (recording.h): corrupted, duplicate, in flight when the run ended.
+  function linkFlags(f) {
+    const out = [];
+    if (f & 1) out.push("corrupted");
+    if (f & 2) out.push("a duplicate");
+    if (f & 4) out.push("still in flight when the run ended");
+    return out;
   }
   function tooltip(px, py, ev) {
     const tip = $("tip");
@@ -891,7 +907,8 @@
       const l = linkAt(px, py);
       if (l) {
         view.hover = l;
-        text = `sender ${l.sender} → receiver ${l.receiver}: ${l.verdict}\nframe ${l.packet.hex}\n${l.packet.text}\nsent at ${(l.sentNs / 1e9).toFixed(3)} s`;
+        text = `sender ${l.sender} → receiver ${l.receiver}: ${l.verdict}` + (l.flags.length ? ` (${l.flags.join(", ")})` : "") +
+               `\nframe ${l.packet.hex}\n${l.packet.text}\nsent at ${(l.sentNs / 1e9).toFixed(3)} s`;
       }
     }
     if (!text) { tip.hidden = true; return null; }
