@@ -356,8 +356,13 @@ async function makeJam(p, page, t) {
   const [claim] = [...claims.entries()].sort((a, b) => b[1] - a[1])[0];
   const [x, y, blk] = claim.split(",").map(Number);
   const trace = await p.evaluate((x, y, b) => window.waggleViewer.traceClaim(x, y, b), x, y, blk);
-  await p.evaluate(() => window.waggleViewer.select(0));
+  const robot0 = await p.evaluate(() => window.waggleViewer.select(0));
   await p.screenshot({ path: path.join(resultsDir, "set9_jam_provenance.png") });
+  const same = robot0.received.filter((m) => m.packet.x === x && m.packet.y === y && m.packet.block === blk).length;
+  fs.writeFileSync(path.join(resultsDir, "set9_jam.csv"),
+    "tick,cell_x,cell_y,block,broadcasts,relays,reached,first_tick,first_robot,robot0_received,robot0_received_this_claim\n" +
+    [t, x, y, blk, trace.broadcasts, trace.relays, trace.reached, trace.first.tick, trace.first.robot,
+     robot0.received.length, same].join(",") + "\n");
   const hash = await p.evaluate(() => location.hash);
   fs.writeFileSync(path.join(resultsDir, "set9_jam.txt"),
     `set9_text_2000.html${hash}\n` +
