@@ -7,10 +7,15 @@
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <boost/beast/websocket.hpp>
+#include <unistd.h>
+
+#include <algorithm>
 #include <charconv>
 #include <chrono>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
+#include <vector>
 #include <thread>
 
 #include "view/page.h"
@@ -92,6 +97,14 @@ void handle(tcp::socket socket, Feed& feed, const std::atomic<bool>* stop) {
         if (chunk.empty()) continue;
         ws.write(asio::buffer(chunk));
         sent += chunk.size();
+      }
+      if (stop != nullptr && stop->load()) {
+        // Shutting down: no closing handshake, which would wait for a
+        // client that may never answer (a page gone, a script that only reads).
+        auto& sock = beast::get_lowest_layer(ws);
+        sock.shutdown(tcp::socket::shutdown_both, ec);
+        sock.close(ec);
+        return;
       }
       ws.text(true);
       ws.write(asio::buffer(std::string("{\"done\":true}")));
@@ -221,6 +234,12 @@ void serve(Feed& feed, const ServeOptions& options) {
       bound.address().is_v6() ? "[" + bound.address().to_string() + "]" : bound.address().to_string();
   if (options.on_listening) options.on_listening("http://" + host + ":" + std::to_string(bound.port()) + "/");
   std::atomic<int> active{0};
+  // A duplicate descriptor of each open connection, so that a stop can shut
+  // them down: a connection blocked on its client (a closing handshake never
+  // answered, a write to a page that stopped reading) then ends at once. A
+  // duplicate keeps the socket itself alive until its thread removes it.
+  std::mutex open_m;
+  std::vector<int> open;
   while (options.stop == nullptr || !options.stop->load()) {
     tcp::socket socket(io);
     acceptor.accept(socket, ec);
@@ -236,16 +255,32 @@ void serve(Feed& feed, const ServeOptions& options) {
       continue;
     }
     ++active;
+    const int dup = ::dup(socket.native_handle());
+    if (dup >= 0) {
+      const std::lock_guard lock(open_m);
+      open.push_back(dup);
+    }
     // The socket is gone before `active` falls: serve() may return (and its
     // io_context end) as soon as it reaches zero.
-    std::thread([s = std::optional<tcp::socket>(std::move(socket)), &feed, &active, stop = options.stop]() mutable {
+    std::thread([s = std::optional<tcp::socket>(std::move(socket)), &feed, &active, &open_m, &open, dup,
+                 stop = options.stop]() mutable {
       handle(std::move(*s), feed, stop);
       s.reset();
+      if (dup >= 0) {
+        const std::lock_guard lock(open_m);
+        open.erase(std::find(open.begin(), open.end(), dup));
+        ::close(dup);
+      }
       --active;
     }).detach();
   }
   // Connections still open finish on their own threads (a live stream
-  // notices the stop within 100 ms); wait for them, as they read `feed`.
+  // notices the stop within 100 ms; one blocked on its client is shut down
+  // here); wait for them, as they read `feed`.
+  {
+    const std::lock_guard lock(open_m);
+    for (int fd : open) ::shutdown(fd, SHUT_RDWR);
+  }
   while (active.load() > 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
 }
 

@@ -92,8 +92,24 @@ try:
     check(proc.poll() is None, "the server outlives the run")
     later = ws_messages("127.0.0.1", port)
     check(b"".join(d for op, d in later if op == 2) == data, "a page opened after the end gets the whole run")
+    # A client that reads the whole feed but never answers the closing
+    # handshake must not hold up Ctrl-C.
+    import base64
+    import socket
+    mute = socket.create_connection(("127.0.0.1", port))
+    mute.sendall(("GET /ws HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+                  "Sec-WebSocket-Key: %s\r\nSec-WebSocket-Version: 13\r\n\r\n" %
+                  base64.b64encode(os.urandom(16)).decode()).encode())
+    time.sleep(1.0)
     proc.send_signal(signal.SIGINT)
-    rc = proc.wait(timeout=30)
+    try:
+        rc = proc.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        rc = None
+    check(rc is not None, "Ctrl-C stops the server within 10 s though a client never answers its closing handshake")
+    mute.close()
+    if rc is None:
+        rc = proc.wait(timeout=120)
     reader.join(timeout=5)
     out = "".join(lines)
     check(rc == 0, "Ctrl-C after the end stops the server with exit 0 (exit %d)" % rc)

@@ -116,6 +116,7 @@ try {
   const row = rows.find((r) => r.tick === 2000);
   check(ost.blocks === row.cum_blocks && ost.robotsDrawn === 128, "the exported page reads the same recording offline");
   await checkLive(browser);
+  await checkEmulated(browser);
   if (resultsDir && failures === 0) await makeResults(browser);
 } finally {
   await browser.close();
@@ -311,6 +312,44 @@ async function checkLive(browser) {
   }
   const code = await new Promise((r) => (live.exitCode !== null ? r(live.exitCode) : live.on("exit", (c) => r(c))));
   check(code === 0, `live: waggle view --live stops cleanly on SIGINT (exit ${code})`);
+}
+
+// waggle emulate --view: an external node (a Python client of the bridge,
+// net/bridge/clients/waggle_radio.py) is drawn where it stands, marked as such.
+async function checkEmulated(browser) {
+  const source = path.resolve(scenarios, "..");
+  const emu = spawn(waggle, ["emulate", path.join(scenarios, "set9.ini"), "--speed", "5", "--ticks", "300", "--view"],
+    { stdio: ["ignore", "pipe", "inherit"] });
+  let node = null;
+  try {
+    let out = "";
+    const addr = await new Promise((resolve, reject) => {
+      emu.stdout.on("data", (d) => {
+        out += d;
+        const u = out.match(/on udp 127\.0\.0\.1:(\d+)/), v = out.match(/shown at (http:\/\/127\.0\.0\.1:\d+\/)/);
+        if (u && v) resolve({ udp: Number(u[1]), url: v[1] });
+      });
+      emu.on("exit", (c) => reject(new Error("waggle emulate exited with " + c)));
+      setTimeout(() => reject(new Error("waggle emulate printed no addresses in 20 s")), 20000);
+    });
+    const client = "import sys, time\nsys.path.insert(0, sys.argv[1])\nimport waggle_radio as wr\n" +
+      "n = wr.Node(('127.0.0.1', int(sys.argv[2])), x=12.0, y=6.0)\nt = time.monotonic() + 8\n" +
+      "while time.monotonic() < t:\n    n.send(wr.encode_packet(60, 30, wr.HAS_BLOCK, 200, 1.0)); n.receive(0.05)\nn.close()\n";
+    node = spawn("python3", ["-c", client, path.join(source, "net", "bridge", "clients"), String(addr.udp)], { stdio: "ignore" });
+    const page = await browser.newPage();
+    await page.goto(addr.url, { waitUntil: "load" });
+    await page.evaluate(() => window.waggleViewer.ready);
+    await new Promise((r) => setTimeout(r, 3000));
+    const st = await page.evaluate(() => window.waggleViewer.state());
+    const legend = await page.evaluate(() => document.getElementById("legend").textContent);
+    check(st.externalDrawn === 1 && legend.includes("external node"),
+      `emulate --view: the external node is drawn, marked as such (${st.externalDrawn} drawn at tick ${st.tick})`);
+    await page.close();
+  } finally {
+    if (node) node.kill();
+    emu.kill("SIGINT");
+  }
+  await new Promise((r) => (emu.exitCode !== null ? r() : emu.on("exit", () => r())));
 }
 
 // results/view: set 9 and RCS under the default reading (text, which base.ini
