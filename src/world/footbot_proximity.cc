@@ -75,59 +75,43 @@ bool anything_near(const Swarm& swarm, int i) {
   return near;
 }
 
+// Calls fn(reading, bearing) for each threatening reading of robot i's ring,
+// in ring order.
+template <class F>
+void for_each_threat(const Swarm& swarm, int i, F&& fn) {
+  if (!anything_near(swarm, i)) return;
+  for (int k = 0; k < FootbotProximity::kSensors; ++k) {
+    const double bearing = FootbotProximity::sensor_bearing(k);
+    if (std::fabs(bearing) > FootbotProximity::kThreatBearingRad) continue;
+    const double d = FootbotProximity::ray_distance(swarm, i, k);
+    if (d < 0.0) continue;
+    const double reading = std::exp(-d);
+    if (reading >= FootbotProximity::kThreatDelta) fn(reading, bearing);
+  }
+}
+
 }  // namespace
 
 ProximityThreat FootbotProximity::fordyca_threat(const Swarm& swarm, int i) {
   ProximityThreat out;
-  if (!anything_near(swarm, i)) return out;
   double cx = 0.0, cy = 0.0;  // the choice as a vector (value, bearing)
-  for (int k = 0; k < kSensors; ++k) {
-    const double bearing = sensor_bearing(k);
-    if (std::fabs(bearing) > kThreatBearingRad) continue;
-    const double d = ray_distance(swarm, i, k);
-    if (d < 0.0) continue;
-    const double reading = std::exp(-d);
-    if (reading < kThreatDelta) continue;
+  for_each_threat(swarm, i, [&](double reading, double bearing) {
     const double rx = reading * std::cos(bearing), ry = reading * std::sin(bearing);
     const double c = std::hypot(cx, cy);
     if (c <= std::numeric_limits<double>::epsilon() || std::hypot(swarm.x(i) - rx, swarm.y(i) - ry) < c) {
       cx = rx;
       cy = ry;
-      out.found = true;
-      out.reading = reading;
-      out.bearing_rad = bearing;
+      out = {true, reading, bearing};
     }
-  }
+  });
   return out;
 }
 
 ProximityThreat FootbotProximity::nearest_threat(const Swarm& swarm, int i) {
   ProximityThreat out;
-  const double r = swarm.radius_m();
-  const double x = swarm.x(i), y = swarm.y(i);
-  // Nothing within reach of the ring: no ray can meet anything (the common case).
-  const double reach = r + kRangeM;
-  bool near = x < reach || y < reach || swarm.width_m() - x < reach || swarm.height_m() - y < reach;
-  if (!near) {
-    swarm.for_each_near(x, y, 2.0 * r + kRangeM, i, [&](int j) {
-      const double dx = swarm.x(j) - x, dy = swarm.y(j) - y;
-      if (dx * dx + dy * dy < (2.0 * r + kRangeM) * (2.0 * r + kRangeM)) near = true;
-    });
-  }
-  if (!near) return out;
-  for (int k = 0; k < kSensors; ++k) {
-    const double bearing = sensor_bearing(k);
-    if (std::fabs(bearing) > kThreatBearingRad) continue;
-    const double d = ray_distance(swarm, i, k);
-    if (d < 0.0) continue;
-    const double reading = std::exp(-d);
-    if (reading < kThreatDelta) continue;
-    if (!out.found || reading > out.reading) {
-      out.found = true;
-      out.reading = reading;
-      out.bearing_rad = bearing;
-    }
-  }
+  for_each_threat(swarm, i, [&](double reading, double bearing) {
+    if (!out.found || reading > out.reading) out = {true, reading, bearing};
+  });
   return out;
 }
 

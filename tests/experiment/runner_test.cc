@@ -684,50 +684,44 @@ TEST(Readings, TextAndFordycaOcclude) {
 }
 
 // robots.physics = chipmunk: set 9 under `text` on ARGoS's foot-bot
-// dynamics. Pinned on this platform only: Chipmunk calls the C library's
-// cos and sin (src/world/footbot_physics.h). The same run on two threads
-// (two-phase update, which the physics step follows) gives the same bits.
-TEST(Readings, GoldenTextSet9ChipmunkSeed1) {
+// dynamics, 1,500 ticks of seed 1, steered as `avoidance` says. Pinned on
+// this platform only: Chipmunk calls the C library's cos and sin
+// (src/world/footbot_physics.h). The same run on two threads (two-phase
+// update, which the physics step follows) gives the same bits; the other
+// motion (discs for blend, blend for fordyca) gives another run.
+void expect_chipmunk_golden(robots::FootbotAvoidance avoidance, std::uint64_t blocks, std::uint64_t inaccuracies,
+                            std::uint64_t hash) {
   Scenario s = read_as("set9.ini", "text");
   s.model.run.ticks = 1500;
   s.model.run.seed = 1;
   s.model.robots.physics = Physics::kChipmunk;
+  s.model.robots.footbot_avoidance = avoidance;
   const RunResult r = run_once(s.model);
-  EXPECT_EQ(r.blocks, 4u);
-  EXPECT_EQ(r.inaccuracies, 32u);
-  EXPECT_EQ(r.hash, 0x412ed4e431b991a8ull) << std::hex << r.hash;
+  EXPECT_EQ(r.blocks, blocks);
+  EXPECT_EQ(r.inaccuracies, inaccuracies);
+  EXPECT_EQ(r.hash, hash) << std::hex << r.hash;
   s.model.run.update = UpdateMode::kTwoPhase;
   const RunResult one = run_once(s.model);
   s.model.run.threads = 2;
   EXPECT_EQ(run_once(s.model).hash, one.hash);
-  // The discs' run differs: the bodies moved otherwise.
   s.model.run.threads = 1;
   s.model.run.update = UpdateMode::kSequential;
-  s.model.robots.physics = Physics::kDiscs;
+  if (avoidance == robots::FootbotAvoidance::kBlend) {
+    s.model.robots.physics = Physics::kDiscs;
+  } else {
+    s.model.robots.footbot_avoidance = robots::FootbotAvoidance::kBlend;
+  }
   EXPECT_NE(run_once(s.model).hash, r.hash);
 }
 
-// robots.footbot_avoidance = fordyca: FORDYCA's collision states on the
-// foot-bot's proximity ring (robots/forager.h). Pinned like the run above; a
-// different run from blend's, the same bits on two threads.
+TEST(Readings, GoldenTextSet9ChipmunkSeed1) {
+  expect_chipmunk_golden(robots::FootbotAvoidance::kBlend, 4, 32, 0x412ed4e431b991a8ull);
+}
+
+// robots.footbot_avoidance = fordyca: FORDYCA's motion on the foot-bot's
+// proximity ring (robots/forager.h).
 TEST(Readings, GoldenTextSet9ChipmunkFordycaAvoidanceSeed1) {
-  Scenario s = read_as("set9.ini", "text");
-  s.model.run.ticks = 1500;
-  s.model.run.seed = 1;
-  s.model.robots.physics = Physics::kChipmunk;
-  s.model.robots.footbot_avoidance = robots::FootbotAvoidance::kFordyca;
-  const RunResult r = run_once(s.model);
-  EXPECT_EQ(r.blocks, 1u);
-  EXPECT_EQ(r.inaccuracies, 11u);
-  EXPECT_EQ(r.hash, 0xee7992b4ca92e040ull) << std::hex << r.hash;
-  s.model.run.update = UpdateMode::kTwoPhase;
-  const RunResult one = run_once(s.model);
-  s.model.run.threads = 2;
-  EXPECT_EQ(run_once(s.model).hash, one.hash);
-  s.model.run.threads = 1;
-  s.model.run.update = UpdateMode::kSequential;
-  s.model.robots.footbot_avoidance = robots::FootbotAvoidance::kBlend;
-  EXPECT_NE(run_once(s.model).hash, r.hash);
+  expect_chipmunk_golden(robots::FootbotAvoidance::kFordyca, 1, 11, 0xee7992b4ca92e040ull);
 }
 
 }  // namespace
