@@ -39,6 +39,18 @@ constexpr double kStillMps = 0.001;
 constexpr double kNewDirectionTolRad = 0.25;
 constexpr int kNewDirectionMaxTicks = 10;
 constexpr double kWanderStepRad = 5.0 * std::numbers::pi / 180.0;
+
+// An angle in (-pi, pi].
+double wrap(double a) {
+  while (a > std::numbers::pi) a -= 2.0 * std::numbers::pi;
+  while (a <= -std::numbers::pi) a += 2.0 * std::numbers::pi;
+  return a;
+}
+
+// FORDYCA's avoidance force, in the robot's frame: away from the threat.
+Eigen::Vector2d avoidance_of(const world::ProximityThreat& t) {
+  return {-kAvoidanceForce * std::cos(t.bearing_rad), -kAvoidanceForce * std::sin(t.bearing_rad)};
+}
 }  // namespace
 
 int manipulation_penalty(PenaltyKind kind, int constant_ticks, std::int64_t tick) {
@@ -293,7 +305,7 @@ void Forager::arrive_at(int cell, std::int64_t tick) {
 
 void Forager::move_along_heading(double speed_mps) {
   if (ctx_.physics != nullptr && params_.footbot_avoidance == FootbotAvoidance::kFordyca) {
-    footbot_move(ctx_.swarm->heading(id_), speed_mps);
+    footbot_move(ctx_.swarm->heading(id_));
     return;
   }
   using Vec = Eigen::Vector2d;
@@ -366,9 +378,7 @@ void Forager::move_along_heading(double speed_mps) {
 void Forager::drive_wheels(double heading_rad, double speed_mps) {
   using world::FootbotWorld;
   world::FootbotWorld& body = *ctx_.physics;
-  double err = heading_rad - body.heading(id_);
-  while (err > std::numbers::pi) err -= 2.0 * std::numbers::pi;
-  while (err <= -std::numbers::pi) err += 2.0 * std::numbers::pi;
+  const double err = wrap(heading_rad - body.heading(id_));
   // Turn through the error within the tick; a heading error over 15 degrees
   // is turned on the spot, as FORDYCA's differential drive does.
   const double half_axle = 0.5 * FootbotWorld::kInterwheelM;
@@ -377,20 +387,8 @@ void Forager::drive_wheels(double heading_rad, double speed_mps) {
   double left = ahead - turn, right = ahead + turn;
   const double over = std::max(std::fabs(left), std::fabs(right)) / FootbotWorld::kMaxWheelSpeedMps;
   if (over > 1.0) left /= over, right /= over;  // the wheel cap: keep the turn's share, slow down
-  spinning_ = ahead == 0.0;
   body.set_wheels(id_, left, right);
 }
-
-namespace {
-
-// An angle in (-pi, pi].
-double wrap(double a) {
-  while (a > std::numbers::pi) a -= 2.0 * std::numbers::pi;
-  while (a <= -std::numbers::pi) a += 2.0 * std::numbers::pi;
-  return a;
-}
-
-}  // namespace
 
 // FORDYCA's differential drive (rcppsw's FSM drive): a force of length
 // `speed` at `angle` from the heading. Within +-15 degrees, or always when
@@ -416,8 +414,12 @@ void Forager::fordyca_drive(double speed_mps, double angle_rad, bool hard_turns)
   ctx_.physics->set_wheels(id_, left, right);
 }
 
-void Forager::footbot_move(double heading_rad, double speed_mps) {
-  (void)speed_mps;  // FORDYCA's forces set the speeds
+// A force in the robot's frame (x ahead, m/s) as FORDYCA's drive takes it.
+void Forager::fordyca_push(double fx, double fy, bool hard_turns) {
+  fordyca_drive(std::sqrt(fx * fx + fy * fy), std::atan2(fy, fx), hard_turns);
+}
+
+void Forager::footbot_move(double heading_rad) {
   const world::Swarm& sw = *ctx_.swarm;
   const double h = ctx_.physics->heading(id_);
   // The wander force: 9 along the heading turned by the wander angle, a step
@@ -425,12 +427,7 @@ void Forager::footbot_move(double heading_rad, double speed_mps) {
   wander_rad_ = std::fmod(wander_rad_ + motion_rng_.uniform(-kWanderStepRad, kWanderStepRad), kWanderStepRad);
   using Vec = Eigen::Vector2d;  // forces in the robot's frame (x ahead, y left), m/s
   const Vec wander(kWanderForce * std::cos(wander_rad_), kWanderForce * std::sin(wander_rad_));
-  const auto avoidance = [](const world::ProximityThreat& t) {
-    return Vec(-kAvoidanceForce * std::cos(t.bearing_rad), -kAvoidanceForce * std::sin(t.bearing_rad));
-  };
-  const auto drive = [&](const Vec& f, bool hard_turns) {
-    fordyca_drive(f.norm(), std::atan2(f.y(), f.x()), hard_turns);
-  };
+  const auto drive = [&](const Vec& f, bool hard_turns) { fordyca_push(f.x(), f.y(), hard_turns); };
   // The goal's force: the arrival force towards a block (8, slowing within
   // 0.2 m to no less than 1 cm/s) or phototaxis towards the nest (8).
   const auto goal_force = [&](bool arrival) {
@@ -447,7 +444,7 @@ void Forager::footbot_move(double heading_rad, double speed_mps) {
       const world::ProximityThreat t = world::FootbotProximity::fordyca_threat(sw, id_);
       if (t.found) {
         avoided_ = true;
-        drive(wander + avoidance(t), true);
+        drive(wander + avoidance_of(t), true);
       } else {
         drive(kExploreShare * wander, true);
       }
@@ -464,7 +461,7 @@ void Forager::footbot_move(double heading_rad, double speed_mps) {
       Vec f = goal_force(false);
       if (t.found) {
         avoided_ = true;
-        f += avoidance(t);
+        f += avoidance_of(t);
       } else if (spinning_) {
         f += wander;
       }
@@ -492,9 +489,6 @@ void Forager::footbot_vector(double wander_x, double wander_y, double goal_x, do
     recover_count_ = 1;
     straight();
   };
-  const auto drive = [&](const Eigen::Vector2d& f, bool hard_turns) {
-    fordyca_drive(f.norm(), std::atan2(f.y(), f.x()), hard_turns);
-  };
   if (avoid_ == Avoid::kRecover) {
     if (++recover_count_ < kRecoveryTicks) {
       straight();
@@ -521,7 +515,7 @@ void Forager::footbot_vector(double wander_x, double wander_y, double goal_x, do
                                        : world::ProximityThreat{};
   if (avoid_ == Avoid::kGo) {
     if (!t.found) {
-      drive(goal, false);
+      fordyca_push(goal.x(), goal.y(), false);
       return;
     }
     avoid_ = Avoid::kAvoid;
@@ -541,9 +535,9 @@ void Forager::footbot_vector(double wander_x, double wander_y, double goal_x, do
     fordyca_drive(0.1 * top, ctx_.physics->heading(id_) - new_heading_rad_, true);
     return;
   }
-  Eigen::Vector2d f(-kAvoidanceForce * std::cos(t.bearing_rad), -kAvoidanceForce * std::sin(t.bearing_rad));
+  Eigen::Vector2d f = avoidance_of(t);
   if (spinning_) f += wander;
-  drive(f, true);
+  fordyca_push(f.x(), f.y(), true);
 }
 
 void Forager::wander(double speed_mps) {

@@ -304,12 +304,13 @@ class Forager {
   // heading_rad and drive it at speed_mps (docs/model.md, "Foot-bot
   // dynamics").
   void drive_wheels(double heading_rad, double speed_mps);
-  // robots.physics = chipmunk: FORDYCA's collision handling on the foot-bot's
-  // proximity ring, then drive_wheels (docs/model.md, "Foot-bot dynamics").
-  void footbot_move(double heading_rad, double speed_mps);
+  // robots.footbot_avoidance = fordyca: FORDYCA's motion on the foot-bot's
+  // proximity ring, heading_rad the goal's (docs/model.md, "Foot-bot dynamics").
+  void footbot_move(double heading_rad);
   // wander and goal: FORDYCA's forces in the robot's frame (x ahead), m/s.
   void footbot_vector(double wander_x, double wander_y, double goal_x, double goal_y);
   void fordyca_drive(double speed_mps, double angle_rad, bool hard_turns);
+  void fordyca_push(double fx, double fy, bool hard_turns);
   void decide();
   void transmit();
 

@@ -51,10 +51,15 @@ constexpr const char* kColours =
 
 // The recording at the first tick frame >= t, as JSON: what the viewer must
 // show there (tests compare the page with it).
-std::string frame_json(const experiment::Recording& rec, long long t) {
+// The index of the first tick frame >= t (the last frame if none is).
+std::size_t frame_at(const experiment::Recording& rec, long long t) {
   std::size_t i = 0;
   while (i + 1 < rec.ticks.size() && rec.ticks[i].tick < t) ++i;
-  const experiment::TickFrame& f = rec.ticks.at(i);
+  return i;
+}
+
+std::string frame_json(const experiment::Recording& rec, long long t) {
+  const experiment::TickFrame& f = rec.ticks.at(frame_at(rec, t));
   std::map<std::string, std::uint64_t> verdicts;
   std::uint64_t links = 0;
   const auto header = nlohmann::json::parse(rec.header_json);
@@ -158,8 +163,7 @@ int live(const std::string& scenario_path, const std::vector<scenario::Override>
 // --frame T --png FILE: the first tick frame >= T drawn, with the first
 // recorded robot's beliefs.
 int write_png(const experiment::Recording& rec, long long t, int width, const fs::path& file) {
-  std::size_t i = 0;
-  while (i + 1 < rec.ticks.size() && rec.ticks[i].tick < t) ++i;
+  const std::size_t i = frame_at(rec, t);
   int belief_robot = -1;
   const auto header = nlohmann::json::parse(rec.header_json);
   if (header.contains("belief_robots") && header["belief_robots"].is_array() && !header["belief_robots"].empty()) {

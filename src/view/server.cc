@@ -98,14 +98,6 @@ void handle(tcp::socket socket, Feed& feed, const std::atomic<bool>* stop) {
         ws.write(asio::buffer(chunk));
         sent += chunk.size();
       }
-      if (stop != nullptr && stop->load()) {
-        // Shutting down: no closing handshake, which would wait for a
-        // client that may never answer (a page gone, a script that only reads).
-        auto& sock = beast::get_lowest_layer(ws);
-        sock.shutdown(tcp::socket::shutdown_both, ec);
-        sock.close(ec);
-        return;
-      }
       ws.text(true);
       ws.write(asio::buffer(std::string("{\"done\":true}")));
       ws.close(websocket::close_code::normal, ec);

@@ -589,8 +589,10 @@
     // Robots: one path per state colour, the headings and the chosen robot's ring one each.
     const rad = Math.max(2, h.robots.radius_m * scale);
     const bodies = new Map(), heads = new Path2D(), carried = new Path2D();
+    view.drawn.robots = 0;
     for (let i = 0; i < f.x.length; ++i) {
       if (!robotVisible(f, i)) continue;
+      ++view.drawn.robots;
       const x = X(f.x[i]), y = Y(f.y[i]);
       const color = COLORS[STATE_GROUP[h.states[f.state[i]]]];
       let p = bodies.get(color);
@@ -599,8 +601,6 @@
       heads.moveTo(x, y); heads.lineTo(x + rad * Math.cos(f.h[i]), y - rad * Math.sin(f.h[i]));
       if (f.carry[i]) carried.rect(x - rad / 2, y - rad / 2, rad, rad);
     }
-    view.drawn.robots = 0;
-    for (let i = 0; i < f.x.length; ++i) if (robotVisible(f, i)) ++view.drawn.robots;
     for (const [color, p] of bodies) { g.fillStyle = color; g.fill(p); }
     g.strokeStyle = "#222"; g.lineWidth = 1; g.stroke(heads);
     g.fillStyle = COLORS.block; g.fill(carried);
